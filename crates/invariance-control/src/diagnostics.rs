@@ -1,0 +1,118 @@
+//! Per-sample checks of the paper's guarantees (SPEC 6): the stability condition
+//! (29) of Proposition 1 and the invariance condition (37) of Proposition 3.
+//! Diagnostics allocate; call them for logging, not in the hard real-time path.
+
+use crate::error::Error;
+use crate::laws::Report;
+use crate::models::linear::LinearConstraints;
+use crate::outputs::{check_vector, ConstraintOutputs};
+use nalgebra::{DMatrix, DVector};
+
+/// Relative slack of the sign tests, so that entries that are zero in exact
+/// arithmetic do not fail by rounding: `v >= -1e-12 max(1, max |v|)`.
+pub const SIGN_TOLERANCE: f64 = 1e-12;
+
+/// The element-wise result of a condition at one sample.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConditionCheck {
+    /// One value per active constraint, in the order of the report's active set.
+    pub values: Vec<f64>,
+    /// Whether every value has the required sign; for (37) also that the active
+    /// normals are linearly independent.
+    pub holds: bool,
+}
+
+fn stack_active_rows(outputs: &ConstraintOutputs, active: &[usize]) -> DMatrix<f64> {
+    DMatrix::from_fn(active.len(), outputs.input_dim(), |p, j| outputs.a(active[p])[j])
+}
+
+/// Condition (29): element-wise `dV/de * dy_out/dx * G(x) * A_K^+(x) >= 0`.
+///
+/// `lyapunov_gradient` is the row `dV/de * dy_out/dx` (length `n`), `input_matrix`
+/// is `G(x)` (`n x m`). `A_K^+` is the Moore-Penrose pseudo-inverse, through an SVD
+/// so that it exists even where Assumption 7 fails. Without active constraints the
+/// condition holds trivially.
+///
+/// # Errors
+/// [`Error::DimensionMismatch`], [`Error::NonFinite`].
+pub fn stability_condition(
+    lyapunov_gradient: &[f64],
+    input_matrix: &DMatrix<f64>,
+    outputs: &ConstraintOutputs,
+    report: &Report,
+) -> Result<ConditionCheck, Error> {
+    let n = lyapunov_gradient.len();
+    check_vector("lyapunov gradient", lyapunov_gradient, input_matrix.nrows())?;
+    if input_matrix.ncols() != outputs.input_dim() {
+        return Err(Error::DimensionMismatch {
+            what: "input matrix G columns",
+            expected: outputs.input_dim(),
+            got: input_matrix.ncols(),
+        });
+    }
+    check_vector("input matrix G", input_matrix.as_slice(), n * outputs.input_dim())?;
+    let active = report.active();
+    if active.is_empty() {
+        return Ok(ConditionCheck {
+            values: Vec::new(),
+            holds: true,
+        });
+    }
+    let pinv = stack_active_rows(outputs, active)
+        .pseudo_inverse(1e-12)
+        .map_err(|reason| Error::InvalidModel {
+            what: "A_K pseudo-inverse",
+            reason,
+        })?;
+    let row = DVector::from_column_slice(lyapunov_gradient).transpose() * input_matrix * pinv;
+    let values: Vec<f64> = row.iter().copied().collect();
+    Ok(ConditionCheck {
+        holds: signs_hold(&values, 1.0),
+        values,
+    })
+}
+
+/// Condition (37) of Proposition 3 for linear constraints: element-wise
+/// `z_c,K - b_K <= 0`, with the normals of the active constraints linearly
+/// independent (Assumption 7).
+///
+/// # Errors
+/// [`Error::DimensionMismatch`] if `outputs` or `report` do not belong to `model`.
+pub fn invariance_condition(
+    model: &LinearConstraints,
+    outputs: &ConstraintOutputs,
+    report: &Report,
+) -> Result<ConditionCheck, Error> {
+    if outputs.len() != model.len() || report.targets().len() != model.len() {
+        return Err(Error::DimensionMismatch {
+            what: "constraint count",
+            expected: model.len(),
+            got: outputs.len(),
+        });
+    }
+    let active = report.active();
+    let values: Vec<f64> = active
+        .iter()
+        .map(|&i| report.targets()[i] - outputs.b(i))
+        .collect();
+    let normals = DMatrix::from_fn(active.len(), model.state_normal(0).len(), |p, j| {
+        model.state_normal(active[p])[j]
+    });
+    let independent = active.is_empty() || {
+        let singular = normals.singular_values();
+        let largest = singular.max();
+        singular.iter().all(|&s| s > 1e-10 * largest)
+    } && active.len() <= normals.ncols();
+    Ok(ConditionCheck {
+        holds: independent && signs_hold(&values, -1.0),
+        values,
+    })
+}
+
+/// `sign * v >= -tol` for every value.
+fn signs_hold(values: &[f64], sign: f64) -> bool {
+    let scale = values.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+    values
+        .iter()
+        .all(|&v| sign * v >= -SIGN_TOLERANCE * scale)
+}

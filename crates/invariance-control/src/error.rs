@@ -1,0 +1,100 @@
+//! Typed errors of the library. Each variant carries the values that explain it.
+
+use thiserror::Error;
+
+/// Everything that can go wrong when building a problem or running a control step.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum Error {
+    /// A vector or matrix argument has the wrong length.
+    #[error("{what}: expected length {expected}, got {got}")]
+    DimensionMismatch {
+        /// Which argument.
+        what: &'static str,
+        /// The length the problem was built for.
+        expected: usize,
+        /// The length passed.
+        got: usize,
+    },
+    /// A number that must be finite is NaN or infinite.
+    #[error("{what}[{index}] is not finite: {value}")]
+    NonFinite {
+        /// Which argument.
+        what: &'static str,
+        /// Position of the offending entry.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// The controller parameter of a constraint is not strictly negative and finite.
+    #[error("constraint {constraint}: gamma must be finite and < 0, got {gamma}")]
+    InvalidGamma {
+        /// Constraint index.
+        constraint: usize,
+        /// The value passed.
+        gamma: f64,
+    },
+    /// The sampling interval is not strictly positive and finite.
+    #[error("sampling interval T_A must be finite and > 0, got {sampling_interval}")]
+    InvalidSamplingInterval {
+        /// The value passed.
+        sampling_interval: f64,
+    },
+    /// A relative degree outside `1..=MAX_RELATIVE_DEGREE` was declared.
+    #[error("constraint {constraint}: relative degree {relative_degree} is outside 1..={max}")]
+    InvalidRelativeDegree {
+        /// Constraint index.
+        constraint: usize,
+        /// The value declared.
+        relative_degree: usize,
+        /// The largest supported value.
+        max: usize,
+    },
+    /// No relative degree up to the bound: `L_g L_f^(r-1) h` vanished for every `r`.
+    #[error(
+        "constraint {constraint}: no relative degree up to {max_order} \
+         (|L_g L_f^(r-1) h| <= {tolerance} for every r at the probe state)"
+    )]
+    RelativeDegreeNotFound {
+        /// Constraint index.
+        constraint: usize,
+        /// The largest order tried.
+        max_order: usize,
+        /// The tolerance on `max_k |L_gk L_f^(r-1) h|`.
+        tolerance: f64,
+    },
+    /// A law parameter is out of its admissible range.
+    #[error("parameter {name} = {value} is invalid: {reason}")]
+    InvalidParameter {
+        /// Parameter name.
+        name: &'static str,
+        /// The value passed.
+        value: f64,
+        /// What it must satisfy.
+        reason: &'static str,
+    },
+    /// A problem with no constraints, states or inputs.
+    #[error("{what} must not be empty")]
+    Empty {
+        /// What is empty.
+        what: &'static str,
+    },
+    /// The constant-matrix data of a constraint set is unusable.
+    #[error("{what}: {reason}")]
+    InvalidModel {
+        /// Which part of the model.
+        what: &'static str,
+        /// Why.
+        reason: &'static str,
+    },
+    /// The linear constraints admit no point at all (Assumption 2 fails).
+    #[error("the admissible set of the linear constraints is empty")]
+    EmptyAdmissibleSet,
+    /// The user's model produced a non-finite output state, row or drift term.
+    #[error("constraint {constraint}: the model evaluated to a non-finite {what}")]
+    NonFiniteModel {
+        /// Constraint index.
+        constraint: usize,
+        /// Which quantity: `xi`, `a` or `b`.
+        what: &'static str,
+    },
+}

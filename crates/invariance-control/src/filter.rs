@@ -1,0 +1,80 @@
+//! The invariance filter: a constraint model, a corrective law and their buffers,
+//! one call per sample.
+
+use crate::error::Error;
+use crate::laws::{CorrectiveLaw, Report, Workspace};
+use crate::outputs::{ConstraintModel, ConstraintOutputs};
+
+/// A safety filter between a nominal controller and the plant: at every sample it
+/// evaluates the constraints at the measured state and lets the law turn `u_no`
+/// into the command. All buffers are allocated in [`InvarianceFilter::new`].
+#[derive(Debug)]
+pub struct InvarianceFilter<M, L> {
+    model: M,
+    law: L,
+    outputs: ConstraintOutputs,
+    workspace: Workspace,
+    command: Vec<f64>,
+}
+
+impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
+    /// A filter for `model` running `law`.
+    ///
+    /// # Errors
+    /// As [`ConstraintOutputs::new`] for an inconsistent model.
+    pub fn new(model: M, law: L) -> Result<Self, Error> {
+        let outputs = model.outputs()?;
+        let workspace = Workspace::new(&outputs);
+        let command = vec![0.0; model.input_dim()];
+        Ok(Self {
+            model,
+            law,
+            outputs,
+            workspace,
+            command,
+        })
+    }
+
+    /// One sample: state `x`, nominal command `u_no`, sampling interval `T_A`.
+    /// Returns the command to hold over the next interval. No allocation unless the
+    /// QP fallback runs; never a non-finite command.
+    ///
+    /// # Errors
+    /// Wrong dimensions, non-finite inputs or model values, `T_A <= 0`.
+    pub fn step(&mut self, x: &[f64], u_no: &[f64], sampling_interval: f64) -> Result<&[f64], Error> {
+        self.model.evaluate(x, &mut self.outputs)?;
+        self.law.correct(
+            &self.outputs,
+            u_no,
+            sampling_interval,
+            &mut self.workspace,
+            &mut self.command,
+        )?;
+        Ok(&self.command)
+    }
+
+    /// What the law did at the last sample.
+    pub fn report(&self) -> &Report {
+        self.workspace.report()
+    }
+
+    /// The constraints' outputs at the last sample.
+    pub fn outputs(&self) -> &ConstraintOutputs {
+        &self.outputs
+    }
+
+    /// The last command.
+    pub fn command(&self) -> &[f64] {
+        &self.command
+    }
+
+    /// The constraint model.
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// The law.
+    pub fn law(&self) -> &L {
+        &self.law
+    }
+}

@@ -1,0 +1,146 @@
+//! The earlier chattering reduction [9], as reconstructed in SPEC 5.
+//!
+//! The source describes [9] only as approximating the invariance function of the
+//! next step by Euler's method and adapting `gamma`, with parameters
+//! `alpha_1 = 0.25, alpha_2 = 0.75, k = 50`. Its exact law is not public; this is
+//! the project's reconstruction, documented as such:
+//!
+//! ```text
+//! xi_hat      = xi_k + T_A (xi_1, ..., xi_{r-1}, z_no)     explicit Euler step
+//! Phi_hat     = Phi(xi_hat, gamma)
+//! active      if (Phi_k(gamma) >= 0 or Phi_hat > 0) and z_no > gamma_tilde
+//! d           = 1 if Phi_k(gamma) >= 0, else Phi_hat / (Phi_hat - Phi_k(gamma))
+//! gamma_tilde = gamma (alpha_1 + alpha_2 (1 - exp(-k d)))
+//! ```
+//!
+//! Active constraints get `z_c = gamma_tilde`, combined by (17) in one pass.
+
+use super::{active_set_step, Case, CorrectiveLaw, TargetRule, Workspace};
+use crate::error::Error;
+use crate::invariance_function::invariance_function;
+use crate::outputs::ConstraintOutputs;
+use crate::polynomial::MAX_RELATIVE_DEGREE;
+
+/// The Euler look-ahead reconstruction of [9] (SPEC 5).
+#[derive(Clone, Copy, Debug)]
+pub struct EulerLookAheadLaw {
+    alpha_1: f64,
+    alpha_2: f64,
+    k: f64,
+}
+
+impl Default for EulerLookAheadLaw {
+    /// The paper's parameters (Table I): `alpha_1 = 0.25, alpha_2 = 0.75, k = 50`.
+    fn default() -> Self {
+        Self {
+            alpha_1: 0.25,
+            alpha_2: 0.75,
+            k: 50.0,
+        }
+    }
+}
+
+impl EulerLookAheadLaw {
+    /// The law with the paper's parameters.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The law with its three parameters.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] unless `alpha_1, alpha_2 >= 0`,
+    /// `alpha_1 + alpha_2 > 0` and `k > 0`, all finite.
+    pub fn with_parameters(alpha_1: f64, alpha_2: f64, k: f64) -> Result<Self, Error> {
+        for (name, value) in [("alpha_1", alpha_1), ("alpha_2", alpha_2)] {
+            if !(value >= 0.0 && value.is_finite()) {
+                return Err(Error::InvalidParameter {
+                    name,
+                    value,
+                    reason: "must be finite and >= 0",
+                });
+            }
+        }
+        if alpha_1 + alpha_2 <= 0.0 {
+            return Err(Error::InvalidParameter {
+                name: "alpha_1 + alpha_2",
+                value: alpha_1 + alpha_2,
+                reason: "must be > 0 so that the adapted gamma stays negative",
+            });
+        }
+        if !(k > 0.0 && k.is_finite()) {
+            return Err(Error::InvalidParameter {
+                name: "k",
+                value: k,
+                reason: "must be finite and > 0",
+            });
+        }
+        Ok(Self {
+            alpha_1,
+            alpha_2,
+            k,
+        })
+    }
+
+    /// `(alpha_1, alpha_2, k)`.
+    pub fn parameters(&self) -> (f64, f64, f64) {
+        (self.alpha_1, self.alpha_2, self.k)
+    }
+
+    /// The adapted parameter `gamma_tilde` and whether the constraint is active, for
+    /// output state `xi`, parameter `gamma`, nominal pseudo input `z` and interval `t`.
+    pub fn adapted_gamma(&self, xi: &[f64], gamma: f64, z: f64, t: f64) -> Option<f64> {
+        let r = xi.len();
+        let mut predicted = [0.0; MAX_RELATIVE_DEGREE];
+        for j in 0..r {
+            let rate = if j + 1 < r { xi[j + 1] } else { z };
+            predicted[j] = xi[j] + t * rate;
+        }
+        let phi = invariance_function(xi, gamma);
+        let phi_hat = invariance_function(&predicted[..r], gamma);
+        if !(phi >= 0.0 || phi_hat > 0.0) {
+            return None;
+        }
+        let d = if phi >= 0.0 {
+            1.0
+        } else {
+            phi_hat / (phi_hat - phi)
+        };
+        let gamma_tilde = gamma * (self.alpha_1 + self.alpha_2 * (1.0 - (-self.k * d).exp()));
+        (z > gamma_tilde).then_some(gamma_tilde)
+    }
+}
+
+struct Rule<'a> {
+    law: &'a EulerLookAheadLaw,
+    sampling_interval: f64,
+}
+
+impl TargetRule for Rule<'_> {
+    fn target(&self, outputs: &ConstraintOutputs, i: usize, z: f64) -> Option<(Case, f64)> {
+        self.law
+            .adapted_gamma(outputs.xi(i), outputs.gamma(i), z, self.sampling_interval)
+            .map(|g| (Case::LookAhead, g))
+    }
+}
+
+impl CorrectiveLaw for EulerLookAheadLaw {
+    fn name(&self) -> &'static str {
+        "euler"
+    }
+
+    fn correct(
+        &self,
+        outputs: &ConstraintOutputs,
+        u_no: &[f64],
+        sampling_interval: f64,
+        workspace: &mut Workspace,
+        u: &mut [f64],
+    ) -> Result<(), Error> {
+        let rule = Rule {
+            law: self,
+            sampling_interval,
+        };
+        active_set_step(&rule, false, outputs, u_no, sampling_interval, workspace, u)
+    }
+}

@@ -1,0 +1,81 @@
+//! # Invariance control with chattering reduction
+//!
+//! A sampled-data safety filter for control-affine MIMO plants
+//! `x' = f(x) + G(x) u` (1) with any number of constraints `h_i(x) <= 0` (5) of any
+//! relative degree. It passes the nominal command `u_no` through while no
+//! constraint is threatened and otherwise emits the corrective command closest to
+//! it (16), so that the constraints hold at the samples and between them.
+//!
+//! ## The mathematics (SPEC sections 1-6)
+//!
+//! For constraint `i` of relative degree `r`, the pseudo input is
+//! `z = y^(r) = a(x)^T u + b(x)` (8) and the output state is
+//! `xi = (y, y', ..., y^(r-1))`. Holding `z` constant, the output follows the
+//! prediction polynomial `p(s; xi, z) = sum_j xi_j s^j / j! + z s^r / r!` (10); the
+//! invariance function is `Phi(xi, gamma) = max_{s>=0} p(s; xi, gamma)` (9), and the
+//! invariant set is `{x : Phi_i <= 0 for all i}` (7). See [`invariance_function`].
+//!
+//! Three laws implement [`CorrectiveLaw`]:
+//! * [`StandardLaw`]: standard invariance control (13)(17)(18), the baseline;
+//! * [`EulerLookAheadLaw`]: a reconstruction of the earlier chattering reduction [9];
+//! * [`ChatteringReductionLaw`]: the novel law (26) with the iterative active set
+//!   (28), which keeps the continuous output non-positive between samples
+//!   (Proposition 2).
+//!
+//! Active constraints are combined by corrective control (17),
+//! `u = u_no + A_K^+ (z_c,K - z_no,K)`; where more constraints are active than
+//! there are inputs, or their rows are dependent, the QP (16) is solved instead and
+//! the [`Report`] says so.
+//!
+//! ## Example: the paper's Cartesian robot against a wall
+//!
+//! ```
+//! use invariance_control::{
+//!     ChatteringReductionLaw, InvarianceFilter, LinearConstraint, LinearConstraints,
+//! };
+//! use nalgebra::DMatrix;
+//!
+//! // M q'' = u with M = 15 kg I3; the wall x1 <= 0.70 as -0.70 + x1 <= 0.
+//! let mass = DMatrix::from_diagonal_element(3, 3, 15.0);
+//! let wall = LinearConstraint::new(vec![1.0, 0.0, 0.0], -0.70, -18.0);
+//! let model = LinearConstraints::mechanical(&mass, &[wall])?;
+//! let mut filter = InvarianceFilter::new(model, ChatteringReductionLaw::new())?;
+//!
+//! // 2.6 mm from the wall, moving towards it at 0.3 m/s, pushed on by 100 N:
+//! // braking at gamma = -18 m/s^2 from the next sample would be too late.
+//! let x = [0.6974, 0.3, 0.0, 0.3, 0.0, 0.0];
+//! let u = filter.step(&x, &[100.0, 0.0, 0.0], 1e-3)?.to_vec();
+//! assert!(u[0] < 0.0); // it brakes
+//! assert_eq!(filter.report().active(), &[0]);
+//! assert_eq!(filter.report().cases()[0], invariance_control::Case::Case2b);
+//! # Ok::<(), invariance_control::Error>(())
+//! ```
+#![deny(missing_docs)]
+
+pub mod corrective;
+pub mod diagnostics;
+pub mod error;
+pub mod filter;
+pub mod invariance_function;
+pub mod laws;
+pub mod models;
+pub mod outputs;
+mod polynomial;
+
+pub use corrective::{Solution, RANK_TOLERANCE};
+pub use error::Error;
+pub use filter::InvarianceFilter;
+pub use invariance_function::{
+    invariance_function, max_over_interval, prediction_polynomial, taylor_step, z_c1, z_c2,
+};
+pub use laws::euler::EulerLookAheadLaw;
+pub use laws::novel::{corrective_pseudo_input, ChatteringReductionLaw};
+pub use laws::standard::StandardLaw;
+pub use laws::{Case, CorrectiveLaw, Report, Workspace};
+pub use models::analytic::AnalyticConstraints;
+pub use models::autodiff::{
+    AutoDiffConstraints, ConstraintFunctions, ControlAffineSystem, RelativeDegreeSearch, Scalar,
+};
+pub use models::linear::{LinearConstraint, LinearConstraints};
+pub use outputs::{ConstraintModel, ConstraintOutputs};
+pub use polynomial::MAX_RELATIVE_DEGREE;

@@ -1,0 +1,395 @@
+//! Linear output constraints on linear plants: `x' = F x + B u`,
+//! `h_i(x) = c_i^T x + d_i <= 0`.
+//!
+//! Then `y_i^(j) = c_i^T F^j x` for `j >= 1`, the relative degree is the smallest
+//! `r` with `c_i^T F^(r-1) B != 0`, `a_i^T = c_i^T F^(r-1) B` and
+//! `b_i = c_i^T F^r x` (SPEC 1). The rows `c_i^T F^j` are computed once, so a sample
+//! costs a few dot products.
+//!
+//! [`LinearConstraints::mechanical`] is the case the paper uses (section V): a
+//! mechanical system `M q'' = u` with state `x = (q, q')` and planes
+//! `h = n^T q + c`, for which `r = 2`, `a = M^-1 n` and `b = 0`.
+
+use super::DEFAULT_RELATIVE_DEGREE_TOLERANCE;
+use crate::error::Error;
+use crate::outputs::{check_vector, dot, ConstraintModel, ConstraintOutputs};
+use crate::polynomial::MAX_RELATIVE_DEGREE;
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT,
+};
+use nalgebra::{DMatrix, DVector};
+
+/// One linear constraint `c^T x + d <= 0` with its controller parameter.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinearConstraint {
+    /// Normal `c` (in the space the plant's constructor names).
+    pub normal: Vec<f64>,
+    /// Offset `d`.
+    pub offset: f64,
+    /// Controller parameter `gamma < 0`.
+    pub gamma: f64,
+}
+
+impl LinearConstraint {
+    /// `normal^T x + offset <= 0` with parameter `gamma`.
+    pub fn new(normal: Vec<f64>, offset: f64, gamma: f64) -> Self {
+        Self {
+            normal,
+            offset,
+            gamma,
+        }
+    }
+}
+
+/// Linear constraints on a linear plant, with exact Lie derivatives.
+#[derive(Clone, Debug)]
+pub struct LinearConstraints {
+    state_dim: usize,
+    input_dim: usize,
+    relative_degrees: Vec<usize>,
+    gammas: Vec<f64>,
+    offsets: Vec<f64>,
+    /// Per constraint, rows `c^T F^j` for `j = 0..=r`, each of length `n`, concatenated.
+    lie_rows: Vec<f64>,
+    row_start: Vec<usize>,
+    /// Per constraint `a_i^T = c_i^T F^(r-1) B`, row-major.
+    a_rows: Vec<f64>,
+}
+
+impl LinearConstraints {
+    /// Constraints `c_i^T x + d_i <= 0` on `x' = F x + B u`.
+    ///
+    /// # Errors
+    /// [`Error::Empty`] without constraints; [`Error::DimensionMismatch`] for
+    /// matrices or normals of the wrong size; [`Error::NonFinite`] for non-finite
+    /// data; [`Error::InvalidGamma`]; [`Error::RelativeDegreeNotFound`] when
+    /// `c^T F^j B` vanishes for all `j < min(n, MAX_RELATIVE_DEGREE)`.
+    pub fn new(
+        drift: &DMatrix<f64>,
+        input: &DMatrix<f64>,
+        constraints: &[LinearConstraint],
+    ) -> Result<Self, Error> {
+        Self::with_tolerance(drift, input, constraints, DEFAULT_RELATIVE_DEGREE_TOLERANCE)
+    }
+
+    /// As [`LinearConstraints::new`], with the threshold on `max_k |a_ik|` that
+    /// decides the relative degree.
+    ///
+    /// # Errors
+    /// As [`LinearConstraints::new`].
+    pub fn with_tolerance(
+        drift: &DMatrix<f64>,
+        input: &DMatrix<f64>,
+        constraints: &[LinearConstraint],
+        tolerance: f64,
+    ) -> Result<Self, Error> {
+        let n = drift.nrows();
+        if n == 0 {
+            return Err(Error::Empty { what: "state" });
+        }
+        if constraints.is_empty() {
+            return Err(Error::Empty {
+                what: "constraint set",
+            });
+        }
+        if drift.ncols() != n {
+            return Err(Error::DimensionMismatch {
+                what: "drift matrix F columns",
+                expected: n,
+                got: drift.ncols(),
+            });
+        }
+        if input.nrows() != n {
+            return Err(Error::DimensionMismatch {
+                what: "input matrix B rows",
+                expected: n,
+                got: input.nrows(),
+            });
+        }
+        let m = input.ncols();
+        if m == 0 {
+            return Err(Error::Empty { what: "input" });
+        }
+        check_vector("drift matrix F", drift.as_slice(), n * n)?;
+        check_vector("input matrix B", input.as_slice(), n * m)?;
+        let max_order = n.min(MAX_RELATIVE_DEGREE);
+        let mut out = Self {
+            state_dim: n,
+            input_dim: m,
+            relative_degrees: Vec::with_capacity(constraints.len()),
+            gammas: Vec::with_capacity(constraints.len()),
+            offsets: Vec::with_capacity(constraints.len()),
+            lie_rows: Vec::new(),
+            row_start: Vec::with_capacity(constraints.len()),
+            a_rows: Vec::with_capacity(constraints.len() * m),
+        };
+        for (i, constraint) in constraints.iter().enumerate() {
+            check_vector("constraint normal", &constraint.normal, n)?;
+            if !constraint.offset.is_finite() {
+                return Err(Error::NonFinite {
+                    what: "constraint offset",
+                    index: i,
+                    value: constraint.offset,
+                });
+            }
+            if !(constraint.gamma < 0.0 && constraint.gamma.is_finite()) {
+                return Err(Error::InvalidGamma {
+                    constraint: i,
+                    gamma: constraint.gamma,
+                });
+            }
+            let mut row = DVector::from_column_slice(&constraint.normal);
+            let mut rows = vec![row.clone()];
+            let mut found = None;
+            for r in 1..=max_order {
+                let a = input.tr_mul(&row);
+                if a.amax() > tolerance {
+                    found = Some((r, a));
+                    break;
+                }
+                row = drift.tr_mul(&row);
+                rows.push(row.clone());
+            }
+            let Some((r, a)) = found else {
+                return Err(Error::RelativeDegreeNotFound {
+                    constraint: i,
+                    max_order,
+                    tolerance,
+                });
+            };
+            // rows holds c^T F^j for j = 0..r-1; append c^T F^r for b.
+            rows.push(drift.tr_mul(&row));
+            out.row_start.push(out.lie_rows.len());
+            for row in &rows {
+                out.lie_rows.extend_from_slice(row.as_slice());
+            }
+            out.relative_degrees.push(r);
+            out.gammas.push(constraint.gamma);
+            out.offsets.push(constraint.offset);
+            out.a_rows.extend_from_slice(a.as_slice());
+        }
+        Ok(out)
+    }
+
+    /// The paper's case: `M q'' = u`, state `x = (q, q')`, planes
+    /// `n_i^T q + c_i <= 0`, so `r_i = 2`, `a_i = M^-1 n_i`, `b_i = 0`.
+    ///
+    /// Also checks that the planes admit some position (Assumption 2).
+    ///
+    /// # Errors
+    /// [`Error::InvalidModel`] unless `M` is symmetric positive definite;
+    /// [`Error::EmptyAdmissibleSet`] when no `q` satisfies every plane; and the
+    /// errors of [`LinearConstraints::new`].
+    pub fn mechanical(mass: &DMatrix<f64>, planes: &[LinearConstraint]) -> Result<Self, Error> {
+        let p = mass.nrows();
+        if p == 0 {
+            return Err(Error::Empty { what: "state" });
+        }
+        if mass.ncols() != p {
+            return Err(Error::DimensionMismatch {
+                what: "mass matrix columns",
+                expected: p,
+                got: mass.ncols(),
+            });
+        }
+        check_vector("mass matrix", mass.as_slice(), p * p)?;
+        let symmetric = (0..p).all(|i| {
+            (0..i).all(|j| (mass[(i, j)] - mass[(j, i)]).abs() <= 1e-12 * mass.amax())
+        });
+        let Some(inverse) = mass.clone().cholesky().map(|c| c.inverse()).filter(|_| symmetric)
+        else {
+            return Err(Error::InvalidModel {
+                what: "mass matrix",
+                reason: "must be symmetric positive definite",
+            });
+        };
+        let mut drift = DMatrix::zeros(2 * p, 2 * p);
+        drift.view_mut((0, p), (p, p)).fill_with_identity();
+        let mut input = DMatrix::zeros(2 * p, p);
+        input.view_mut((p, 0), (p, p)).copy_from(&inverse);
+        let mut lifted = Vec::with_capacity(planes.len());
+        for plane in planes {
+            if plane.normal.len() != p {
+                return Err(Error::DimensionMismatch {
+                    what: "plane normal",
+                    expected: p,
+                    got: plane.normal.len(),
+                });
+            }
+            check_vector("plane normal", &plane.normal, p)?;
+            if plane.normal.iter().all(|&v| v == 0.0) {
+                return Err(Error::InvalidModel {
+                    what: "plane normal",
+                    reason: "must not be zero",
+                });
+            }
+            let mut normal = plane.normal.clone();
+            normal.resize(2 * p, 0.0);
+            lifted.push(LinearConstraint::new(normal, plane.offset, plane.gamma));
+        }
+        let model = Self::new(&drift, &input, &lifted)?;
+        if admissible_set_is_empty(p, planes) {
+            return Err(Error::EmptyAdmissibleSet);
+        }
+        Ok(model)
+    }
+
+    /// Normal `c_i` of constraint `i` in state space (for condition (37)).
+    pub fn state_normal(&self, i: usize) -> &[f64] {
+        let start = self.row_start[i];
+        &self.lie_rows[start..start + self.state_dim]
+    }
+
+    /// Offset `d_i` of constraint `i`.
+    pub fn offset(&self, i: usize) -> f64 {
+        self.offsets[i]
+    }
+
+    /// Number of constraints.
+    pub fn len(&self) -> usize {
+        self.relative_degrees.len()
+    }
+
+    /// Always false: construction rejects empty sets.
+    pub fn is_empty(&self) -> bool {
+        self.relative_degrees.is_empty()
+    }
+}
+
+impl ConstraintModel for LinearConstraints {
+    fn state_dim(&self) -> usize {
+        self.state_dim
+    }
+
+    fn input_dim(&self) -> usize {
+        self.input_dim
+    }
+
+    fn relative_degrees(&self) -> &[usize] {
+        &self.relative_degrees
+    }
+
+    fn gammas(&self) -> &[f64] {
+        &self.gammas
+    }
+
+    fn evaluate(&self, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
+        check_vector("state", x, self.state_dim)?;
+        let n = self.state_dim;
+        let m = self.input_dim;
+        for i in 0..self.len() {
+            let r = self.relative_degrees[i];
+            let rows = &self.lie_rows[self.row_start[i]..self.row_start[i] + (r + 1) * n];
+            let (xi, a, b) = out.row_mut(i);
+            for (j, xij) in xi.iter_mut().enumerate() {
+                *xij = dot(&rows[j * n..(j + 1) * n], x);
+            }
+            xi[0] += self.offsets[i];
+            a.copy_from_slice(&self.a_rows[i * m..(i + 1) * m]);
+            *b = dot(&rows[r * n..(r + 1) * n], x);
+        }
+        Ok(())
+    }
+}
+
+/// Whether no `q` satisfies `n_i^T q + c_i <= 0` for all planes: a feasibility LP
+/// (zero objective) solved with Clarabel; primal infeasibility is the certificate.
+fn admissible_set_is_empty(dim: usize, planes: &[LinearConstraint]) -> bool {
+    let rows = planes.len();
+    let mut colptr = vec![0];
+    let mut rowval = Vec::new();
+    let mut nzval = Vec::new();
+    for j in 0..dim {
+        for (row, plane) in planes.iter().enumerate() {
+            if plane.normal[j] != 0.0 {
+                rowval.push(row);
+                nzval.push(plane.normal[j]);
+            }
+        }
+        colptr.push(rowval.len());
+    }
+    let a = CscMatrix::new(rows, dim, colptr, rowval, nzval);
+    let b: Vec<f64> = planes.iter().map(|p| -p.offset).collect();
+    let p = CscMatrix::zeros((dim, dim));
+    let q = vec![0.0; dim];
+    let cones: [SupportedConeT<f64>; 1] = [NonnegativeConeT(rows)];
+    let settings = DefaultSettings {
+        verbose: false,
+        ..DefaultSettings::default()
+    };
+    match DefaultSolver::new(&p, &q, &a, &b, &cones, settings) {
+        Ok(mut solver) => {
+            solver.solve();
+            matches!(
+                solver.solution.status,
+                SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible
+            )
+        }
+        Err(_) => false,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper_model() -> LinearConstraints {
+        let mass = DMatrix::from_diagonal_element(3, 3, 15.0);
+        let planes = [
+            LinearConstraint::new(vec![-1.0, 0.0, 0.0], 0.57, -18.0),
+            LinearConstraint::new(vec![0.86, 1.0, 0.0], -1.0, -18.0),
+        ];
+        LinearConstraints::mechanical(&mass, &planes).unwrap()
+    }
+
+    #[test]
+    fn mechanical_planes_have_relative_degree_two_and_a_equal_minv_n() {
+        let model = paper_model();
+        assert_eq!(model.relative_degrees(), &[2, 2]);
+        let mut out = model.outputs().unwrap();
+        let x = [0.6, 0.2, 0.0, 0.1, -0.3, 0.0];
+        model.evaluate(&x, &mut out).unwrap();
+        assert!((out.xi(1)[0] - (0.86 * 0.6 + 0.2 - 1.0)).abs() < 1e-15);
+        assert!((out.xi(1)[1] - (0.86 * 0.1 - 0.3)).abs() < 1e-15);
+        assert!((out.a(1)[0] - 0.86 / 15.0).abs() < 1e-15);
+        assert_eq!(out.b(1), 0.0);
+        assert!((out.xi(0)[0] - (-0.6 + 0.57)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn contradictory_planes_are_rejected() {
+        let mass = DMatrix::identity(2, 2);
+        let planes = [
+            LinearConstraint::new(vec![1.0, 0.0], -1.0, -1.0), // q1 <= 1
+            LinearConstraint::new(vec![-1.0, 0.0], 2.0, -1.0), // q1 >= 2
+        ];
+        assert_eq!(
+            LinearConstraints::mechanical(&mass, &planes).unwrap_err(),
+            Error::EmptyAdmissibleSet
+        );
+    }
+
+    #[test]
+    fn relative_degree_of_a_chain_of_integrators() {
+        // x1' = x2, x2' = x3, x3' = u; h = x1 has r = 3.
+        let mut f = DMatrix::zeros(3, 3);
+        f[(0, 1)] = 1.0;
+        f[(1, 2)] = 1.0;
+        let mut b = DMatrix::zeros(3, 1);
+        b[(2, 0)] = 1.0;
+        let model =
+            LinearConstraints::new(&f, &b, &[LinearConstraint::new(vec![1.0, 0.0, 0.0], -1.0, -2.0)])
+                .unwrap();
+        assert_eq!(model.relative_degrees(), &[3]);
+        let unreachable = LinearConstraints::new(
+            &DMatrix::zeros(3, 3),
+            &b,
+            &[LinearConstraint::new(vec![1.0, 0.0, 0.0], -1.0, -2.0)],
+        );
+        assert!(matches!(
+            unreachable,
+            Err(Error::RelativeDegreeNotFound { constraint: 0, .. })
+        ));
+    }
+}

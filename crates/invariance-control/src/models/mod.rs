@@ -1,0 +1,17 @@
+//! Three ways to describe constraints, all implementing
+//! [`ConstraintModel`](crate::outputs::ConstraintModel):
+//!
+//! * [`analytic`]: the user supplies `xi_i`, `a_i`, `b_i` directly (fastest);
+//! * [`autodiff`]: the user writes `f`, `G`, `h` once as generic functions; Lie
+//!   derivatives come from forward automatic differentiation (`num-dual`) and the
+//!   relative degree is found at construction;
+//! * [`linear`]: linear output constraints `h = c^T x + d` on linear plants, with
+//!   the ready-made case of second-order mechanical systems `M q'' = u`.
+
+pub mod analytic;
+pub mod autodiff;
+pub mod linear;
+
+/// Default threshold on `max_k |a_ik|` below which a candidate relative degree is
+/// rejected: `a_i = L_G L_f^(r-1) h_i` counts as zero.
+pub const DEFAULT_RELATIVE_DEGREE_TOLERANCE: f64 = 1e-10;

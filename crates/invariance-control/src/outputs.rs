@@ -1,0 +1,250 @@
+//! The problem description every law reads: per constraint `i`, its output state
+//! `xi_i = (y_i, ..., y_i^(r_i - 1))`, the row `a_i(x)` and the scalar `b_i(x)` of the
+//! pseudo input `z_i = a_i^T u + b_i` (SPEC 1, equation (8)), and its controller
+//! parameter `gamma_i < 0`.
+//!
+//! A [`ConstraintModel`] fills a [`ConstraintOutputs`] from the plant state at every
+//! sample; a user with their own derivatives can also fill it directly and call a
+//! law on it.
+
+use crate::error::Error;
+use crate::polynomial::MAX_RELATIVE_DEGREE;
+
+/// Evaluated constraint outputs at one sample: buffers sized once, refilled in place.
+#[derive(Clone, Debug)]
+pub struct ConstraintOutputs {
+    input_dim: usize,
+    relative_degree: Vec<usize>,
+    /// `offset[i]..offset[i+1]` is the slice of `xi` belonging to constraint `i`.
+    offset: Vec<usize>,
+    gamma: Vec<f64>,
+    xi: Vec<f64>,
+    /// Rows `a_i^T`, row-major, `len() x input_dim`.
+    a: Vec<f64>,
+    b: Vec<f64>,
+}
+
+impl ConstraintOutputs {
+    /// Buffers for constraints of the given relative degrees and parameters `gamma`,
+    /// on a plant with `input_dim` inputs. All values start at zero.
+    ///
+    /// # Errors
+    /// [`Error::Empty`] without constraints or inputs, [`Error::DimensionMismatch`]
+    /// when the two slices differ in length, [`Error::InvalidRelativeDegree`] outside
+    /// `1..=MAX_RELATIVE_DEGREE`, [`Error::InvalidGamma`] unless `gamma_i < 0` finite.
+    pub fn new(input_dim: usize, relative_degrees: &[usize], gammas: &[f64]) -> Result<Self, Error> {
+        if input_dim == 0 {
+            return Err(Error::Empty { what: "input" });
+        }
+        if relative_degrees.is_empty() {
+            return Err(Error::Empty {
+                what: "constraint set",
+            });
+        }
+        if gammas.len() != relative_degrees.len() {
+            return Err(Error::DimensionMismatch {
+                what: "gammas",
+                expected: relative_degrees.len(),
+                got: gammas.len(),
+            });
+        }
+        let mut offset = Vec::with_capacity(relative_degrees.len() + 1);
+        offset.push(0);
+        for (constraint, (&r, &gamma)) in relative_degrees.iter().zip(gammas).enumerate() {
+            if r == 0 || r > MAX_RELATIVE_DEGREE {
+                return Err(Error::InvalidRelativeDegree {
+                    constraint,
+                    relative_degree: r,
+                    max: MAX_RELATIVE_DEGREE,
+                });
+            }
+            validate_gamma(constraint, gamma)?;
+            offset.push(offset[constraint] + r);
+        }
+        let l = relative_degrees.len();
+        Ok(Self {
+            input_dim,
+            relative_degree: relative_degrees.to_vec(),
+            xi: vec![0.0; offset[l]],
+            offset,
+            gamma: gammas.to_vec(),
+            a: vec![0.0; l * input_dim],
+            b: vec![0.0; l],
+        })
+    }
+
+    /// Number of constraints `l`.
+    pub fn len(&self) -> usize {
+        self.relative_degree.len()
+    }
+
+    /// Always false: a constraint set has at least one constraint.
+    pub fn is_empty(&self) -> bool {
+        self.relative_degree.is_empty()
+    }
+
+    /// Number of plant inputs `m`.
+    pub fn input_dim(&self) -> usize {
+        self.input_dim
+    }
+
+    /// Relative degree `r_i` of constraint `i`.
+    pub fn relative_degree(&self, i: usize) -> usize {
+        self.relative_degree[i]
+    }
+
+    /// All relative degrees.
+    pub fn relative_degrees(&self) -> &[usize] {
+        &self.relative_degree
+    }
+
+    /// Controller parameter `gamma_i < 0`.
+    pub fn gamma(&self, i: usize) -> f64 {
+        self.gamma[i]
+    }
+
+    /// All controller parameters.
+    pub fn gammas(&self) -> &[f64] {
+        &self.gamma
+    }
+
+    /// Replaces `gamma_i`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidGamma`] unless `gamma < 0` and finite.
+    pub fn set_gamma(&mut self, i: usize, gamma: f64) -> Result<(), Error> {
+        validate_gamma(i, gamma)?;
+        self.gamma[i] = gamma;
+        Ok(())
+    }
+
+    /// Output state `xi_i` (length `r_i`).
+    pub fn xi(&self, i: usize) -> &[f64] {
+        &self.xi[self.offset[i]..self.offset[i + 1]]
+    }
+
+    /// Row `a_i^T` of the pseudo input (length `m`).
+    pub fn a(&self, i: usize) -> &[f64] {
+        &self.a[i * self.input_dim..(i + 1) * self.input_dim]
+    }
+
+    /// Drift term `b_i` of the pseudo input.
+    pub fn b(&self, i: usize) -> f64 {
+        self.b[i]
+    }
+
+    /// Mutable access to `(xi_i, a_i, b_i)`, for models that fill the buffers.
+    pub fn row_mut(&mut self, i: usize) -> (&mut [f64], &mut [f64], &mut f64) {
+        let m = self.input_dim;
+        (
+            &mut self.xi[self.offset[i]..self.offset[i + 1]],
+            &mut self.a[i * m..(i + 1) * m],
+            &mut self.b[i],
+        )
+    }
+
+    /// The pseudo input `z_i = a_i^T u + b_i` (8).
+    pub fn pseudo_input(&self, i: usize, u: &[f64]) -> f64 {
+        dot(self.a(i), u) + self.b[i]
+    }
+
+    /// Checks every stored value is finite.
+    ///
+    /// # Errors
+    /// [`Error::NonFiniteModel`] naming the constraint and the quantity.
+    pub fn validate(&self) -> Result<(), Error> {
+        for i in 0..self.len() {
+            let what = if !all_finite(self.xi(i)) {
+                "xi"
+            } else if !all_finite(self.a(i)) {
+                "a"
+            } else if !self.b[i].is_finite() {
+                "b"
+            } else {
+                continue;
+            };
+            return Err(Error::NonFiniteModel {
+                constraint: i,
+                what,
+            });
+        }
+        Ok(())
+    }
+}
+
+fn validate_gamma(constraint: usize, gamma: f64) -> Result<(), Error> {
+    if gamma < 0.0 && gamma.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::InvalidGamma { constraint, gamma })
+    }
+}
+
+/// A source of [`ConstraintOutputs`] from the plant state: analytic, automatic
+/// differentiation, or ready-made linear constraints (see [`crate::models`]).
+pub trait ConstraintModel {
+    /// Dimension `n` of the plant state.
+    fn state_dim(&self) -> usize;
+    /// Number `m` of plant inputs.
+    fn input_dim(&self) -> usize;
+    /// Relative degree `r_i` of every constraint.
+    fn relative_degrees(&self) -> &[usize];
+    /// Controller parameter `gamma_i` of every constraint.
+    fn gammas(&self) -> &[f64];
+    /// Fills `out` at state `x`. Must not allocate.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] for a state of the wrong length; models may also
+    /// report non-finite results.
+    fn evaluate(&self, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error>;
+
+    /// Buffers sized for this model.
+    ///
+    /// # Errors
+    /// As [`ConstraintOutputs::new`].
+    fn outputs(&self) -> Result<ConstraintOutputs, Error> {
+        ConstraintOutputs::new(self.input_dim(), self.relative_degrees(), self.gammas())
+    }
+}
+
+/// Checks a slice's length and finiteness: the validation every entry point shares.
+///
+/// # Errors
+/// [`Error::DimensionMismatch`] or [`Error::NonFinite`].
+pub fn check_vector(what: &'static str, v: &[f64], expected: usize) -> Result<(), Error> {
+    if v.len() != expected {
+        return Err(Error::DimensionMismatch {
+            what,
+            expected,
+            got: v.len(),
+        });
+    }
+    match v.iter().position(|x| !x.is_finite()) {
+        Some(index) => Err(Error::NonFinite {
+            what,
+            index,
+            value: v[index],
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Checks `T_A > 0` and finite.
+///
+/// # Errors
+/// [`Error::InvalidSamplingInterval`].
+pub fn check_sampling_interval(sampling_interval: f64) -> Result<(), Error> {
+    if sampling_interval > 0.0 && sampling_interval.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::InvalidSamplingInterval { sampling_interval })
+    }
+}
+
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn all_finite(v: &[f64]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
