@@ -173,10 +173,7 @@ fn quadratic_program(
         colptr.push(rowval.len());
     }
     let a = CscMatrix::new(k, m, colptr, rowval, nzval);
-    let b: Vec<f64> = active
-        .iter()
-        .map(|&i| targets[i] - outputs.b(i))
-        .collect();
+    let b: Vec<f64> = active.iter().map(|&i| targets[i] - outputs.b(i)).collect();
     let cones: [SupportedConeT<f64>; 1] = [NonnegativeConeT(k)];
     let settings = DefaultSettings {
         verbose: false,

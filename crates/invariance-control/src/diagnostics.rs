@@ -23,7 +23,9 @@ pub struct ConditionCheck {
 }
 
 fn stack_active_rows(outputs: &ConstraintOutputs, active: &[usize]) -> DMatrix<f64> {
-    DMatrix::from_fn(active.len(), outputs.input_dim(), |p, j| outputs.a(active[p])[j])
+    DMatrix::from_fn(active.len(), outputs.input_dim(), |p, j| {
+        outputs.a(active[p])[j]
+    })
 }
 
 /// Condition (29): element-wise `dV/de * dy_out/dx * G(x) * A_K^+(x) >= 0`.
@@ -50,7 +52,11 @@ pub fn stability_condition(
             got: input_matrix.ncols(),
         });
     }
-    check_vector("input matrix G", input_matrix.as_slice(), n * outputs.input_dim())?;
+    check_vector(
+        "input matrix G",
+        input_matrix.as_slice(),
+        n * outputs.input_dim(),
+    )?;
     let active = report.active();
     if active.is_empty() {
         return Ok(ConditionCheck {
@@ -112,7 +118,5 @@ pub fn invariance_condition(
 /// `sign * v >= -tol` for every value.
 fn signs_hold(values: &[f64], sign: f64) -> bool {
     let scale = values.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
-    values
-        .iter()
-        .all(|&v| sign * v >= -SIGN_TOLERANCE * scale)
+    values.iter().all(|&v| sign * v >= -SIGN_TOLERANCE * scale)
 }

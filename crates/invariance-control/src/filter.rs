@@ -41,7 +41,12 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
     ///
     /// # Errors
     /// Wrong dimensions, non-finite inputs or model values, `T_A <= 0`.
-    pub fn step(&mut self, x: &[f64], u_no: &[f64], sampling_interval: f64) -> Result<&[f64], Error> {
+    pub fn step(
+        &mut self,
+        x: &[f64],
+        u_no: &[f64],
+        sampling_interval: f64,
+    ) -> Result<&[f64], Error> {
         self.model.evaluate(x, &mut self.outputs)?;
         self.law.correct(
             &self.outputs,

@@ -32,7 +32,11 @@ impl ConstraintOutputs {
     /// [`Error::Empty`] without constraints or inputs, [`Error::DimensionMismatch`]
     /// when the two slices differ in length, [`Error::InvalidRelativeDegree`] outside
     /// `1..=MAX_RELATIVE_DEGREE`, [`Error::InvalidGamma`] unless `gamma_i < 0` finite.
-    pub fn new(input_dim: usize, relative_degrees: &[usize], gammas: &[f64]) -> Result<Self, Error> {
+    pub fn new(
+        input_dim: usize,
+        relative_degrees: &[usize],
+        gammas: &[f64],
+    ) -> Result<Self, Error> {
         if input_dim == 0 {
             return Err(Error::Empty { what: "input" });
         }
@@ -204,6 +208,28 @@ pub trait ConstraintModel {
     /// As [`ConstraintOutputs::new`].
     fn outputs(&self) -> Result<ConstraintOutputs, Error> {
         ConstraintOutputs::new(self.input_dim(), self.relative_degrees(), self.gammas())
+    }
+}
+
+impl<M: ConstraintModel + ?Sized> ConstraintModel for Box<M> {
+    fn state_dim(&self) -> usize {
+        (**self).state_dim()
+    }
+
+    fn input_dim(&self) -> usize {
+        (**self).input_dim()
+    }
+
+    fn relative_degrees(&self) -> &[usize] {
+        (**self).relative_degrees()
+    }
+
+    fn gammas(&self) -> &[f64] {
+        (**self).gammas()
+    }
+
+    fn evaluate(&self, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
+        (**self).evaluate(x, out)
     }
 }
 

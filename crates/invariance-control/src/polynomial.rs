@@ -106,7 +106,7 @@ impl Poly {
     /// All real roots in the open interval `(lo, hi)`, sorted, each once.
     pub(crate) fn roots_in(&self, lo: f64, hi: f64) -> Roots {
         let mut out = Roots::new();
-        if !(lo < hi) {
+        if lo >= hi || lo.is_nan() || hi.is_nan() {
             return out;
         }
         let Some(degree) = self.degree() else {
@@ -126,11 +126,7 @@ impl Poly {
                 if disc >= 0.0 {
                     // Stable form: no cancellation between -b and the square root.
                     let q = -0.5 * (b + b.signum() * disc.sqrt());
-                    let (mut r1, mut r2) = if q != 0.0 {
-                        (q / a, c / q)
-                    } else {
-                        (0.0, 0.0)
-                    };
+                    let (mut r1, mut r2) = if q != 0.0 { (q / a, c / q) } else { (0.0, 0.0) };
                     if r1 > r2 {
                         std::mem::swap(&mut r1, &mut r2);
                     }
@@ -155,8 +151,7 @@ impl Poly {
                     let f_right = self.eval(right);
                     if k < critical.len && f_right == 0.0 {
                         out.push(right);
-                    } else if (f_left < 0.0 && f_right > 0.0) || (f_left > 0.0 && f_right < 0.0)
-                    {
+                    } else if (f_left < 0.0 && f_right > 0.0) || (f_left > 0.0 && f_right < 0.0) {
                         out.push(self.bisect(left, right, f_left));
                     }
                     left = right;

@@ -176,6 +176,23 @@ pub trait CorrectiveLaw: Send + Sync {
     ) -> Result<(), Error>;
 }
 
+impl<L: CorrectiveLaw + ?Sized> CorrectiveLaw for Box<L> {
+    fn name(&self) -> &'static str {
+        (**self).name()
+    }
+
+    fn correct(
+        &self,
+        outputs: &ConstraintOutputs,
+        u_no: &[f64],
+        sampling_interval: f64,
+        workspace: &mut Workspace,
+        u: &mut [f64],
+    ) -> Result<(), Error> {
+        (**self).correct(outputs, u_no, sampling_interval, workspace, u)
+    }
+}
+
 /// How a law assigns a target to one constraint given its candidate pseudo input.
 pub(crate) trait TargetRule {
     /// `Some((case, z_c))` if constraint `i` needs a correction at candidate `z`.

@@ -16,9 +16,7 @@
 
 use super::{active_set_step, Case, CorrectiveLaw, TargetRule, Workspace};
 use crate::error::Error;
-use crate::invariance_function::{
-    invariance_function, max_over_interval, taylor_step, z_c1, z_c2,
-};
+use crate::invariance_function::{invariance_function, max_over_interval, taylor_step, z_c1, z_c2};
 use crate::outputs::ConstraintOutputs;
 use crate::polynomial::MAX_RELATIVE_DEGREE;
 

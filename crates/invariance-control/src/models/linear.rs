@@ -194,10 +194,13 @@ impl LinearConstraints {
             });
         }
         check_vector("mass matrix", mass.as_slice(), p * p)?;
-        let symmetric = (0..p).all(|i| {
-            (0..i).all(|j| (mass[(i, j)] - mass[(j, i)]).abs() <= 1e-12 * mass.amax())
-        });
-        let Some(inverse) = mass.clone().cholesky().map(|c| c.inverse()).filter(|_| symmetric)
+        let symmetric = (0..p)
+            .all(|i| (0..i).all(|j| (mass[(i, j)] - mass[(j, i)]).abs() <= 1e-12 * mass.amax()));
+        let Some(inverse) = mass
+            .clone()
+            .cholesky()
+            .map(|c| c.inverse())
+            .filter(|_| symmetric)
         else {
             return Err(Error::InvalidModel {
                 what: "mass matrix",
@@ -378,9 +381,12 @@ mod tests {
         f[(1, 2)] = 1.0;
         let mut b = DMatrix::zeros(3, 1);
         b[(2, 0)] = 1.0;
-        let model =
-            LinearConstraints::new(&f, &b, &[LinearConstraint::new(vec![1.0, 0.0, 0.0], -1.0, -2.0)])
-                .unwrap();
+        let model = LinearConstraints::new(
+            &f,
+            &b,
+            &[LinearConstraint::new(vec![1.0, 0.0, 0.0], -1.0, -2.0)],
+        )
+        .unwrap();
         assert_eq!(model.relative_degrees(), &[3]);
         let unreachable = LinearConstraints::new(
             &DMatrix::zeros(3, 3),
