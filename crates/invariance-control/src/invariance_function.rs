@@ -180,7 +180,7 @@ pub fn z_c2(xi: &[f64], t: f64) -> f64 {
         1 => return -xi[0] / t,
         2 => {
             let (y, dy) = (xi[0], xi[1]);
-            return (-dy / t).min(-2.0 * (y + t * dy) / (t * t));
+            return settle_last_derivative(dy, t, (-dy / t).min(-2.0 * (y + t * dy) / (t * t)));
         }
         _ => {}
     }
@@ -210,11 +210,28 @@ pub fn z_c2(xi: &[f64], t: f64) -> f64 {
     let ratio = |s: f64| -q.eval(s) / d.eval(s);
     let at_zero = ratio(0.0);
     let at_infinity = -xi[r - 1] / t;
-    numerator
+    let bound = numerator
         .roots_in(0.0, numerator.root_bound())
         .as_slice()
         .iter()
-        .fold(at_zero.min(at_infinity), |best, &s| best.min(ratio(s)))
+        .fold(at_zero.min(at_infinity), |best, &s| best.min(ratio(s)));
+    settle_last_derivative(xi[r - 1], t, bound)
+}
+
+/// Where the limit `-y^(r-1)/t` is the binding part of `z_c2`, the last derivative
+/// after the step is zero in exact arithmetic; rounding may leave it at `+1e-17`,
+/// which makes `Phi(., 0) = +inf`. Step `zeta` down until the last derivative of
+/// the Taylor step (computed with the same operations as [`taylor_step`]) is
+/// non-positive.
+fn settle_last_derivative(last: f64, t: f64, mut zeta: f64) -> f64 {
+    for _ in 0..8 {
+        let after = zeta * t + last;
+        if after <= 0.0 || !after.is_finite() {
+            break;
+        }
+        zeta = (zeta - after / t).next_down();
+    }
+    zeta
 }
 
 #[cfg(test)]
