@@ -15,12 +15,15 @@
 //! invariance function is `Phi(xi, gamma) = max_{s>=0} p(s; xi, gamma)` (9), and the
 //! invariant set is `{x : Phi_i <= 0 for all i}` (7). See [`invariance_function`].
 //!
-//! Three laws implement [`CorrectiveLaw`]:
+//! Four laws implement [`CorrectiveLaw`]:
 //! * [`StandardLaw`]: standard invariance control (13)(17)(18), the baseline;
 //! * [`EulerLookAheadLaw`]: a reconstruction of the earlier chattering reduction [9];
 //! * [`ChatteringReductionLaw`]: the novel law (26) with the iterative active set
 //!   (28), which keeps the continuous output non-positive between samples
-//!   (Proposition 2).
+//!   (Proposition 2);
+//! * [`CbfQpLaw`]: for comparison, a control barrier function QP filter with the
+//!   exponential (high-order) barrier condition on the pseudo input, solved by
+//!   Clarabel at every sample: the optimisation-based baseline.
 //!
 //! Active constraints are combined by corrective control (17),
 //! `u = u_no + A_K^+ (z_c,K - z_no,K)`; where more constraints are active than
@@ -68,6 +71,7 @@ pub use filter::InvarianceFilter;
 pub use invariance_function::{
     invariance_function, max_over_interval, prediction_polynomial, taylor_step, z_c1, z_c2,
 };
+pub use laws::cbf_qp::{barrier_bound, barrier_gains, CbfQpLaw};
 pub use laws::euler::EulerLookAheadLaw;
 pub use laws::novel::{corrective_pseudo_input, ChatteringReductionLaw};
 pub use laws::standard::StandardLaw;

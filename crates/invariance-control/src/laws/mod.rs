@@ -6,6 +6,7 @@
 //! One file per law: [`standard`] (SPEC 3), [`euler`] (SPEC 5, a reconstruction),
 //! [`novel`] (SPEC 4, the chattering-reduction law).
 
+pub mod cbf_qp;
 pub mod euler;
 pub mod novel;
 pub mod standard;
