@@ -157,7 +157,8 @@ fn count_allocations(model: impl ConstraintModel, law: impl CorrectiveLaw) -> (u
 
 #[test]
 fn control_steps_do_not_allocate() {
-    let cases: Vec<(&str, Box<dyn Fn() -> (usize, usize)>)> = vec![
+    type Run = Box<dyn Fn() -> (usize, usize)>;
+    let cases: Vec<(&str, Run)> = vec![
         (
             "linear/novel",
             Box::new(|| count_allocations(linear(), ChatteringReductionLaw::new())),
