@@ -120,3 +120,82 @@ fn signs_hold(values: &[f64], sign: f64) -> bool {
     let scale = values.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
     values.iter().all(|&v| sign * v >= -SIGN_TOLERANCE * scale)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::laws::{CorrectiveLaw, Workspace};
+    use crate::models::linear::LinearConstraint;
+    use crate::outputs::ConstraintModel;
+    use crate::ChatteringReductionLaw;
+
+    /// The paper's robot at 1 um from the wall `x1 <= 0.70` and the plane
+    /// `x1 - x2 <= 0.30` (normal (1, -1)), pushed into both.
+    fn corner(planes: &[LinearConstraint]) -> (LinearConstraints, ConstraintOutputs, Workspace) {
+        let model =
+            LinearConstraints::mechanical(&DMatrix::from_diagonal_element(3, 3, 15.0), planes)
+                .unwrap();
+        let mut outputs = model.outputs().unwrap();
+        model
+            .evaluate(&[0.699999, 0.4, 0.0, 0.0, 0.0, 0.0], &mut outputs)
+            .unwrap();
+        let mut workspace = Workspace::new(&outputs);
+        let mut u = [0.0; 3];
+        ChatteringReductionLaw::new()
+            .correct(&outputs, &[100.0, -50.0, 0.0], 1e-3, &mut workspace, &mut u)
+            .unwrap();
+        (model, outputs, workspace)
+    }
+
+    fn wall() -> LinearConstraint {
+        LinearConstraint::new(vec![1.0, 0.0, 0.0], -0.70, -18.0)
+    }
+
+    #[test]
+    fn stability_condition_is_the_velocity_error_along_the_wall_normal() {
+        let (_, outputs, workspace) = corner(&[wall()]);
+        assert_eq!(workspace.report().active(), &[0]);
+        // G = [0; M^-1], a = (1/15, 0, 0), A^+ = (15, 0, 0)^T, so w G A^+ = w_4.
+        let mut g = DMatrix::zeros(6, 3);
+        g.view_mut((3, 0), (3, 3)).fill_diagonal(1.0 / 15.0);
+        let ok = stability_condition(
+            &[0.3, 0.0, 0.0, 2.0, 1.0, 0.0],
+            &g,
+            &outputs,
+            workspace.report(),
+        )
+        .unwrap();
+        assert!((ok.values[0] - 2.0).abs() < 1e-12 && ok.holds);
+        let bad = stability_condition(
+            &[0.0, 0.0, 0.0, -2.0, 1.0, 0.0],
+            &g,
+            &outputs,
+            workspace.report(),
+        )
+        .unwrap();
+        assert!(!bad.holds);
+        assert!(matches!(
+            stability_condition(&[0.0; 5], &g, &outputs, workspace.report()),
+            Err(Error::DimensionMismatch { .. })
+        ));
+    }
+
+    #[test]
+    fn invariance_condition_in_a_corner() {
+        let plane = LinearConstraint::new(vec![1.0, -1.0, 0.0], -0.30, -18.0);
+        let (model, outputs, workspace) = corner(&[wall(), plane]);
+        assert_eq!(workspace.report().active().len(), 2);
+        let check = invariance_condition(&model, &outputs, workspace.report()).unwrap();
+        // b = 0 and every target of the novel law is <= 0 here.
+        assert!(check.holds, "{check:?}");
+        assert!(check.values.iter().all(|&v| v <= 0.0));
+    }
+
+    #[test]
+    fn invariance_condition_fails_for_dependent_normals() {
+        let (model, outputs, workspace) = corner(&[wall(), wall()]);
+        assert_eq!(workspace.report().active().len(), 2);
+        let check = invariance_condition(&model, &outputs, workspace.report()).unwrap();
+        assert!(!check.holds);
+    }
+}
