@@ -1,0 +1,62 @@
+//! # Sampled-data simulation of invariance control
+//!
+//! The layer between the control library (`invariance-control`, no I/O, no time
+//! stepping) and the command line: continuous plants under zero-order hold
+//! ([`plant`]), nominal controllers ([`nominal`]), reference trajectories
+//! ([`reference`]), the sampled-data loop with inter-sample constraint values
+//! ([`simulation`], SPEC 7), the metrics of SPEC 8 ([`metrics`]) and scenario
+//! files ([`scenario`]). It writes no files; `invariance-report` does.
+//!
+//! ```
+//! use invariance_sim::scenario::Scenario;
+//!
+//! let text = r#"
+//! name = "wall"
+//! sampling_interval = 0.001
+//! end_time = 0.5
+//! gamma = -18.0
+//! initial_state = [0.6, 0.0]
+//! [plant]
+//! kind = "cartesian_robot"
+//! mass = [15.0]
+//! [nominal]
+//! kind = "impedance"
+//! stiffness = [600.0]
+//! damping = [80.0]
+//! [reference]
+//! kind = "constant"
+//! position = [0.8]
+//! [[constraint]]
+//! kind = "plane"
+//! normal = [1.0]
+//! offset = -0.70
+//! [[variant]]
+//! name = "base"
+//! [[law]]
+//! kind = "novel"
+//! "#;
+//! let scenario = Scenario::from_toml(text, "wall.toml")?;
+//! let simulation = scenario.simulation()?;
+//! let variant = &scenario.variants()[0];
+//! let mut controller = scenario.controller(variant, &scenario.laws()[0])?;
+//! let monitor = scenario.constraint_model(variant)?;
+//! let trace = simulation.run(&mut controller, monitor.as_ref(), &mut |_| {})?;
+//! let metrics = trace.metrics();
+//! assert!(metrics.max_violation <= 1e-12); // the wall holds, between samples too
+//! assert!(metrics.corrective_steps > 0);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+#![deny(missing_docs)]
+
+pub mod error;
+pub mod metrics;
+pub mod nominal;
+pub mod plant;
+pub mod reference;
+pub mod scenario;
+pub mod simulation;
+
+pub use error::{ScenarioError, SimError};
+pub use metrics::Metrics;
+pub use scenario::{LawSpec, Scenario, Variant};
+pub use simulation::{Controller, Simulation, Trace};

@@ -1,0 +1,161 @@
+//! The metrics of SPEC 8, computed from a run's series, so that runs compare across
+//! laws, tools and implementations. Each function takes the plain series and is
+//! tested on a hand-made one.
+
+use serde::Serialize;
+
+/// Threshold on `||u_k - u_no,k||_inf` above which sample `k` counts as corrective.
+pub const CORRECTIVE_THRESHOLD: f64 = 1e-9;
+
+/// All metrics of one run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Metrics {
+    /// Max over constraints, samples and inter-sample points of `max(0, h_i)`.
+    pub max_violation: f64,
+    /// Samples with `||u_k - u_no,k||_inf > 1e-9`.
+    pub corrective_steps: usize,
+    /// Samples `k >= 1` whose corrective flag differs from sample `k - 1`.
+    pub switches: usize,
+    /// `sum_{k>=1} ||u_k - u_{k-1}||_1`.
+    pub total_variation_u: f64,
+    /// Root mean square of `||y_out(t_{k+1}) - y_des(t_{k+1})||`.
+    pub rms_tracking: f64,
+    /// Median controller time per step, seconds.
+    pub step_time_median_s: f64,
+    /// 99th percentile of the controller time per step, seconds.
+    pub step_time_p99_s: f64,
+    /// Largest controller time per step, seconds.
+    pub step_time_max_s: f64,
+}
+
+/// `max(0, max_j v_j)` over all constraint values given (samples and inter-sample
+/// points alike). NaN counts as an infinite violation.
+pub fn max_violation(values: &[f64]) -> f64 {
+    values.iter().fold(0.0, |acc: f64, &h| {
+        if h.is_nan() {
+            f64::INFINITY
+        } else {
+            acc.max(h)
+        }
+    })
+}
+
+/// The corrective flag of each sample: `||u_k - u_no,k||_inf > 1e-9`. `u` and
+/// `u_no` hold `m` entries per sample, row after row.
+pub fn corrective_flags(u: &[f64], u_no: &[f64], m: usize) -> Vec<bool> {
+    u.chunks_exact(m)
+        .zip(u_no.chunks_exact(m))
+        .map(|(a, b)| {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max)
+                > CORRECTIVE_THRESHOLD
+        })
+        .collect()
+}
+
+/// Number of corrective samples.
+pub fn corrective_steps(flags: &[bool]) -> usize {
+    flags.iter().filter(|&&f| f).count()
+}
+
+/// Number of samples `k >= 1` whose flag differs from sample `k - 1`.
+pub fn switches(flags: &[bool]) -> usize {
+    flags.windows(2).filter(|w| w[0] != w[1]).count()
+}
+
+/// `sum_{k>=1} ||u_k - u_{k-1}||_1` for `m` inputs per sample.
+pub fn total_variation(u: &[f64], m: usize) -> f64 {
+    u.chunks_exact(m)
+        .zip(u.chunks_exact(m).skip(1))
+        .map(|(a, b)| a.iter().zip(b).map(|(x, y)| (y - x).abs()).sum::<f64>())
+        .sum()
+}
+
+/// Root mean square of the Euclidean norms of the rows of `errors` (`p` entries
+/// per row); 0 for no rows.
+pub fn rms_norm(errors: &[f64], p: usize) -> f64 {
+    let rows = errors.len() / p;
+    if rows == 0 {
+        return 0.0;
+    }
+    let sum: f64 = errors.iter().map(|e| e * e).sum();
+    (sum / rows as f64).sqrt()
+}
+
+/// Median, 99th percentile and maximum of `times` (nearest-rank percentiles on
+/// the sorted values; the median of an even count is the mean of the two middle
+/// values). Zeros for no values.
+pub fn timing_statistics(times: &[f64]) -> (f64, f64, f64) {
+    if times.is_empty() {
+        return (0.0, 0.0, 0.0);
+    }
+    let mut sorted = times.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let n = sorted.len();
+    let median = if n % 2 == 1 {
+        sorted[n / 2]
+    } else {
+        0.5 * (sorted[n / 2 - 1] + sorted[n / 2])
+    };
+    // Nearest rank: the smallest value with at least 99 % of the values at or below.
+    let rank = (0.99 * n as f64).ceil() as usize;
+    let p99 = sorted[rank.clamp(1, n) - 1];
+    (median, p99, sorted[n - 1])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn max_violation_ignores_satisfied_constraints_and_flags_nan() {
+        assert_eq!(max_violation(&[-1.0, -0.5]), 0.0);
+        assert_eq!(max_violation(&[-1.0, 2e-7, 1e-7]), 2e-7);
+        assert_eq!(max_violation(&[]), 0.0);
+        assert_eq!(max_violation(&[-1.0, f64::NAN]), f64::INFINITY);
+    }
+
+    #[test]
+    fn corrective_flags_use_the_infinity_norm_and_the_threshold() {
+        let u_no = [1.0, 2.0, 1.0, 2.0, 1.0, 2.0];
+        let u = [1.0, 2.0 + 5e-10, 1.0, 2.0 + 2e-9, 0.0, 2.0];
+        assert_eq!(corrective_flags(&u, &u_no, 2), vec![false, true, true]);
+    }
+
+    #[test]
+    fn switches_count_changes_of_the_flag() {
+        let flags = [false, true, true, false, true, false, false];
+        assert_eq!(corrective_steps(&flags), 3);
+        assert_eq!(switches(&flags), 4);
+        assert_eq!(switches(&[true]), 0);
+        assert_eq!(switches(&[]), 0);
+    }
+
+    #[test]
+    fn total_variation_is_the_sum_of_one_norms_of_increments() {
+        let u = [0.0, 0.0, 1.0, -2.0, 1.0, 1.0];
+        // |1| + |-2| + |0| + |3|
+        assert_eq!(total_variation(&u, 2), 6.0);
+        assert_eq!(total_variation(&u[..2], 2), 0.0);
+    }
+
+    #[test]
+    fn rms_tracking_is_the_root_mean_square_of_norms() {
+        // Norms 5 and 0: sqrt((25 + 0) / 2).
+        let e = [3.0, 4.0, 0.0, 0.0];
+        assert!((rms_norm(&e, 2) - (12.5f64).sqrt()).abs() < 1e-15);
+        assert_eq!(rms_norm(&[], 2), 0.0);
+    }
+
+    #[test]
+    fn timing_statistics_on_a_known_series() {
+        let times: Vec<f64> = (1..=200).map(|i| i as f64).collect();
+        let (median, p99, max) = timing_statistics(&times);
+        assert_eq!(median, 100.5);
+        assert_eq!(p99, 198.0);
+        assert_eq!(max, 200.0);
+        assert_eq!(timing_statistics(&[3.0, 1.0, 2.0]), (2.0, 3.0, 3.0));
+    }
+}

@@ -1,0 +1,150 @@
+//! Nominal controllers: the command `u_no` the invariance filter passes through
+//! while no constraint is threatened.
+//!
+//! * [`Impedance`]: the impedance law (45),
+//!   `u_no = f_ext + D_p (y_des' - y_out') + K_p (y_des - y_out)`;
+//! * [`Pd`]: a PD law on the position error with damping on the velocity,
+//!   `u_no = K_p (y_des - y_out) - K_d y_out'`.
+//!
+//! Both read the mechanical state `x = (q, q')` with `y_out = q` (44). The gains
+//! are diagonal, as in Table I.
+
+use crate::reference::PiecewiseLinear;
+
+/// A nominal controller.
+pub trait NominalController: Send + Sync {
+    /// Writes `u_no` at time `t` for state `x = (q, q')` and reference position and
+    /// velocity into `u`.
+    fn command(&self, t: f64, x: &[f64], position: &[f64], velocity: &[f64], u: &mut [f64]);
+}
+
+/// The external force `f_ext(t)` of the impedance law.
+#[derive(Clone, Debug)]
+pub enum ExternalForce {
+    /// `f_ext = 0`, the paper's case.
+    Zero,
+    /// A constant force.
+    Constant(Vec<f64>),
+    /// Linear interpolation between way points, held outside them.
+    PiecewiseLinear(PiecewiseLinear),
+}
+
+impl ExternalForce {
+    /// Adds `f_ext(t)` to `u`.
+    fn add(&self, t: f64, u: &mut [f64]) {
+        match self {
+            ExternalForce::Zero => {}
+            ExternalForce::Constant(f) => {
+                for (ui, fi) in u.iter_mut().zip(f) {
+                    *ui += fi;
+                }
+            }
+            ExternalForce::PiecewiseLinear(profile) => {
+                for (i, ui) in u.iter_mut().enumerate() {
+                    *ui += profile.component(t, i);
+                }
+            }
+        }
+    }
+}
+
+/// The impedance law (45) with diagonal stiffness `K_p` and damping `D_p`.
+#[derive(Clone, Debug)]
+pub struct Impedance {
+    stiffness: Vec<f64>,
+    damping: Vec<f64>,
+    external_force: ExternalForce,
+}
+
+impl Impedance {
+    /// The law with `K_p = diag(stiffness)`, `D_p = diag(damping)` and `f_ext`.
+    pub fn new(stiffness: Vec<f64>, damping: Vec<f64>, external_force: ExternalForce) -> Self {
+        Self {
+            stiffness,
+            damping,
+            external_force,
+        }
+    }
+}
+
+impl NominalController for Impedance {
+    fn command(&self, t: f64, x: &[f64], position: &[f64], velocity: &[f64], u: &mut [f64]) {
+        let p = u.len();
+        for i in 0..p {
+            u[i] = self.damping[i] * (velocity[i] - x[p + i])
+                + self.stiffness[i] * (position[i] - x[i]);
+        }
+        self.external_force.add(t, u);
+    }
+}
+
+/// `u_no = K_p (y_des - q) - K_d q'` with diagonal gains.
+#[derive(Clone, Debug)]
+pub struct Pd {
+    proportional: Vec<f64>,
+    derivative: Vec<f64>,
+}
+
+impl Pd {
+    /// The law with `K_p = diag(proportional)`, `K_d = diag(derivative)`.
+    pub fn new(proportional: Vec<f64>, derivative: Vec<f64>) -> Self {
+        Self {
+            proportional,
+            derivative,
+        }
+    }
+}
+
+impl NominalController for Pd {
+    fn command(&self, _t: f64, x: &[f64], position: &[f64], _velocity: &[f64], u: &mut [f64]) {
+        let p = u.len();
+        for i in 0..p {
+            u[i] = self.proportional[i] * (position[i] - x[i]) - self.derivative[i] * x[p + i];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn impedance_law_is_equation_45() {
+        let law = Impedance::new(
+            vec![600.0, 600.0],
+            vec![80.0, 80.0],
+            ExternalForce::Constant(vec![1.0, -2.0]),
+        );
+        let mut u = [0.0; 2];
+        law.command(
+            0.0,
+            &[0.5, 0.2, 0.1, -0.1],
+            &[0.6, 0.25],
+            &[0.0, 0.3],
+            &mut u,
+        );
+        assert!((u[0] - (1.0 + 80.0 * -0.1 + 600.0 * 0.1)).abs() < 1e-12);
+        assert!((u[1] - (-2.0 + 80.0 * 0.4 + 600.0 * 0.05)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn piecewise_linear_force_is_interpolated() {
+        let profile = PiecewiseLinear::new(vec![0.0, 2.0], vec![vec![0.0], vec![10.0]]).unwrap();
+        let law = Impedance::new(
+            vec![0.0],
+            vec![0.0],
+            ExternalForce::PiecewiseLinear(profile),
+        );
+        let mut u = [0.0];
+        law.command(0.5, &[0.0, 0.0], &[0.0], &[0.0], &mut u);
+        assert!((u[0] - 2.5).abs() < 1e-14);
+    }
+
+    #[test]
+    fn pd_law_damps_the_velocity_not_the_error_rate() {
+        let law = Pd::new(vec![100.0], vec![20.0]);
+        let mut u = [0.0];
+        law.command(0.0, &[0.1, 0.5], &[0.3], &[7.0], &mut u);
+        assert!((u[0] - (100.0 * 0.2 - 20.0 * 0.5)).abs() < 1e-12);
+    }
+}

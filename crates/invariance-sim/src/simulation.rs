@@ -1,0 +1,330 @@
+//! The sampled-data loop (SPEC 7): at every sample `t_k = k T_A` the nominal
+//! controller computes `u_no` from the measured state, the invariance filter (or
+//! none) turns it into `u_k`, and the plant runs continuously over
+//! `[t_k, t_k + T_A]` with `u_k` held (zero-order hold). The constraint values are
+//! recorded at the samples and at `P >= 10` equally spaced points inside every
+//! interval, from the plant's exact or sub-stepped solution.
+
+use crate::error::SimError;
+use crate::metrics::{self, Metrics};
+use crate::nominal::NominalController;
+use crate::plant::Plant;
+use crate::reference::Reference;
+use invariance_control::{
+    Case, ConstraintModel, ConstraintOutputs, CorrectiveLaw, InvarianceFilter, Solution,
+};
+use std::time::Instant;
+
+/// Fewest inter-sample points per interval (SPEC 7).
+pub const MIN_INTER_SAMPLE_POINTS: usize = 10;
+
+/// How often, in samples, the progress callback is called.
+pub const PROGRESS_CHUNK: usize = 1000;
+
+/// The filter type the simulation runs: any model, any law, chosen at run time.
+pub type DynFilter = InvarianceFilter<Box<dyn ConstraintModel>, Box<dyn CorrectiveLaw>>;
+
+/// What sits between the nominal controller and the plant.
+pub enum Controller {
+    /// No filter: `u = u_no` (the law `nominal`).
+    Nominal,
+    /// An invariance filter.
+    Filter(Box<DynFilter>),
+}
+
+impl std::fmt::Debug for Controller {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Controller::Nominal => f.write_str("Controller::Nominal"),
+            Controller::Filter(filter) => write!(f, "Controller::Filter({})", filter.law().name()),
+        }
+    }
+}
+
+/// A plant, a nominal controller, a reference and the timing of a run.
+pub struct Simulation {
+    /// The plant.
+    pub plant: Box<dyn Plant>,
+    /// The nominal controller.
+    pub nominal: Box<dyn NominalController>,
+    /// The reference trajectory.
+    pub reference: Box<dyn Reference>,
+    /// Sampling interval `T_A`, seconds.
+    pub sampling_interval: f64,
+    /// End time `T_end`, seconds.
+    pub end_time: f64,
+    /// The state at `t = 0`.
+    pub initial_state: Vec<f64>,
+    /// Inter-sample points per interval, at least [`MIN_INTER_SAMPLE_POINTS`].
+    pub inter_sample_points: usize,
+}
+
+impl std::fmt::Debug for Simulation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Simulation")
+            .field("sampling_interval", &self.sampling_interval)
+            .field("end_time", &self.end_time)
+            .field("initial_state", &self.initial_state)
+            .field("inter_sample_points", &self.inter_sample_points)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Everything recorded during one run. Series of samples are stored row after
+/// row: `state[k * n..(k + 1) * n]` is `x(t_k)`.
+#[derive(Clone, Debug)]
+pub struct Trace {
+    /// State dimension `n`.
+    pub state_dim: usize,
+    /// Input dimension `m`.
+    pub input_dim: usize,
+    /// Output dimension `p`.
+    pub output_dim: usize,
+    /// Number of constraints `l`.
+    pub constraints: usize,
+    /// Sample times `t_0 .. t_N` (`N + 1` values).
+    pub time: Vec<f64>,
+    /// States `x(t_0) .. x(t_N)`.
+    pub state: Vec<f64>,
+    /// Reference positions `y_des(t_0) .. y_des(t_N)`.
+    pub reference: Vec<f64>,
+    /// Nominal commands `u_no,0 .. u_no,N-1`.
+    pub u_no: Vec<f64>,
+    /// Commands `u_0 .. u_{N-1}` held over each interval.
+    pub u: Vec<f64>,
+    /// Per sample and constraint: in the active set `K`.
+    pub active: Vec<bool>,
+    /// Per sample and constraint: the law's case.
+    pub cases: Vec<Case>,
+    /// Per sample: how the command was computed.
+    pub solution: Vec<Solution>,
+    /// Constraint values `h_i(x(t_k))`, `N + 1` rows of `l`.
+    pub constraint_values: Vec<f64>,
+    /// Largest constraint value over the inter-sample points of each interval,
+    /// `N` rows of `l`.
+    pub inter_sample_max: Vec<f64>,
+    /// Controller time of every sample, seconds.
+    pub step_time: Vec<f64>,
+}
+
+impl Trace {
+    /// Number of control samples `N`.
+    pub fn samples(&self) -> usize {
+        self.step_time.len()
+    }
+
+    /// The corrective flag of every sample (SPEC 8).
+    pub fn corrective_flags(&self) -> Vec<bool> {
+        metrics::corrective_flags(&self.u, &self.u_no, self.input_dim)
+    }
+
+    /// The metrics of SPEC 8.
+    pub fn metrics(&self) -> Metrics {
+        let flags = self.corrective_flags();
+        let (n, p) = (self.state_dim, self.output_dim);
+        let errors: Vec<f64> = (1..self.time.len())
+            .flat_map(|k| {
+                let y = &self.state[k * n..k * n + p];
+                let r = &self.reference[k * p..(k + 1) * p];
+                y.iter().zip(r).map(|(a, b)| a - b)
+            })
+            .collect();
+        let (median, p99, max) = metrics::timing_statistics(&self.step_time);
+        Metrics {
+            max_violation: metrics::max_violation(&self.constraint_values)
+                .max(metrics::max_violation(&self.inter_sample_max)),
+            corrective_steps: metrics::corrective_steps(&flags),
+            switches: metrics::switches(&flags),
+            total_variation_u: metrics::total_variation(&self.u, self.input_dim),
+            rms_tracking: metrics::rms_norm(&errors, p),
+            step_time_median_s: median,
+            step_time_p99_s: p99,
+            step_time_max_s: max,
+        }
+    }
+}
+
+impl Simulation {
+    /// Number of control samples `N = round(T_end / T_A)`.
+    pub fn samples(&self) -> usize {
+        (self.end_time / self.sampling_interval).round() as usize
+    }
+
+    fn validate(&self, monitor: &dyn ConstraintModel) -> Result<(), SimError> {
+        let n = self.plant.state_dim();
+        let m = self.plant.input_dim();
+        let p = self.plant.output_dim();
+        for (name, value) in [
+            ("sampling interval T_A", self.sampling_interval),
+            ("end time T_end", self.end_time),
+        ] {
+            if !(value > 0.0 && value.is_finite()) {
+                return Err(SimError::InvalidParameter {
+                    name,
+                    value,
+                    reason: "must be finite and > 0",
+                });
+            }
+        }
+        if self.inter_sample_points < MIN_INTER_SAMPLE_POINTS {
+            return Err(SimError::InvalidParameter {
+                name: "inter-sample points",
+                value: self.inter_sample_points as f64,
+                reason: "must be at least 10 (SPEC 7)",
+            });
+        }
+        let checks = [
+            ("initial state", n, self.initial_state.len()),
+            (
+                "reference dimension (plant output)",
+                p,
+                self.reference.dim(),
+            ),
+            ("constraint model state dimension", n, monitor.state_dim()),
+            ("constraint model input dimension", m, monitor.input_dim()),
+            ("plant state (mechanical layout x = (q, q'))", 2 * p, n),
+        ];
+        for (what, expected, got) in checks {
+            if expected != got {
+                return Err(SimError::DimensionMismatch {
+                    what,
+                    expected,
+                    got,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Runs `controller` from the initial state to `T_end`. `monitor` evaluates
+    /// the constraint values (its `xi_i[0] = h_i(x)`) at samples and inter-sample
+    /// points; `progress` is called with the number of samples done since its
+    /// last call, every [`PROGRESS_CHUNK`] samples and at the end.
+    ///
+    /// # Errors
+    /// [`SimError`] for inconsistent dimensions or parameters, a failing filter
+    /// step, or a non-finite state.
+    pub fn run(
+        &self,
+        controller: &mut Controller,
+        monitor: &dyn ConstraintModel,
+        progress: &mut dyn FnMut(usize),
+    ) -> Result<Trace, SimError> {
+        self.validate(monitor)?;
+        if let Controller::Filter(filter) = controller {
+            if filter.model().state_dim() != self.plant.state_dim()
+                || filter.model().input_dim() != self.plant.input_dim()
+            {
+                return Err(SimError::DimensionMismatch {
+                    what: "filter model state dimension",
+                    expected: self.plant.state_dim(),
+                    got: filter.model().state_dim(),
+                });
+            }
+        }
+        let n = self.plant.state_dim();
+        let m = self.plant.input_dim();
+        let p = self.plant.output_dim();
+        let l = monitor.relative_degrees().len();
+        let samples = self.samples();
+        let points = self.inter_sample_points;
+        let t_a = self.sampling_interval;
+
+        let mut trace = Trace {
+            state_dim: n,
+            input_dim: m,
+            output_dim: p,
+            constraints: l,
+            time: Vec::with_capacity(samples + 1),
+            state: Vec::with_capacity((samples + 1) * n),
+            reference: Vec::with_capacity((samples + 1) * p),
+            u_no: Vec::with_capacity(samples * m),
+            u: Vec::with_capacity(samples * m),
+            active: Vec::with_capacity(samples * l),
+            cases: Vec::with_capacity(samples * l),
+            solution: Vec::with_capacity(samples),
+            constraint_values: Vec::with_capacity((samples + 1) * l),
+            inter_sample_max: Vec::with_capacity(samples * l),
+            step_time: Vec::with_capacity(samples),
+        };
+        let mut outputs: ConstraintOutputs = monitor.outputs()?;
+        let mut x = self.initial_state.clone();
+        let mut next = vec![0.0; n];
+        let mut interior = vec![0.0; points * n];
+        let mut position = vec![0.0; p];
+        let mut velocity = vec![0.0; p];
+        let mut u_no = vec![0.0; m];
+        let mut u = vec![0.0; m];
+        let mut pending = 0;
+
+        for k in 0..=samples {
+            let t = k as f64 * t_a;
+            self.reference.sample(t, &mut position, &mut velocity);
+            trace.time.push(t);
+            trace.state.extend_from_slice(&x);
+            trace.reference.extend_from_slice(&position);
+            monitor.evaluate(&x, &mut outputs)?;
+            trace
+                .constraint_values
+                .extend((0..l).map(|i| outputs.xi(i)[0]));
+            if k == samples {
+                break;
+            }
+
+            self.nominal.command(t, &x, &position, &velocity, &mut u_no);
+            let start = Instant::now();
+            match controller {
+                Controller::Nominal => u.copy_from_slice(&u_no),
+                Controller::Filter(filter) => {
+                    u.copy_from_slice(filter.step(&x, &u_no, t_a)?);
+                }
+            }
+            trace.step_time.push(start.elapsed().as_secs_f64());
+            trace.u_no.extend_from_slice(&u_no);
+            trace.u.extend_from_slice(&u);
+            match controller {
+                Controller::Nominal => {
+                    trace.active.extend((0..l).map(|_| false));
+                    trace.cases.extend((0..l).map(|_| Case::None));
+                    trace.solution.push(Solution::Nominal);
+                }
+                Controller::Filter(filter) => {
+                    let report = filter.report();
+                    trace.active.extend((0..l).map(|i| report.is_active(i)));
+                    trace.cases.extend_from_slice(report.cases());
+                    trace.solution.push(report.solution());
+                }
+            }
+
+            self.plant.step(&x, &u, t_a, &mut next, &mut interior)?;
+            if next.iter().any(|v| !v.is_finite()) {
+                return Err(SimError::NonFiniteState { sample: k + 1 });
+            }
+            let row = trace.inter_sample_max.len();
+            trace
+                .inter_sample_max
+                .extend((0..l).map(|_| f64::NEG_INFINITY));
+            for state in interior.chunks_exact(n) {
+                monitor.evaluate(state, &mut outputs)?;
+                for i in 0..l {
+                    let h = outputs.xi(i)[0];
+                    let slot = &mut trace.inter_sample_max[row + i];
+                    // NaN must survive the max so that the metric flags it.
+                    if h.is_nan() || h > *slot {
+                        *slot = h;
+                    }
+                }
+            }
+            x.copy_from_slice(&next);
+            pending += 1;
+            if pending == PROGRESS_CHUNK {
+                progress(pending);
+                pending = 0;
+            }
+        }
+        if pending > 0 {
+            progress(pending);
+        }
+        Ok(trace)
+    }
+}
