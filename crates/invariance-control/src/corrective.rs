@@ -174,6 +174,11 @@ fn quadratic_program(
     }
     let a = CscMatrix::new(k, m, colptr, rowval, nzval);
     let b: Vec<f64> = active.iter().map(|&i| targets[i] - outputs.b(i)).collect();
+    // Clarabel's behaviour on non-finite data is unspecified; such targets come
+    // only from overflow, where the least-squares path reports what it can.
+    if !b.iter().chain(&q).all(|v| v.is_finite()) {
+        return false;
+    }
     let cones: [SupportedConeT<f64>; 1] = [NonnegativeConeT(k)];
     let settings = DefaultSettings {
         verbose: false,
@@ -195,8 +200,8 @@ fn quadratic_program(
     ok
 }
 
-/// Minimum-norm least-squares correction through an SVD pseudo-inverse; leaves
-/// `u = u_no` if even that is not finite.
+/// Minimum-norm least-squares correction through an SVD pseudo-inverse; writes NaN
+/// into `u` if even that is not finite, which the caller reports as overflow.
 fn least_squares(
     outputs: &ConstraintOutputs,
     u_no: &[f64],
@@ -209,16 +214,18 @@ fn least_squares(
     let rhs = DVector::from_fn(active.len(), |p, _| {
         targets[active[p]] - outputs.pseudo_input(active[p], u_no)
     });
-    let Some(svd) = nalgebra::SVD::try_new(a_k, true, true, f64::EPSILON, 0) else {
-        return;
-    };
-    let scale = svd.singular_values.max();
-    let Ok(correction) = svd.solve(&rhs, scale * 1e-9) else {
-        return;
-    };
-    if correction.iter().all(|x| x.is_finite()) {
-        for (uj, cj) in u.iter_mut().zip(correction.iter()) {
-            *uj += cj;
+    let correction = nalgebra::SVD::try_new(a_k, true, true, f64::EPSILON, 0)
+        .and_then(|svd| {
+            let scale = svd.singular_values.max();
+            svd.solve(&rhs, scale * 1e-9).ok()
+        })
+        .filter(|c| c.iter().all(|x| x.is_finite()));
+    match correction {
+        Some(correction) => {
+            for (uj, cj) in u.iter_mut().zip(correction.iter()) {
+                *uj += cj;
+            }
         }
+        None => u.fill(f64::NAN),
     }
 }

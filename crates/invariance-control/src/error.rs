@@ -89,6 +89,13 @@ pub enum Error {
     /// The linear constraints admit no point at all (Assumption 2 fails).
     #[error("the admissible set of the linear constraints is empty")]
     EmptyAdmissibleSet,
+    /// The corrective command overflowed (inputs so large that `A_K^+ (z_c - z_no)`
+    /// is not representable); no command is returned rather than a non-finite one.
+    #[error("the corrective command is not finite (overflow); active set of {active} constraints")]
+    CommandOverflow {
+        /// Size of the active set.
+        active: usize,
+    },
     /// The user's model produced a non-finite output state, row or drift term.
     #[error("constraint {constraint}: the model evaluated to a non-finite {what}")]
     NonFiniteModel {

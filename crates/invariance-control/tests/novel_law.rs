@@ -175,3 +175,22 @@ fn contradictory_targets_still_give_a_finite_command() {
     assert!(u.iter().all(|v| v.is_finite()));
     assert!(ws.report().solution().is_fallback());
 }
+
+#[test]
+fn overflowing_correction_is_an_error_not_a_non_finite_command() {
+    // z_c - z_no = -1.7e308 - 1.7e308 overflows to -inf.
+    let mut out = ConstraintOutputs::new(1, &[2], &[-1.7e308]).unwrap();
+    let (x, a, _) = out.row_mut(0);
+    x.copy_from_slice(&[1e-3, 0.0]);
+    a[0] = 1.0;
+    let mut ws = Workspace::new(&out);
+    let mut u = [0.0];
+    let err = ChatteringReductionLaw::new()
+        .correct(&out, &[1.7e308], T, &mut ws, &mut u)
+        .unwrap_err();
+    assert_eq!(
+        err,
+        invariance_control::Error::CommandOverflow { active: 1 }
+    );
+    assert_eq!(u, [1.7e308], "u holds u_no, finite");
+}

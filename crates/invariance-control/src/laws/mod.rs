@@ -166,7 +166,9 @@ pub trait CorrectiveLaw: Send + Sync {
     /// [`Error::DimensionMismatch`] if `u_no`, `u` or the workspace do not fit
     /// `outputs`; [`Error::NonFinite`] for a non-finite `u_no`;
     /// [`Error::NonFiniteModel`] for non-finite outputs;
-    /// [`Error::InvalidSamplingInterval`] unless `T_A > 0` finite.
+    /// [`Error::InvalidSamplingInterval`] unless `T_A > 0` finite;
+    /// [`Error::CommandOverflow`] if the corrective command is not representable
+    /// (then `u` holds `u_no`).
     fn correct(
         &self,
         outputs: &ConstraintOutputs,
@@ -237,6 +239,12 @@ pub(crate) fn active_set_step(
         }
         report.rounds += 1;
         report.solution = corrective.apply(outputs, u_no, &report.active, &report.targets, u);
+        if !u.iter().all(|v| v.is_finite()) {
+            u.copy_from_slice(u_no);
+            return Err(Error::CommandOverflow {
+                active: report.active.len(),
+            });
+        }
         if !iterate {
             break;
         }
