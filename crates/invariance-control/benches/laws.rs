@@ -1,0 +1,93 @@
+//! Per-sample cost of every law on the paper's plant (SPEC 8), at states with no,
+//! one and two active constraints, with the CBF-QP baseline at the same states in
+//! the same run. One sample is `InvarianceFilter::step`: evaluating the four
+//! linear constraints and running the law.
+//!
+//! `cargo bench -p invariance-control --bench laws`
+
+mod common;
+
+use common::{
+    allocations, checked_filter, criterion, paper_model, paper_samples, paper_samples_case_b,
+    CountingAllocator, Sample, T_A,
+};
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use invariance_control::{
+    Case, CbfQpLaw, ChatteringReductionLaw, CorrectiveLaw, EulerLookAheadLaw, StandardLaw,
+};
+use std::hint::black_box;
+
+#[global_allocator]
+static ALLOCATOR: CountingAllocator = CountingAllocator;
+
+/// Measures one law at one sample, after checking its active count and counting
+/// its allocations per step (zero required for the invariance-control laws).
+fn bench_law<L: CorrectiveLaw>(c: &mut Criterion, group: &str, law: L, sample: &Sample) {
+    let name = law.name();
+    let mut filter = checked_filter(paper_model(), law, sample);
+    let before = allocations();
+    for _ in 0..100 {
+        black_box(
+            filter
+                .step(&sample.x, &sample.u_no, T_A)
+                .expect("valid step"),
+        );
+    }
+    let per_step = (allocations() - before) as f64 / 100.0;
+    eprintln!(
+        "allocations per step: {name} at {}: {per_step}",
+        sample.label
+    );
+    if name != "cbf_qp" {
+        assert_eq!(per_step, 0.0, "{name} allocates at {}", sample.label);
+    }
+    c.benchmark_group(group)
+        .bench_function(BenchmarkId::new(name, sample.label), |b| {
+            b.iter(|| {
+                black_box(
+                    filter
+                        .step(black_box(&sample.x), black_box(&sample.u_no), T_A)
+                        .expect("valid step")[0],
+                )
+            })
+        });
+}
+
+fn paper_plant(c: &mut Criterion) {
+    for sample in paper_samples() {
+        // Just beyond the boundary the novel law is in case 1.
+        let filter = checked_filter(paper_model(), ChatteringReductionLaw::new(), &sample);
+        let report = filter.report();
+        assert!(report
+            .active()
+            .iter()
+            .all(|&i| report.cases()[i] == Case::Case1));
+        bench_law(c, "paper_plant", StandardLaw::new(), &sample);
+        bench_law(c, "paper_plant", EulerLookAheadLaw::new(), &sample);
+        bench_law(c, "paper_plant", ChatteringReductionLaw::new(), &sample);
+        bench_law(c, "paper_plant", CbfQpLaw::default(), &sample);
+    }
+    // The novel law's most expensive branch (C1 and C2), against the baseline at
+    // the same states.
+    for sample in paper_samples_case_b() {
+        let filter = checked_filter(paper_model(), ChatteringReductionLaw::new(), &sample);
+        let report = filter.report();
+        for &i in report.active() {
+            assert!(
+                matches!(report.cases()[i], Case::Case2b | Case::Case3b),
+                "{}: {:?}",
+                sample.label,
+                report.cases()
+            );
+        }
+        bench_law(c, "paper_plant", ChatteringReductionLaw::new(), &sample);
+        bench_law(c, "paper_plant", CbfQpLaw::default(), &sample);
+    }
+}
+
+criterion_group! {
+    name = benches;
+    config = criterion();
+    targets = paper_plant
+}
+criterion_main!(benches);
