@@ -78,7 +78,8 @@ pub use laws::standard::StandardLaw;
 pub use laws::{Case, CorrectiveLaw, Report, Workspace};
 pub use models::analytic::AnalyticConstraints;
 pub use models::autodiff::{
-    AutoDiffConstraints, ConstraintFunctions, ControlAffineSystem, RelativeDegreeSearch, Scalar,
+    AutoDiffConstraints, ConstraintFunctions, ControlAffineSystem, MechanicalSystem,
+    RelativeDegreeSearch, Scalar,
 };
 pub use models::linear::{LinearConstraint, LinearConstraints};
 pub use outputs::{ConstraintModel, ConstraintOutputs};

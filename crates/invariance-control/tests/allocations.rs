@@ -5,8 +5,8 @@
 
 use invariance_control::{
     AnalyticConstraints, AutoDiffConstraints, ChatteringReductionLaw, ConstraintFunctions,
-    ConstraintModel, ControlAffineSystem, CorrectiveLaw, EulerLookAheadLaw, InvarianceFilter,
-    LinearConstraint, LinearConstraints, RelativeDegreeSearch, Scalar, StandardLaw,
+    ConstraintModel, CorrectiveLaw, EulerLookAheadLaw, InvarianceFilter, LinearConstraint,
+    LinearConstraints, MechanicalSystem, RelativeDegreeSearch, Scalar, StandardLaw,
 };
 use nalgebra::DMatrix;
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -78,25 +78,6 @@ fn analytic() -> AnalyticConstraints {
     set
 }
 
-struct Robot;
-impl ControlAffineSystem for Robot {
-    fn state_dim(&self) -> usize {
-        6
-    }
-    fn input_dim(&self) -> usize {
-        3
-    }
-    fn drift<D: Scalar>(&self, x: &[D], f: &mut [D]) {
-        for j in 0..3 {
-            f[j] = x[3 + j];
-            f[3 + j] = D::from(0.0);
-        }
-    }
-    fn input_field<D: Scalar>(&self, _x: &[D], k: usize, g: &mut [D]) {
-        g.fill(D::from(0.0));
-        g[3 + k] = D::from(1.0 / MASS);
-    }
-}
 struct Planes;
 impl ConstraintFunctions for Planes {
     fn count(&self) -> usize {
@@ -108,9 +89,9 @@ impl ConstraintFunctions for Planes {
     }
 }
 
-fn autodiff() -> AutoDiffConstraints<Robot, Planes> {
+fn autodiff() -> AutoDiffConstraints<MechanicalSystem, Planes> {
     AutoDiffConstraints::new(
-        Robot,
+        MechanicalSystem::new(&DMatrix::from_diagonal_element(3, 3, MASS)).unwrap(),
         Planes,
         &[-18.0; 4],
         &[0.6, 0.15, 0.0, 0.0, 0.0, 0.0],

@@ -4,31 +4,10 @@
 
 use invariance_control::{
     AnalyticConstraints, AutoDiffConstraints, ConstraintFunctions, ConstraintModel,
-    ControlAffineSystem, Error, LinearConstraint, LinearConstraints, RelativeDegreeSearch, Scalar,
+    ControlAffineSystem, Error, LinearConstraint, LinearConstraints, MechanicalSystem,
+    RelativeDegreeSearch, Scalar,
 };
 use nalgebra::DMatrix;
-
-/// `M q'' = u`, `M = 15 kg I3`, state `(q, q')`.
-struct CartesianRobot;
-
-impl ControlAffineSystem for CartesianRobot {
-    fn state_dim(&self) -> usize {
-        6
-    }
-    fn input_dim(&self) -> usize {
-        3
-    }
-    fn drift<D: Scalar>(&self, x: &[D], f: &mut [D]) {
-        for j in 0..3 {
-            f[j] = x[3 + j];
-            f[3 + j] = D::from(0.0);
-        }
-    }
-    fn input_field<D: Scalar>(&self, _x: &[D], k: usize, g: &mut [D]) {
-        g.fill(D::from(0.0));
-        g[3 + k] = D::from(1.0 / 15.0);
-    }
-}
 
 /// The paper's constraints with the tilted plane h1 (Table I).
 struct PaperPlanes;
@@ -70,8 +49,9 @@ fn assert_close(
 fn paper_plant_matches_the_linear_model() {
     let gammas = [-18.0; 4];
     let probe = [0.6, 0.15, 0.0, 0.0, 0.0, 0.0];
+    let mass = DMatrix::from_diagonal_element(3, 3, 15.0);
     let ad = AutoDiffConstraints::new(
-        CartesianRobot,
+        MechanicalSystem::new(&mass).unwrap(),
         PaperPlanes,
         &gammas,
         &probe,
@@ -215,4 +195,31 @@ fn relative_degree_not_found_at_a_singular_probe() {
             tolerance: 1e-10
         }
     );
+}
+
+#[test]
+fn coupled_mass_matrix_matches_the_linear_model() {
+    let mass = DMatrix::from_row_slice(3, 3, &[4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0]);
+    let ad = AutoDiffConstraints::new(
+        MechanicalSystem::new(&mass).unwrap(),
+        PaperPlanes,
+        &[-18.0; 4],
+        &[0.6, 0.15, 0.0, 0.0, 0.0, 0.0],
+        RelativeDegreeSearch::default(),
+    )
+    .unwrap();
+    let planes: Vec<_> = PLANES
+        .iter()
+        .map(|(n, c)| LinearConstraint::new(n.to_vec(), *c, -18.0))
+        .collect();
+    let linear = LinearConstraints::mechanical(&mass, &planes).unwrap();
+    let (mut a, mut b) = (ad.outputs().unwrap(), linear.outputs().unwrap());
+    let x = [0.69, 0.39, 0.01, 0.2, -0.1, 0.05];
+    ad.evaluate(&x, &mut a).unwrap();
+    linear.evaluate(&x, &mut b).unwrap();
+    assert_close(&a, &b);
+    assert!(matches!(
+        MechanicalSystem::new(&DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0])),
+        Err(Error::InvalidModel { .. })
+    ));
 }

@@ -46,6 +46,75 @@ pub trait ConstraintFunctions: Send + Sync {
     fn constraint<D: Scalar>(&self, i: usize, x: &[D]) -> D;
 }
 
+/// The mechanical system `M q'' = u` with a constant mass matrix, state
+/// `x = (q, q')`: `f(x) = (q', 0)`, `G = [0; M^-1]`. The paper's Cartesian robot
+/// (SPEC 8) is `M = 15 kg I3`; with [`AutoDiffConstraints`] it carries nonlinear
+/// constraints on the position.
+#[derive(Clone, Debug)]
+pub struct MechanicalSystem {
+    dof: usize,
+    /// `M^-1`, row-major.
+    inverse_mass: Vec<f64>,
+}
+
+impl MechanicalSystem {
+    /// `M q'' = u` for a symmetric positive definite `M`.
+    ///
+    /// # Errors
+    /// [`Error::Empty`], [`Error::DimensionMismatch`] for a non-square `M` or one
+    /// with more than `MAX_AD_STATE_DIM / 2` rows, [`Error::NonFinite`],
+    /// [`Error::InvalidModel`] unless `M` is symmetric positive definite.
+    pub fn new(mass: &nalgebra::DMatrix<f64>) -> Result<Self, Error> {
+        let dof = mass.nrows();
+        if dof == 0 {
+            return Err(Error::Empty { what: "state" });
+        }
+        if mass.ncols() != dof {
+            return Err(Error::DimensionMismatch {
+                what: "mass matrix columns",
+                expected: dof,
+                got: mass.ncols(),
+            });
+        }
+        if 2 * dof > MAX_AD_STATE_DIM {
+            return Err(Error::DimensionMismatch {
+                what: "state dimension (automatic differentiation bound)",
+                expected: MAX_AD_STATE_DIM,
+                got: 2 * dof,
+            });
+        }
+        let inverse = crate::models::linear::inverse_mass(mass)?;
+        Ok(Self {
+            dof,
+            inverse_mass: inverse.transpose().as_slice().to_vec(),
+        })
+    }
+}
+
+impl ControlAffineSystem for MechanicalSystem {
+    fn state_dim(&self) -> usize {
+        2 * self.dof
+    }
+
+    fn input_dim(&self) -> usize {
+        self.dof
+    }
+
+    fn drift<D: Scalar>(&self, x: &[D], f: &mut [D]) {
+        let p = self.dof;
+        f[..p].copy_from_slice(&x[p..2 * p]);
+        f[p..].fill(D::from(0.0));
+    }
+
+    fn input_field<D: Scalar>(&self, _x: &[D], k: usize, g: &mut [D]) {
+        let p = self.dof;
+        g[..p].fill(D::from(0.0));
+        for (j, gj) in g[p..].iter_mut().enumerate() {
+            *gj = D::from(self.inverse_mass[j * p + k]);
+        }
+    }
+}
+
 /// How the relative degree is searched at construction.
 #[derive(Clone, Copy, Debug)]
 pub struct RelativeDegreeSearch {

@@ -193,20 +193,7 @@ impl LinearConstraints {
                 got: mass.ncols(),
             });
         }
-        check_vector("mass matrix", mass.as_slice(), p * p)?;
-        let symmetric = (0..p)
-            .all(|i| (0..i).all(|j| (mass[(i, j)] - mass[(j, i)]).abs() <= 1e-12 * mass.amax()));
-        let Some(inverse) = mass
-            .clone()
-            .cholesky()
-            .map(|c| c.inverse())
-            .filter(|_| symmetric)
-        else {
-            return Err(Error::InvalidModel {
-                what: "mass matrix",
-                reason: "must be symmetric positive definite",
-            });
-        };
+        let inverse = inverse_mass(mass)?;
         let mut drift = DMatrix::zeros(2 * p, 2 * p);
         drift.view_mut((0, p), (p, p)).fill_with_identity();
         let mut input = DMatrix::zeros(2 * p, p);
@@ -293,6 +280,21 @@ impl ConstraintModel for LinearConstraints {
             *b = dot(&rows[r * n..(r + 1) * n], x);
         }
         Ok(())
+    }
+}
+
+/// `M^-1` of a square, finite, symmetric positive definite mass matrix.
+pub(crate) fn inverse_mass(mass: &DMatrix<f64>) -> Result<DMatrix<f64>, Error> {
+    let p = mass.nrows();
+    check_vector("mass matrix", mass.as_slice(), p * p)?;
+    let symmetric =
+        (0..p).all(|i| (0..i).all(|j| (mass[(i, j)] - mass[(j, i)]).abs() <= 1e-12 * mass.amax()));
+    match mass.clone().cholesky().filter(|_| symmetric) {
+        Some(factor) => Ok(factor.inverse()),
+        None => Err(Error::InvalidModel {
+            what: "mass matrix",
+            reason: "must be symmetric positive definite",
+        }),
     }
 }
 
