@@ -39,8 +39,8 @@
 //! let simulation = scenario.simulation()?;
 //! let variant = &scenario.variants()[0];
 //! let mut controller = scenario.controller(variant, &scenario.laws()[0])?;
-//! let monitor = scenario.constraint_model(variant)?;
-//! let trace = simulation.run(&mut controller, monitor.as_ref(), &mut |_| {})?;
+//! let mut monitor = scenario.monitor(variant)?;
+//! let trace = simulation.run(&mut controller, monitor.as_mut(), &mut |_| {})?;
 //! let metrics = trace.metrics();
 //! assert!(metrics.max_violation <= 1e-12); // the wall holds, between samples too
 //! assert!(metrics.corrective_steps > 0);
@@ -50,6 +50,7 @@
 
 pub mod error;
 pub mod metrics;
+pub mod monitor;
 pub mod nominal;
 pub mod plant;
 pub mod reference;
@@ -58,5 +59,6 @@ pub mod simulation;
 
 pub use error::{ScenarioError, SimError};
 pub use metrics::Metrics;
+pub use monitor::{ConstraintMonitor, ModelMonitor, PlaneMonitor};
 pub use scenario::{LawSpec, Scenario, Variant};
 pub use simulation::{Controller, Simulation, Trace};

@@ -40,13 +40,14 @@
 //! ```
 
 use crate::error::{ScenarioError, SimError};
+use crate::monitor::{ConstraintMonitor, PlaneMonitor};
 use crate::nominal::{ExternalForce, Impedance, NominalController, Pd};
 use crate::plant::{CartesianRobot, Plant};
 use crate::reference::{Circle, Constant, PiecewiseLinear, Reference};
 use crate::simulation::{Controller, Simulation, MIN_INTER_SAMPLE_POINTS};
 use invariance_control::{
-    ChatteringReductionLaw, ConstraintModel, CorrectiveLaw, EulerLookAheadLaw, InvarianceFilter,
-    LinearConstraint, LinearConstraints, StandardLaw,
+    CbfQpLaw, ChatteringReductionLaw, ConstraintModel, CorrectiveLaw, EulerLookAheadLaw,
+    InvarianceFilter, LinearConstraint, LinearConstraints, StandardLaw,
 };
 use nalgebra::DMatrix;
 use serde::Deserialize;
@@ -226,6 +227,12 @@ pub enum LawSpec {
     },
     /// The chattering-reduction law (SPEC 4).
     Novel,
+    /// A control-barrier-function QP baseline with exponential barrier conditions
+    /// (the library's `CbfQpLaw`): the pole `-lambda` of every barrier condition.
+    CbfQp {
+        /// Pole location `lambda > 0`, rad/s; keep `lambda T_A` well below 1.
+        lambda: f64,
+    },
 }
 
 fn default_alpha_1() -> f64 {
@@ -246,6 +253,7 @@ impl LawSpec {
             LawSpec::Standard => "standard",
             LawSpec::Euler { .. } => "euler",
             LawSpec::Novel => "novel",
+            LawSpec::CbfQp { .. } => "cbf_qp",
         }
     }
 
@@ -265,6 +273,7 @@ impl LawSpec {
                 alpha_1, alpha_2, k,
             )?)),
             LawSpec::Novel => Some(Box::new(ChatteringReductionLaw::new())),
+            LawSpec::CbfQp { lambda } => Some(Box::new(CbfQpLaw::new(lambda)?)),
         })
     }
 }
@@ -463,6 +472,17 @@ impl Scenario {
                 )?))
             }
         }
+    }
+
+    /// The monitor of the constraint values of `variant`, for the metrics.
+    ///
+    /// # Errors
+    /// [`SimError::DimensionMismatch`] for planes that do not fit the plant.
+    pub fn monitor(&self, variant: &Variant) -> Result<Box<dyn ConstraintMonitor>, SimError> {
+        Ok(Box::new(PlaneMonitor::new(
+            self.file.plant.axes(),
+            &variant.planes,
+        )?))
     }
 
     /// The controller for `law` on `variant`: no filter for `nominal`, else an

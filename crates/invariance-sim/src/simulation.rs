@@ -7,12 +7,11 @@
 
 use crate::error::SimError;
 use crate::metrics::{self, Metrics};
+use crate::monitor::ConstraintMonitor;
 use crate::nominal::NominalController;
 use crate::plant::Plant;
 use crate::reference::Reference;
-use invariance_control::{
-    Case, ConstraintModel, ConstraintOutputs, CorrectiveLaw, InvarianceFilter, Solution,
-};
+use invariance_control::{Case, ConstraintModel, CorrectiveLaw, InvarianceFilter, Solution};
 use std::time::Instant;
 
 /// Fewest inter-sample points per interval (SPEC 7).
@@ -150,9 +149,8 @@ impl Simulation {
         (self.end_time / self.sampling_interval).round() as usize
     }
 
-    fn validate(&self, monitor: &dyn ConstraintModel) -> Result<(), SimError> {
+    fn validate(&self, monitor: &dyn ConstraintMonitor) -> Result<(), SimError> {
         let n = self.plant.state_dim();
-        let m = self.plant.input_dim();
         let p = self.plant.output_dim();
         for (name, value) in [
             ("sampling interval T_A", self.sampling_interval),
@@ -181,7 +179,6 @@ impl Simulation {
                 self.reference.dim(),
             ),
             ("constraint model state dimension", n, monitor.state_dim()),
-            ("constraint model input dimension", m, monitor.input_dim()),
             ("plant state (mechanical layout x = (q, q'))", 2 * p, n),
         ];
         for (what, expected, got) in checks {
@@ -197,8 +194,7 @@ impl Simulation {
     }
 
     /// Runs `controller` from the initial state to `T_end`. `monitor` evaluates
-    /// the constraint values (its `xi_i[0] = h_i(x)`) at samples and inter-sample
-    /// points; `progress` is called with the number of samples done since its
+    /// the constraint values `h_i(x)` at samples and inter-sample points; `progress` is called with the number of samples done since its
     /// last call, every [`PROGRESS_CHUNK`] samples and at the end.
     ///
     /// # Errors
@@ -207,10 +203,10 @@ impl Simulation {
     pub fn run(
         &self,
         controller: &mut Controller,
-        monitor: &dyn ConstraintModel,
+        monitor: &mut dyn ConstraintMonitor,
         progress: &mut dyn FnMut(usize),
     ) -> Result<Trace, SimError> {
-        self.validate(monitor)?;
+        self.validate(&*monitor)?;
         if let Controller::Filter(filter) = controller {
             if filter.model().state_dim() != self.plant.state_dim()
                 || filter.model().input_dim() != self.plant.input_dim()
@@ -225,7 +221,7 @@ impl Simulation {
         let n = self.plant.state_dim();
         let m = self.plant.input_dim();
         let p = self.plant.output_dim();
-        let l = monitor.relative_degrees().len();
+        let l = monitor.len();
         let samples = self.samples();
         let points = self.inter_sample_points;
         let t_a = self.sampling_interval;
@@ -247,7 +243,7 @@ impl Simulation {
             inter_sample_max: Vec::with_capacity(samples * l),
             step_time: Vec::with_capacity(samples),
         };
-        let mut outputs: ConstraintOutputs = monitor.outputs()?;
+        let mut values = vec![0.0; l];
         let mut x = self.initial_state.clone();
         let mut next = vec![0.0; n];
         let mut interior = vec![0.0; points * n];
@@ -263,10 +259,8 @@ impl Simulation {
             trace.time.push(t);
             trace.state.extend_from_slice(&x);
             trace.reference.extend_from_slice(&position);
-            monitor.evaluate(&x, &mut outputs)?;
-            trace
-                .constraint_values
-                .extend((0..l).map(|i| outputs.xi(i)[0]));
+            monitor.values(&x, &mut values)?;
+            trace.constraint_values.extend_from_slice(&values);
             if k == samples {
                 break;
             }
@@ -305,9 +299,8 @@ impl Simulation {
                 .inter_sample_max
                 .extend((0..l).map(|_| f64::NEG_INFINITY));
             for state in interior.chunks_exact(n) {
-                monitor.evaluate(state, &mut outputs)?;
-                for i in 0..l {
-                    let h = outputs.xi(i)[0];
+                monitor.values(state, &mut values)?;
+                for (i, &h) in values.iter().enumerate() {
                     let slot = &mut trace.inter_sample_max[row + i];
                     // NaN must survive the max so that the metric flags it.
                     if h.is_nan() || h > *slot {

@@ -17,11 +17,11 @@ fn runs() -> &'static BTreeMap<(String, String), Metrics> {
         let simulation = scenario.simulation().unwrap();
         let mut out = BTreeMap::new();
         for variant in scenario.variants() {
-            let monitor = scenario.constraint_model(&variant).unwrap();
+            let mut monitor = scenario.monitor(&variant).unwrap();
             for law in scenario.laws() {
                 let mut controller = scenario.controller(&variant, law).unwrap();
                 let trace = simulation
-                    .run(&mut controller, monitor.as_ref(), &mut |_| {})
+                    .run(&mut controller, monitor.as_mut(), &mut |_| {})
                     .unwrap();
                 let metrics = trace.metrics();
                 eprintln!("{} {}: {:?}", variant.name, law.name(), metrics);

@@ -1,0 +1,661 @@
+//! The figures of the paper's Fig. 3, as PNG and SVG, for every variant:
+//!
+//! * `VARIANT-trajectory`: the whole `x1`-`x2` trajectory of every law with the
+//!   reference and the boundaries (Fig. 3 a-c);
+//! * `VARIANT-corner`: a zoom on the upper right corner of the admissible set,
+//!   where the tilted plane meets its neighbour (Fig. 3 d-f);
+//! * `VARIANT-force`: the control force `u1`, `u2` of every filter over the
+//!   window where the standard law switches most often (its chattering);
+//!
+//! and `fig3` with all variants, trajectories above and corners below, as in the
+//! paper. Text is drawn with the DejaVu Sans font embedded in the binary (the
+//! `dejavu` crate through plotters' `ab_glyph` backend), so PNGs render on a
+//! machine without system fonts.
+
+use crate::ReportError;
+use invariance_control::LinearConstraint;
+use invariance_sim::Trace;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+/// What a figure needs from one run: light enough to keep for every run.
+#[derive(Clone, Debug)]
+pub struct FigureRun {
+    /// Law name.
+    pub law: String,
+    /// Sample times.
+    pub time: Vec<f64>,
+    /// `(x1, x2)` at every sample.
+    pub position: Vec<(f64, f64)>,
+    /// `(y_des1, y_des2)` at every sample.
+    pub reference: Vec<(f64, f64)>,
+    /// Command `u_k` (all inputs, row after row).
+    pub u: Vec<f64>,
+    /// Input dimension.
+    pub input_dim: usize,
+    /// Corrective flag of every sample (SPEC 8).
+    pub corrective: Vec<bool>,
+}
+
+impl FigureRun {
+    /// Extracts the plotted series of `trace`, run with `law`.
+    pub fn from_trace(law: &str, trace: &Trace) -> Self {
+        let n = trace.state_dim;
+        let p = trace.output_dim;
+        let pair = |v: &[f64], stride: usize, k: usize| {
+            (
+                v[k * stride],
+                if stride > 1 { v[k * stride + 1] } else { 0.0 },
+            )
+        };
+        Self {
+            law: law.to_string(),
+            time: trace.time.clone(),
+            position: (0..trace.time.len())
+                .map(|k| pair(&trace.state, n, k))
+                .collect(),
+            reference: (0..trace.time.len())
+                .map(|k| pair(&trace.reference, p, k))
+                .collect(),
+            u: trace.u.clone(),
+            input_dim: trace.input_dim,
+            corrective: trace.corrective_flags(),
+        }
+    }
+}
+
+const FONT: &str = "sans-serif";
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The bytes are a valid TrueType font shipped by the `dejavu` crate; should
+        // registration fail anyway, text falls back to nothing rather than panics.
+        let _ = plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
+    });
+}
+
+/// Colour of a law's curves; unknown laws cycle through a palette.
+fn law_colour(law: &str, index: usize) -> RGBColor {
+    match law {
+        "nominal" => RGBColor(150, 150, 150),
+        "standard" => RGBColor(214, 39, 40),
+        "euler" => RGBColor(255, 127, 14),
+        "novel" => RGBColor(31, 119, 180),
+        "cbf_qp" => RGBColor(148, 103, 189),
+        _ => {
+            let (r, g, b) = Palette99::pick(index).to_rgba().rgb();
+            RGBColor(r, g, b)
+        }
+    }
+}
+
+/// A rectangle of the `x1`-`x2` plane.
+#[derive(Clone, Copy, Debug)]
+struct Window {
+    x: (f64, f64),
+    y: (f64, f64),
+}
+
+impl Window {
+    fn contains(&self, (x, y): (f64, f64)) -> bool {
+        x >= self.x.0 && x <= self.x.1 && y >= self.y.0 && y <= self.y.1
+    }
+
+    fn grown(&self, factor: f64) -> Self {
+        let dx = (self.x.1 - self.x.0) * factor;
+        let dy = (self.y.1 - self.y.0) * factor;
+        Self {
+            x: (self.x.0 - dx, self.x.1 + dx),
+            y: (self.y.0 - dy, self.y.1 + dy),
+        }
+    }
+
+    /// The segment of the line `a x + b y + c = 0` inside the window, if any.
+    fn clip_line(&self, a: f64, b: f64, c: f64) -> Option<[(f64, f64); 2]> {
+        let mut points = Vec::with_capacity(4);
+        if b.abs() > 1e-12 {
+            for x in [self.x.0, self.x.1] {
+                let y = -(a * x + c) / b;
+                if y >= self.y.0 - 1e-12 && y <= self.y.1 + 1e-12 {
+                    points.push((x, y));
+                }
+            }
+        }
+        if a.abs() > 1e-12 {
+            for y in [self.y.0, self.y.1] {
+                let x = -(b * y + c) / a;
+                if x >= self.x.0 - 1e-12 && x <= self.x.1 + 1e-12 {
+                    points.push((x, y));
+                }
+            }
+        }
+        let first = *points.first()?;
+        let last = points
+            .iter()
+            .copied()
+            .max_by(|p, q| dist(*p, first).total_cmp(&dist(*q, first)))?;
+        (dist(first, last) > 0.0).then_some([first, last])
+    }
+}
+
+fn dist(a: (f64, f64), b: (f64, f64)) -> f64 {
+    ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt()
+}
+
+/// The planes that are lines of the `x1`-`x2` plane: `(n1, n2, offset)`.
+fn plane_lines(planes: &[LinearConstraint]) -> Vec<(f64, f64, f64)> {
+    planes
+        .iter()
+        .filter(|p| p.normal.len() >= 2 && p.normal.iter().skip(2).all(|&v| v == 0.0))
+        .map(|p| (p.normal[0], p.normal[1], p.offset))
+        .collect()
+}
+
+/// The upper right corner of the admissible polygon: the feasible intersection of
+/// two boundary lines with the largest `x1 + x2`.
+fn upper_right_corner(lines: &[(f64, f64, f64)]) -> Option<(f64, f64)> {
+    let mut best: Option<(f64, f64)> = None;
+    for (i, &(a1, b1, c1)) in lines.iter().enumerate() {
+        for &(a2, b2, c2) in &lines[i + 1..] {
+            let det = a1 * b2 - a2 * b1;
+            if det.abs() < 1e-12 {
+                continue;
+            }
+            let x = (-c1 * b2 + c2 * b1) / det;
+            let y = (-a1 * c2 + a2 * c1) / det;
+            let feasible = lines.iter().all(|&(a, b, c)| a * x + b * y + c <= 1e-9);
+            if feasible && best.is_none_or(|(bx, by)| x + y > bx + by) {
+                best = Some((x, y));
+            }
+        }
+    }
+    best
+}
+
+/// Splits `points` into runs of consecutive points inside `window`, thinned so
+/// that consecutive kept points are at least `spacing` apart.
+fn visible_segments(points: &[(f64, f64)], window: Window, spacing: f64) -> Vec<Vec<(f64, f64)>> {
+    let mut segments = Vec::new();
+    let mut current: Vec<(f64, f64)> = Vec::new();
+    for (k, &p) in points.iter().enumerate() {
+        if window.contains(p) {
+            let last = current.last().copied();
+            let is_last = k + 1 == points.len() || !window.contains(points[k + 1]);
+            if last.is_none_or(|q| dist(p, q) >= spacing) || is_last {
+                current.push(p);
+            }
+        } else if !current.is_empty() {
+            segments.push(std::mem::take(&mut current));
+        }
+    }
+    if !current.is_empty() {
+        segments.push(current);
+    }
+    segments
+}
+
+fn plot_error(path: &Path) -> impl Fn(String) -> ReportError + '_ {
+    move |message| ReportError::Plot {
+        path: path.to_path_buf(),
+        message,
+    }
+}
+
+/// Draws an `x1`-`x2` panel: boundaries, reference (dashed) and every run.
+fn xy_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    lines: &[(f64, f64, f64)],
+    runs: &[FigureRun],
+    window: Window,
+    legend: Option<SeriesLabelPosition>,
+) -> Result<(), String> {
+    let e = |err: DrawingAreaErrorKind<DB::ErrorType>| err.to_string();
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT, 22))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(window.x.0..window.x.1, window.y.0..window.y.1)
+        .map_err(e)?;
+    let span = (window.x.1 - window.x.0).max(window.y.1 - window.y.0);
+    let decimals = (-(span / 5.0).log10()).ceil().max(0.0) as usize + 1;
+    chart
+        .configure_mesh()
+        .x_desc("x1 [m]")
+        .y_desc("x2 [m]")
+        .x_labels(6)
+        .y_labels(6)
+        .x_label_formatter(&|v| format!("{v:.decimals$}"))
+        .y_label_formatter(&|v| format!("{v:.decimals$}"))
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 17))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(e)?;
+    let mut labelled = false;
+    for &(a, b, c) in lines {
+        if let Some(segment) = window.clip_line(a, b, c) {
+            let series = chart
+                .draw_series(LineSeries::new(segment, BLACK.stroke_width(2)))
+                .map_err(e)?;
+            if !labelled {
+                labelled = true;
+                series.label("boundaries").legend(|(x, y)| {
+                    PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(2))
+                });
+            }
+        }
+    }
+    let spacing = span / 3000.0;
+    for (index, run) in runs.iter().enumerate() {
+        let colour = law_colour(&run.law, index);
+        // The unfiltered run leaves the admissible set: a thin line keeps it from
+        // hiding the others.
+        let width = if run.law == "nominal" { 1 } else { 2 };
+        let mut labelled = false;
+        for segment in visible_segments(&run.position, window.grown(0.01), spacing) {
+            let series = chart
+                .draw_series(LineSeries::new(segment, colour.stroke_width(width)))
+                .map_err(e)?;
+            if !labelled {
+                labelled = true;
+                series.label(run.law.clone()).legend(move |(x, y)| {
+                    PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(3))
+                });
+            }
+        }
+    }
+    if let Some(first) = runs.first() {
+        let mut labelled = false;
+        for segment in visible_segments(&first.reference, window.grown(0.01), spacing) {
+            let series = chart
+                .draw_series(DashedLineSeries::new(segment, 8, 5, BLACK.stroke_width(1)))
+                .map_err(e)?;
+            if !labelled {
+                labelled = true;
+                series.label("reference").legend(|(x, y)| {
+                    PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(1))
+                });
+            }
+        }
+    }
+    if let Some(position) = legend {
+        chart
+            .configure_series_labels()
+            .position(position)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font((FONT, 15))
+            .draw()
+            .map_err(e)?;
+    }
+    Ok(())
+}
+
+/// The window of the whole trajectory: every run and the reference, 6 % margin.
+fn trajectory_window(runs: &[FigureRun]) -> Window {
+    let mut w = Window {
+        x: (f64::INFINITY, f64::NEG_INFINITY),
+        y: (f64::INFINITY, f64::NEG_INFINITY),
+    };
+    for run in runs {
+        for &(x, y) in run.position.iter().chain(&run.reference) {
+            if x.is_finite() && y.is_finite() {
+                w.x = (w.x.0.min(x), w.x.1.max(x));
+                w.y = (w.y.0.min(y), w.y.1.max(y));
+            }
+        }
+    }
+    if w.x.0 >= w.x.1 {
+        w.x = (w.x.0.min(0.0) - 0.5, w.x.1.max(0.0) + 0.5);
+    }
+    if w.y.0 >= w.y.1 {
+        w.y = (w.y.0.min(0.0) - 0.5, w.y.1.max(0.0) + 0.5);
+    }
+    // Equal scales on both axes, as a map of the plane should be.
+    let half = 0.5 * (w.x.1 - w.x.0).max(w.y.1 - w.y.0);
+    let cx = 0.5 * (w.x.0 + w.x.1);
+    let cy = 0.5 * (w.y.0 + w.y.1);
+    Window {
+        x: (cx - half, cx + half),
+        y: (cy - half, cy + half),
+    }
+    .grown(0.06)
+}
+
+/// Half-width of the corner zoom, metres.
+pub const CORNER_HALF_WIDTH: f64 = 0.006;
+
+fn corner_window(lines: &[(f64, f64, f64)]) -> Option<Window> {
+    let (x, y) = upper_right_corner(lines)?;
+    let h = CORNER_HALF_WIDTH;
+    // The corner sits right of centre: the admissible side of the window is larger.
+    Some(Window {
+        x: (x - 1.6 * h, x + 0.4 * h),
+        y: (y - 1.6 * h, y + 0.4 * h),
+    })
+}
+
+/// Length of the force window, seconds.
+pub const FORCE_WINDOW: f64 = 0.3;
+
+/// The start and end sample of the [`FORCE_WINDOW`] where the standard law (or, if
+/// there is none, the law that switches most) switches most often.
+fn chattering_window(runs: &[FigureRun]) -> Option<(usize, usize)> {
+    let run = runs.iter().find(|r| r.law == "standard").or_else(|| {
+        runs.iter()
+            .max_by_key(|r| r.corrective.windows(2).filter(|w| w[0] != w[1]).count())
+    })?;
+    let samples = run.corrective.len();
+    if samples < 2 {
+        return None;
+    }
+    let dt = run.time[1] - run.time[0];
+    let width = ((FORCE_WINDOW / dt).round() as usize).clamp(1, samples);
+    let switch: Vec<usize> = std::iter::once(0)
+        .chain(run.corrective.windows(2).map(|w| usize::from(w[0] != w[1])))
+        .collect();
+    let mut count: usize = switch[..width].iter().sum();
+    let (mut best, mut best_start) = (count, 0);
+    for start in 1..=samples - width {
+        count = count + switch[start + width - 1] - switch[start - 1];
+        if count > best {
+            best = count;
+            best_start = start;
+        }
+    }
+    // Start a little before the burst so that the switch-on is visible.
+    let lead = width / 6;
+    let start = best_start.saturating_sub(lead);
+    Some((start, (start + width).min(samples)))
+}
+
+fn force_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    runs: &[FigureRun],
+    component: usize,
+    (start, end): (usize, usize),
+) -> Result<(), String> {
+    let e = |err: DrawingAreaErrorKind<DB::ErrorType>| err.to_string();
+    let filters: Vec<(usize, &FigureRun)> = runs
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.law != "nominal" && component < r.input_dim)
+        .collect();
+    let Some((_, first)) = filters.first() else {
+        return Ok(());
+    };
+    let (t0, t1) = (first.time[start], first.time[end.min(first.time.len() - 1)]);
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for (_, run) in &filters {
+        for k in start..end.min(run.u.len() / run.input_dim) {
+            let v = run.u[k * run.input_dim + component];
+            if v.is_finite() {
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        }
+    }
+    if lo >= hi {
+        lo -= 1.0;
+        hi += 1.0;
+    }
+    let pad = 0.08 * (hi - lo);
+    let decimals = (-((hi - lo) / 5.0).log10()).ceil().max(0.0) as usize;
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT, 20))
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc("t [s]")
+        .y_desc(format!("u{} [N]", component + 1))
+        .x_labels(7)
+        .y_labels(6)
+        .x_label_formatter(&|v| format!("{v:.2}"))
+        .y_label_formatter(&|v| format!("{v:.decimals$}"))
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 17))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(e)?;
+    for (index, run) in filters {
+        let colour = law_colour(&run.law, index);
+        let last = end.min(run.u.len() / run.input_dim);
+        // Zero-order hold: a staircase, two points per sample.
+        let points = (start..last).flat_map(|k| {
+            let v = run.u[k * run.input_dim + component];
+            [(run.time[k], v), (run.time[k + 1], v)]
+        });
+        chart
+            .draw_series(LineSeries::new(points, colour.stroke_width(2)))
+            .map_err(e)?
+            .label(run.law.clone())
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(3)));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FONT, 15))
+        .draw()
+        .map_err(e)?;
+    Ok(())
+}
+
+/// The circle leaves the upper left corner of the trajectory window empty.
+const TRAJECTORY_LEGEND: SeriesLabelPosition = SeriesLabelPosition::UpperLeft;
+/// The trajectories run along the upper and right edges of the corner window.
+const CORNER_LEGEND: SeriesLabelPosition = SeriesLabelPosition::LowerLeft;
+
+/// A picture that can be drawn on any backend, so PNG and SVG share the code.
+enum Picture<'a> {
+    /// One `x1`-`x2` panel.
+    Plane {
+        title: String,
+        lines: &'a [(f64, f64, f64)],
+        runs: &'a [FigureRun],
+        window: Window,
+        legend: SeriesLabelPosition,
+    },
+    /// `u1` above `u2` over a sample range.
+    Force {
+        variant: &'a str,
+        runs: &'a [FigureRun],
+        range: (usize, usize),
+    },
+    /// Trajectories above, corners below, one column per variant.
+    Fig3 { variants: &'a [FigureVariant<'a>] },
+}
+
+impl Picture<'_> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        match self {
+            Picture::Plane {
+                title,
+                lines,
+                runs,
+                window,
+                legend,
+            } => xy_panel(area, title, lines, runs, *window, Some(legend.clone())),
+            Picture::Force {
+                variant,
+                runs,
+                range,
+            } => {
+                let panels = area.split_evenly((2, 1));
+                for (component, panel) in panels.iter().enumerate() {
+                    let title = format!(
+                        "{variant}: control force u{} where the standard law chatters",
+                        component + 1
+                    );
+                    force_panel(panel, &title, runs, component, *range)?;
+                }
+                Ok(())
+            }
+            Picture::Fig3 { variants } => {
+                let columns = variants.len();
+                let letters = b"abcdefghijklmnopqrstuvwxyz";
+                let panels = area.split_evenly((2, columns));
+                for (j, &(name, planes, runs)) in variants.iter().enumerate() {
+                    let lines = plane_lines(planes);
+                    let top = format!("{}) {name}: trajectory", letters[j % 26] as char);
+                    xy_panel(
+                        &panels[j],
+                        &top,
+                        &lines,
+                        runs,
+                        trajectory_window(runs),
+                        (j == 0).then_some(TRAJECTORY_LEGEND),
+                    )?;
+                    if let Some(corner) = corner_window(&lines) {
+                        let bottom = format!(
+                            "{}) {name}: upper right corner",
+                            letters[(j + columns) % 26] as char
+                        );
+                        let legend = (j == 0).then_some(CORNER_LEGEND);
+                        xy_panel(&panels[columns + j], &bottom, &lines, runs, corner, legend)?;
+                    }
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// Draws the picture into `stem.png` and `stem.svg`.
+    fn write(&self, stem: &Path, size: (u32, u32)) -> Result<Vec<PathBuf>, ReportError> {
+        let png_path = stem.with_extension("png");
+        let svg_path = stem.with_extension("svg");
+        {
+            let root = BitMapBackend::new(&png_path, size).into_drawing_area();
+            root.fill(&WHITE)
+                .map_err(|e| e.to_string())
+                .and_then(|_| self.draw(&root))
+                .and_then(|_| root.present().map_err(|e| e.to_string()))
+                .map_err(plot_error(&png_path))?;
+        }
+        {
+            let root = SVGBackend::new(&svg_path, size).into_drawing_area();
+            root.fill(&WHITE)
+                .map_err(|e| e.to_string())
+                .and_then(|_| self.draw(&root))
+                .and_then(|_| root.present().map_err(|e| e.to_string()))
+                .map_err(plot_error(&svg_path))?;
+        }
+        Ok(vec![png_path, svg_path])
+    }
+}
+
+/// Draws the three figures of one variant into `dir` and returns their paths.
+///
+/// # Errors
+/// [`ReportError::Plot`] when a file cannot be drawn or written.
+pub fn draw_variant_figures(
+    dir: &Path,
+    variant: &str,
+    planes: &[LinearConstraint],
+    runs: &[FigureRun],
+) -> Result<Vec<PathBuf>, ReportError> {
+    register_font();
+    let lines = plane_lines(planes);
+    let mut written = Vec::new();
+    let trajectory = Picture::Plane {
+        title: format!("{variant}: trajectories in the x1-x2 plane"),
+        lines: &lines,
+        runs,
+        window: trajectory_window(runs),
+        legend: TRAJECTORY_LEGEND,
+    };
+    written.extend(trajectory.write(&dir.join(format!("{variant}-trajectory")), (800, 800))?);
+    if let Some(window) = corner_window(&lines) {
+        let corner = Picture::Plane {
+            title: format!("{variant}: upper right corner"),
+            lines: &lines,
+            runs,
+            window,
+            legend: CORNER_LEGEND,
+        };
+        written.extend(corner.write(&dir.join(format!("{variant}-corner")), (800, 800))?);
+    }
+    if let Some(range) = chattering_window(runs) {
+        let force = Picture::Force {
+            variant,
+            runs,
+            range,
+        };
+        written.extend(force.write(&dir.join(format!("{variant}-force")), (1000, 800))?);
+    }
+    Ok(written)
+}
+
+/// One variant of the combined figure: name, planes, runs.
+pub type FigureVariant<'a> = (&'a str, &'a [LinearConstraint], &'a [FigureRun]);
+
+/// The paper's Fig. 3 in one picture, `fig3.png` / `fig3.svg` in `dir`: the whole
+/// trajectories of every variant above (a-c), the upper right corners below (d-f).
+///
+/// # Errors
+/// [`ReportError::Plot`] when a file cannot be drawn or written.
+pub fn draw_fig3(dir: &Path, variants: &[FigureVariant<'_>]) -> Result<Vec<PathBuf>, ReportError> {
+    register_font();
+    if variants.is_empty() {
+        return Ok(Vec::new());
+    }
+    let size = (600 * variants.len() as u32, 1200);
+    Picture::Fig3 { variants }.write(&dir.join("fig3"), size)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn corner_of_the_paper_variants_is_where_the_tilted_plane_meets_x1_max() {
+        let common = [(-1.0, 0.0, 0.57), (0.0, -1.0, 0.13), (1.0, 0.0, -0.70)];
+        for (tilted, expected_y) in [
+            ((0.86, 1.0, -1.0), 1.0 - 0.86 * 0.7),
+            ((0.0, 1.0, -0.4), 0.4),
+            ((-2.0, 1.0, 1.0), 0.4),
+        ] {
+            let mut lines = common.to_vec();
+            lines.push(tilted);
+            let (x, y) = upper_right_corner(&lines).unwrap();
+            assert!((x - 0.7).abs() < 1e-12 && (y - expected_y).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn clipped_line_ends_on_the_window_border() {
+        let w = Window {
+            x: (0.0, 1.0),
+            y: (0.0, 1.0),
+        };
+        let [a, b] = w.clip_line(1.0, 1.0, -1.0).unwrap();
+        assert!(dist(a, (0.0, 1.0)) < 1e-12 || dist(a, (1.0, 0.0)) < 1e-12);
+        assert!((dist(a, b) - 2f64.sqrt()).abs() < 1e-12);
+        assert!(w.clip_line(1.0, 0.0, -2.0).is_none());
+    }
+
+    #[test]
+    fn segments_break_where_the_path_leaves_the_window() {
+        let w = Window {
+            x: (0.0, 1.0),
+            y: (0.0, 1.0),
+        };
+        let points = [(0.1, 0.1), (0.2, 0.2), (2.0, 2.0), (0.5, 0.5), (0.6, 0.6)];
+        let segments = visible_segments(&points, w, 0.0);
+        assert_eq!(segments.len(), 2);
+        assert_eq!(segments[1], vec![(0.5, 0.5), (0.6, 0.6)]);
+    }
+}

@@ -1,0 +1,54 @@
+//! # Reports of invariance-control simulations
+//!
+//! Writes what `invctl run` produces from the traces of `invariance-sim`:
+//! `metrics.json` (one object per run with the SPEC 8 metrics), `summary.md` (the
+//! same table in Markdown), one CSV file per run (time, state, reference, `u_no`,
+//! `u`, active set, case and value of every constraint) and the figures of the
+//! paper's Fig. 3 as PNG and SVG ([`figures`]).
+#![deny(missing_docs)]
+
+pub mod figures;
+pub mod tables;
+
+pub use figures::{draw_fig3, draw_variant_figures, FigureRun, FigureVariant};
+pub use tables::{summary_markdown, write_metrics_json, write_run_csv, write_summary, RunRecord};
+
+use std::path::PathBuf;
+use thiserror::Error;
+
+/// What can go wrong while writing a report.
+#[derive(Debug, Error)]
+pub enum ReportError {
+    /// A file could not be written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The CSV writer failed.
+    #[error("{path}: {source}")]
+    Csv {
+        /// The file.
+        path: PathBuf,
+        /// The CSV error.
+        source: csv::Error,
+    },
+    /// The JSON serialiser failed.
+    #[error("{path}: {source}")]
+    Json {
+        /// The file.
+        path: PathBuf,
+        /// The JSON error.
+        source: serde_json::Error,
+    },
+    /// A figure could not be drawn.
+    #[error("{path}: cannot draw the figure: {message}")]
+    Plot {
+        /// The file.
+        path: PathBuf,
+        /// The plotting library's message.
+        message: String,
+    },
+}

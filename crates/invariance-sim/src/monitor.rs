@@ -1,0 +1,151 @@
+//! Constraint values `h_i(x)` at samples and inter-sample points, for the metrics.
+//!
+//! Any [`ConstraintModel`] gives them (its `xi_i[0] = h_i(x)`, wrapped by
+//! [`ModelMonitor`]), but it also computes the derivatives and the pseudo-input
+//! rows the filter needs; [`PlaneMonitor`] evaluates position planes
+//! `n_i^T q + c_i` alone, eleven times per sample in the loop.
+
+use crate::error::SimError;
+use invariance_control::{ConstraintModel, ConstraintOutputs, LinearConstraint};
+
+/// A source of constraint values `h_i(x)`.
+pub trait ConstraintMonitor: Send {
+    /// Number of constraints `l`.
+    fn len(&self) -> usize;
+    /// True without constraints.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// State dimension `n` it reads.
+    fn state_dim(&self) -> usize;
+    /// Writes `h_i(x)` into `values` (length `l`).
+    ///
+    /// # Errors
+    /// [`SimError`] for a state the model rejects.
+    fn values(&mut self, x: &[f64], values: &mut [f64]) -> Result<(), SimError>;
+}
+
+/// Constraint values from any constraint model.
+#[derive(Debug)]
+pub struct ModelMonitor<M> {
+    model: M,
+    outputs: ConstraintOutputs,
+}
+
+impl<M: ConstraintModel> ModelMonitor<M> {
+    /// The monitor of `model`.
+    ///
+    /// # Errors
+    /// As [`ConstraintModel::outputs`].
+    pub fn new(model: M) -> Result<Self, SimError> {
+        let outputs = model.outputs()?;
+        Ok(Self { model, outputs })
+    }
+}
+
+impl<M: ConstraintModel + Send> ConstraintMonitor for ModelMonitor<M> {
+    fn len(&self) -> usize {
+        self.outputs.len()
+    }
+
+    fn state_dim(&self) -> usize {
+        self.model.state_dim()
+    }
+
+    fn values(&mut self, x: &[f64], values: &mut [f64]) -> Result<(), SimError> {
+        self.model.evaluate(x, &mut self.outputs)?;
+        for (i, v) in values.iter_mut().enumerate() {
+            *v = self.outputs.xi(i)[0];
+        }
+        Ok(())
+    }
+}
+
+/// Planes `n_i^T q + c_i` on the mechanical state `x = (q, q')`.
+#[derive(Clone, Debug)]
+pub struct PlaneMonitor {
+    axes: usize,
+    normals: Vec<f64>,
+    offsets: Vec<f64>,
+}
+
+impl PlaneMonitor {
+    /// The monitor of `planes`, each with a normal of `axes` entries.
+    ///
+    /// # Errors
+    /// [`SimError::DimensionMismatch`] for a normal of another length.
+    pub fn new(axes: usize, planes: &[LinearConstraint]) -> Result<Self, SimError> {
+        let mut normals = Vec::with_capacity(axes * planes.len());
+        for plane in planes {
+            if plane.normal.len() != axes {
+                return Err(SimError::DimensionMismatch {
+                    what: "plane normal",
+                    expected: axes,
+                    got: plane.normal.len(),
+                });
+            }
+            normals.extend_from_slice(&plane.normal);
+        }
+        Ok(Self {
+            axes,
+            normals,
+            offsets: planes.iter().map(|p| p.offset).collect(),
+        })
+    }
+}
+
+impl ConstraintMonitor for PlaneMonitor {
+    fn len(&self) -> usize {
+        self.offsets.len()
+    }
+
+    fn state_dim(&self) -> usize {
+        2 * self.axes
+    }
+
+    fn values(&mut self, x: &[f64], values: &mut [f64]) -> Result<(), SimError> {
+        if x.len() != 2 * self.axes {
+            return Err(SimError::DimensionMismatch {
+                what: "state",
+                expected: 2 * self.axes,
+                got: x.len(),
+            });
+        }
+        let q = &x[..self.axes];
+        for ((v, normal), offset) in values
+            .iter_mut()
+            .zip(self.normals.chunks_exact(self.axes))
+            .zip(&self.offsets)
+        {
+            *v = normal.iter().zip(q).map(|(a, b)| a * b).sum::<f64>() + offset;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use invariance_control::LinearConstraints;
+    use nalgebra::DMatrix;
+
+    #[test]
+    fn plane_values_equal_the_models_outputs() {
+        let planes = [
+            LinearConstraint::new(vec![-1.0, 0.0, 0.0], 0.57, -18.0),
+            LinearConstraint::new(vec![0.86, 1.0, 0.0], -1.0, -18.0),
+        ];
+        let model =
+            LinearConstraints::mechanical(&(DMatrix::identity(3, 3) * 15.0), &planes).unwrap();
+        let mut by_model = ModelMonitor::new(model).unwrap();
+        let mut by_planes = PlaneMonitor::new(3, &planes).unwrap();
+        let x = [0.61, 0.42, 0.1, 0.3, -0.2, 0.0];
+        let (mut a, mut b) = ([0.0; 2], [0.0; 2]);
+        by_model.values(&x, &mut a).unwrap();
+        by_planes.values(&x, &mut b).unwrap();
+        assert!((a[0] - (0.57 - 0.61)).abs() < 1e-15);
+        assert!((a[1] - (0.86 * 0.61 + 0.42 - 1.0)).abs() < 1e-15);
+        assert!((a[0] - b[0]).abs() < 1e-15 && (a[1] - b[1]).abs() < 1e-15);
+        assert!(by_planes.values(&x[..4], &mut b).is_err());
+    }
+}

@@ -1,0 +1,196 @@
+//! `invctl`: run and check invariance-control scenario files.
+//!
+//! ```text
+//! invctl run scenarios/paper-fig3.toml --out results
+//! invctl check scenarios/paper-fig3.toml
+//! ```
+//!
+//! `run` simulates every variant with every law and writes `metrics.json`,
+//! `summary.md`, one `VARIANT-LAW.csv` per run and the figures (PNG and SVG) into
+//! the output directory; `check` validates files without running them.
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use invariance_report::{
+    draw_fig3, draw_variant_figures, summary_markdown, write_metrics_json, write_run_csv,
+    write_summary, FigureRun, RunRecord,
+};
+use invariance_sim::Scenario;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+#[derive(Parser)]
+#[command(
+    name = "invctl",
+    version,
+    about = "Invariance control with chattering reduction: run and check scenario files"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run every variant with every law and write metrics, tables, CSV and figures.
+    Run {
+        /// The scenario file (TOML).
+        scenario: PathBuf,
+        /// Output directory, created if missing; existing files are overwritten.
+        #[arg(long, short)]
+        out: PathBuf,
+        /// Skip the per-run CSV files.
+        #[arg(long)]
+        no_csv: bool,
+        /// Skip the figures.
+        #[arg(long)]
+        no_figures: bool,
+        /// No progress bar.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Validate scenario files without running them.
+    Check {
+        /// The scenario files (TOML).
+        #[arg(required = true)]
+        scenarios: Vec<PathBuf>,
+    },
+}
+
+fn main() -> Result<()> {
+    match Cli::parse().command {
+        Command::Run {
+            scenario,
+            out,
+            no_csv,
+            no_figures,
+            quiet,
+        } => run(&scenario, &out, !no_csv, !no_figures, quiet),
+        Command::Check { scenarios } => check(&scenarios),
+    }
+}
+
+fn check(paths: &[PathBuf]) -> Result<()> {
+    let mut failed = 0;
+    for path in paths {
+        match Scenario::from_path(path) {
+            Ok(s) => println!(
+                "{}: ok ({} variants x {} laws, {} samples each)",
+                path.display(),
+                s.variants().len(),
+                s.laws().len(),
+                s.simulation().map(|sim| sim.samples()).unwrap_or(0)
+            ),
+            Err(e) => {
+                failed += 1;
+                eprintln!("error: {e}");
+            }
+        }
+    }
+    if failed > 0 {
+        anyhow::bail!("{failed} of {} scenario files are invalid", paths.len());
+    }
+    Ok(())
+}
+
+/// Runs with fewer samples than this show no progress bar.
+const PROGRESS_THRESHOLD: u64 = 100_000;
+
+fn run(path: &Path, out: &Path, csv: bool, figures: bool, quiet: bool) -> Result<()> {
+    let wall = Instant::now();
+    let scenario = Scenario::from_path(path)?;
+    let simulation = scenario.simulation()?;
+    let variants = scenario.variants();
+    let laws = scenario.laws();
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("cannot create the output directory {}", out.display()))?;
+
+    let total = (variants.len() * laws.len() * simulation.samples()) as u64;
+    let bar = if quiet || total < PROGRESS_THRESHOLD {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(total)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{msg:>14} [{bar:40}] {percent:>3}% {elapsed}/{eta}")
+            .map(|s| s.progress_chars("=> "))
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+
+    let mut records = Vec::new();
+    let mut figure_runs = Vec::new();
+    let mut simulate_time = Duration::ZERO;
+    let mut controller_time = 0.0;
+    let mut written = Vec::new();
+    for variant in &variants {
+        let mut monitor = scenario
+            .monitor(variant)
+            .with_context(|| format!("variant {}", variant.name))?;
+        let mut runs = Vec::new();
+        for law in laws {
+            bar.set_message(format!("{}-{}", variant.name, law.name()));
+            let mut controller = scenario
+                .controller(variant, law)
+                .with_context(|| format!("variant {}, law {}", variant.name, law.name()))?;
+            let start = Instant::now();
+            let trace = simulation
+                .run(&mut controller, monitor.as_mut(), &mut |done| {
+                    bar.inc(done as u64)
+                })
+                .with_context(|| format!("variant {}, law {}", variant.name, law.name()))?;
+            simulate_time += start.elapsed();
+            controller_time += trace.step_time.iter().sum::<f64>();
+            records.push(RunRecord {
+                scenario: scenario.name().to_string(),
+                variant: variant.name.clone(),
+                law: law.name().to_string(),
+                metrics: trace.metrics(),
+            });
+            if csv {
+                let file = out.join(format!("{}-{}.csv", variant.name, law.name()));
+                write_run_csv(&file, &trace)?;
+                written.push(file);
+            }
+            if figures {
+                runs.push(FigureRun::from_trace(law.name(), &trace));
+            }
+        }
+        if figures {
+            written.extend(draw_variant_figures(
+                out,
+                &variant.name,
+                &variant.planes,
+                &runs,
+            )?);
+            figure_runs.push((variant, runs));
+        }
+    }
+    bar.finish_and_clear();
+    if figures {
+        let combined: Vec<_> = figure_runs
+            .iter()
+            .map(|(v, runs)| (v.name.as_str(), v.planes.as_slice(), runs.as_slice()))
+            .collect();
+        written.extend(draw_fig3(out, &combined)?);
+    }
+    let json = out.join("metrics.json");
+    write_metrics_json(&json, &records)?;
+    let summary = out.join("summary.md");
+    write_summary(&summary, &format!("Scenario {}", scenario.name()), &records)?;
+    written.push(json);
+    written.push(summary);
+
+    print!("{}", summary_markdown(&records));
+    println!();
+    println!(
+        "{} runs of {} samples: simulation {:.3} s (controller {:.3} s), total wall clock {:.3} s",
+        records.len(),
+        simulation.samples(),
+        simulate_time.as_secs_f64(),
+        controller_time,
+        wall.elapsed().as_secs_f64()
+    );
+    println!("wrote {} files into {}", written.len(), out.display());
+    Ok(())
+}
