@@ -64,7 +64,9 @@ impl LinearConstraints {
     /// [`Error::Empty`] without constraints; [`Error::DimensionMismatch`] for
     /// matrices or normals of the wrong size; [`Error::NonFinite`] for non-finite
     /// data; [`Error::InvalidGamma`]; [`Error::RelativeDegreeNotFound`] when
-    /// `c^T F^j B` vanishes for all `j < min(n, MAX_RELATIVE_DEGREE)`.
+    /// `c^T F^j B` vanishes for all `j < min(n, MAX_RELATIVE_DEGREE)`;
+    /// [`Error::EmptyAdmissibleSet`] when no state satisfies every constraint
+    /// (Assumption 2, decided by a feasibility LP).
     pub fn new(
         drift: &DMatrix<f64>,
         input: &DMatrix<f64>,
@@ -169,13 +171,17 @@ impl LinearConstraints {
             out.offsets.push(constraint.offset);
             out.a_rows.extend_from_slice(a.as_slice());
         }
+        if admissible_set_is_empty(n, constraints) {
+            return Err(Error::EmptyAdmissibleSet);
+        }
         Ok(out)
     }
 
     /// The paper's case: `M q'' = u`, state `x = (q, q')`, planes
     /// `n_i^T q + c_i <= 0`, so `r_i = 2`, `a_i = M^-1 n_i`, `b_i = 0`.
     ///
-    /// Also checks that the planes admit some position (Assumption 2).
+    /// As for [`LinearConstraints::new`], the planes must admit some position
+    /// (Assumption 2).
     ///
     /// # Errors
     /// [`Error::InvalidModel`] unless `M` is symmetric positive definite;
@@ -219,9 +225,6 @@ impl LinearConstraints {
             lifted.push(LinearConstraint::new(normal, plane.offset, plane.gamma));
         }
         let model = Self::new(&drift, &input, &lifted)?;
-        if admissible_set_is_empty(p, planes) {
-            return Err(Error::EmptyAdmissibleSet);
-        }
         Ok(model)
     }
 
@@ -298,7 +301,7 @@ pub(crate) fn inverse_mass(mass: &DMatrix<f64>) -> Result<DMatrix<f64>, Error> {
     }
 }
 
-/// Whether no `q` satisfies `n_i^T q + c_i <= 0` for all planes: a feasibility LP
+/// Whether no `x` satisfies `c_i^T x + d_i <= 0` for all constraints: a feasibility LP
 /// (zero objective) solved with Clarabel; primal infeasibility is the certificate.
 fn admissible_set_is_empty(dim: usize, planes: &[LinearConstraint]) -> bool {
     let rows = planes.len();
@@ -372,6 +375,29 @@ mod tests {
         assert_eq!(
             LinearConstraints::mechanical(&mass, &planes).unwrap_err(),
             Error::EmptyAdmissibleSet
+        );
+    }
+
+    #[test]
+    fn contradictory_state_constraints_are_rejected() {
+        // x1' = u; x1 <= -1 and x1 >= 1.
+        let f = DMatrix::zeros(1, 1);
+        let b = DMatrix::identity(1, 1);
+        let constraints = [
+            LinearConstraint::new(vec![1.0], 1.0, -1.0),
+            LinearConstraint::new(vec![-1.0], 1.0, -1.0),
+        ];
+        assert_eq!(
+            LinearConstraints::new(&f, &b, &constraints).unwrap_err(),
+            Error::EmptyAdmissibleSet
+        );
+        let touching = [
+            LinearConstraint::new(vec![1.0], -1.0, -1.0),
+            LinearConstraint::new(vec![-1.0], 1.0, -1.0),
+        ];
+        assert!(
+            LinearConstraints::new(&f, &b, &touching).is_ok(),
+            "x1 = 1 is admissible"
         );
     }
 
