@@ -943,3 +943,32 @@ fn errors_have_readable_messages() {
         "the admissible set of the linear constraints is empty"
     );
 }
+
+/// Found by the `control_step` fuzz target (docs/verification.md), the same
+/// overflow in the CBF-QP comparison law: when its QP fails (here a vanishing row
+/// `a = 0` with `b = 1` above the barrier bound `beta = 0`), `CbfQpLaw::correct`
+/// falls back to `least_squares` and returns `u_no + correction` without the
+/// finiteness check that `active_set_step` has, so `a = (-1, 0)`, `b = f64::MAX`,
+/// `u_no = (1e300, 0)` yields `u = (+inf, 0)`. Expected: `CommandOverflow` (or a
+/// finite command). Ignored until the law is fixed (laws/cbf_qp.rs, the `None`
+/// branch after `solve`).
+#[test]
+#[ignore = "library bug: CbfQpLaw can return a non-finite command (fuzz finding)"]
+fn cbf_qp_overflowing_correction_is_an_error_not_a_non_finite_command() {
+    let law = invariance_control::CbfQpLaw::new(1.0).unwrap();
+    let mut outputs = ConstraintOutputs::new(2, &[1, 1], &[-1.0, -1.0]).unwrap();
+    for (i, a0, b) in [(0, 0.0, 1.0), (1, -1.0, f64::MAX)] {
+        let (xi, a, b_out) = outputs.row_mut(i);
+        xi[0] = 0.0;
+        a[0] = a0;
+        a[1] = 0.0;
+        *b_out = b;
+    }
+    let mut workspace = Workspace::new(&outputs);
+    let mut u = [0.0; 2];
+    let result = law.correct(&outputs, &[1e300, 0.0], T_A, &mut workspace, &mut u);
+    match result {
+        Ok(()) => assert!(u.iter().all(|v| v.is_finite()), "u = {u:?}"),
+        Err(err) => assert_eq!(err, Error::CommandOverflow { active: 2 }),
+    }
+}
