@@ -50,7 +50,8 @@ use invariance_control::{
     InvarianceFilter, LinearConstraint, LinearConstraints, StandardLaw,
 };
 use nalgebra::DMatrix;
-use serde::Deserialize;
+use serde::de::{DeserializeOwned, Error as _};
+use serde::{Deserialize, Deserializer};
 use std::fmt::Debug;
 use std::path::{Path, PathBuf};
 
@@ -73,25 +74,32 @@ pub struct ScenarioFile {
     /// State at `t = 0`, `(q, q')`; default: at rest at `y_des(0)`.
     pub initial_state: Option<Vec<f64>>,
     /// The plant.
+    #[serde(deserialize_with = "tagged")]
     pub plant: PlantSpec,
     /// The nominal controller.
+    #[serde(deserialize_with = "tagged")]
     pub nominal: NominalSpec,
     /// The reference trajectory.
+    #[serde(deserialize_with = "tagged")]
     pub reference: ReferenceSpec,
     /// Constraints shared by every variant.
-    #[serde(default, rename = "constraint")]
+    #[serde(
+        default,
+        rename = "constraint",
+        deserialize_with = "tagged_constraints"
+    )]
     pub constraints: Vec<ConstraintSpec>,
     /// Variants, each run with every law.
     #[serde(default, rename = "variant")]
     pub variants: Vec<VariantSpec>,
     /// The laws to compare.
-    #[serde(default, rename = "law")]
+    #[serde(default, rename = "law", deserialize_with = "tagged_laws")]
     pub laws: Vec<LawSpec>,
 }
 
 /// The plant (SPEC 7).
 #[derive(Clone, Debug, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum PlantSpec {
     /// `M q'' = u` with diagonal `M` (44), exact zero-order-hold step.
     CartesianRobot {
@@ -111,7 +119,7 @@ impl PlantSpec {
 
 /// The nominal controller.
 #[derive(Clone, Debug, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum NominalSpec {
     /// The impedance law (45).
     Impedance {
@@ -120,6 +128,7 @@ pub enum NominalSpec {
         /// Diagonal of `D_p`, Ns/m.
         damping: Vec<f64>,
         /// `f_ext(t)`; default zero (section V).
+        #[serde(default, deserialize_with = "tagged_option")]
         external_force: Option<ForceSpec>,
     },
     /// `u_no = K_p (y_des - q) - K_d q'`.
@@ -133,10 +142,10 @@ pub enum NominalSpec {
 
 /// The external force of the impedance law.
 #[derive(Clone, Debug, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum ForceSpec {
     /// `f_ext = 0`.
-    Zero,
+    Zero {},
     /// A constant force, N.
     Constant {
         /// The force.
@@ -153,7 +162,7 @@ pub enum ForceSpec {
 
 /// The reference trajectory.
 #[derive(Clone, Debug, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum ReferenceSpec {
     /// SPEC 8: one circle in the `x1`-`x2` plane with quintic timing.
     Circle {
@@ -180,7 +189,7 @@ pub enum ReferenceSpec {
 
 /// A constraint `h(x) <= 0`.
 #[derive(Clone, Debug, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum ConstraintSpec {
     /// The plane `normal^T q + offset <= 0` in position space (relative degree 2).
     Plane {
@@ -200,19 +209,23 @@ pub struct VariantSpec {
     /// Name, used in file names (letters, digits, `-`, `_`, `.`).
     pub name: String,
     /// The variant's own constraints, after the shared ones.
-    #[serde(default, rename = "constraint")]
+    #[serde(
+        default,
+        rename = "constraint",
+        deserialize_with = "tagged_constraints"
+    )]
     pub constraints: Vec<ConstraintSpec>,
 }
 
 /// A law to compare. Adding a law means adding a variant here and its
 /// constructor in [`LawSpec::build`].
 #[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum LawSpec {
     /// No filter: `u = u_no`.
-    Nominal,
+    Nominal {},
     /// Standard invariance control (SPEC 3).
-    Standard,
+    Standard {},
     /// The reconstruction of [9] (SPEC 5).
     Euler {
         /// `alpha_1`, default 0.25 (Table I).
@@ -226,7 +239,7 @@ pub enum LawSpec {
         k: f64,
     },
     /// The chattering-reduction law (SPEC 4).
-    Novel,
+    Novel {},
     /// A control-barrier-function QP baseline with exponential barrier conditions
     /// (the library's `CbfQpLaw`): the pole `-lambda` of every barrier condition.
     CbfQp {
@@ -249,10 +262,10 @@ impl LawSpec {
     /// The law's name in reports and file names.
     pub fn name(&self) -> &'static str {
         match self {
-            LawSpec::Nominal => "nominal",
-            LawSpec::Standard => "standard",
+            LawSpec::Nominal {} => "nominal",
+            LawSpec::Standard {} => "standard",
             LawSpec::Euler { .. } => "euler",
-            LawSpec::Novel => "novel",
+            LawSpec::Novel {} => "novel",
             LawSpec::CbfQp { .. } => "cbf_qp",
         }
     }
@@ -263,8 +276,8 @@ impl LawSpec {
     /// The library's parameter checks.
     pub fn build(&self) -> Result<Option<Box<dyn CorrectiveLaw>>, SimError> {
         Ok(match *self {
-            LawSpec::Nominal => None,
-            LawSpec::Standard => Some(Box::new(StandardLaw::new())),
+            LawSpec::Nominal {} => None,
+            LawSpec::Standard {} => Some(Box::new(StandardLaw::new())),
             LawSpec::Euler {
                 alpha_1,
                 alpha_2,
@@ -272,10 +285,59 @@ impl LawSpec {
             } => Some(Box::new(EulerLookAheadLaw::with_parameters(
                 alpha_1, alpha_2, k,
             )?)),
-            LawSpec::Novel => Some(Box::new(ChatteringReductionLaw::new())),
+            LawSpec::Novel {} => Some(Box::new(ChatteringReductionLaw::new())),
             LawSpec::CbfQp { lambda } => Some(Box::new(CbfQpLaw::new(lambda)?)),
         })
     }
+}
+
+/// Reads a table `{ kind = "name", fields... }` as the variant `name` of `T`.
+///
+/// Serde's internally tagged enums buffer the table and lose the field names in
+/// type errors; re-reading the table as the externally tagged `{ name = {...} }`
+/// keeps them ("invalid type: ..., expected f64 in `radius`").
+fn tagged_value<T: DeserializeOwned>(mut table: toml::Table) -> Result<T, String> {
+    let kind = match table.remove("kind") {
+        Some(toml::Value::String(kind)) => kind,
+        Some(other) => return Err(format!("`kind` must be a string, got {other}")),
+        None => return Err("missing field `kind`".to_string()),
+    };
+    let mut wrapper = toml::Table::new();
+    wrapper.insert(kind, toml::Value::Table(table));
+    toml::Value::Table(wrapper)
+        .try_into()
+        .map_err(|e: toml::de::Error| e.to_string().trim_end().replace('\n', " "))
+}
+
+fn tagged<'de, D: Deserializer<'de>, T: DeserializeOwned>(d: D) -> Result<T, D::Error> {
+    tagged_value(toml::Table::deserialize(d)?).map_err(D::Error::custom)
+}
+
+fn tagged_option<'de, D: Deserializer<'de>, T: DeserializeOwned>(
+    d: D,
+) -> Result<Option<T>, D::Error> {
+    tagged(d).map(Some)
+}
+
+fn tagged_items<'de, D: Deserializer<'de>, T: DeserializeOwned>(
+    d: D,
+    what: &str,
+) -> Result<Vec<T>, D::Error> {
+    Vec::<toml::Table>::deserialize(d)?
+        .into_iter()
+        .enumerate()
+        .map(|(i, table)| {
+            tagged_value(table).map_err(|e| D::Error::custom(format!("{what}[{i}]: {e}")))
+        })
+        .collect()
+}
+
+fn tagged_laws<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<LawSpec>, D::Error> {
+    tagged_items(d, "law")
+}
+
+fn tagged_constraints<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<ConstraintSpec>, D::Error> {
+    tagged_items(d, "constraint")
 }
 
 /// A checked scenario, ready to run.
@@ -406,7 +468,7 @@ impl Scenario {
                 external_force,
             } => {
                 let force = match external_force {
-                    None | Some(ForceSpec::Zero) => ExternalForce::Zero,
+                    None | Some(ForceSpec::Zero {}) => ExternalForce::Zero,
                     Some(ForceSpec::Constant { force }) => ExternalForce::Constant(force.clone()),
                     Some(ForceSpec::PiecewiseLinear { times, forces }) => {
                         ExternalForce::PiecewiseLinear(PiecewiseLinear::new(
@@ -671,7 +733,7 @@ impl Scenario {
                 self.check_vector("nominal.stiffness", stiffness, p, true)?;
                 self.check_vector("nominal.damping", damping, p, true)?;
                 match external_force {
-                    None | Some(ForceSpec::Zero) => {}
+                    None | Some(ForceSpec::Zero {}) => {}
                     Some(ForceSpec::Constant { force }) => {
                         self.check_vector("nominal.external_force.force", force, p, false)?
                     }
@@ -781,8 +843,20 @@ impl Scenario {
                     "each law may appear once",
                 ));
             }
-            if let Err(e) = law.build() {
-                return Err(self.invalid(format!("law[{i}]"), law, e.to_string()));
+            match law.build() {
+                Ok(_) => {}
+                Err(SimError::Control(invariance_control::Error::InvalidParameter {
+                    name,
+                    value,
+                    reason,
+                })) => {
+                    let field = match name {
+                        "alpha_1 + alpha_2" => format!("law[{i}].alpha_1 + law[{i}].alpha_2"),
+                        _ => format!("law[{i}].{name}"),
+                    };
+                    return Err(self.invalid(field, value, reason));
+                }
+                Err(e) => return Err(self.invalid(format!("law[{i}]"), law, e.to_string())),
             }
         }
         Ok(())

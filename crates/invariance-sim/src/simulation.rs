@@ -321,3 +321,103 @@ impl Simulation {
         Ok(trace)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::monitor::PlaneMonitor;
+    use crate::nominal::{ExternalForce, Impedance};
+    use crate::plant::CartesianRobot;
+    use crate::reference::Constant;
+    use invariance_control::LinearConstraint;
+
+    /// One axis of mass 1 pushed back by a constant 2 N, starting at the wall
+    /// `q <= 0` with `q' = 1`: `q(t) = t - t^2` is 0 at both samples of the single
+    /// interval `[0, 1]` and positive between them.
+    fn thrown_at_the_wall(points: usize) -> Trace {
+        let simulation = Simulation {
+            plant: Box::new(CartesianRobot::diagonal(&[1.0]).unwrap()),
+            nominal: Box::new(Impedance::new(
+                vec![0.0],
+                vec![0.0],
+                ExternalForce::Constant(vec![-2.0]),
+            )),
+            reference: Box::new(Constant::new(vec![0.0])),
+            sampling_interval: 1.0,
+            end_time: 1.0,
+            initial_state: vec![0.0, 1.0],
+            inter_sample_points: points,
+        };
+        let wall = LinearConstraint::new(vec![1.0], 0.0, -1.0);
+        let mut monitor = PlaneMonitor::new(1, &[wall]).unwrap();
+        simulation
+            .run(&mut Controller::Nominal, &mut monitor, &mut |_| {})
+            .unwrap()
+    }
+
+    #[test]
+    fn violation_between_the_samples_is_measured_on_the_interior_points() {
+        let trace = thrown_at_the_wall(10);
+        assert_eq!(trace.samples(), 1);
+        assert!(trace.constraint_values.iter().all(|h| h.abs() < 1e-15));
+        // Highest interior point s = 5/11 (or 6/11): q = 30/121.
+        let expected = 30.0 / 121.0;
+        assert!((trace.inter_sample_max[0] - expected).abs() < 1e-15);
+        assert!((trace.metrics().max_violation - expected).abs() < 1e-15);
+        // Eleven points, s = j/12: the peak s = 1/2 is one of them.
+        let finer = thrown_at_the_wall(11);
+        assert!((finer.metrics().max_violation - 0.25).abs() < 1e-15);
+    }
+
+    #[test]
+    fn fewer_than_ten_inter_sample_points_are_rejected() {
+        let simulation = Simulation {
+            plant: Box::new(CartesianRobot::diagonal(&[1.0]).unwrap()),
+            nominal: Box::new(Impedance::new(vec![0.0], vec![0.0], ExternalForce::Zero)),
+            reference: Box::new(Constant::new(vec![0.0])),
+            sampling_interval: 1.0,
+            end_time: 1.0,
+            initial_state: vec![0.0, 1.0],
+            inter_sample_points: 9,
+        };
+        let wall = LinearConstraint::new(vec![1.0], 0.0, -1.0);
+        let mut monitor = PlaneMonitor::new(1, &[wall]).unwrap();
+        let result = simulation.run(&mut Controller::Nominal, &mut monitor, &mut |_| {});
+        assert!(matches!(
+            result,
+            Err(SimError::InvalidParameter {
+                name: "inter-sample points",
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn tracking_error_is_measured_at_the_next_sample_and_progress_counts_every_sample() {
+        // At rest 0.1 m from a constant reference, no force: the error stays 0.1.
+        let simulation = Simulation {
+            plant: Box::new(CartesianRobot::diagonal(&[1.0, 1.0]).unwrap()),
+            nominal: Box::new(Impedance::new(
+                vec![0.0; 2],
+                vec![0.0; 2],
+                ExternalForce::Zero,
+            )),
+            reference: Box::new(Constant::new(vec![0.1, 0.0])),
+            sampling_interval: 1e-3,
+            end_time: 2.5,
+            initial_state: vec![0.0; 4],
+            inter_sample_points: 10,
+        };
+        let wall = LinearConstraint::new(vec![1.0, 0.0], -1.0, -1.0);
+        let mut monitor = PlaneMonitor::new(2, &[wall]).unwrap();
+        let mut done = 0;
+        let trace = simulation
+            .run(&mut Controller::Nominal, &mut monitor, &mut |n| done += n)
+            .unwrap();
+        assert_eq!(done, 2500);
+        let m = trace.metrics();
+        assert!((m.rms_tracking - 0.1).abs() < 1e-12, "{}", m.rms_tracking);
+        assert_eq!((m.corrective_steps, m.switches), (0, 0));
+        assert_eq!(m.max_violation, 0.0);
+    }
+}

@@ -5,9 +5,25 @@ use invariance_sim::{Metrics, Scenario};
 use std::collections::BTreeMap;
 use std::sync::OnceLock;
 
-/// Metrics of every run, keyed by (variant, law); computed once for all tests.
-fn runs() -> &'static BTreeMap<(String, String), Metrics> {
-    static RUNS: OnceLock<BTreeMap<(String, String), Metrics>> = OnceLock::new();
+/// What the tests read from one run.
+struct Run {
+    metrics: Metrics,
+    /// Output `y_out(t_k)`, three entries per sample.
+    position: Vec<f64>,
+    /// Per sample: the reference has been at least [`MARGIN`] inside every
+    /// constraint for the last [`SETTLE`] seconds.
+    away: Vec<bool>,
+}
+
+/// Distance from every boundary that counts as "away from the boundaries", m.
+const MARGIN: f64 = 0.01;
+/// Time the reference must have stayed away, s: the impedance loop (45) with
+/// `D_p / (2 M) = 2.7 1/s` forgets a deviation to 0.5 % in 2 s.
+const SETTLE: f64 = 2.0;
+
+/// Every run, keyed by (variant, law); computed once for all tests.
+fn runs() -> &'static BTreeMap<(String, String), Run> {
+    static RUNS: OnceLock<BTreeMap<(String, String), Run>> = OnceLock::new();
     RUNS.get_or_init(|| {
         let path = concat!(
             env!("CARGO_MANIFEST_DIR"),
@@ -25,15 +41,50 @@ fn runs() -> &'static BTreeMap<(String, String), Metrics> {
                     .unwrap();
                 let metrics = trace.metrics();
                 eprintln!("{} {}: {:?}", variant.name, law.name(), metrics);
-                out.insert((variant.name.clone(), law.name().to_string()), metrics);
+                let position: Vec<f64> = trace
+                    .state
+                    .chunks_exact(6)
+                    .flat_map(|x| x[..3].to_vec())
+                    .collect();
+                let inside: Vec<bool> = trace
+                    .reference
+                    .chunks_exact(3)
+                    .map(|y| {
+                        variant.planes.iter().all(|p| {
+                            let h: f64 =
+                                p.normal.iter().zip(y).map(|(a, b)| a * b).sum::<f64>() + p.offset;
+                            let norm = p.normal.iter().map(|a| a * a).sum::<f64>().sqrt();
+                            h / norm <= -MARGIN
+                        })
+                    })
+                    .collect();
+                let settle = (SETTLE / simulation.sampling_interval).round() as usize;
+                let mut since = 0;
+                let away = inside
+                    .iter()
+                    .map(|&ok| {
+                        since = if ok { since + 1 } else { 0 };
+                        since > settle
+                    })
+                    .collect();
+                let run = Run {
+                    metrics,
+                    position,
+                    away,
+                };
+                out.insert((variant.name.clone(), law.name().to_string()), run);
             }
         }
         out
     })
 }
 
-fn get(variant: &str, law: &str) -> &'static Metrics {
+fn run(variant: &str, law: &str) -> &'static Run {
     &runs()[&(variant.to_string(), law.to_string())]
+}
+
+fn get(variant: &str, law: &str) -> &'static Metrics {
+    &run(variant, law).metrics
 }
 
 const VARIANTS: [&str; 3] = ["h1", "h2", "h3"];
@@ -82,5 +133,45 @@ fn reconstruction_of_9_lies_between_standard_and_novel_in_violation() {
             e.max_violation,
             s.max_violation
         );
+    }
+}
+
+#[test]
+fn all_laws_track_the_reference_alike_away_from_the_boundaries() {
+    for v in VARIANTS {
+        let nominal = run(v, "nominal");
+        let away = nominal.away.iter().filter(|&&a| a).count();
+        // The circle spends a good part of the 60 s far from every plane.
+        assert!(
+            away > 5_000,
+            "{v}: only {away} samples away from the boundaries"
+        );
+        for law in ["standard", "euler", "novel"] {
+            let other = run(v, law);
+            let gap = (0..nominal.away.len())
+                .filter(|&k| nominal.away[k])
+                .map(|k| {
+                    (0..3)
+                        .map(|j| (other.position[3 * k + j] - nominal.position[3 * k + j]).powi(2))
+                        .sum::<f64>()
+                        .sqrt()
+                })
+                .fold(0.0, f64::max);
+            eprintln!("{v} {law}: largest distance to the nominal run away from the boundaries {gap:.3e} m");
+            // Far below the margin: the filter leaves no trace once the reference is
+            // back inside.
+            assert!(
+                gap < 0.1 * MARGIN,
+                "{v} {law}: {gap} m from the nominal run"
+            );
+        }
+        let rms: Vec<f64> = ["standard", "euler", "novel"]
+            .iter()
+            .map(|law| get(v, law).rms_tracking)
+            .collect();
+        let (lo, hi) = rms
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &r| (a.min(r), b.max(r)));
+        assert!(hi <= 1.02 * lo, "{v}: rms tracking of the filters {rms:?}");
     }
 }

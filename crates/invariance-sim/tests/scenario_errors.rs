@@ -1,0 +1,178 @@
+//! Scenario files: every mistake is rejected with a message naming the file, the
+//! field and the value.
+
+use invariance_sim::{Scenario, ScenarioError};
+
+const VALID: &str = r#"
+name = "wall"
+sampling_interval = 0.001
+end_time = 0.2
+gamma = -18.0
+
+[plant]
+kind = "cartesian_robot"
+mass = [15.0, 15.0]
+
+[nominal]
+kind = "impedance"
+stiffness = [600.0, 600.0]
+damping = [80.0, 80.0]
+
+[reference]
+kind = "constant"
+position = [0.8, 0.3]
+
+[[constraint]]
+kind = "plane"
+normal = [1.0, 0.0]
+offset = -0.70
+
+[[variant]]
+name = "base"
+
+[[law]]
+kind = "novel"
+
+[[law]]
+kind = "euler"
+"#;
+
+fn error_of(text: &str) -> String {
+    match Scenario::from_toml(text, "scenarios/broken.toml") {
+        Ok(_) => panic!("accepted:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn assert_mentions(message: &str, parts: &[&str]) {
+    for part in parts {
+        assert!(
+            message.contains(part),
+            "message does not mention {part:?}:\n{message}"
+        );
+    }
+}
+
+#[test]
+fn the_valid_file_parses_with_the_papers_defaults() {
+    let scenario = Scenario::from_toml(VALID, "wall.toml").unwrap();
+    assert_eq!(scenario.variants()[0].planes[0].gamma, -18.0);
+    assert_eq!(
+        scenario.laws()[1],
+        invariance_sim::LawSpec::Euler {
+            alpha_1: 0.25,
+            alpha_2: 0.75,
+            k: 50.0
+        }
+    );
+    let simulation = scenario.simulation().unwrap();
+    assert_eq!(simulation.samples(), 200);
+    assert_eq!(simulation.inter_sample_points, 10);
+    // At rest at y_des(0).
+    assert_eq!(simulation.initial_state, vec![0.8, 0.3, 0.0, 0.0]);
+}
+
+#[test]
+fn a_typo_in_a_field_name_is_rejected_with_the_field_and_its_line() {
+    let text = VALID.replace("sampling_interval", "sampling_intervall");
+    let e = error_of(&text);
+    assert_mentions(
+        &e,
+        &["scenarios/broken.toml", "sampling_intervall", "line 3"],
+    );
+    let text = VALID.replace("stiffness", "stifness");
+    assert_mentions(&error_of(&text), &["broken.toml", "stifness"]);
+}
+
+#[test]
+fn a_wrong_type_is_rejected_with_the_value() {
+    let text = VALID.replace("end_time = 0.2", "end_time = \"soon\"");
+    assert_mentions(&error_of(&text), &["broken.toml", "end_time", "soon"]);
+    let text = VALID.replace("mass = [15.0, 15.0]", "mass = 15.0");
+    assert_mentions(&error_of(&text), &["broken.toml", "mass"]);
+}
+
+#[test]
+fn a_missing_field_is_named() {
+    let text = VALID.replace("end_time = 0.2\n", "");
+    assert_mentions(&error_of(&text), &["broken.toml", "end_time"]);
+    let text = VALID.replace("offset = -0.70\n", "");
+    assert_mentions(&error_of(&text), &["broken.toml", "offset"]);
+}
+
+#[test]
+fn negative_times_are_rejected() {
+    let text = VALID.replace("end_time = 0.2", "end_time = -1.0");
+    let e = error_of(&text);
+    assert_mentions(&e, &["broken.toml", "`end_time`", "-1.0", "> 0"]);
+    let text = VALID.replace("sampling_interval = 0.001", "sampling_interval = -0.001");
+    assert_mentions(&error_of(&text), &["`sampling_interval`", "-0.001"]);
+    let text = VALID.replace("end_time = 0.2", "end_time = 0.2005");
+    assert_mentions(&error_of(&text), &["`end_time`", "whole number"]);
+}
+
+#[test]
+fn an_unknown_law_name_is_rejected() {
+    let text = VALID.replace("kind = \"novel\"", "kind = \"noval\"");
+    let e = error_of(&text);
+    assert_mentions(&e, &["broken.toml", "noval", "novel", "standard"]);
+}
+
+#[test]
+fn gamma_must_be_negative() {
+    let text = VALID.replace("gamma = -18.0", "gamma = 0.0");
+    assert_mentions(&error_of(&text), &["broken.toml", "`gamma`", "0.0", "< 0"]);
+    let text = VALID.replace("offset = -0.70", "offset = -0.70\ngamma = 3.0");
+    assert_mentions(&error_of(&text), &["`constraint[0].gamma`", "3.0"]);
+    let text = VALID.replace("gamma = -18.0\n", "");
+    assert_mentions(&error_of(&text), &["`constraint[0].gamma`", "missing"]);
+}
+
+#[test]
+fn vectors_of_the_wrong_length_are_rejected() {
+    let text = VALID.replace("normal = [1.0, 0.0]", "normal = [1.0, 0.0, 0.0]");
+    assert_mentions(
+        &error_of(&text),
+        &["`constraint[0].normal`", "[1.0, 0.0, 0.0]", "2 entries"],
+    );
+    let text = VALID.replace("damping = [80.0, 80.0]", "damping = [80.0]");
+    assert_mentions(&error_of(&text), &["`nominal.damping`", "[80.0]"]);
+}
+
+#[test]
+fn semantic_mistakes_in_laws_and_variants_are_named() {
+    let text = VALID.replace("kind = \"euler\"", "kind = \"euler\"\nk = -5.0");
+    assert_mentions(&error_of(&text), &["`law[1].k`", "-5.0"]);
+    let text = VALID.replace("kind = \"euler\"", "kind = \"novel\"");
+    assert_mentions(&error_of(&text), &["`law[1].kind`", "novel", "once"]);
+    let text = VALID.replace("name = \"base\"", "name = \"a/b\"");
+    assert_mentions(&error_of(&text), &["`variant[0].name`", "a/b"]);
+    let text = VALID.replace("[[variant]]\nname = \"base\"\n", "");
+    assert_mentions(&error_of(&text), &["`variant`"]);
+}
+
+#[test]
+fn contradictory_planes_are_reported_with_the_variant() {
+    // x1 <= 0.70 and x1 >= 0.80 admit no position.
+    let text = VALID.replace(
+        "name = \"base\"",
+        "name = \"base\"\n[[variant.constraint]]\nkind = \"plane\"\nnormal = [-1.0, 0.0]\noffset = 0.80",
+    );
+    let e = Scenario::from_toml(&text, "broken.toml").unwrap_err();
+    assert!(matches!(e, ScenarioError::Build { ref variant, .. } if variant == "base"));
+    assert_mentions(&e.to_string(), &["broken.toml", "base", "empty"]);
+}
+
+#[test]
+fn the_shipped_scenarios_are_valid() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios");
+    let mut count = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            Scenario::from_path(&path).unwrap_or_else(|e| panic!("{e}"));
+            count += 1;
+        }
+    }
+    assert!(count >= 1);
+}
