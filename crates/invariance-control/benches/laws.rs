@@ -22,8 +22,8 @@ static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 /// Measures one law at one sample, after checking its active count and counting
 /// its allocations per step (zero required for the invariance-control laws).
-fn bench_law<L: CorrectiveLaw>(c: &mut Criterion, group: &str, law: L, sample: &Sample) {
-    let name = law.name();
+fn bench_law<L: CorrectiveLaw + 'static>(c: &mut Criterion, group: &str, law: L, sample: &Sample) {
+    let name = label(&law);
     let mut filter = checked_filter(paper_model(), law, sample);
     let before = allocations();
     for _ in 0..100 {
@@ -38,7 +38,7 @@ fn bench_law<L: CorrectiveLaw>(c: &mut Criterion, group: &str, law: L, sample: &
         "allocations per step: {name} at {}: {per_step}",
         sample.label
     );
-    if name != "cbf_qp" {
+    if !name.starts_with("cbf_qp") {
         assert_eq!(per_step, 0.0, "{name} allocates at {}", sample.label);
     }
     c.benchmark_group(group)
@@ -51,6 +51,16 @@ fn bench_law<L: CorrectiveLaw>(c: &mut Criterion, group: &str, law: L, sample: &
                 )
             })
         });
+}
+
+/// The law's name, with `cbf_qp_reused` for the CBF-QP filter that keeps its
+/// solver.
+fn label<L: CorrectiveLaw + 'static>(law: &L) -> &'static str {
+    let any: &dyn std::any::Any = law;
+    match any.downcast_ref::<CbfQpLaw>() {
+        Some(cbf) if cbf.reuses_solver() => "cbf_qp_reused",
+        _ => law.name(),
+    }
 }
 
 fn paper_plant(c: &mut Criterion) {
@@ -66,6 +76,12 @@ fn paper_plant(c: &mut Criterion) {
         bench_law(c, "paper_plant", EulerLookAheadLaw::new(), &sample);
         bench_law(c, "paper_plant", ChatteringReductionLaw::new(), &sample);
         bench_law(c, "paper_plant", CbfQpLaw::default(), &sample);
+        bench_law(
+            c,
+            "paper_plant",
+            CbfQpLaw::default().reusing_solver(),
+            &sample,
+        );
     }
     // The novel law's most expensive branch (C1 and C2), against the baseline at
     // the same states.

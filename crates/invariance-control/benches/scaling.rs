@@ -5,7 +5,8 @@
 //!   into), the others random and far;
 //! * relative degree 1, 2, 3 on chains of integrators, `m = 3`, `l` = 16 and 256.
 //!
-//! The novel law and the CBF-QP baseline in the same run; every setup checks that
+//! The novel law and the CBF-QP baseline (a new solver per call, and one solver
+//! kept and updated, `cbf_qp_reused`, in the first group) in the same run; every setup checks that
 //! both have exactly three active constraints.
 //!
 //! `cargo bench -p invariance-control --bench scaling`
@@ -19,7 +20,7 @@ use std::hint::black_box;
 
 const ACTIVE: usize = 3;
 
-fn bench_point<L: CorrectiveLaw>(
+fn bench_point<L: CorrectiveLaw + 'static>(
     c: &mut Criterion,
     group: &str,
     law: L,
@@ -27,12 +28,16 @@ fn bench_point<L: CorrectiveLaw>(
     m: usize,
     l: usize,
 ) {
-    let name = law.name();
+    let any: &dyn std::any::Any = &law;
+    let name = match any.downcast_ref::<CbfQpLaw>() {
+        Some(cbf) if cbf.reuses_solver() => "cbf_qp_reused",
+        _ => law.name(),
+    };
     let (model, sample) = integrator_chains(r, m, l, ACTIVE);
     let mut filter = checked_filter(model, law, &sample);
     let mut g = c.benchmark_group(group);
     g.throughput(Throughput::Elements(l as u64));
-    if name == "cbf_qp" && l >= 256 {
+    if name.starts_with("cbf_qp") && l >= 256 {
         // Milliseconds per call: criterion's minimum of 10 samples keeps it short.
         g.sample_size(10);
     }
@@ -54,6 +59,7 @@ fn constraints(c: &mut Criterion) {
         for l in [4, 16, 64, 256, 1024] {
             bench_point(c, &group, ChatteringReductionLaw::new(), 2, m, l);
             bench_point(c, &group, CbfQpLaw::default(), 2, m, l);
+            bench_point(c, &group, CbfQpLaw::default().reusing_solver(), 2, m, l);
         }
     }
 }

@@ -329,3 +329,60 @@ fn closed_loop_with_a_pole_beyond_the_sampling_rate_violates() {
     let (_, between, _, _) = closed_loop(2000.0, 0.65, 3.0);
     assert!(between > 1e-5, "max h between samples: {between:e}");
 }
+
+#[test]
+fn a_reused_solver_gives_the_same_commands_as_a_new_one() {
+    let model = corner_model();
+    let fresh = CbfQpLaw::new(10.0).unwrap();
+    let reused = CbfQpLaw::new(10.0).unwrap().reusing_solver();
+    assert!(reused.reuses_solver() && !fresh.reuses_solver());
+    let mut out = model.outputs().unwrap();
+    let mut ws_fresh = Workspace::new(&out);
+    let mut ws_reused = Workspace::new(&out);
+    let (mut u_fresh, mut u_reused) = ([0.0; 3], [0.0; 3]);
+    // Corner, one plane, none, corner again: the pattern of A never changes, the
+    // bounds and u_no do.
+    let states = [
+        ([0.69, 0.48, 0.0, 0.2, 0.1, 0.0], [5.0, 4.0, -2.0]),
+        ([0.69, 0.2, 0.0, 0.2, 0.0, 0.0], [5.0, 4.0, -2.0]),
+        ([0.3, 0.2, 0.0, 0.0, 0.0, 0.0], [1.25, -0.5, 3.0]),
+        ([0.695, 0.49, 0.0, 0.3, 0.3, 0.0], [50.0, 40.0, 0.0]),
+    ];
+    for (x, u_no) in states {
+        model.evaluate(&x, &mut out).unwrap();
+        fresh
+            .correct(&out, &u_no, 1e-3, &mut ws_fresh, &mut u_fresh)
+            .unwrap();
+        reused
+            .correct(&out, &u_no, 1e-3, &mut ws_reused, &mut u_reused)
+            .unwrap();
+        for (a, b) in u_fresh.iter().zip(&u_reused) {
+            assert!((a - b).abs() < TOL, "{u_fresh:?} vs {u_reused:?}");
+        }
+        assert_eq!(ws_fresh.report().active(), ws_reused.report().active());
+    }
+    // A clone starts with its own solver and agrees too.
+    let clone = reused.clone();
+    clone
+        .correct(&out, &states[0].1, 1e-3, &mut ws_reused, &mut u_reused)
+        .unwrap();
+    assert!(clone.reuses_solver());
+}
+
+#[test]
+fn a_reused_solver_recovers_after_an_infeasible_sample() {
+    let law = CbfQpLaw::new(1.0).unwrap().reusing_solver();
+    let mut u = [f64::NAN];
+    let infeasible = contradictory_outputs(1.0, 1.0);
+    let mut ws = Workspace::new(&infeasible);
+    law.correct(&infeasible, &[0.0], 1e-3, &mut ws, &mut u)
+        .unwrap();
+    assert_eq!(ws.report().solution(), Solution::LeastSquares);
+    // u <= 0.5 and u >= -0.5: u_no = 2 is projected to 0.5.
+    let feasible = contradictory_outputs(-0.5, -0.5);
+    law.correct(&feasible, &[2.0], 1e-3, &mut ws, &mut u)
+        .unwrap();
+    assert!((u[0] - 0.5).abs() < TOL, "{u:?}");
+    assert_eq!(ws.report().solution(), Solution::QuadraticProgram);
+    assert_eq!(ws.report().active(), &[0]);
+}

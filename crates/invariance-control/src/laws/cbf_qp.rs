@@ -38,8 +38,12 @@
 //! ```
 //!
 //! with every constraint in the program, as a CBF-QP filter is run in practice,
-//! solved by Clarabel with a new solver per call (what a typical user writes; the
-//! law holds no state, so it is `Send + Sync` without a lock). The command is held
+//! solved by Clarabel. By default with a new solver per call: what a typical user
+//! writes, and the law holds no state. [`CbfQpLaw::reusing_solver`] keeps one
+//! solver behind a `Mutex` and only updates `q`, `A` and `b` between calls (presolve
+//! off, `A` stored dense so its pattern never changes), which saves the set-up and
+//! the symbolic factorisation but not the interior-point iterations; the
+//! benchmarks measure both. The command is held
 //! over the sampling interval; unlike the chattering-reduction law (SPEC 4,
 //! Proposition 2) the condition is imposed at the samples only, so the continuous
 //! output may exceed zero between them. On a double integrator under zero-order
@@ -62,7 +66,7 @@
 //! conditions `K` that `u_no` violates, through an SVD, or `u_no` itself should
 //! that not be finite; the report then says [`Solution::LeastSquares`] and lists
 //! `K` as active. The command is finite in every case. Every call allocates (the
-//! solver and its problem data).
+//! solver or its problem data, and the solution).
 
 use super::{validate_step, Case, CorrectiveLaw, Workspace};
 use crate::corrective::Solution;
@@ -74,6 +78,7 @@ use clarabel::solver::{
     DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT,
 };
 use nalgebra::{DMatrix, DVector};
+use std::sync::{Mutex, PoisonError};
 
 /// Default pole `lambda = 20 rad/s` of [`CbfQpLaw::default`]: a time constant of
 /// 50 ms, 50 samples at the paper's `T_A = 1 ms`, and three times the natural
@@ -93,20 +98,48 @@ enum Poles {
     PerConstraint(Vec<f64>),
 }
 
+/// A Clarabel solver kept between calls, for problems of one size.
+struct ReusedSolver {
+    solver: DefaultSolver<f64>,
+    constraints: usize,
+    inputs: usize,
+}
+
 /// The CBF-QP filter with exponential (high-order) barrier conditions (module
 /// docs): `min ||u - u_no||^2` subject to `a_i^T u + b_i <= -sum_j k_ij xi_i[j]`
 /// for every constraint, with `k_ij` from the pole `-lambda_i`.
-#[derive(Clone, Debug, PartialEq)]
 pub struct CbfQpLaw {
     poles: Poles,
+    /// `Some` when one solver is reused between calls.
+    reused: Option<Mutex<Option<ReusedSolver>>>,
 }
 
 impl Default for CbfQpLaw {
-    /// One pole [`DEFAULT_POLE`] for all constraints.
+    /// One pole [`DEFAULT_POLE`] for all constraints, a new solver per call.
     fn default() -> Self {
         Self {
             poles: Poles::Uniform(DEFAULT_POLE),
+            reused: None,
         }
+    }
+}
+
+impl Clone for CbfQpLaw {
+    /// The same parameters; a reused solver is not shared but built anew.
+    fn clone(&self) -> Self {
+        Self {
+            poles: self.poles.clone(),
+            reused: self.reused.as_ref().map(|_| Mutex::new(None)),
+        }
+    }
+}
+
+impl std::fmt::Debug for CbfQpLaw {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CbfQpLaw")
+            .field("poles", &self.poles)
+            .field("reuses_solver", &self.reuses_solver())
+            .finish()
     }
 }
 
@@ -119,6 +152,7 @@ impl CbfQpLaw {
         validate_pole("lambda", lambda)?;
         Ok(Self {
             poles: Poles::Uniform(lambda),
+            reused: None,
         })
     }
 
@@ -137,7 +171,21 @@ impl CbfQpLaw {
         }
         Ok(Self {
             poles: Poles::PerConstraint(lambdas.to_vec()),
+            reused: None,
         })
+    }
+
+    /// The same filter keeping one Clarabel solver between calls (module docs):
+    /// only `q`, `A` and `b` are updated, presolve is off. The command is the same
+    /// to solver tolerance.
+    pub fn reusing_solver(mut self) -> Self {
+        self.reused = Some(Mutex::new(None));
+        self
+    }
+
+    /// Whether one solver is kept between calls.
+    pub fn reuses_solver(&self) -> bool {
+        self.reused.is_some()
     }
 
     /// The pole location `lambda_i` of constraint `i` (the pole is at `-lambda_i`).
@@ -229,7 +277,11 @@ impl CorrectiveLaw for CbfQpLaw {
             let lambda = self.pole(i).unwrap_or(DEFAULT_POLE);
             report.targets[i] = barrier_bound(outputs.xi(i), lambda);
         }
-        match solve(outputs, u_no, &report.targets) {
+        let qp = match &self.reused {
+            None => solve(outputs, u_no, &report.targets),
+            Some(cache) => solve_reused(cache, outputs, u_no, &report.targets),
+        };
+        match qp {
             Some(qp) => {
                 u.copy_from_slice(&qp.x);
                 for i in 0..l {
@@ -328,6 +380,70 @@ fn solve(outputs: &ConstraintOutputs, u_no: &[f64], bounds: &[f64]) -> Option<Qp
         x: std::mem::take(&mut solution.x),
         z: std::mem::take(&mut solution.z),
         s: std::mem::take(&mut solution.s),
+    })
+}
+
+/// As [`solve`] with the solver kept in `cache`: updated in place when the
+/// problem has the size it was built for, built anew otherwise or when an update
+/// is refused. `A` is passed dense, zeros included, so its pattern is fixed.
+fn solve_reused(
+    cache: &Mutex<Option<ReusedSolver>>,
+    outputs: &ConstraintOutputs,
+    u_no: &[f64],
+    bounds: &[f64],
+) -> Option<QpSolution> {
+    // A panic elsewhere while the lock was held leaves at worst a stale solver,
+    // which the update overwrites.
+    let mut cache = cache.lock().unwrap_or_else(PoisonError::into_inner);
+    let m = u_no.len();
+    let l = outputs.len();
+    let q: Vec<f64> = u_no.iter().map(|x| -x).collect();
+    let dense: Vec<f64> = (0..m)
+        .flat_map(|j| (0..l).map(move |i| (i, j)))
+        .map(|(i, j)| outputs.a(i)[j])
+        .collect();
+    let b: Vec<f64> = (0..l).map(|i| bounds[i] - outputs.b(i)).collect();
+    let updated = match cache.as_mut() {
+        Some(c) if c.constraints == l && c.inputs == m => {
+            c.solver.update_q(&q).is_ok()
+                && c.solver.update_A(&dense).is_ok()
+                && c.solver.update_b(&b).is_ok()
+        }
+        _ => false,
+    };
+    if !updated {
+        *cache = None;
+        let colptr = (0..=m).map(|j| j * l).collect();
+        let rowval = (0..m).flat_map(|_| 0..l).collect();
+        let a = CscMatrix::new(l, m, colptr, rowval, dense);
+        let cones: [SupportedConeT<f64>; 1] = [NonnegativeConeT(l)];
+        let settings = DefaultSettings {
+            verbose: false,
+            presolve_enable: false,
+            ..DefaultSettings::default()
+        };
+        let p = CscMatrix::identity(m);
+        let solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).ok()?;
+        *cache = Some(ReusedSolver {
+            solver,
+            constraints: l,
+            inputs: m,
+        });
+    }
+    let solver = &mut cache.as_mut()?.solver;
+    solver.solve();
+    let solution = &solver.solution;
+    let solved = matches!(
+        solution.status,
+        SolverStatus::Solved | SolverStatus::AlmostSolved
+    ) && solution.x.len() == m
+        && solution.z.len() == l
+        && solution.s.len() == l
+        && solution.x.iter().all(|x| x.is_finite());
+    solved.then(|| QpSolution {
+        x: solution.x.clone(),
+        z: solution.z.clone(),
+        s: solution.s.clone(),
     })
 }
 
