@@ -103,12 +103,13 @@ fn assert_same(a: &ConstraintOutputs, b: &ConstraintOutputs) {
 
 fn bench_model<M: ConstraintModel>(c: &mut Criterion, name: &str, model: M, x: &[f64]) {
     let mut out = model.outputs().expect("valid outputs");
-    c.bench_function(&format!("autodiff/evaluate/{name}"), |b| {
-        b.iter(|| {
-            model.evaluate(black_box(x), &mut out).expect("valid state");
-            black_box(out.b(0))
-        })
-    });
+    c.benchmark_group("autodiff_evaluate")
+        .bench_function(name, |b| {
+            b.iter(|| {
+                model.evaluate(black_box(x), &mut out).expect("valid state");
+                black_box(out.b(0))
+            })
+        });
 }
 
 fn bench_step<M: ConstraintModel>(c: &mut Criterion, name: &str, model: M) {
@@ -118,15 +119,16 @@ fn bench_step<M: ConstraintModel>(c: &mut Criterion, name: &str, model: M) {
         .step(&sample.x, &sample.u_no, T_A)
         .expect("valid step");
     assert_eq!(filter.report().active().len(), 2);
-    c.bench_function(&format!("autodiff/step_novel_two/{name}"), |b| {
-        b.iter(|| {
-            black_box(
-                filter
-                    .step(black_box(&sample.x), black_box(&sample.u_no), T_A)
-                    .expect("valid step")[0],
-            )
-        })
-    });
+    c.benchmark_group("autodiff_step_novel_two")
+        .bench_function(name, |b| {
+            b.iter(|| {
+                black_box(
+                    filter
+                        .step(black_box(&sample.x), black_box(&sample.u_no), T_A)
+                        .expect("valid step")[0],
+                )
+            })
+        });
 }
 
 fn paths(c: &mut Criterion) {
