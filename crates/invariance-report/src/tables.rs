@@ -174,3 +174,83 @@ pub fn write_run_csv(path: &Path, trace: &Trace) -> Result<(), ReportError> {
         source,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use invariance_control::{Case, Solution};
+
+    fn record(law: &str, max_violation: f64) -> RunRecord {
+        RunRecord {
+            scenario: "s".into(),
+            variant: "v".into(),
+            law: law.into(),
+            metrics: Metrics {
+                max_violation,
+                corrective_steps: 3,
+                switches: 2,
+                total_variation_u: 12.25,
+                rms_tracking: 1.5e-3,
+                step_time_median_s: 2.5e-7,
+                step_time_p99_s: 1e-6,
+                step_time_max_s: 3e-6,
+            },
+        }
+    }
+
+    #[test]
+    fn summary_has_one_row_per_run_in_order() {
+        let text = summary_markdown(&[record("standard", 6.3e-5), record("novel", 0.0)]);
+        let rows: Vec<&str> = text.lines().collect();
+        assert_eq!(rows.len(), 4);
+        assert_eq!(
+            rows[2],
+            "| s | v | standard | 6.300e-5 | 3 | 2 | 12.2 | 1.5000e-3 | 0.25 | 1.00 |"
+        );
+        assert!(rows[3].starts_with("| s | v | novel | 0 | 3 |"));
+    }
+
+    #[test]
+    fn metrics_json_objects_carry_the_flattened_metrics() {
+        let value = serde_json::to_value([record("novel", 0.0)]).unwrap();
+        assert_eq!(value[0]["law"], "novel");
+        assert_eq!(value[0]["switches"], 2);
+        assert_eq!(value[0]["step_time_p99_s"], 1e-6);
+    }
+
+    #[test]
+    fn csv_has_a_row_per_sample_and_an_empty_command_in_the_last() {
+        // One axis, two constraints, two samples.
+        let trace = Trace {
+            state_dim: 2,
+            input_dim: 1,
+            output_dim: 1,
+            constraints: 2,
+            time: vec![0.0, 0.5, 1.0],
+            state: vec![0.0, 1.0, 0.5, 1.0, 1.0, 1.0],
+            reference: vec![0.0, 0.5, 1.0],
+            u_no: vec![1.0, 2.0],
+            u: vec![1.0, -3.0],
+            active: vec![false, false, false, true],
+            cases: vec![Case::None, Case::None, Case::None, Case::Case2b],
+            solution: vec![Solution::Nominal, Solution::PseudoInverse],
+            constraint_values: vec![-1.0, -2.0, -0.5, -1.5, 0.0, -1.0],
+            inter_sample_max: vec![-0.6, -1.6, 0.1, -1.1],
+            step_time: vec![1e-7, 2e-7],
+        };
+        let path = std::env::temp_dir().join(format!("report-{}.csv", std::process::id()));
+        write_run_csv(&path, &trace).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let _ = std::fs::remove_file(&path);
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(
+            lines[0],
+            "t,q1,dq1,y_des1,u_no1,u1,active,solution,case1,case2,h1,h2,h1_inter_max,h2_inter_max"
+        );
+        assert_eq!(
+            lines[2],
+            "0.5,0.5,1,0.5,2,-3,2,pinv,none,2b,-0.5,-1.5,0.1,-1.1"
+        );
+        assert_eq!(lines[3], "1,1,1,1,,,,,,,0,-1,,");
+    }
+}

@@ -1,0 +1,165 @@
+//! The binary end to end: `invctl run` writes every file of issue 3 for a small
+//! scenario, `invctl check` accepts good files and names the mistake in bad ones.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const SCENARIO: &str = r#"
+name = "corner"
+sampling_interval = 0.001
+end_time = 1.0
+gamma = -18.0
+
+[plant]
+kind = "cartesian_robot"
+mass = [15.0, 15.0, 15.0]
+
+[nominal]
+kind = "impedance"
+stiffness = [600.0, 600.0, 600.0]
+damping = [80.0, 80.0, 80.0]
+
+[reference]
+kind = "piecewise_linear"
+times = [0.0, 0.5]
+positions = [[0.60, 0.30, 0.0], [0.75, 0.45, 0.0]]
+
+[[constraint]]
+kind = "plane"
+normal = [1.0, 0.0, 0.0]
+offset = -0.70
+
+[[variant]]
+name = "flat"
+[[variant.constraint]]
+kind = "plane"
+normal = [0.0, 1.0, 0.0]
+offset = -0.40
+
+[[law]]
+kind = "nominal"
+
+[[law]]
+kind = "standard"
+
+[[law]]
+kind = "novel"
+"#;
+
+fn invctl() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_invctl"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("invctl-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn run_writes_metrics_summary_csv_and_figures() {
+    let dir = scratch("run");
+    let scenario = write(&dir, "corner.toml", SCENARIO);
+    let out = dir.join("results");
+    let status = invctl()
+        .args([
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
+    let runs = json.as_array().unwrap();
+    assert_eq!(runs.len(), 3);
+    for key in [
+        "scenario",
+        "variant",
+        "law",
+        "max_violation",
+        "corrective_steps",
+        "switches",
+        "total_variation_u",
+        "rms_tracking",
+        "step_time_median_s",
+        "step_time_p99_s",
+    ] {
+        assert!(runs.iter().all(|r| r.get(key).is_some()), "missing {key}");
+    }
+    assert_eq!(runs[2]["law"], "novel");
+    assert_eq!(runs[2]["variant"], "flat");
+    // The reference leaves through the corner: the nominal run violates, the
+    // novel law does not.
+    assert!(runs[0]["max_violation"].as_f64().unwrap() > 0.01);
+    assert!(runs[2]["max_violation"].as_f64().unwrap() <= 1e-12);
+
+    let summary = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    assert_eq!(
+        summary
+            .lines()
+            .filter(|l| l.starts_with("| corner"))
+            .count(),
+        3
+    );
+
+    let csv = std::fs::read_to_string(out.join("flat-novel.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap();
+    assert!(header.starts_with("t,q1,q2,q3,dq1,dq2,dq3,y_des1,y_des2,y_des3,u_no1"));
+    assert!(header.contains(",active,solution,case1,case2,h1,h2,h1_inter_max,h2_inter_max"));
+    assert_eq!(lines.count(), 1001);
+
+    for stem in ["flat-trajectory", "flat-corner", "flat-force", "fig3"] {
+        for ext in ["png", "svg"] {
+            let file = out.join(format!("{stem}.{ext}"));
+            let size = std::fs::metadata(&file).map(|m| m.len()).unwrap_or(0);
+            assert!(size > 1000, "{} has {size} bytes", file.display());
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn check_accepts_the_paper_scenario_and_names_the_mistake_in_a_bad_file() {
+    let paper = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/paper-fig3.toml"
+    );
+    let ok = invctl().args(["check", paper]).output().unwrap();
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    assert!(String::from_utf8_lossy(&ok.stdout).contains("3 variants x 4 laws"));
+
+    let dir = scratch("check");
+    let bad = write(
+        &dir,
+        "bad.toml",
+        &SCENARIO.replace("end_time = 1.0", "end_time = -1.0"),
+    );
+    let out = invctl()
+        .args(["check", bad.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("bad.toml") && stderr.contains("end_time") && stderr.contains("-1.0"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
