@@ -319,6 +319,90 @@ impl<S: ControlAffineSystem> Plant for ControlAffinePlant<S> {
     }
 }
 
+/// A robot with friction, `m_j q_j'' = u_j - d_j q_j' - c_j q_j'^3` per axis: a
+/// nonlinear control-affine plant (1) for [`ControlAffinePlant`] and the library's
+/// automatic-differentiation constraints. With `d = c = 0` it is the Cartesian
+/// robot (44).
+#[derive(Clone, Debug)]
+pub struct DampedRobot {
+    mass: Vec<f64>,
+    viscous: Vec<f64>,
+    cubic: Vec<f64>,
+}
+
+impl DampedRobot {
+    /// Masses `m_j > 0`, viscous coefficients `d_j >= 0` and cubic drag
+    /// coefficients `c_j >= 0`, one per axis.
+    ///
+    /// # Errors
+    /// [`SimError::DimensionMismatch`] for lists of different lengths or none,
+    /// [`SimError::InvalidParameter`] for values out of range.
+    pub fn new(mass: Vec<f64>, viscous: Vec<f64>, cubic: Vec<f64>) -> Result<Self, SimError> {
+        let p = mass.len();
+        for (what, v) in [
+            ("masses", &mass),
+            ("viscous coefficients", &viscous),
+            ("cubic coefficients", &cubic),
+        ] {
+            if v.len() != p || p == 0 {
+                return Err(SimError::DimensionMismatch {
+                    what,
+                    expected: p.max(1),
+                    got: v.len(),
+                });
+            }
+        }
+        if let Some(&m) = mass.iter().find(|m| !(m.is_finite() && **m > 0.0)) {
+            return Err(SimError::InvalidParameter {
+                name: "mass",
+                value: m,
+                reason: "must be finite and > 0",
+            });
+        }
+        if let Some(&c) = viscous
+            .iter()
+            .chain(&cubic)
+            .find(|c| !(c.is_finite() && **c >= 0.0))
+        {
+            return Err(SimError::InvalidParameter {
+                name: "friction coefficient",
+                value: c,
+                reason: "must be finite and >= 0",
+            });
+        }
+        Ok(Self {
+            mass,
+            viscous,
+            cubic,
+        })
+    }
+}
+
+impl ControlAffineSystem for DampedRobot {
+    fn state_dim(&self) -> usize {
+        2 * self.mass.len()
+    }
+
+    fn input_dim(&self) -> usize {
+        self.mass.len()
+    }
+
+    fn drift<D: invariance_control::Scalar>(&self, x: &[D], f: &mut [D]) {
+        let p = self.mass.len();
+        for j in 0..p {
+            let v = x[p + j];
+            f[j] = v;
+            f[p + j] = -(v * self.viscous[j] + v * v * v * self.cubic[j]) / self.mass[j];
+        }
+    }
+
+    fn input_field<D: invariance_control::Scalar>(&self, _x: &[D], k: usize, g: &mut [D]) {
+        let p = self.mass.len();
+        g.fill(D::from(0.0));
+        g[p + k] = D::from(1.0 / self.mass[k]);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -446,5 +530,37 @@ mod tests {
         for (p, q) in a.iter().chain(&ia).zip(b.iter().chain(&ib)) {
             assert!((p - q).abs() < 1e-15);
         }
+    }
+}
+
+#[cfg(test)]
+mod damped_tests {
+    use super::*;
+
+    #[test]
+    fn viscous_robot_under_constant_force_matches_the_closed_form() {
+        // m v' = u - d v from rest: v(t) = u/d (1 - exp(-d t / m)),
+        // q(t) = u/d (t - m/d (1 - exp(-d t / m))).
+        let (m, d, u) = (15.0, 30.0, 45.0);
+        let robot = DampedRobot::new(vec![m], vec![d], vec![0.0]).unwrap();
+        let plant = ControlAffinePlant::new(robot, 1, 1).unwrap();
+        let dt = 0.05;
+        let mut next = [0.0; 2];
+        let mut interior = [0.0; 20];
+        plant
+            .step(&[0.0, 0.0], &[u], dt, &mut next, &mut interior)
+            .unwrap();
+        let decay = (-d * dt / m).exp();
+        let v = u / d * (1.0 - decay);
+        let q = u / d * (dt - m / d * (1.0 - decay));
+        // RK4 on e^(-lambda t): local error (lambda h)^5 / 120 relative, here
+        // h = dt / 11, lambda h = 0.009, so about 1e-11 after 11 steps.
+        assert!((next[1] - v).abs() < 5e-11, "{} vs {v}", next[1]);
+        assert!((next[0] - q).abs() < 5e-11, "{} vs {q}", next[0]);
+        // Ten times the steps: 1e5 times smaller error, down to rounding.
+        let fine = ControlAffinePlant::new(plant.system().clone(), 1, 10).unwrap();
+        fine.step(&[0.0, 0.0], &[u], dt, &mut next, &mut interior)
+            .unwrap();
+        assert!((next[1] - v).abs() < 1e-14 && (next[0] - q).abs() < 1e-14);
     }
 }

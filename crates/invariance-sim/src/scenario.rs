@@ -42,12 +42,13 @@
 use crate::error::{ScenarioError, SimError};
 use crate::monitor::{ConstraintMonitor, PlaneMonitor};
 use crate::nominal::{ExternalForce, Impedance, NominalController, Pd};
-use crate::plant::{CartesianRobot, Plant};
+use crate::plant::{CartesianRobot, ControlAffinePlant, DampedRobot, Plant};
 use crate::reference::{Circle, Constant, PiecewiseLinear, Reference};
 use crate::simulation::{Controller, Simulation, MIN_INTER_SAMPLE_POINTS};
 use invariance_control::{
-    CbfQpLaw, ChatteringReductionLaw, ConstraintModel, CorrectiveLaw, EulerLookAheadLaw,
-    InvarianceFilter, LinearConstraint, LinearConstraints, StandardLaw,
+    AutoDiffConstraints, CbfQpLaw, ChatteringReductionLaw, ConstraintFunctions, ConstraintModel,
+    CorrectiveLaw, EulerLookAheadLaw, InvarianceFilter, LinearConstraint, LinearConstraints,
+    RelativeDegreeSearch, Scalar, StandardLaw,
 };
 use nalgebra::DMatrix;
 use serde::de::{DeserializeOwned, Error as _};
@@ -106,13 +107,25 @@ pub enum PlantSpec {
         /// Diagonal of `M`, kg; its length is the number of axes.
         mass: Vec<f64>,
     },
+    /// `m_j q_j'' = u_j - d_j q_j' - c_j q_j'^3`, integrated by RK4 on sub-steps;
+    /// constraints through the library's automatic differentiation.
+    DampedRobot {
+        /// Masses, kg.
+        mass: Vec<f64>,
+        /// Viscous coefficients `d_j`, Ns/m.
+        viscous: Vec<f64>,
+        /// Cubic drag coefficients `c_j`, Ns^3/m^3.
+        cubic: Vec<f64>,
+        /// RK4 steps between consecutive inter-sample points.
+        substeps: usize,
+    },
 }
 
 impl PlantSpec {
     /// Number of axes `p` (output dimension and input dimension).
     pub fn axes(&self) -> usize {
         match self {
-            PlantSpec::CartesianRobot { mass } => mass.len(),
+            PlantSpec::CartesianRobot { mass } | PlantSpec::DampedRobot { mass, .. } => mass.len(),
         }
     }
 }
@@ -340,6 +353,45 @@ fn tagged_constraints<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<ConstraintS
     tagged_items(d, "constraint")
 }
 
+/// Planes `n_i^T q + c_i` written for automatic differentiation.
+#[derive(Clone, Debug)]
+struct PositionPlanes {
+    axes: usize,
+    normals: Vec<Vec<f64>>,
+    offsets: Vec<f64>,
+}
+
+impl PositionPlanes {
+    fn new(axes: usize, planes: &[LinearConstraint]) -> Result<Self, SimError> {
+        if let Some(p) = planes.iter().find(|p| p.normal.len() != axes) {
+            return Err(SimError::DimensionMismatch {
+                what: "plane normal",
+                expected: axes,
+                got: p.normal.len(),
+            });
+        }
+        Ok(Self {
+            axes,
+            normals: planes.iter().map(|p| p.normal.clone()).collect(),
+            offsets: planes.iter().map(|p| p.offset).collect(),
+        })
+    }
+}
+
+impl ConstraintFunctions for PositionPlanes {
+    fn count(&self) -> usize {
+        self.offsets.len()
+    }
+
+    fn constraint<D: Scalar>(&self, i: usize, x: &[D]) -> D {
+        let mut h = D::from(self.offsets[i]);
+        for (j, &n) in self.normals[i].iter().enumerate().take(self.axes) {
+            h += x[j] * n;
+        }
+        h
+    }
+}
+
 /// A checked scenario, ready to run.
 #[derive(Clone, Debug)]
 pub struct Scenario {
@@ -460,6 +512,16 @@ impl Scenario {
         let f = &self.file;
         let plant: Box<dyn Plant> = match &f.plant {
             PlantSpec::CartesianRobot { mass } => Box::new(CartesianRobot::diagonal(mass)?),
+            PlantSpec::DampedRobot {
+                mass,
+                viscous,
+                cubic,
+                substeps,
+            } => Box::new(ControlAffinePlant::new(
+                DampedRobot::new(mass.clone(), viscous.clone(), cubic.clone())?,
+                mass.len(),
+                *substeps,
+            )?),
         };
         let nominal: Box<dyn NominalController> = match &f.nominal {
             NominalSpec::Impedance {
@@ -531,6 +593,25 @@ impl Scenario {
                 Ok(Box::new(LinearConstraints::mechanical(
                     &mass,
                     &variant.planes,
+                )?))
+            }
+            PlantSpec::DampedRobot {
+                mass,
+                viscous,
+                cubic,
+                ..
+            } => {
+                let robot = DampedRobot::new(mass.clone(), viscous.clone(), cubic.clone())?;
+                let planes = PositionPlanes::new(mass.len(), &variant.planes)?;
+                let gammas: Vec<f64> = variant.planes.iter().map(|p| p.gamma).collect();
+                // The relative degree of a plane does not depend on the state here.
+                let probe = vec![0.0; 2 * mass.len()];
+                Ok(Box::new(AutoDiffConstraints::new(
+                    robot,
+                    planes,
+                    &gammas,
+                    &probe,
+                    RelativeDegreeSearch::default(),
                 )?))
             }
         }
@@ -713,15 +794,27 @@ impl Scenario {
             }
         }
         let p = f.plant.axes();
-        match &f.plant {
-            PlantSpec::CartesianRobot { mass } => {
-                if mass.is_empty() || mass.iter().any(|m| !(m.is_finite() && *m > 0.0)) {
-                    return Err(self.invalid(
-                        "plant.mass",
-                        mass,
-                        "must list at least one finite mass > 0 kg",
-                    ));
-                }
+        let mass = match &f.plant {
+            PlantSpec::CartesianRobot { mass } | PlantSpec::DampedRobot { mass, .. } => mass,
+        };
+        if mass.is_empty() || mass.iter().any(|m| !(m.is_finite() && *m > 0.0)) {
+            return Err(self.invalid(
+                "plant.mass",
+                mass,
+                "must list at least one finite mass > 0 kg",
+            ));
+        }
+        if let PlantSpec::DampedRobot {
+            viscous,
+            cubic,
+            substeps,
+            ..
+        } = &f.plant
+        {
+            self.check_vector("plant.viscous", viscous, p, true)?;
+            self.check_vector("plant.cubic", cubic, p, true)?;
+            if *substeps == 0 {
+                return Err(self.invalid("plant.substeps", substeps, "must be at least 1"));
             }
         }
         match &f.nominal {

@@ -17,6 +17,7 @@ use invariance_report::{
     write_summary, FigureRun, RunRecord,
 };
 use invariance_sim::Scenario;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -181,9 +182,12 @@ fn run(path: &Path, out: &Path, csv: bool, figures: bool, quiet: bool) -> Result
     written.push(json);
     written.push(summary);
 
-    print!("{}", summary_markdown(&records));
-    println!();
-    println!(
+    // A closed pipe (`invctl run ... | head`) is no error worth a panic: the files
+    // are written already.
+    let mut stdout = std::io::stdout().lock();
+    let _ = writeln!(stdout, "{}", summary_markdown(&records));
+    let _ = writeln!(
+        stdout,
         "{} runs of {} samples: simulation {:.3} s (controller {:.3} s), total wall clock {:.3} s",
         records.len(),
         simulation.samples(),
@@ -191,6 +195,11 @@ fn run(path: &Path, out: &Path, csv: bool, figures: bool, quiet: bool) -> Result
         controller_time,
         wall.elapsed().as_secs_f64()
     );
-    println!("wrote {} files into {}", written.len(), out.display());
+    let _ = writeln!(
+        stdout,
+        "wrote {} files into {}",
+        written.len(),
+        out.display()
+    );
     Ok(())
 }
