@@ -43,7 +43,7 @@ mod common;
 use common::{
     bilinear, check_points, config, dot, horner, mat_vec, random_spd, Rng, ZeroOrderHold,
 };
-use invariance_control::diagnostics::{invariance_condition, stability_condition};
+use invariance_control::diagnostics::{invariance_condition, stability_condition, SIGN_TOLERANCE};
 use invariance_control::{
     invariance_function, Case, ChatteringReductionLaw, ConstraintModel, CorrectiveLaw,
     InvarianceFilter, LinearConstraint, LinearConstraints, Solution, StandardLaw,
@@ -758,6 +758,17 @@ fn simulate_impedance(spec: &CornerSpec, law: Box<dyn CorrectiveLaw>) -> Lyapuno
             }
             if check.holds && below && report.solution() == Solution::PseudoInverse {
                 // Proposition 1 at the sample: V' = -e'^T D_p e' + e'^T A_K^+ (z_c - z_no).
+                // `holds` accepts entries of the row down to
+                // -SIGN_TOLERANCE max(1, max |row|), which can add that much times
+                // |z_c - z_no| to V' (it shows when the robot rests in a corner,
+                // e' ~ 1e-10, while |z_c - z_no| is large): part of the tolerance.
+                let row_scale = check.values.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+                let correction: f64 = report
+                    .active()
+                    .iter()
+                    .map(|&i| (report.targets()[i] - outputs.pseudo_input(i, &u_no)).abs())
+                    .sum();
+                let tol = tol + SIGN_TOLERANCE * row_scale * correction;
                 if v_dot > -dissipation + tol && outcome.derivative_failure.is_none() {
                     outcome.derivative_failure = Some((step, v_dot, tol));
                 }
@@ -990,4 +1001,31 @@ proptest! {
         // Not an assertion on the count: a short run may never fill the corner.
         let _ = fallbacks;
     }
+}
+
+/// Shrunk counterexample of `proposition_1_lyapunov_function_does_not_increase`
+/// found with `PROPTEST_CASES=10000`: pressed into a three-plane corner at rest
+/// (`e' ~ 1e-10`), `V' = 1.0e-9` exceeded the rounding tolerance `1e-9` because
+/// condition (29) had been accepted with a row entry inside its sign tolerance.
+/// Not a fault of the law; the test's tolerance now includes that slack.
+#[test]
+fn proposition_1_regression_three_planes_diagonal_mass() {
+    let spec = CornerSpec {
+        positions: 3,
+        planes: 3,
+        sampling_interval: 0.00010012103392301075,
+        diagonal_mass: true,
+        seed: 284476473229770946,
+    };
+    let outcome = simulate_impedance(&spec, Box::new(ChatteringReductionLaw::new()));
+    assert!(
+        outcome.derivative_failure.is_none(),
+        "{:?}",
+        outcome.derivative_failure
+    );
+    assert!(
+        outcome.increase_failure.is_none(),
+        "{:?}",
+        outcome.increase_failure
+    );
 }
