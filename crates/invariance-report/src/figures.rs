@@ -297,7 +297,7 @@ fn xy_panel<DB: DrawingBackend>(
     Ok(())
 }
 
-/// The window of the whole trajectory: every run and the reference, 6 % margin.
+/// The window of the whole trajectory: every run and the reference, 10 % margin.
 fn trajectory_window(runs: &[FigureRun]) -> Window {
     let mut w = Window {
         x: (f64::INFINITY, f64::NEG_INFINITY),
@@ -325,7 +325,7 @@ fn trajectory_window(runs: &[FigureRun]) -> Window {
         x: (cx - half, cx + half),
         y: (cy - half, cy + half),
     }
-    .grown(0.06)
+    .grown(0.1)
 }
 
 /// Half-width of the corner zoom, metres.
