@@ -84,6 +84,15 @@ pub fn rms_norm(errors: &[f64], p: usize) -> f64 {
     (sum / rows as f64).sqrt()
 }
 
+/// `sqrt(sum / rows)`: the RMS from a sum of squared norms; 0 for no rows.
+pub fn rms_of_squares(sum: f64, rows: usize) -> f64 {
+    if rows == 0 {
+        0.0
+    } else {
+        (sum / rows as f64).sqrt()
+    }
+}
+
 /// Median, 99th percentile and maximum of `times` (nearest-rank percentiles on
 /// the sorted values; the median of an even count is the mean of the two middle
 /// values). Zeros for no values.
@@ -147,6 +156,8 @@ mod tests {
         let e = [3.0, 4.0, 0.0, 0.0];
         assert!((rms_norm(&e, 2) - (12.5f64).sqrt()).abs() < 1e-15);
         assert_eq!(rms_norm(&[], 2), 0.0);
+        assert!((rms_of_squares(25.0, 2) - (12.5f64).sqrt()).abs() < 1e-15);
+        assert_eq!(rms_of_squares(1.0, 0), 0.0);
     }
 
     #[test]

@@ -23,6 +23,29 @@ pub trait ConstraintMonitor: Send {
     /// # Errors
     /// [`SimError`] for a state the model rejects.
     fn values(&mut self, x: &[f64], values: &mut [f64]) -> Result<(), SimError>;
+
+    /// Raises `max[i]` to the largest `h_i` over `states` (states of `n` entries,
+    /// one after the other), using `scratch` (length `l`) for [`Self::values`].
+    /// NaN is kept, so that the metrics flag it.
+    ///
+    /// # Errors
+    /// As [`ConstraintMonitor::values`].
+    fn raise_max(
+        &mut self,
+        states: &[f64],
+        scratch: &mut [f64],
+        max: &mut [f64],
+    ) -> Result<(), SimError> {
+        for state in states.chunks_exact(self.state_dim().max(1)) {
+            self.values(state, scratch)?;
+            for (slot, &h) in max.iter_mut().zip(scratch.iter()) {
+                if h.is_nan() || h > *slot {
+                    *slot = h;
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Constraint values from any constraint model.
@@ -121,6 +144,36 @@ impl ConstraintMonitor for PlaneMonitor {
         }
         Ok(())
     }
+
+    // The loop runs this on every inter-sample point: one call per interval.
+    fn raise_max(
+        &mut self,
+        states: &[f64],
+        _scratch: &mut [f64],
+        max: &mut [f64],
+    ) -> Result<(), SimError> {
+        let n = 2 * self.axes;
+        if !states.len().is_multiple_of(n) {
+            return Err(SimError::DimensionMismatch {
+                what: "inter-sample states (a multiple of the state dimension)",
+                expected: (states.len() / n) * n,
+                got: states.len(),
+            });
+        }
+        for ((slot, normal), offset) in max
+            .iter_mut()
+            .zip(self.normals.chunks_exact(self.axes))
+            .zip(&self.offsets)
+        {
+            for state in states.chunks_exact(n) {
+                let h = normal.iter().zip(state).map(|(a, b)| a * b).sum::<f64>() + offset;
+                if h.is_nan() || h > *slot {
+                    *slot = h;
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]
@@ -147,5 +200,14 @@ mod tests {
         assert!((a[1] - (0.86 * 0.61 + 0.42 - 1.0)).abs() < 1e-15);
         assert!((a[0] - b[0]).abs() < 1e-15 && (a[1] - b[1]).abs() < 1e-15);
         assert!(by_planes.values(&x[..4], &mut b).is_err());
+        // The maximum over several states, both ways.
+        let y = [0.50, 0.60, 0.1, 0.3, -0.2, 0.0];
+        let states: Vec<f64> = x.iter().chain(&y).copied().collect();
+        let (mut ma, mut mb) = ([f64::NEG_INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        by_model.raise_max(&states, &mut a, &mut ma).unwrap();
+        by_planes.raise_max(&states, &mut b, &mut mb).unwrap();
+        assert!((ma[0] - (0.57 - 0.50)).abs() < 1e-15);
+        assert!((ma[1] - (0.86 * 0.50 + 0.60 - 1.0)).abs() < 1e-15);
+        assert!((ma[0] - mb[0]).abs() < 1e-15 && (ma[1] - mb[1]).abs() < 1e-15);
     }
 }

@@ -121,13 +121,14 @@ impl Trace {
     pub fn metrics(&self) -> Metrics {
         let flags = self.corrective_flags();
         let (n, p) = (self.state_dim, self.output_dim);
-        let errors: Vec<f64> = (1..self.time.len())
-            .flat_map(|k| {
+        let squared_errors: f64 = (1..self.time.len())
+            .map(|k| {
                 let y = &self.state[k * n..k * n + p];
                 let r = &self.reference[k * p..(k + 1) * p];
-                y.iter().zip(r).map(|(a, b)| a - b)
+                y.iter().zip(r).map(|(a, b)| (a - b) * (a - b)).sum::<f64>()
             })
-            .collect();
+            .sum();
+        let rows = self.time.len().saturating_sub(1);
         let (median, p99, max) = metrics::timing_statistics(&self.step_time);
         Metrics {
             max_violation: metrics::max_violation(&self.constraint_values)
@@ -135,7 +136,7 @@ impl Trace {
             corrective_steps: metrics::corrective_steps(&flags),
             switches: metrics::switches(&flags),
             total_variation_u: metrics::total_variation(&self.u, self.input_dim),
-            rms_tracking: metrics::rms_norm(&errors, p),
+            rms_tracking: metrics::rms_of_squares(squared_errors, rows),
             step_time_median_s: median,
             step_time_p99_s: p99,
             step_time_max_s: max,
@@ -298,16 +299,7 @@ impl Simulation {
             trace
                 .inter_sample_max
                 .extend((0..l).map(|_| f64::NEG_INFINITY));
-            for state in interior.chunks_exact(n) {
-                monitor.values(state, &mut values)?;
-                for (i, &h) in values.iter().enumerate() {
-                    let slot = &mut trace.inter_sample_max[row + i];
-                    // NaN must survive the max so that the metric flags it.
-                    if h.is_nan() || h > *slot {
-                        *slot = h;
-                    }
-                }
-            }
+            monitor.raise_max(&interior, &mut values, &mut trace.inter_sample_max[row..])?;
             x.copy_from_slice(&next);
             pending += 1;
             if pending == PROGRESS_CHUNK {
