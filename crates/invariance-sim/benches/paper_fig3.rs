@@ -62,12 +62,16 @@ fn paper_fig3(c: &mut Criterion) {
             b.iter(|| black_box(run(&scenario, &law)))
         });
     }
-    let cbf = [LawSpec::CbfQp {
-        lambda: DEFAULT_POLE,
-    }];
-    group.bench_function("cbf_qp_all_variants", |b| {
-        b.iter(|| black_box(run(&scenario, &cbf)))
-    });
+    for (name, reuse_solver) in [
+        ("cbf_qp_all_variants", false),
+        ("cbf_qp_reused_all_variants", true),
+    ] {
+        let cbf = [LawSpec::CbfQp {
+            lambda: DEFAULT_POLE,
+            reuse_solver,
+        }];
+        group.bench_function(name, |b| b.iter(|| black_box(run(&scenario, &cbf))));
+    }
     group.finish();
 }
 

@@ -258,6 +258,10 @@ pub enum LawSpec {
     CbfQp {
         /// Pole location `lambda > 0`, rad/s; keep `lambda T_A` well below 1.
         lambda: f64,
+        /// Keep one QP solver between samples (the library's `reusing_solver`);
+        /// default false, a new solver per sample.
+        #[serde(default)]
+        reuse_solver: bool,
     },
 }
 
@@ -299,7 +303,17 @@ impl LawSpec {
                 alpha_1, alpha_2, k,
             )?)),
             LawSpec::Novel {} => Some(Box::new(ChatteringReductionLaw::new())),
-            LawSpec::CbfQp { lambda } => Some(Box::new(CbfQpLaw::new(lambda)?)),
+            LawSpec::CbfQp {
+                lambda,
+                reuse_solver,
+            } => {
+                let law = CbfQpLaw::new(lambda)?;
+                Some(Box::new(if reuse_solver {
+                    law.reusing_solver()
+                } else {
+                    law
+                }))
+            }
         })
     }
 }
