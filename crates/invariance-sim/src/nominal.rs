@@ -9,10 +9,31 @@
 //! Both read the mechanical state `x = (q, q')` with `y_out = q` (44). The gains
 //! are diagonal, as in Table I.
 
+use crate::error::SimError;
 use crate::reference::PiecewiseLinear;
+
+fn check_gains(what: &'static str, gains: &[f64], axes: usize) -> Result<(), SimError> {
+    if gains.len() != axes {
+        return Err(SimError::DimensionMismatch {
+            what,
+            expected: axes,
+            got: gains.len(),
+        });
+    }
+    match gains.iter().find(|g| !g.is_finite()) {
+        Some(&value) => Err(SimError::InvalidParameter {
+            name: what,
+            value,
+            reason: "must be finite",
+        }),
+        None => Ok(()),
+    }
+}
 
 /// A nominal controller.
 pub trait NominalController: Send + Sync {
+    /// Number of axes `p`: the length of `u`, of the reference and of `q`.
+    fn dim(&self) -> usize;
     /// Writes `u_no` at time `t` for state `x = (q, q')` and reference position and
     /// velocity into `u`.
     fn command(&self, t: f64, x: &[f64], position: &[f64], velocity: &[f64], u: &mut [f64]);
@@ -30,6 +51,15 @@ pub enum ExternalForce {
 }
 
 impl ExternalForce {
+    /// The number of force components, `None` for [`ExternalForce::Zero`].
+    pub fn dim(&self) -> Option<usize> {
+        match self {
+            ExternalForce::Zero => None,
+            ExternalForce::Constant(f) => Some(f.len()),
+            ExternalForce::PiecewiseLinear(profile) => Some(profile.dim()),
+        }
+    }
+
     /// Adds `f_ext(t)` to `u`.
     fn add(&self, t: f64, u: &mut [f64]) {
         match self {
@@ -57,17 +87,40 @@ pub struct Impedance {
 }
 
 impl Impedance {
-    /// The law with `K_p = diag(stiffness)`, `D_p = diag(damping)` and `f_ext`.
-    pub fn new(stiffness: Vec<f64>, damping: Vec<f64>, external_force: ExternalForce) -> Self {
-        Self {
+    /// The law with `K_p = diag(stiffness)`, `D_p = diag(damping)` and `f_ext`;
+    /// the length of `stiffness` is the number of axes.
+    ///
+    /// # Errors
+    /// [`SimError::DimensionMismatch`] for gains or forces of another length,
+    /// [`SimError::InvalidParameter`] for non-finite gains.
+    pub fn new(
+        stiffness: Vec<f64>,
+        damping: Vec<f64>,
+        external_force: ExternalForce,
+    ) -> Result<Self, SimError> {
+        let axes = stiffness.len();
+        check_gains("stiffness", &stiffness, axes)?;
+        check_gains("damping", &damping, axes)?;
+        if let Some(got) = external_force.dim().filter(|&d| d != axes) {
+            return Err(SimError::DimensionMismatch {
+                what: "external force",
+                expected: axes,
+                got,
+            });
+        }
+        Ok(Self {
             stiffness,
             damping,
             external_force,
-        }
+        })
     }
 }
 
 impl NominalController for Impedance {
+    fn dim(&self) -> usize {
+        self.stiffness.len()
+    }
+
     fn command(&self, t: f64, x: &[f64], position: &[f64], velocity: &[f64], u: &mut [f64]) {
         let p = u.len();
         for i in 0..p {
@@ -87,15 +140,25 @@ pub struct Pd {
 
 impl Pd {
     /// The law with `K_p = diag(proportional)`, `K_d = diag(derivative)`.
-    pub fn new(proportional: Vec<f64>, derivative: Vec<f64>) -> Self {
-        Self {
+    ///
+    /// # Errors
+    /// [`SimError::DimensionMismatch`] for gains of different lengths,
+    /// [`SimError::InvalidParameter`] for non-finite gains.
+    pub fn new(proportional: Vec<f64>, derivative: Vec<f64>) -> Result<Self, SimError> {
+        check_gains("proportional gains", &proportional, proportional.len())?;
+        check_gains("derivative gains", &derivative, proportional.len())?;
+        Ok(Self {
             proportional,
             derivative,
-        }
+        })
     }
 }
 
 impl NominalController for Pd {
+    fn dim(&self) -> usize {
+        self.proportional.len()
+    }
+
     fn command(&self, _t: f64, x: &[f64], position: &[f64], _velocity: &[f64], u: &mut [f64]) {
         let p = u.len();
         for i in 0..p {
@@ -114,7 +177,8 @@ mod tests {
             vec![600.0, 600.0],
             vec![80.0, 80.0],
             ExternalForce::Constant(vec![1.0, -2.0]),
-        );
+        )
+        .unwrap();
         let mut u = [0.0; 2];
         law.command(
             0.0,
@@ -134,7 +198,8 @@ mod tests {
             vec![0.0],
             vec![0.0],
             ExternalForce::PiecewiseLinear(profile),
-        );
+        )
+        .unwrap();
         let mut u = [0.0];
         law.command(0.5, &[0.0, 0.0], &[0.0], &[0.0], &mut u);
         assert!((u[0] - 2.5).abs() < 1e-14);
@@ -142,9 +207,22 @@ mod tests {
 
     #[test]
     fn pd_law_damps_the_velocity_not_the_error_rate() {
-        let law = Pd::new(vec![100.0], vec![20.0]);
+        let law = Pd::new(vec![100.0], vec![20.0]).unwrap();
         let mut u = [0.0];
         law.command(0.0, &[0.1, 0.5], &[0.3], &[7.0], &mut u);
         assert!((u[0] - (100.0 * 0.2 - 20.0 * 0.5)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn gains_and_forces_of_the_wrong_length_are_rejected() {
+        assert!(Impedance::new(vec![1.0; 3], vec![1.0; 2], ExternalForce::Zero).is_err());
+        assert!(Impedance::new(
+            vec![1.0; 2],
+            vec![1.0; 2],
+            ExternalForce::Constant(vec![0.0])
+        )
+        .is_err());
+        assert!(Pd::new(vec![1.0; 2], vec![f64::NAN; 2]).is_err());
+        assert_eq!(Pd::new(vec![1.0; 2], vec![1.0; 2]).unwrap().dim(), 2);
     }
 }

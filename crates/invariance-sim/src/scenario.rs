@@ -553,12 +553,12 @@ impl Scenario {
                         )?)
                     }
                 };
-                Box::new(Impedance::new(stiffness.clone(), damping.clone(), force))
+                Box::new(Impedance::new(stiffness.clone(), damping.clone(), force)?)
             }
             NominalSpec::Pd {
                 proportional,
                 derivative,
-            } => Box::new(Pd::new(proportional.clone(), derivative.clone())),
+            } => Box::new(Pd::new(proportional.clone(), derivative.clone())?),
         };
         let reference: Box<dyn Reference> = match &f.reference {
             ReferenceSpec::Circle {

@@ -329,11 +329,9 @@ mod tests {
     fn thrown_at_the_wall(points: usize) -> Trace {
         let simulation = Simulation {
             plant: Box::new(CartesianRobot::diagonal(&[1.0]).unwrap()),
-            nominal: Box::new(Impedance::new(
-                vec![0.0],
-                vec![0.0],
-                ExternalForce::Constant(vec![-2.0]),
-            )),
+            nominal: Box::new(
+                Impedance::new(vec![0.0], vec![0.0], ExternalForce::Constant(vec![-2.0])).unwrap(),
+            ),
             reference: Box::new(Constant::new(vec![0.0])),
             sampling_interval: 1.0,
             end_time: 1.0,
@@ -365,7 +363,7 @@ mod tests {
     fn fewer_than_ten_inter_sample_points_are_rejected() {
         let simulation = Simulation {
             plant: Box::new(CartesianRobot::diagonal(&[1.0]).unwrap()),
-            nominal: Box::new(Impedance::new(vec![0.0], vec![0.0], ExternalForce::Zero)),
+            nominal: Box::new(Impedance::new(vec![0.0], vec![0.0], ExternalForce::Zero).unwrap()),
             reference: Box::new(Constant::new(vec![0.0])),
             sampling_interval: 1.0,
             end_time: 1.0,
@@ -389,11 +387,9 @@ mod tests {
         // At rest 0.1 m from a constant reference, no force: the error stays 0.1.
         let simulation = Simulation {
             plant: Box::new(CartesianRobot::diagonal(&[1.0, 1.0]).unwrap()),
-            nominal: Box::new(Impedance::new(
-                vec![0.0; 2],
-                vec![0.0; 2],
-                ExternalForce::Zero,
-            )),
+            nominal: Box::new(
+                Impedance::new(vec![0.0; 2], vec![0.0; 2], ExternalForce::Zero).unwrap(),
+            ),
             reference: Box::new(Constant::new(vec![0.1, 0.0])),
             sampling_interval: 1e-3,
             end_time: 2.5,
