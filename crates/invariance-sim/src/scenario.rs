@@ -44,7 +44,9 @@ use crate::monitor::{ConstraintMonitor, PlaneMonitor};
 use crate::nominal::{ExternalForce, Impedance, NominalController, Pd};
 use crate::plant::{CartesianRobot, ControlAffinePlant, DampedRobot, Plant};
 use crate::reference::{Circle, Constant, PiecewiseLinear, Reference};
-use crate::simulation::{Controller, Simulation, MIN_INTER_SAMPLE_POINTS};
+use crate::simulation::{
+    Controller, Simulation, MAX_INTER_SAMPLE_POINTS, MAX_SAMPLES, MIN_INTER_SAMPLE_POINTS,
+};
 use invariance_control::{
     AutoDiffConstraints, CbfQpLaw, ChatteringReductionLaw, ConstraintFunctions, ConstraintModel,
     CorrectiveLaw, EulerLookAheadLaw, InvarianceFilter, LinearConstraint, LinearConstraints,
@@ -795,10 +797,27 @@ impl Scenario {
                 ),
             ));
         }
+        if ratio > MAX_SAMPLES as f64 {
+            return Err(self.invalid(
+                "end_time",
+                f.end_time,
+                format!(
+                    "gives {ratio:.0} samples of {} s; at most {MAX_SAMPLES} per run",
+                    f.sampling_interval
+                ),
+            ));
+        }
         if let Some(g) = f.gamma {
             self.check_gamma("gamma", g)?;
         }
         if let Some(points) = f.inter_sample_points {
+            if points > MAX_INTER_SAMPLE_POINTS {
+                return Err(self.invalid(
+                    "inter_sample_points",
+                    points,
+                    format!("must be at most {MAX_INTER_SAMPLE_POINTS}"),
+                ));
+            }
             if points < MIN_INTER_SAMPLE_POINTS {
                 return Err(self.invalid(
                     "inter_sample_points",

@@ -17,6 +17,13 @@ use std::time::Instant;
 /// Fewest inter-sample points per interval (SPEC 7).
 pub const MIN_INTER_SAMPLE_POINTS: usize = 10;
 
+/// Most inter-sample points per interval: a bound that keeps the buffers small.
+pub const MAX_INTER_SAMPLE_POINTS: usize = 1000;
+
+/// Most samples per run: the trace holds about 200 bytes per sample of the paper's
+/// plant, so this bound keeps a run below about 2 GB.
+pub const MAX_SAMPLES: usize = 10_000_000;
+
 /// How often, in samples, the progress callback is called.
 pub const PROGRESS_CHUNK: usize = 1000;
 
@@ -170,6 +177,21 @@ impl Simulation {
                 name: "inter-sample points",
                 value: self.inter_sample_points as f64,
                 reason: "must be at least 10 (SPEC 7)",
+            });
+        }
+        if self.inter_sample_points > MAX_INTER_SAMPLE_POINTS {
+            return Err(SimError::InvalidParameter {
+                name: "inter-sample points",
+                value: self.inter_sample_points as f64,
+                reason: "must be at most 1000",
+            });
+        }
+        let samples = self.end_time / self.sampling_interval;
+        if samples > MAX_SAMPLES as f64 {
+            return Err(SimError::InvalidParameter {
+                name: "samples T_end / T_A",
+                value: samples,
+                reason: "must be at most 10,000,000 per run",
             });
         }
         let checks = [

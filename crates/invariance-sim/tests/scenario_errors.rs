@@ -109,6 +109,17 @@ fn negative_times_are_rejected() {
     assert_mentions(&error_of(&text), &["`sampling_interval`", "-0.001"]);
     let text = VALID.replace("end_time = 0.2", "end_time = 0.2005");
     assert_mentions(&error_of(&text), &["`end_time`", "whole number"]);
+    // A run that could not be held in memory is refused before it starts.
+    let text = VALID.replace("end_time = 0.2", "end_time = 1e9");
+    assert_mentions(
+        &error_of(&text),
+        &["`end_time`", "1000000000.0", "at most 10000000"],
+    );
+    let text = VALID.replace("gamma = -18.0", "gamma = -18.0\ninter_sample_points = 5");
+    assert_mentions(
+        &error_of(&text),
+        &["`inter_sample_points`", "5", "at least 10"],
+    );
 }
 
 #[test]
