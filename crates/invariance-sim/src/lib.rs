@@ -3,7 +3,7 @@
 //! The layer between the control library (`invariance-control`, no I/O, no time
 //! stepping) and the command line: continuous plants under zero-order hold
 //! ([`plant`]), nominal controllers ([`nominal`]), reference trajectories
-//! ([`reference`]), the sampled-data loop with inter-sample constraint values
+//! ([`mod@reference`]), the sampled-data loop with inter-sample constraint values
 //! ([`simulation`], SPEC 7), the metrics of SPEC 8 ([`metrics`]) and scenario
 //! files ([`scenario`]). It writes no files; `invariance-report` does.
 //!

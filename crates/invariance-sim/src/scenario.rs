@@ -4,7 +4,7 @@
 //! to every variant, variants (each adding its own constraints) and the laws to
 //! compare; `invctl run` runs every variant with every law. Unknown fields are
 //! rejected; every error names the file, the field and the value. Defaults exist
-//! only where the paper gives them: the [9] parameters `alpha_1 = 0.25`,
+//! only where the paper gives them: the \[9\] parameters `alpha_1 = 0.25`,
 //! `alpha_2 = 0.75`, `k = 50` (Table I), `f_ext = 0` (section V), the start at
 //! rest at `y_des(0)` (section V, SPEC 8), and 10 inter-sample points (SPEC 7).
 //!
@@ -241,7 +241,7 @@ pub enum LawSpec {
     Nominal {},
     /// Standard invariance control (SPEC 3).
     Standard {},
-    /// The reconstruction of [9] (SPEC 5).
+    /// The reconstruction of \[9\] (SPEC 5).
     Euler {
         /// `alpha_1`, default 0.25 (Table I).
         #[serde(default = "default_alpha_1")]
