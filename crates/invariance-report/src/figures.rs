@@ -648,6 +648,43 @@ mod tests {
     }
 
     #[test]
+    fn titles_render_into_the_bitmap_with_the_embedded_font() {
+        register_font();
+        let (w, h) = (400u32, 300u32);
+        let mut buffer = vec![255u8; (w * h * 3) as usize];
+        let run = FigureRun {
+            law: "novel".into(),
+            time: vec![0.0, 1.0],
+            position: vec![(0.0, 0.0), (1.0, 1.0)],
+            reference: vec![(0.0, 1.0), (1.0, 0.0)],
+            u: vec![0.0, 0.0],
+            input_dim: 1,
+            corrective: vec![false],
+        };
+        {
+            let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
+            let picture = Picture::Plane {
+                title: "TITLE".into(),
+                lines: &[(1.0, 0.0, -0.5)],
+                runs: std::slice::from_ref(&run),
+                window: Window {
+                    x: (0.0, 1.0),
+                    y: (0.0, 1.0),
+                },
+                legend: SeriesLabelPosition::UpperLeft,
+            };
+            picture.draw(&root).unwrap();
+            root.present().unwrap();
+        }
+        // The caption sits in the top rows above the plot: only text draws there.
+        let dark = buffer[..(w * 30 * 3) as usize]
+            .chunks_exact(3)
+            .filter(|p| p.iter().all(|&c| c < 100))
+            .count();
+        assert!(dark > 20, "{dark} dark pixels in the caption band");
+    }
+
+    #[test]
     fn segments_break_where_the_path_leaves_the_window() {
         let w = Window {
             x: (0.0, 1.0),
