@@ -96,10 +96,18 @@ enum Problem {
         planes: Vec<Plane>,
     },
     /// Outputs filled directly: arbitrary `xi`, `a`, `b` of any relative degree.
-    Outputs {
-        m: u8,
-        rows: Vec<(u8, Num, Vec<Num>, Vec<Num>, Num)>,
-    },
+    Outputs { m: u8, rows: Vec<OutputRow> },
+}
+
+/// One constraint's outputs, written directly into `ConstraintOutputs`.
+#[derive(Arbitrary, Debug)]
+struct OutputRow {
+    /// Relative degree, taken modulo 12 so that the invalid 0 and 11 occur.
+    degree: u8,
+    gamma: Num,
+    xi: Vec<Num>,
+    a: Vec<Num>,
+    b: Num,
 }
 
 #[derive(Arbitrary, Debug)]
@@ -198,20 +206,20 @@ fn run_model(model: LinearConstraints, input: &Input, input_matrix: Option<&DMat
     }
 }
 
-fn run_outputs(m: usize, rows: &[(u8, Num, Vec<Num>, Vec<Num>, Num)], input: &Input) {
+fn run_outputs(m: usize, rows: &[OutputRow], input: &Input) {
     let rows = &rows[..rows.len().min(MAX_CONSTRAINTS)];
     // Degrees 0 and 11 included on purpose: construction must reject them.
-    let degrees: Vec<usize> = rows.iter().map(|r| usize::from(r.0) % 12).collect();
-    let gammas: Vec<f64> = rows.iter().map(|r| r.1.get()).collect();
+    let degrees: Vec<usize> = rows.iter().map(|r| usize::from(r.degree) % 12).collect();
+    let gammas: Vec<f64> = rows.iter().map(|r| r.gamma.get()).collect();
     let Ok(mut outputs) = ConstraintOutputs::new(m, &degrees, &gammas) else {
         return;
     };
-    for (i, (_, _, xi, a, b)) in rows.iter().enumerate() {
+    for (i, row) in rows.iter().enumerate() {
         let r = outputs.relative_degree(i);
         let (xi_out, a_out, b_out) = outputs.row_mut(i);
-        xi_out.copy_from_slice(&fill(xi, r));
-        a_out.copy_from_slice(&fill(a, m));
-        *b_out = b.get();
+        xi_out.copy_from_slice(&fill(&row.xi, r));
+        a_out.copy_from_slice(&fill(&row.a, m));
+        *b_out = row.b.get();
     }
     for law in laws(&input.euler, input.pole) {
         let mut workspace = Workspace::new(&outputs);

@@ -440,12 +440,9 @@ fn empty_admissible_set_is_detected_at_construction() {
     assert!(LinearConstraints::mechanical(&mass, &planes).is_ok());
 }
 
-/// `LinearConstraints::new` could decide emptiness the same way (a feasibility LP
-/// in state space) but does not: contradictory state constraints are accepted, and
-/// the filter then keeps braking against both. Ignored until the library decides
-/// whether to check it; the expected behaviour is the one of `mechanical`.
+/// The same for constraints of a general linear plant: emptiness of
+/// `{x : c_i^T x + d_i <= 0}` is decided at construction too.
 #[test]
-#[ignore = "LinearConstraints::new does not check Assumption 2 (only mechanical does)"]
 fn empty_admissible_set_of_general_linear_constraints_is_detected() {
     let f = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
     let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
