@@ -13,8 +13,7 @@
 //! machine without system fonts.
 
 use crate::ReportError;
-use invariance_control::LinearConstraint;
-use invariance_sim::Trace;
+use invariance_sim::{Constraint, Trace};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
@@ -147,11 +146,34 @@ fn dist(a: (f64, f64), b: (f64, f64)) -> f64 {
 }
 
 /// The planes that are lines of the `x1`-`x2` plane: `(n1, n2, offset)`.
-fn plane_lines(planes: &[LinearConstraint]) -> Vec<(f64, f64, f64)> {
-    planes
+fn plane_lines(constraints: &[Constraint]) -> Vec<(f64, f64, f64)> {
+    constraints
         .iter()
-        .filter(|p| p.normal.len() >= 2 && p.normal.iter().skip(2).all(|&v| v == 0.0))
-        .map(|p| (p.normal[0], p.normal[1], p.offset))
+        .filter_map(|c| match c {
+            Constraint::Plane(p)
+                if p.normal.len() >= 2 && p.normal.iter().skip(2).all(|&v| v == 0.0) =>
+            {
+                Some((p.normal[0], p.normal[1], p.offset))
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+/// The balls and obstacles cut by the `x1`-`x2` plane through their centres:
+/// `(c1, c2, radius)`.
+fn boundary_circles(constraints: &[Constraint]) -> Vec<(f64, f64, f64)> {
+    constraints
+        .iter()
+        .filter_map(|c| match c {
+            Constraint::Ball { centre, radius, .. }
+            | Constraint::Obstacle { centre, radius, .. }
+                if centre.len() >= 2 =>
+            {
+                Some((centre[0], centre[1], *radius))
+            }
+            _ => None,
+        })
         .collect()
 }
 
@@ -205,11 +227,14 @@ fn plot_error(path: &Path) -> impl Fn(String) -> ReportError + '_ {
     }
 }
 
+/// Boundary lines `(n1, n2, offset)` and circles `(c1, c2, radius)` of a panel.
+type Boundaries<'a> = (&'a [(f64, f64, f64)], &'a [(f64, f64, f64)]);
+
 /// Draws an `x1`-`x2` panel: boundaries, reference (dashed) and every run.
 fn xy_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
-    lines: &[(f64, f64, f64)],
+    (lines, circles): Boundaries<'_>,
     runs: &[FigureRun],
     window: Window,
     legend: Option<SeriesLabelPosition>,
@@ -252,6 +277,25 @@ fn xy_panel<DB: DrawingBackend>(
         }
     }
     let spacing = span / 3000.0;
+    for &(cx, cy, r) in circles {
+        let points: Vec<(f64, f64)> = (0..=720)
+            .map(|k| {
+                let th = k as f64 * std::f64::consts::PI / 360.0;
+                (cx + r * th.cos(), cy + r * th.sin())
+            })
+            .collect();
+        for segment in visible_segments(&points, window.grown(0.01), 0.0) {
+            let series = chart
+                .draw_series(LineSeries::new(segment, BLACK.stroke_width(2)))
+                .map_err(e)?;
+            if !labelled {
+                labelled = true;
+                series.label("boundaries").legend(|(x, y)| {
+                    PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(2))
+                });
+            }
+        }
+    }
     for (index, run) in runs.iter().enumerate() {
         let colour = law_colour(&run.law, index);
         // The unfiltered run leaves the admissible set: a thin line keeps it from
@@ -465,6 +509,7 @@ enum Picture<'a> {
     Plane {
         title: String,
         lines: &'a [(f64, f64, f64)],
+        circles: &'a [(f64, f64, f64)],
         runs: &'a [FigureRun],
         window: Window,
         legend: SeriesLabelPosition,
@@ -485,10 +530,18 @@ impl Picture<'_> {
             Picture::Plane {
                 title,
                 lines,
+                circles,
                 runs,
                 window,
                 legend,
-            } => xy_panel(area, title, lines, runs, *window, Some(legend.clone())),
+            } => xy_panel(
+                area,
+                title,
+                (lines, circles),
+                runs,
+                *window,
+                Some(legend.clone()),
+            ),
             Picture::Force {
                 variant,
                 runs,
@@ -507,14 +560,15 @@ impl Picture<'_> {
             Picture::Fig3 { variants } => {
                 let columns = variants.len();
                 let letters = b"abcdefghijklmnopqrstuvwxyz";
-                let panels = area.split_evenly((2, columns));
-                for (j, &(name, planes, runs)) in variants.iter().enumerate() {
-                    let lines = plane_lines(planes);
+                let panels = area.split_evenly((fig3_rows(variants), columns));
+                for (j, &(name, constraints, runs)) in variants.iter().enumerate() {
+                    let lines = plane_lines(constraints);
+                    let circles = boundary_circles(constraints);
                     let top = format!("{}) {name}: trajectory", letters[j % 26] as char);
                     xy_panel(
                         &panels[j],
                         &top,
-                        &lines,
+                        (&lines, &circles),
                         runs,
                         trajectory_window(runs),
                         (j == 0).then_some(TRAJECTORY_LEGEND),
@@ -525,7 +579,15 @@ impl Picture<'_> {
                             letters[(j + columns) % 26] as char
                         );
                         let legend = (j == 0).then_some(CORNER_LEGEND);
-                        xy_panel(&panels[columns + j], &bottom, &lines, runs, corner, legend)?;
+                        let boundaries = (lines.as_slice(), circles.as_slice());
+                        xy_panel(
+                            &panels[columns + j],
+                            &bottom,
+                            boundaries,
+                            runs,
+                            corner,
+                            legend,
+                        )?;
                     }
                 }
                 Ok(())
@@ -564,15 +626,17 @@ impl Picture<'_> {
 pub fn draw_variant_figures(
     dir: &Path,
     variant: &str,
-    planes: &[LinearConstraint],
+    constraints: &[Constraint],
     runs: &[FigureRun],
 ) -> Result<Vec<PathBuf>, ReportError> {
     register_font();
-    let lines = plane_lines(planes);
+    let lines = plane_lines(constraints);
+    let circles = boundary_circles(constraints);
     let mut written = Vec::new();
     let trajectory = Picture::Plane {
         title: format!("{variant}: trajectories in the x1-x2 plane"),
         lines: &lines,
+        circles: &circles,
         runs,
         window: trajectory_window(runs),
         legend: TRAJECTORY_LEGEND,
@@ -582,6 +646,7 @@ pub fn draw_variant_figures(
         let corner = Picture::Plane {
             title: format!("{variant}: upper right corner"),
             lines: &lines,
+            circles: &circles,
             runs,
             window,
             legend: CORNER_LEGEND,
@@ -599,8 +664,20 @@ pub fn draw_variant_figures(
     Ok(written)
 }
 
-/// One variant of the combined figure: name, planes, runs.
-pub type FigureVariant<'a> = (&'a str, &'a [LinearConstraint], &'a [FigureRun]);
+/// One variant of the combined figure: name, constraints, runs.
+pub type FigureVariant<'a> = (&'a str, &'a [Constraint], &'a [FigureRun]);
+
+/// Two rows when some variant has a polygon corner to zoom on, else one.
+fn fig3_rows(variants: &[FigureVariant<'_>]) -> usize {
+    if variants
+        .iter()
+        .any(|(_, constraints, _)| corner_window(&plane_lines(constraints)).is_some())
+    {
+        2
+    } else {
+        1
+    }
+}
 
 /// The paper's Fig. 3 in one picture, `fig3.png` / `fig3.svg` in `dir`: the whole
 /// trajectories of every variant above (a-c), the upper right corners below (d-f).
@@ -612,7 +689,10 @@ pub fn draw_fig3(dir: &Path, variants: &[FigureVariant<'_>]) -> Result<Vec<PathB
     if variants.is_empty() {
         return Ok(Vec::new());
     }
-    let size = (600 * variants.len() as u32, 1200);
+    let size = (
+        600 * variants.len() as u32,
+        600 * fig3_rows(variants) as u32,
+    );
     Picture::Fig3 { variants }.write(&dir.join("fig3"), size)
 }
 
@@ -666,6 +746,7 @@ mod tests {
             let picture = Picture::Plane {
                 title: "TITLE".into(),
                 lines: &[(1.0, 0.0, -0.5)],
+                circles: &[(0.5, 0.5, 0.2)],
                 runs: std::slice::from_ref(&run),
                 window: Window {
                     x: (0.0, 1.0),

@@ -47,7 +47,7 @@ fn scientific(v: f64) -> String {
 /// The table of `records` in Markdown, one row per run.
 pub fn summary_markdown(records: &[RunRecord]) -> String {
     let mut out = String::from(
-        "| scenario | variant | law | max_violation [m] | corrective_steps | switches | \
+        "| scenario | variant | law | max_violation | corrective_steps | switches | \
          total_variation_u [N] | rms_tracking [m] | step_time_median [us] | step_time_p99 [us] |\n\
          |---|---|---|---:|---:|---:|---:|---:|---:|---:|\n",
     );

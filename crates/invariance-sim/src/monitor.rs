@@ -9,7 +9,7 @@ use crate::error::SimError;
 use invariance_control::{ConstraintModel, ConstraintOutputs, LinearConstraint};
 
 /// A source of constraint values `h_i(x)`.
-pub trait ConstraintMonitor: Send {
+pub trait ConstraintMonitor {
     /// Number of constraints `l`.
     fn len(&self) -> usize;
     /// True without constraints.
@@ -66,7 +66,7 @@ impl<M: ConstraintModel> ModelMonitor<M> {
     }
 }
 
-impl<M: ConstraintModel + Send> ConstraintMonitor for ModelMonitor<M> {
+impl<M: ConstraintModel> ConstraintMonitor for ModelMonitor<M> {
     fn len(&self) -> usize {
         self.outputs.len()
     }

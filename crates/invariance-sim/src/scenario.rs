@@ -40,7 +40,7 @@
 //! ```
 
 use crate::error::{ScenarioError, SimError};
-use crate::monitor::{ConstraintMonitor, PlaneMonitor};
+use crate::monitor::{ConstraintMonitor, ModelMonitor, PlaneMonitor};
 use crate::nominal::{ExternalForce, Impedance, NominalController, Pd};
 use crate::plant::{CartesianRobot, ControlAffinePlant, DampedRobot, Plant};
 use crate::reference::{Circle, Constant, PiecewiseLinear, Reference};
@@ -50,7 +50,7 @@ use crate::simulation::{
 use invariance_control::{
     AutoDiffConstraints, CbfQpLaw, ChatteringReductionLaw, ConstraintFunctions, ConstraintModel,
     CorrectiveLaw, EulerLookAheadLaw, InvarianceFilter, LinearConstraint, LinearConstraints,
-    RelativeDegreeSearch, Scalar, StandardLaw,
+    MechanicalSystem, RelativeDegreeSearch, Scalar, StandardLaw,
 };
 use nalgebra::DMatrix;
 use serde::de::{DeserializeOwned, Error as _};
@@ -215,6 +215,26 @@ pub enum ConstraintSpec {
         /// Controller parameter `gamma < 0`; default: the scenario's `gamma`.
         gamma: Option<f64>,
     },
+    /// Stay inside the ball `||q - centre|| <= radius`:
+    /// `h = ||q - centre||^2 - radius^2` (relative degree 2 away from the centre).
+    Ball {
+        /// Centre, one entry per axis.
+        centre: Vec<f64>,
+        /// Radius > 0, m.
+        radius: f64,
+        /// Controller parameter `gamma < 0`; default: the scenario's `gamma`.
+        gamma: Option<f64>,
+    },
+    /// Stay outside the ball `||q - centre|| >= radius` (an obstacle):
+    /// `h = radius^2 - ||q - centre||^2`.
+    Obstacle {
+        /// Centre, one entry per axis.
+        centre: Vec<f64>,
+        /// Radius > 0, m.
+        radius: f64,
+        /// Controller parameter `gamma < 0`; default: the scenario's `gamma`.
+        gamma: Option<f64>,
+    },
 }
 
 /// A variant: a name and the constraints it adds to the shared ones.
@@ -369,42 +389,39 @@ fn tagged_constraints<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<ConstraintS
     tagged_items(d, "constraint")
 }
 
-/// Planes `n_i^T q + c_i` written for automatic differentiation.
+/// Position constraints written once for automatic differentiation.
 #[derive(Clone, Debug)]
-struct PositionPlanes {
-    axes: usize,
-    normals: Vec<Vec<f64>>,
-    offsets: Vec<f64>,
+struct PositionConstraints {
+    constraints: Vec<Constraint>,
 }
 
-impl PositionPlanes {
-    fn new(axes: usize, planes: &[LinearConstraint]) -> Result<Self, SimError> {
-        if let Some(p) = planes.iter().find(|p| p.normal.len() != axes) {
-            return Err(SimError::DimensionMismatch {
-                what: "plane normal",
-                expected: axes,
-                got: p.normal.len(),
-            });
-        }
-        Ok(Self {
-            axes,
-            normals: planes.iter().map(|p| p.normal.clone()).collect(),
-            offsets: planes.iter().map(|p| p.offset).collect(),
-        })
-    }
-}
-
-impl ConstraintFunctions for PositionPlanes {
+impl ConstraintFunctions for PositionConstraints {
     fn count(&self) -> usize {
-        self.offsets.len()
+        self.constraints.len()
     }
 
     fn constraint<D: Scalar>(&self, i: usize, x: &[D]) -> D {
-        let mut h = D::from(self.offsets[i]);
-        for (j, &n) in self.normals[i].iter().enumerate().take(self.axes) {
-            h += x[j] * n;
+        let squared_distance = |centre: &[f64]| {
+            let mut d2 = D::from(0.0);
+            for (j, &c) in centre.iter().enumerate() {
+                let e = x[j] - c;
+                d2 += e * e;
+            }
+            d2
+        };
+        match &self.constraints[i] {
+            Constraint::Plane(plane) => {
+                let mut h = D::from(plane.offset);
+                for (j, &n) in plane.normal.iter().enumerate() {
+                    h += x[j] * n;
+                }
+                h
+            }
+            Constraint::Ball { centre, radius, .. } => squared_distance(centre) - radius * radius,
+            Constraint::Obstacle { centre, radius, .. } => {
+                -squared_distance(centre) + radius * radius
+            }
         }
-        h
     }
 }
 
@@ -415,13 +432,58 @@ pub struct Scenario {
     file: ScenarioFile,
 }
 
+/// One constraint of a variant after checking, with its `gamma`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Constraint {
+    /// `normal^T q + offset <= 0`.
+    Plane(LinearConstraint),
+    /// `||q - centre||^2 - radius^2 <= 0`.
+    Ball {
+        /// Centre.
+        centre: Vec<f64>,
+        /// Radius.
+        radius: f64,
+        /// Controller parameter.
+        gamma: f64,
+    },
+    /// `radius^2 - ||q - centre||^2 <= 0`.
+    Obstacle {
+        /// Centre.
+        centre: Vec<f64>,
+        /// Radius.
+        radius: f64,
+        /// Controller parameter.
+        gamma: f64,
+    },
+}
+
+impl Constraint {
+    /// The controller parameter `gamma`.
+    pub fn gamma(&self) -> f64 {
+        match self {
+            Constraint::Plane(p) => p.gamma,
+            Constraint::Ball { gamma, .. } | Constraint::Obstacle { gamma, .. } => *gamma,
+        }
+    }
+}
+
 /// One variant after checking: its name and all its constraints.
 #[derive(Clone, Debug)]
 pub struct Variant {
     /// Name.
     pub name: String,
-    /// Shared and own constraints, as planes with their `gamma`.
+    /// Shared and own constraints, in file order (shared first): the order of
+    /// `h1, h2, ...` in every report.
+    pub constraints: Vec<Constraint>,
+    /// The planes among them, for the figures and the exact linear model.
     pub planes: Vec<LinearConstraint>,
+}
+
+impl Variant {
+    /// True when every constraint is a plane.
+    pub fn is_linear(&self) -> bool {
+        self.planes.len() == self.constraints.len()
+    }
 }
 
 impl Scenario {
@@ -497,25 +559,58 @@ impl Scenario {
     /// The variants with all their constraints, in file order.
     pub fn variants(&self) -> Vec<Variant> {
         let default_gamma = self.file.gamma.unwrap_or(f64::NAN);
-        let plane = |c: &ConstraintSpec| match c {
+        let convert = |c: &ConstraintSpec| match c {
             ConstraintSpec::Plane {
                 normal,
                 offset,
                 gamma,
-            } => LinearConstraint::new(normal.clone(), *offset, gamma.unwrap_or(default_gamma)),
+            } => Constraint::Plane(LinearConstraint::new(
+                normal.clone(),
+                *offset,
+                gamma.unwrap_or(default_gamma),
+            )),
+            ConstraintSpec::Ball {
+                centre,
+                radius,
+                gamma,
+            } => Constraint::Ball {
+                centre: centre.clone(),
+                radius: *radius,
+                gamma: gamma.unwrap_or(default_gamma),
+            },
+            ConstraintSpec::Obstacle {
+                centre,
+                radius,
+                gamma,
+            } => Constraint::Obstacle {
+                centre: centre.clone(),
+                radius: *radius,
+                gamma: gamma.unwrap_or(default_gamma),
+            },
         };
         self.file
             .variants
             .iter()
-            .map(|v| Variant {
-                name: v.name.clone(),
-                planes: self
+            .map(|v| {
+                let constraints: Vec<Constraint> = self
                     .file
                     .constraints
                     .iter()
                     .chain(&v.constraints)
-                    .map(plane)
-                    .collect(),
+                    .map(convert)
+                    .collect();
+                let planes = constraints
+                    .iter()
+                    .filter_map(|c| match c {
+                        Constraint::Plane(p) => Some(p.clone()),
+                        _ => None,
+                    })
+                    .collect();
+                Variant {
+                    name: v.name.clone(),
+                    constraints,
+                    planes,
+                }
             })
             .collect()
     }
@@ -603,13 +698,26 @@ impl Scenario {
         &self,
         variant: &Variant,
     ) -> Result<Box<dyn ConstraintModel>, SimError> {
+        let functions = PositionConstraints {
+            constraints: variant.constraints.clone(),
+        };
+        let gammas: Vec<f64> = variant.constraints.iter().map(Constraint::gamma).collect();
+        let probe = self.probe_state()?;
+        let search = RelativeDegreeSearch::default();
         match &self.file.plant {
             PlantSpec::CartesianRobot { mass } => {
                 let mass = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(mass));
-                Ok(Box::new(LinearConstraints::mechanical(
-                    &mass,
-                    &variant.planes,
-                )?))
+                if variant.is_linear() {
+                    Ok(Box::new(LinearConstraints::mechanical(
+                        &mass,
+                        &variant.planes,
+                    )?))
+                } else {
+                    let system = MechanicalSystem::new(&mass)?;
+                    Ok(Box::new(AutoDiffConstraints::new(
+                        system, functions, &gammas, &probe, search,
+                    )?))
+                }
             }
             PlantSpec::DampedRobot {
                 mass,
@@ -618,19 +726,22 @@ impl Scenario {
                 ..
             } => {
                 let robot = DampedRobot::new(mass.clone(), viscous.clone(), cubic.clone())?;
-                let planes = PositionPlanes::new(mass.len(), &variant.planes)?;
-                let gammas: Vec<f64> = variant.planes.iter().map(|p| p.gamma).collect();
-                // The relative degree of a plane does not depend on the state here.
-                let probe = vec![0.0; 2 * mass.len()];
                 Ok(Box::new(AutoDiffConstraints::new(
-                    robot,
-                    planes,
-                    &gammas,
-                    &probe,
-                    RelativeDegreeSearch::default(),
+                    robot, functions, &gammas, &probe, search,
                 )?))
             }
         }
+    }
+
+    /// The state at which relative degrees are found: the initial state, moved off
+    /// any symmetry point (a ball's centre, where `a = 0`) by 1 mm per axis.
+    fn probe_state(&self) -> Result<Vec<f64>, SimError> {
+        let mut probe = self.simulation()?.initial_state;
+        let p = self.file.plant.axes();
+        for q in probe.iter_mut().take(p) {
+            *q += 1e-3;
+        }
+        Ok(probe)
     }
 
     /// The monitor of the constraint values of `variant`, for the metrics.
@@ -638,10 +749,16 @@ impl Scenario {
     /// # Errors
     /// [`SimError::DimensionMismatch`] for planes that do not fit the plant.
     pub fn monitor(&self, variant: &Variant) -> Result<Box<dyn ConstraintMonitor>, SimError> {
-        Ok(Box::new(PlaneMonitor::new(
-            self.file.plant.axes(),
-            &variant.planes,
-        )?))
+        if variant.is_linear() {
+            Ok(Box::new(PlaneMonitor::new(
+                self.file.plant.axes(),
+                &variant.planes,
+            )?))
+        } else {
+            Ok(Box::new(ModelMonitor::new(
+                self.constraint_model(variant)?,
+            )?))
+        }
     }
 
     /// The controller for `law` on `variant`: no filter for `nominal`, else an
@@ -760,16 +877,40 @@ impl Scenario {
                 if !offset.is_finite() {
                     return Err(self.invalid(format!("{field}.offset"), offset, "must be finite"));
                 }
-                match (gamma, self.file.gamma) {
-                    (Some(g), _) => self.check_gamma(&format!("{field}.gamma"), *g),
-                    (None, Some(_)) => Ok(()),
-                    (None, None) => Err(self.invalid(
-                        format!("{field}.gamma"),
-                        "missing",
-                        "set gamma on the constraint or at the top of the file",
-                    )),
-                }
+                self.check_constraint_gamma(field, *gamma)
             }
+            ConstraintSpec::Ball {
+                centre,
+                radius,
+                gamma,
+            }
+            | ConstraintSpec::Obstacle {
+                centre,
+                radius,
+                gamma,
+            } => {
+                self.check_vector(&format!("{field}.centre"), centre, p, false)?;
+                if !(radius.is_finite() && *radius > 0.0) {
+                    return Err(self.invalid(
+                        format!("{field}.radius"),
+                        radius,
+                        "must be finite and > 0",
+                    ));
+                }
+                self.check_constraint_gamma(field, *gamma)
+            }
+        }
+    }
+
+    fn check_constraint_gamma(&self, field: &str, gamma: Option<f64>) -> Result<(), ScenarioError> {
+        match (gamma, self.file.gamma) {
+            (Some(g), _) => self.check_gamma(&format!("{field}.gamma"), g),
+            (None, Some(_)) => Ok(()),
+            (None, None) => Err(self.invalid(
+                format!("{field}.gamma"),
+                "missing",
+                "set gamma on the constraint or at the top of the file",
+            )),
         }
     }
 

@@ -151,6 +151,20 @@ fn vectors_of_the_wrong_length_are_rejected() {
 }
 
 #[test]
+fn balls_need_a_positive_radius_and_a_centre_per_axis() {
+    let ball = VALID.replace(
+        "kind = \"plane\"\nnormal = [1.0, 0.0]\noffset = -0.70",
+        "kind = \"ball\"\ncentre = [0.6, 0.3]\nradius = 0.5",
+    );
+    let scenario = Scenario::from_toml(&ball, "ball.toml").unwrap();
+    assert!(!scenario.variants()[0].is_linear());
+    let text = ball.replace("radius = 0.5", "radius = -0.5");
+    assert_mentions(&error_of(&text), &["`constraint[0].radius`", "-0.5", "> 0"]);
+    let text = ball.replace("centre = [0.6, 0.3]", "centre = [0.6]");
+    assert_mentions(&error_of(&text), &["`constraint[0].centre`", "[0.6]"]);
+}
+
+#[test]
 fn semantic_mistakes_in_laws_and_variants_are_named() {
     let text = VALID.replace("kind = \"euler\"", "kind = \"euler\"\nk = -5.0");
     assert_mentions(&error_of(&text), &["`law[1].k`", "-5.0"]);

@@ -161,7 +161,7 @@ fn run(path: &Path, out: &Path, csv: bool, figures: bool, quiet: bool) -> Result
             written.extend(draw_variant_figures(
                 out,
                 &variant.name,
-                &variant.planes,
+                &variant.constraints,
                 &runs,
             )?);
             figure_runs.push((variant, runs));
@@ -171,7 +171,7 @@ fn run(path: &Path, out: &Path, csv: bool, figures: bool, quiet: bool) -> Result
     if figures {
         let combined: Vec<_> = figure_runs
             .iter()
-            .map(|(v, runs)| (v.name.as_str(), v.planes.as_slice(), runs.as_slice()))
+            .map(|(v, runs)| (v.name.as_str(), v.constraints.as_slice(), runs.as_slice()))
             .collect();
         written.extend(draw_fig3(out, &combined)?);
     }
