@@ -911,96 +911,137 @@ proptest! {
         log_t in -4.0f64..-2.0,
         seed in any::<u64>(),
     ) {
-        let mut rng = Rng::new(seed);
-        let t = 10f64.powf(log_t);
-        let mass_scale = rng.log_uniform(-1.0, 1.0);
-        let mass = random_spd(&mut rng, 2, mass_scale);
-        let corner = [rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)];
-        let gamma = -rng.log_uniform(0.0, 2.0);
-        let through_corner = |normal: [f64; 2]| {
-            let norm = (normal[0] * normal[0] + normal[1] * normal[1]).sqrt();
-            let normal = vec![normal[0] / norm, normal[1] / norm];
-            let offset = -dot(&normal, &corner);
-            LinearConstraint::new(normal, offset, gamma)
-        };
-        let angle0 = rng.uniform(0.0, std::f64::consts::TAU);
-        let angle1 = angle0 + rng.uniform(0.6, 2.5);
-        let mut planes = vec![
-            through_corner([angle0.cos(), angle0.sin()]),
-            through_corner([angle1.cos(), angle1.sin()]),
-        ];
-        let mut duplicates = Vec::new();
-        for extra in &extras {
-            match extra {
-                Extra::Duplicate(i) => {
-                    duplicates.push((*i, planes.len()));
-                    planes.push(planes[*i].clone());
-                }
-                Extra::NearlyParallel(exponent) => {
-                    let angle = angle0 + 10f64.powf(*exponent);
-                    planes.push(through_corner([angle.cos(), angle.sin()]));
-                }
-                Extra::Third => {
-                    // A normal inside the cone of the first two: redundant for the
-                    // admissible set, but active in the corner (|K| > m).
-                    let angle = angle0 + (angle1 - angle0) * rng.uniform(0.2, 0.8);
-                    planes.push(through_corner([angle.cos(), angle.sin()]));
-                }
+        fallback_run(&extras, log_t, seed)?;
+    }
+}
+
+/// One run of the fallback property: 400 steps into the corner.
+fn fallback_run(extras: &[Extra], log_t: f64, seed: u64) -> Result<(), TestCaseError> {
+    let mut rng = Rng::new(seed);
+    let t = 10f64.powf(log_t);
+    let mass_scale = rng.log_uniform(-1.0, 1.0);
+    let mass = random_spd(&mut rng, 2, mass_scale);
+    let corner = [rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)];
+    let gamma = -rng.log_uniform(0.0, 2.0);
+    let through_corner = |normal: [f64; 2]| {
+        let norm = (normal[0] * normal[0] + normal[1] * normal[1]).sqrt();
+        let normal = vec![normal[0] / norm, normal[1] / norm];
+        let offset = -dot(&normal, &corner);
+        LinearConstraint::new(normal, offset, gamma)
+    };
+    let angle0 = rng.uniform(0.0, std::f64::consts::TAU);
+    let angle1 = angle0 + rng.uniform(0.6, 2.5);
+    let mut planes = vec![
+        through_corner([angle0.cos(), angle0.sin()]),
+        through_corner([angle1.cos(), angle1.sin()]),
+    ];
+    let mut duplicates = Vec::new();
+    for extra in extras {
+        match extra {
+            Extra::Duplicate(i) => {
+                duplicates.push((*i, planes.len()));
+                planes.push(planes[*i].clone());
+            }
+            Extra::NearlyParallel(exponent) => {
+                let angle = angle0 + 10f64.powf(*exponent);
+                planes.push(through_corner([angle.cos(), angle.sin()]));
+            }
+            Extra::Third => {
+                // A normal inside the cone of the first two: redundant for the
+                // admissible set, but active in the corner (|K| > m).
+                let angle = angle0 + (angle1 - angle0) * rng.uniform(0.2, 0.8);
+                planes.push(through_corner([angle.cos(), angle.sin()]));
             }
         }
-        let model = LinearConstraints::mechanical(&mass, &planes).expect("non-empty corner");
-        let mut filter = InvarianceFilter::new(model, ChatteringReductionLaw::new()).unwrap();
-        // Start just inside the corner, at rest; push into it.
-        let mid = 0.5 * (angle0 + angle1);
-        let direction = [mid.cos(), mid.sin()];
-        let mut q = [corner[0] - 0.05 * direction[0], corner[1] - 0.05 * direction[1]];
-        let mut v = [0.0, 0.0];
-        let inverse_mass = mass.clone().try_inverse().unwrap();
-        let mut fallbacks = 0;
-        for _ in 0..400 {
-            let push = [direction[0] * gamma.abs() * 3.0 + rng.uniform(-1.0, 1.0),
-                        direction[1] * gamma.abs() * 3.0 + rng.uniform(-1.0, 1.0)];
-            let u_no = mat_vec(&mass, &push);
-            let x = [q[0], q[1], v[0], v[1]];
-            let u = filter.step(&x, &u_no, t).expect("valid step").to_vec();
-            prop_assert!(u.iter().all(|c| c.is_finite()), "non-finite command {:?}", u);
-            let report = filter.report();
-            let active = report.active();
-            let duplicate_active = duplicates
-                .iter()
-                .any(|&(i, j)| report.is_active(i) && report.is_active(j));
-            if active.len() > 2 || duplicate_active {
+    }
+    let model = LinearConstraints::mechanical(&mass, &planes).expect("non-empty corner");
+    let mut filter = InvarianceFilter::new(model, ChatteringReductionLaw::new()).unwrap();
+    // Start just inside the corner, at rest; push into it.
+    let mid = 0.5 * (angle0 + angle1);
+    let direction = [mid.cos(), mid.sin()];
+    let mut q = [
+        corner[0] - 0.05 * direction[0],
+        corner[1] - 0.05 * direction[1],
+    ];
+    let mut v = [0.0, 0.0];
+    let inverse_mass = mass.clone().try_inverse().unwrap();
+    let mut fallbacks = 0;
+    for _ in 0..400 {
+        let push = [
+            direction[0] * gamma.abs() * 3.0 + rng.uniform(-1.0, 1.0),
+            direction[1] * gamma.abs() * 3.0 + rng.uniform(-1.0, 1.0),
+        ];
+        let u_no = mat_vec(&mass, &push);
+        let x = [q[0], q[1], v[0], v[1]];
+        let u = filter.step(&x, &u_no, t).expect("valid step").to_vec();
+        prop_assert!(
+            u.iter().all(|c| c.is_finite()),
+            "non-finite command {:?}",
+            u
+        );
+        let report = filter.report();
+        let active = report.active();
+        let duplicate_active = duplicates
+            .iter()
+            .any(|&(i, j)| report.is_active(i) && report.is_active(j));
+        if active.len() > 2 || duplicate_active {
+            prop_assert!(
+                report.solution().is_fallback(),
+                "active {:?} solved by {:?}",
+                active,
+                report.solution()
+            );
+        }
+        if report.solution().is_fallback() {
+            fallbacks += 1;
+        }
+        if report.solution() == Solution::QuadraticProgram {
+            // The QP (16) in inequality form: every active target met, to the
+            // interior-point solver's accuracy. Clarabel's default feasibility
+            // tolerance is 1e-8 relative to the data, and `AlmostSolved` is
+            // accepted too, so allow 1e-6 of the size of the terms of z.
+            let outputs = filter.outputs();
+            for &i in active {
+                let z = outputs.pseudo_input(i, &u);
+                let target = report.targets()[i];
+                let terms: f64 = outputs
+                    .a(i)
+                    .iter()
+                    .zip(&u)
+                    .map(|(a, c)| (a * c).abs())
+                    .sum();
+                let slack = 1e-6 * (1.0 + target.abs() + terms + outputs.b(i).abs());
                 prop_assert!(
-                    report.solution().is_fallback(),
-                    "active {:?} solved by {:?}", active, report.solution()
+                    z <= target + slack,
+                    "constraint {} z {} > z_c {}",
+                    i,
+                    z,
+                    target
                 );
             }
-            if report.solution().is_fallback() {
-                fallbacks += 1;
-            }
-            if report.solution() == Solution::QuadraticProgram {
-                // The QP (16) in inequality form: every active target met, to the
-                // interior-point solver's accuracy. Clarabel's default feasibility
-                // tolerance is 1e-8 relative to the data, and `AlmostSolved` is
-                // accepted too, so allow 1e-6 of the size of the terms of z.
-                let outputs = filter.outputs();
-                for &i in active {
-                    let z = outputs.pseudo_input(i, &u);
-                    let target = report.targets()[i];
-                    let terms: f64 = outputs.a(i).iter().zip(&u).map(|(a, c)| (a * c).abs()).sum();
-                    let slack = 1e-6 * (1.0 + target.abs() + terms + outputs.b(i).abs());
-                    prop_assert!(z <= target + slack, "constraint {} z {} > z_c {}", i, z, target);
-                }
-            }
-            let a = mat_vec(&inverse_mass, &u);
-            for j in 0..2 {
-                q[j] += v[j] * t + 0.5 * a[j] * t * t;
-                v[j] += a[j] * t;
-            }
         }
-        // Not an assertion on the count: a short run may never fill the corner.
-        let _ = fallbacks;
+        let a = mat_vec(&inverse_mass, &u);
+        for j in 0..2 {
+            q[j] += v[j] * t + 0.5 * a[j] * t * t;
+            v[j] += a[j] * t;
+        }
     }
+    // Not an assertion on the count: a short run may never fill the corner.
+    let _ = fallbacks;
+    Ok(())
+}
+
+/// The first counterexample of `fallback_keeps_commands_finite_and_is_reported`:
+/// a QP solution exceeded a target by 6.5e-6 where the terms of `z` are ~1e3,
+/// within Clarabel's tolerance; the test's slack is now relative to those terms.
+#[test]
+fn fallback_regression_duplicate_and_redundant_plane() {
+    fallback_run(
+        &[Extra::Duplicate(1), Extra::Third],
+        -3.2979138160759245,
+        14811545508561633099,
+    )
+    .unwrap();
 }
 
 /// Shrunk counterexample of `proposition_1_lyapunov_function_does_not_increase`
