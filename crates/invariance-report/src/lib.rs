@@ -20,28 +20,28 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum ReportError {
     /// A file could not be written.
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     Io {
         /// The file.
         path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
+        /// The I/O error (in the message, so not also a `source`).
+        error: std::io::Error,
     },
     /// The CSV writer failed.
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     Csv {
         /// The file.
         path: PathBuf,
-        /// The CSV error.
-        source: csv::Error,
+        /// The CSV error (in the message).
+        error: csv::Error,
     },
     /// The JSON serialiser failed.
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     Json {
         /// The file.
         path: PathBuf,
-        /// The JSON error.
-        source: serde_json::Error,
+        /// The JSON error (in the message).
+        error: serde_json::Error,
     },
     /// A figure could not be drawn.
     #[error("{path}: cannot draw the figure: {message}")]

@@ -25,14 +25,14 @@ pub struct RunRecord {
 /// # Errors
 /// [`ReportError::Io`] or [`ReportError::Json`].
 pub fn write_metrics_json(path: &Path, records: &[RunRecord]) -> Result<(), ReportError> {
-    let mut text = serde_json::to_string_pretty(records).map_err(|source| ReportError::Json {
+    let mut text = serde_json::to_string_pretty(records).map_err(|error| ReportError::Json {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     text.push('\n');
-    std::fs::write(path, text).map_err(|source| ReportError::Io {
+    std::fs::write(path, text).map_err(|error| ReportError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })
 }
 
@@ -76,9 +76,9 @@ pub fn summary_markdown(records: &[RunRecord]) -> String {
 /// [`ReportError::Io`].
 pub fn write_summary(path: &Path, title: &str, records: &[RunRecord]) -> Result<(), ReportError> {
     let text = format!("# {title}\n\n{}", summary_markdown(records));
-    std::fs::write(path, text).map_err(|source| ReportError::Io {
+    std::fs::write(path, text).map_err(|error| ReportError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })
 }
 
@@ -92,13 +92,13 @@ pub fn write_summary(path: &Path, title: &str, records: &[RunRecord]) -> Result<
 /// # Errors
 /// [`ReportError::Csv`].
 pub fn write_run_csv(path: &Path, trace: &Trace) -> Result<(), ReportError> {
-    let csv_error = |source| ReportError::Csv {
+    let csv_error = |error| ReportError::Csv {
         path: path.to_path_buf(),
-        source,
+        error,
     };
-    let file = std::fs::File::create(path).map_err(|source| ReportError::Io {
+    let file = std::fs::File::create(path).map_err(|error| ReportError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     let mut writer = csv::Writer::from_writer(std::io::BufWriter::new(file));
     let (n, m, p, l) = (
@@ -167,11 +167,11 @@ pub fn write_run_csv(path: &Path, trace: &Trace) -> Result<(), ReportError> {
     }
     let mut inner = writer.into_inner().map_err(|e| ReportError::Io {
         path: path.to_path_buf(),
-        source: std::io::Error::other(e.to_string()),
+        error: std::io::Error::other(e.to_string()),
     })?;
-    inner.flush().map_err(|source| ReportError::Io {
+    inner.flush().map_err(|error| ReportError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })
 }
 

@@ -42,12 +42,12 @@ pub enum SimError {
 #[derive(Debug, Error)]
 pub enum ScenarioError {
     /// The file could not be read.
-    #[error("{file}: cannot read the scenario: {source}")]
+    #[error("{file}: cannot read the scenario: {error}")]
     Read {
         /// The file.
         file: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
+        /// The I/O error (in the message, so not also a `source`).
+        error: std::io::Error,
     },
     /// The file is not valid TOML or does not match the scenario format (unknown
     /// or missing field, wrong type). The message carries the line, the field and
@@ -73,13 +73,13 @@ pub enum ScenarioError {
         reason: String,
     },
     /// The library rejected the model built from a variant.
-    #[error("{file}: variant `{variant}`: {source}")]
+    #[error("{file}: variant `{variant}`: {error}")]
     Build {
         /// The file.
         file: PathBuf,
         /// The variant.
         variant: String,
-        /// Why.
-        source: SimError,
+        /// Why (in the message, so not also a `source`).
+        error: SimError,
     },
 }

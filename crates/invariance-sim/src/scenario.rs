@@ -493,9 +493,9 @@ impl Scenario {
     /// [`ScenarioError`] naming the file, the field and the value.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+        let text = std::fs::read_to_string(path).map_err(|error| ScenarioError::Read {
             file: path.to_path_buf(),
-            source,
+            error,
         })?;
         Self::from_toml(&text, path)
     }
@@ -516,23 +516,23 @@ impl Scenario {
         for variant in scenario.variants() {
             scenario
                 .constraint_model(&variant)
-                .map_err(|source| scenario.build_error(&variant, source))?;
+                .map_err(|error| scenario.build_error(&variant, error))?;
         }
         scenario
             .simulation()
-            .map_err(|source| ScenarioError::Build {
+            .map_err(|error| ScenarioError::Build {
                 file: scenario.path.clone(),
                 variant: "(all)".into(),
-                source,
+                error,
             })?;
         Ok(scenario)
     }
 
-    fn build_error(&self, variant: &Variant, source: SimError) -> ScenarioError {
+    fn build_error(&self, variant: &Variant, error: SimError) -> ScenarioError {
         ScenarioError::Build {
             file: self.path.clone(),
             variant: variant.name.clone(),
-            source,
+            error,
         }
     }
 
