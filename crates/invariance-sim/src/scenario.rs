@@ -8,6 +8,20 @@
 //! `alpha_2 = 0.75`, `k = 50` (Table I), `f_ext = 0` (section V), the start at
 //! rest at `y_des(0)` (section V, SPEC 8), and 10 inter-sample points (SPEC 7).
 //!
+//! Tables with a `kind` ([`PlantSpec`], [`NominalSpec`], [`ForceSpec`],
+//! [`ReferenceSpec`], [`ConstraintSpec`], [`LawSpec`]; the kinds are the variant
+//! names in snake case):
+//!
+//! * `[plant]`: `cartesian_robot` (exact step) or `damped_robot` (RK4);
+//! * `[nominal]`: `impedance` (with `external_force` = `zero`, `constant`,
+//!   `piecewise_linear`) or `pd`;
+//! * `[reference]`: `circle`, `constant` or `piecewise_linear`;
+//! * `[[constraint]]` and `[[variant.constraint]]`: `plane`, `ball`, `obstacle`;
+//! * `[[law]]`: `nominal`, `standard`, `euler`, `novel`, `cbf_qp`.
+//!
+//! Planes on the Cartesian robot use the exact linear model; every other
+//! combination goes through the library's automatic differentiation.
+//!
 //! ```toml
 //! name = "wall"
 //! sampling_interval = 0.001   # T_A, s
