@@ -290,7 +290,7 @@ fn single_spec(transformed: bool) -> impl Strategy<Value = SingleSpec> {
 }
 
 proptest! {
-    #![proptest_config(config(128, REGRESSIONS))]
+    #![proptest_config(config(512, REGRESSIONS))]
 
     /// Proposition 2 on chains of integrators with a constant bias input.
     #[test]
@@ -623,7 +623,7 @@ fn corner_spec() -> impl Strategy<Value = CornerSpec> {
 }
 
 proptest! {
-    #![proptest_config(config(64, REGRESSIONS))]
+    #![proptest_config(config(256, REGRESSIONS))]
 
     /// Proposition 3: 2..m linearly independent planes; no violation at the samples
     /// or between them while condition (37) holds; Assumptions 5 and 7 hold by
@@ -814,7 +814,7 @@ fn impedance_spec() -> impl Strategy<Value = CornerSpec> {
 }
 
 proptest! {
-    #![proptest_config(config(64, REGRESSIONS))]
+    #![proptest_config(config(256, REGRESSIONS))]
 
     /// Proposition 1: where (29) holds (and the targets lie below the nominal pseudo
     /// inputs, which (29) needs to sign the correction), the correction does not make
@@ -899,7 +899,7 @@ fn extra_plane() -> impl Strategy<Value = Extra> {
 }
 
 proptest! {
-    #![proptest_config(config(64, REGRESSIONS))]
+    #![proptest_config(config(256, REGRESSIONS))]
 
     /// Two-input plant `M q'' = u` pushed into a corner of 3..5 planes, some of them
     /// duplicated or nearly parallel: every command is finite, and whenever more
