@@ -64,16 +64,7 @@ pub fn invariance_function(xi: &[f64], z: f64) -> f64 {
                 xi[0]
             }
         }
-        2 => {
-            let (y, dy) = (xi[0], xi[1]);
-            if z > 0.0 || (z == 0.0 && dy > 0.0) {
-                f64::INFINITY
-            } else if dy > 0.0 {
-                y - dy * dy / (2.0 * z)
-            } else {
-                y
-            }
-        }
+        2 => phi_r2(xi[0], xi[1], z),
         _ => polynomial_max_on_half_line(&prediction_coefficients(xi, z)),
     }
 }
@@ -104,15 +95,7 @@ pub fn max_over_interval(xi: &[f64], z: f64, t: f64) -> f64 {
     check_degree(xi);
     match xi.len() {
         1 => xi[0].max(xi[0] + z * t),
-        2 => {
-            let (y, dy) = (xi[0], xi[1]);
-            let end = y + dy * t + 0.5 * z * t * t;
-            let mut best = y.max(end);
-            if z < 0.0 && dy > 0.0 && -dy / z < t {
-                best = best.max(y - dy * dy / (2.0 * z));
-            }
-            best
-        }
+        2 => max_over_interval_r2(xi[0], xi[1], z, t),
         _ => {
             let p = prediction_coefficients(xi, z);
             let critical = p.derivative().roots_in(0.0, t);
@@ -135,18 +118,7 @@ pub fn z_c1(xi: &[f64]) -> f64 {
     check_degree(xi);
     let r = xi.len();
     if r == 2 {
-        let (y, dy) = (xi[0], xi[1]);
-        return if dy <= 0.0 {
-            if y <= 0.0 {
-                0.0
-            } else {
-                f64::NEG_INFINITY
-            }
-        } else if y < 0.0 {
-            dy * dy / (2.0 * y)
-        } else {
-            f64::NEG_INFINITY
-        };
+        return z_c1_r2(xi[0], xi[1]);
     }
     let q = prediction_coefficients(xi, 0.0);
     if let Some(first) = (0..r).find(|&j| q.c[j] != 0.0) {
@@ -178,10 +150,7 @@ pub fn z_c2(xi: &[f64], t: f64) -> f64 {
     let r = xi.len();
     match r {
         1 => return -xi[0] / t,
-        2 => {
-            let (y, dy) = (xi[0], xi[1]);
-            return settle_last_derivative(dy, t, (-dy / t).min(-2.0 * (y + t * dy) / (t * t)));
-        }
+        2 => return z_c2_r2(xi[0], xi[1], t),
         _ => {}
     }
     // q(t + s) as a polynomial in s: the zero-input output state after t.
@@ -216,6 +185,61 @@ pub fn z_c2(xi: &[f64], t: f64) -> f64 {
         .iter()
         .fold(at_zero.min(at_infinity), |best, &s| best.min(ratio(s)));
     settle_last_derivative(xi[r - 1], t, bound)
+}
+
+// Relative degree 2, the paper's case (SPEC 2, (27)), in scalars: the slice
+// functions above call these, and the novel law calls them directly so that a
+// large set of far-away constraints costs a few flops each.
+
+/// `Phi((y, y'), z)` (9) for `r = 2`.
+#[inline]
+pub(crate) fn phi_r2(y: f64, dy: f64, z: f64) -> f64 {
+    if z > 0.0 || (z == 0.0 && dy > 0.0) {
+        f64::INFINITY
+    } else if dy > 0.0 {
+        y - dy * dy / (2.0 * z)
+    } else {
+        y
+    }
+}
+
+/// The Taylor step (23) for `r = 2`, with the operations of [`taylor_step`].
+#[inline]
+pub(crate) fn taylor_step_r2(y: f64, dy: f64, z: f64, t: f64) -> (f64, f64) {
+    ((z * 0.5 * t + dy) * t + y, z * t + dy)
+}
+
+/// [`max_over_interval`] for `r = 2`.
+#[inline]
+pub(crate) fn max_over_interval_r2(y: f64, dy: f64, z: f64, t: f64) -> f64 {
+    let end = y + dy * t + 0.5 * z * t * t;
+    let mut best = y.max(end);
+    if z < 0.0 && dy > 0.0 && -dy / z < t {
+        best = best.max(y - dy * dy / (2.0 * z));
+    }
+    best
+}
+
+/// [`z_c1`] for `r = 2`: `y'^2 / (2 y)` when `y < 0 < y'` (27).
+#[inline]
+pub(crate) fn z_c1_r2(y: f64, dy: f64) -> f64 {
+    if dy <= 0.0 {
+        if y <= 0.0 {
+            0.0
+        } else {
+            f64::NEG_INFINITY
+        }
+    } else if y < 0.0 {
+        dy * dy / (2.0 * y)
+    } else {
+        f64::NEG_INFINITY
+    }
+}
+
+/// [`z_c2`] for `r = 2`: `min(-y'/t, -2 (y + t y') / t^2)` (27).
+#[inline]
+pub(crate) fn z_c2_r2(y: f64, dy: f64, t: f64) -> f64 {
+    settle_last_derivative(dy, t, (-dy / t).min(-2.0 * (y + t * dy) / (t * t)))
 }
 
 /// Where the limit `-y^(r-1)/t` is the binding part of `z_c2`, the last derivative

@@ -103,6 +103,7 @@ impl ConstraintOutputs {
     }
 
     /// Controller parameter `gamma_i < 0`.
+    #[inline]
     pub fn gamma(&self, i: usize) -> f64 {
         self.gamma[i]
     }
@@ -123,21 +124,25 @@ impl ConstraintOutputs {
     }
 
     /// Output state `xi_i` (length `r_i`).
+    #[inline]
     pub fn xi(&self, i: usize) -> &[f64] {
         &self.xi[self.offset[i]..self.offset[i + 1]]
     }
 
     /// Row `a_i^T` of the pseudo input (length `m`).
+    #[inline]
     pub fn a(&self, i: usize) -> &[f64] {
         &self.a[i * self.input_dim..(i + 1) * self.input_dim]
     }
 
     /// Drift term `b_i` of the pseudo input.
+    #[inline]
     pub fn b(&self, i: usize) -> f64 {
         self.b[i]
     }
 
     /// Mutable access to `(xi_i, a_i, b_i)`, for models that fill the buffers.
+    #[inline]
     pub fn row_mut(&mut self, i: usize) -> (&mut [f64], &mut [f64], &mut f64) {
         let m = self.input_dim;
         (
@@ -147,7 +152,50 @@ impl ConstraintOutputs {
         )
     }
 
+    /// The flat buffers `(xi, a, b)`: output states in constraint order, rows
+    /// row-major, drift terms.
+    pub(crate) fn buffers_mut(&mut self) -> (&mut [f64], &mut [f64], &mut [f64]) {
+        (&mut self.xi, &mut self.a, &mut self.b)
+    }
+
+    /// Checks that these buffers were made for constraints of the given relative
+    /// degrees on a plant with `input_dim` inputs: the check every model makes
+    /// before filling them.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`].
+    pub fn check_layout(&self, relative_degrees: &[usize], input_dim: usize) -> Result<(), Error> {
+        if self.len() != relative_degrees.len() {
+            return Err(Error::DimensionMismatch {
+                what: "outputs: constraint count",
+                expected: relative_degrees.len(),
+                got: self.len(),
+            });
+        }
+        if self.input_dim != input_dim {
+            return Err(Error::DimensionMismatch {
+                what: "outputs: input dimension",
+                expected: input_dim,
+                got: self.input_dim,
+            });
+        }
+        match self
+            .relative_degree
+            .iter()
+            .zip(relative_degrees)
+            .position(|(a, b)| a != b)
+        {
+            Some(i) => Err(Error::DimensionMismatch {
+                what: "outputs: relative degree",
+                expected: relative_degrees[i],
+                got: self.relative_degree[i],
+            }),
+            None => Ok(()),
+        }
+    }
+
     /// The pseudo input `z_i = a_i^T u + b_i` (8).
+    #[inline]
     pub fn pseudo_input(&self, i: usize, u: &[f64]) -> f64 {
         dot(self.a(i), u) + self.b[i]
     }
@@ -157,6 +205,10 @@ impl ConstraintOutputs {
     /// # Errors
     /// [`Error::NonFiniteModel`] naming the constraint and the quantity.
     pub fn validate(&self) -> Result<(), Error> {
+        // One pass over the flat buffers; only a failure pays for locating it.
+        if all_finite(&self.xi) && all_finite(&self.a) && all_finite(&self.b) {
+            return Ok(());
+        }
         for i in 0..self.len() {
             let what = if !all_finite(self.xi(i)) {
                 "xi"
@@ -267,10 +319,12 @@ pub fn check_sampling_interval(sampling_interval: f64) -> Result<(), Error> {
     }
 }
 
+#[inline]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 fn all_finite(v: &[f64]) -> bool {
-    v.iter().all(|x| x.is_finite())
+    // A fold without early exit vectorises; the common case is all finite.
+    v.iter().fold(true, |ok, x| ok & x.is_finite())
 }

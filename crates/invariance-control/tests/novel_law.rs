@@ -194,3 +194,67 @@ fn overflowing_correction_is_an_error_not_a_non_finite_command() {
     );
     assert_eq!(u, [1.7e308], "u holds u_no, finite");
 }
+
+/// The law's case and target from the slice functions of SPEC 2 and 4, written
+/// out as in (26): the reference for the specialised `r = 2` path.
+fn case_by_definition(xi: &[f64], gamma: f64, z: f64, t: f64) -> (Case, f64) {
+    use invariance_control::{invariance_function, max_over_interval, taylor_step, z_c1, z_c2};
+    if invariance_function(xi, gamma) > 0.0 {
+        return (Case::Case1, gamma.min(z));
+    }
+    let mut next = vec![0.0; xi.len()];
+    taylor_step(xi, z, t, &mut next);
+    let leaves = invariance_function(&next, gamma) > 0.0;
+    let crosses = max_over_interval(xi, z, t) > 0.0;
+    if !leaves && !crosses {
+        return (Case::None, z);
+    }
+    let a = invariance_function(xi, 0.0) <= 0.0;
+    let case = match (leaves, a) {
+        (true, true) => Case::Case2a,
+        (true, false) => Case::Case2b,
+        (false, true) => Case::Case3a,
+        (false, false) => Case::Case3b,
+    };
+    let target = if a {
+        z.min(0.0)
+    } else {
+        z_c1(xi).max(gamma).min(z_c2(xi, t)).min(z)
+    };
+    (case, target)
+}
+
+#[test]
+fn relative_degree_two_path_agrees_with_the_definition() {
+    let mut state = 7_u64;
+    let mut uniform = |lo: f64, hi: f64| {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    let mut seen = std::collections::HashSet::new();
+    for _ in 0..200_000 {
+        let xi = [uniform(-3e-3, 1e-4), uniform(-0.5, 0.5)];
+        let gamma = -uniform(1.0, 50.0);
+        let z = uniform(-400.0, 400.0);
+        let t = uniform(1e-4, 1e-2);
+        let got = corrective_pseudo_input(&xi, gamma, z, t);
+        assert_eq!(
+            got,
+            case_by_definition(&xi, gamma, z, t),
+            "{xi:?} {gamma} {z} {t}"
+        );
+        seen.insert(got.0);
+    }
+    // Case 3a cannot occur for r = 2 (y' <= 0 and y <= 0 leave no interior peak).
+    for case in [
+        Case::None,
+        Case::Case1,
+        Case::Case2a,
+        Case::Case2b,
+        Case::Case3b,
+    ] {
+        assert!(seen.contains(&case), "{case:?} never drawn");
+    }
+}

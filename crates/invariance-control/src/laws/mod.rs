@@ -220,6 +220,7 @@ pub(crate) fn active_set_step(
     } = workspace;
     report.clear();
     u.copy_from_slice(u_no);
+    let mut first_round = true;
     loop {
         let before = report.active.len();
         for i in 0..outputs.len() {
@@ -227,6 +228,14 @@ pub(crate) fn active_set_step(
                 continue;
             }
             let z = outputs.pseudo_input(i, u);
+            // Every test of (26) (and of (13), SPEC 5) is monotone in z: a constraint
+            // found inactive at a larger pseudo input in an earlier round stays
+            // inactive, so only those whose pseudo input grew are checked again.
+            let settled = !first_round && z <= report.targets[i];
+            report.targets[i] = z;
+            if settled {
+                continue;
+            }
             if let Some((case, target)) = rule.target(outputs, i, z) {
                 report.cases[i] = case;
                 report.targets[i] = target;
@@ -246,14 +255,17 @@ pub(crate) fn active_set_step(
             });
         }
         if !iterate {
+            for i in 0..outputs.len() {
+                if !report.is_active[i] {
+                    report.targets[i] = outputs.pseudo_input(i, u);
+                }
+            }
             break;
         }
+        first_round = false;
     }
-    for i in 0..outputs.len() {
-        if !report.is_active[i] {
-            report.targets[i] = outputs.pseudo_input(i, u);
-        }
-    }
+    // With `iterate`, the last round saw every inactive constraint under the final
+    // command and left its pseudo input in `targets`.
     Ok(())
 }
 

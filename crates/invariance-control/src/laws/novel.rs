@@ -16,7 +16,10 @@
 
 use super::{active_set_step, Case, CorrectiveLaw, TargetRule, Workspace};
 use crate::error::Error;
-use crate::invariance_function::{invariance_function, max_over_interval, taylor_step, z_c1, z_c2};
+use crate::invariance_function::{
+    invariance_function, max_over_interval, max_over_interval_r2, phi_r2, taylor_step,
+    taylor_step_r2, z_c1, z_c1_r2, z_c2, z_c2_r2,
+};
 use crate::outputs::ConstraintOutputs;
 use crate::polynomial::MAX_RELATIVE_DEGREE;
 
@@ -39,6 +42,9 @@ impl ChatteringReductionLaw {
 /// `gamma` itself satisfies C1 and the exact bound is never below it; the cap only
 /// absorbs rounding.
 pub fn corrective_pseudo_input(xi: &[f64], gamma: f64, z: f64, t: f64) -> (Case, f64) {
+    if let [y, dy] = *xi {
+        return corrective_pseudo_input_r2(y, dy, gamma, z, t);
+    }
     if invariance_function(xi, gamma) > 0.0 {
         return (Case::Case1, gamma.min(z));
     }
@@ -60,6 +66,33 @@ pub fn corrective_pseudo_input(xi: &[f64], gamma: f64, z: f64, t: f64) -> (Case,
         z.min(0.0)
     } else {
         z_c1(xi).max(gamma).min(z_c2(xi, t)).min(z)
+    };
+    (case, target)
+}
+
+/// [`corrective_pseudo_input`] for `r = 2` in scalars, through the same closed
+/// forms as the slice functions.
+#[inline]
+fn corrective_pseudo_input_r2(y: f64, dy: f64, gamma: f64, z: f64, t: f64) -> (Case, f64) {
+    if phi_r2(y, dy, gamma) > 0.0 {
+        return (Case::Case1, gamma.min(z));
+    }
+    let (next_y, next_dy) = taylor_step_r2(y, dy, z, t);
+    let leaves = phi_r2(next_y, next_dy, gamma) > 0.0;
+    if !leaves && max_over_interval_r2(y, dy, z, t) <= 0.0 {
+        return (Case::None, z);
+    }
+    let zero_suffices = phi_r2(y, dy, 0.0) <= 0.0;
+    let case = match (leaves, zero_suffices) {
+        (true, true) => Case::Case2a,
+        (true, false) => Case::Case2b,
+        (false, true) => Case::Case3a,
+        (false, false) => Case::Case3b,
+    };
+    let target = if zero_suffices {
+        z.min(0.0)
+    } else {
+        z_c1_r2(y, dy).max(gamma).min(z_c2_r2(y, dy, t)).min(z)
     };
     (case, target)
 }

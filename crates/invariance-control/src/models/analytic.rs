@@ -98,6 +98,7 @@ impl ConstraintModel for AnalyticConstraints {
 
     fn evaluate(&self, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
         check_vector("state", x, self.state_dim)?;
+        out.check_layout(&self.relative_degrees, self.input_dim)?;
         for (i, function) in self.functions.iter().enumerate() {
             let (xi, a, b) = out.row_mut(i);
             *b = function(x, xi, a);

@@ -259,6 +259,7 @@ impl<S: ControlAffineSystem, H: ConstraintFunctions> ConstraintModel for AutoDif
 
     fn evaluate(&self, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
         check_vector("state", x, self.system.state_dim())?;
+        out.check_layout(&self.relative_degrees, self.system.input_dim())?;
         for (i, &r) in self.relative_degrees.iter().enumerate() {
             let (xi, a, b) = out.row_mut(i);
             for (j, xij) in xi.iter_mut().enumerate() {

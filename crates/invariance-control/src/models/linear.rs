@@ -12,13 +12,13 @@
 
 use super::DEFAULT_RELATIVE_DEGREE_TOLERANCE;
 use crate::error::Error;
-use crate::outputs::{check_vector, dot, ConstraintModel, ConstraintOutputs};
+use crate::outputs::{check_vector, ConstraintModel, ConstraintOutputs};
 use crate::polynomial::MAX_RELATIVE_DEGREE;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT,
 };
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut};
 
 /// One linear constraint `c^T x + d <= 0` with its controller parameter.
 #[derive(Clone, Debug, PartialEq)]
@@ -50,9 +50,18 @@ pub struct LinearConstraints {
     relative_degrees: Vec<usize>,
     gammas: Vec<f64>,
     offsets: Vec<f64>,
-    /// Per constraint, rows `c^T F^j` for `j = 0..=r`, each of length `n`, concatenated.
-    lie_rows: Vec<f64>,
-    row_start: Vec<usize>,
+    /// Rows `c_i^T F^j`, `j < r_i`, stacked in the order of the flat output state
+    /// of [`ConstraintOutputs`], so that one matrix-vector product gives every
+    /// `xi_i` (column-major, so the product vectorises along the constraints).
+    output_rows: DMatrix<f64>,
+    /// Rows `c_i^T F^(r_i)`, so that one product gives every `b_i`.
+    drift_rows: DMatrix<f64>,
+    /// `F^(r_i)` annihilates every `c_i` (chains, the mechanical case): `b = 0`.
+    drift_free: bool,
+    /// Position of `y_i` in the flat output state.
+    xi_start: Vec<usize>,
+    /// Normals `c_i`, row-major, for condition (37).
+    normals: Vec<f64>,
     /// Per constraint `a_i^T = c_i^T F^(r-1) B`, row-major.
     a_rows: Vec<f64>,
 }
@@ -122,10 +131,15 @@ impl LinearConstraints {
             relative_degrees: Vec::with_capacity(constraints.len()),
             gammas: Vec::with_capacity(constraints.len()),
             offsets: Vec::with_capacity(constraints.len()),
-            lie_rows: Vec::new(),
-            row_start: Vec::with_capacity(constraints.len()),
+            output_rows: DMatrix::zeros(0, n),
+            drift_rows: DMatrix::zeros(0, n),
+            drift_free: true,
+            xi_start: Vec::with_capacity(constraints.len()),
+            normals: Vec::with_capacity(constraints.len() * n),
             a_rows: Vec::with_capacity(constraints.len() * m),
         };
+        let mut output_rows = Vec::new();
+        let mut drift_rows = Vec::with_capacity(constraints.len());
         for (i, constraint) in constraints.iter().enumerate() {
             check_vector("constraint normal", &constraint.normal, n)?;
             if !constraint.offset.is_finite() {
@@ -160,12 +174,11 @@ impl LinearConstraints {
                     tolerance,
                 });
             };
-            // rows holds c^T F^j for j = 0..r-1; append c^T F^r for b.
-            rows.push(drift.tr_mul(&row));
-            out.row_start.push(out.lie_rows.len());
-            for row in &rows {
-                out.lie_rows.extend_from_slice(row.as_slice());
-            }
+            // rows holds c^T F^j for j = 0..r-1; c^T F^r gives b.
+            out.xi_start.push(output_rows.len());
+            out.normals.extend_from_slice(&constraint.normal);
+            output_rows.extend(rows);
+            drift_rows.push(drift.tr_mul(&row));
             out.relative_degrees.push(r);
             out.gammas.push(constraint.gamma);
             out.offsets.push(constraint.offset);
@@ -174,6 +187,9 @@ impl LinearConstraints {
         if admissible_set_is_empty(n, constraints) {
             return Err(Error::EmptyAdmissibleSet);
         }
+        out.output_rows = DMatrix::from_fn(output_rows.len(), n, |k, j| output_rows[k][j]);
+        out.drift_rows = DMatrix::from_fn(drift_rows.len(), n, |k, j| drift_rows[k][j]);
+        out.drift_free = out.drift_rows.iter().all(|&v| v == 0.0);
         Ok(out)
     }
 
@@ -230,8 +246,7 @@ impl LinearConstraints {
 
     /// Normal `c_i` of constraint `i` in state space (for condition (37)).
     pub fn state_normal(&self, i: usize) -> &[f64] {
-        let start = self.row_start[i];
-        &self.lie_rows[start..start + self.state_dim]
+        &self.normals[i * self.state_dim..(i + 1) * self.state_dim]
     }
 
     /// Offset `d_i` of constraint `i`.
@@ -269,18 +284,20 @@ impl ConstraintModel for LinearConstraints {
 
     fn evaluate(&self, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
         check_vector("state", x, self.state_dim)?;
-        let n = self.state_dim;
-        let m = self.input_dim;
-        for i in 0..self.len() {
-            let r = self.relative_degrees[i];
-            let rows = &self.lie_rows[self.row_start[i]..self.row_start[i] + (r + 1) * n];
-            let (xi, a, b) = out.row_mut(i);
-            for (j, xij) in xi.iter_mut().enumerate() {
-                *xij = dot(&rows[j * n..(j + 1) * n], x);
-            }
-            xi[0] += self.offsets[i];
-            a.copy_from_slice(&self.a_rows[i * m..(i + 1) * m]);
-            *b = dot(&rows[r * n..(r + 1) * n], x);
+        out.check_layout(&self.relative_degrees, self.input_dim)?;
+        let x = DVectorView::from_slice(x, self.state_dim);
+        let (xi, a, b) = out.buffers_mut();
+        let mut xi = DVectorViewMut::from_slice(xi, self.output_rows.nrows());
+        xi.gemv(1.0, &self.output_rows, &x, 0.0);
+        for (&start, &d) in self.xi_start.iter().zip(&self.offsets) {
+            xi[start] += d;
+        }
+        a.copy_from_slice(&self.a_rows);
+        if self.drift_free {
+            b.fill(0.0);
+        } else {
+            let mut b = DVectorViewMut::from_slice(b, self.drift_rows.nrows());
+            b.gemv(1.0, &self.drift_rows, &x, 0.0);
         }
         Ok(())
     }
