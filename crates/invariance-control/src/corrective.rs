@@ -90,11 +90,10 @@ impl CorrectiveControl {
         if k <= self.gram.len() && self.pseudo_inverse(outputs, u_no, active, targets, u) {
             return Solution::PseudoInverse;
         }
-        u.copy_from_slice(u_no);
-        if quadratic_program(outputs, u_no, active, targets, u) {
+        if let Some(projection) = project_onto_halfspaces(outputs, u_no, active, targets) {
+            u.copy_from_slice(&projection.x);
             return Solution::QuadraticProgram;
         }
-        u.copy_from_slice(u_no);
         least_squares(outputs, u_no, active, targets, u);
         Solution::LeastSquares
     }
@@ -146,16 +145,27 @@ impl CorrectiveControl {
     }
 }
 
-/// `min ||u - u_no||^2  s.t.  a_i^T u + b_i <= z_c,i  (i in K)` with Clarabel.
-fn quadratic_program(
+/// Primal solution, duals and slacks of the projection QP.
+pub(crate) struct Projection {
+    /// The command.
+    pub(crate) x: Vec<f64>,
+    /// Dual variables, one per row.
+    pub(crate) z: Vec<f64>,
+    /// Slacks `bound_i - (a_i^T u + b_i)`, one per row.
+    pub(crate) s: Vec<f64>,
+}
+
+/// `min ||u - u_no||^2  s.t.  a_i^T u + b_i <= bounds[i]  (i in rows)` with
+/// Clarabel (the QP (16) in inequality form); `None` unless it solved to a finite
+/// point. `bounds` is indexed by constraint.
+pub(crate) fn project_onto_halfspaces(
     outputs: &ConstraintOutputs,
     u_no: &[f64],
-    active: &[usize],
-    targets: &[f64],
-    u: &mut [f64],
-) -> bool {
+    rows: &[usize],
+    bounds: &[f64],
+) -> Option<Projection> {
     let m = u_no.len();
-    let k = active.len();
+    let k = rows.len();
     let p = CscMatrix::identity(m);
     let q: Vec<f64> = u_no.iter().map(|x| -x).collect();
     let mut colptr = Vec::with_capacity(m + 1);
@@ -163,7 +173,7 @@ fn quadratic_program(
     let mut nzval = Vec::with_capacity(k * m);
     colptr.push(0);
     for j in 0..m {
-        for (row, &i) in active.iter().enumerate() {
+        for (row, &i) in rows.iter().enumerate() {
             let v = outputs.a(i)[j];
             if v != 0.0 {
                 rowval.push(row);
@@ -173,36 +183,39 @@ fn quadratic_program(
         colptr.push(rowval.len());
     }
     let a = CscMatrix::new(k, m, colptr, rowval, nzval);
-    let b: Vec<f64> = active.iter().map(|&i| targets[i] - outputs.b(i)).collect();
-    // Clarabel's behaviour on non-finite data is unspecified; such targets come
+    let b: Vec<f64> = rows.iter().map(|&i| bounds[i] - outputs.b(i)).collect();
+    // Clarabel's behaviour on non-finite data is unspecified; such bounds come
     // only from overflow, where the least-squares path reports what it can.
     if !b.iter().chain(&q).all(|v| v.is_finite()) {
-        return false;
+        return None;
     }
     let cones: [SupportedConeT<f64>; 1] = [NonnegativeConeT(k)];
     let settings = DefaultSettings {
         verbose: false,
         ..DefaultSettings::default()
     };
-    let Ok(mut solver) = DefaultSolver::new(&p, &q, &a, &b, &cones, settings) else {
-        return false;
-    };
+    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).ok()?;
     solver.solve();
-    let solution = &solver.solution;
-    let ok = matches!(
+    let solution = &mut solver.solution;
+    let solved = matches!(
         solution.status,
         SolverStatus::Solved | SolverStatus::AlmostSolved
     ) && solution.x.len() == m
+        && solution.z.len() == k
+        && solution.s.len() == k
         && solution.x.iter().all(|x| x.is_finite());
-    if ok {
-        u.copy_from_slice(&solution.x);
-    }
-    ok
+    solved.then(|| Projection {
+        x: std::mem::take(&mut solution.x),
+        z: std::mem::take(&mut solution.z),
+        s: std::mem::take(&mut solution.s),
+    })
 }
 
-/// Minimum-norm least-squares correction through an SVD pseudo-inverse; writes NaN
-/// into `u` if even that is not finite, which the caller reports as overflow.
-fn least_squares(
+/// `u = u_no + pinv(A_K) (targets_K - z_no,K)`: the minimum-norm least-squares
+/// correction through an SVD pseudo-inverse. Writes NaN into `u` if that is not
+/// finite, which the caller reports as overflow. `targets` is indexed by
+/// constraint.
+pub(crate) fn least_squares(
     outputs: &ConstraintOutputs,
     u_no: &[f64],
     active: &[usize],
@@ -220,6 +233,7 @@ fn least_squares(
             svd.solve(&rhs, scale * 1e-9).ok()
         })
         .filter(|c| c.iter().all(|x| x.is_finite()));
+    u.copy_from_slice(u_no);
     match correction {
         Some(correction) => {
             for (uj, cj) in u.iter_mut().zip(correction.iter()) {

@@ -5,7 +5,8 @@
 //! constraint as a slice; its length is the relative degree `r`
 //! (`1 <= r <= MAX_RELATIVE_DEGREE`, checked where problems are built, so these
 //! functions only debug-assert it). Closed forms serve `r = 1, 2`; higher degrees
-//! use the exact root-based maximisation of [`crate::polynomial`].
+//! use the exact root-based maximisation of the `polynomial` module (real roots by
+//! the derivative cascade).
 
 use crate::polynomial::{Poly, CAPACITY, INV_FACTORIAL, MAX_RELATIVE_DEGREE};
 

@@ -13,11 +13,11 @@
 //! `xi = (y, y', ..., y^(r-1))`. Holding `z` constant, the output follows the
 //! prediction polynomial `p(s; xi, z) = sum_j xi_j s^j / j! + z s^r / r!` (10); the
 //! invariance function is `Phi(xi, gamma) = max_{s>=0} p(s; xi, gamma)` (9), and the
-//! invariant set is `{x : Phi_i <= 0 for all i}` (7). See [`invariance_function`].
+//! invariant set is `{x : Phi_i <= 0 for all i}` (7). See [`invariance_function()`] and the module [`mod@invariance_function`].
 //!
 //! Four laws implement [`CorrectiveLaw`]:
 //! * [`StandardLaw`]: standard invariance control (13)(17)(18), the baseline;
-//! * [`EulerLookAheadLaw`]: a reconstruction of the earlier chattering reduction [9];
+//! * [`EulerLookAheadLaw`]: a reconstruction of the earlier chattering reduction \[9\];
 //! * [`ChatteringReductionLaw`]: the novel law (26) with the iterative active set
 //!   (28), which keeps the continuous output non-positive between samples
 //!   (Proposition 2);

@@ -944,13 +944,10 @@ fn errors_have_readable_messages() {
 /// Found by the `control_step` fuzz target (docs/verification.md), the same
 /// overflow in the CBF-QP comparison law: when its QP fails (here a vanishing row
 /// `a = 0` with `b = 1` above the barrier bound `beta = 0`), `CbfQpLaw::correct`
-/// falls back to `least_squares` and returns `u_no + correction` without the
-/// finiteness check that `active_set_step` has, so `a = (-1, 0)`, `b = f64::MAX`,
-/// `u_no = (1e300, 0)` yields `u = (+inf, 0)`. Expected: `CommandOverflow` (or a
-/// finite command). Ignored until the law is fixed (laws/cbf_qp.rs, the `None`
-/// branch after `solve`).
+/// falls back to least squares, and with `a = (-1, 0)`, `b = f64::MAX`,
+/// `u_no = (1e300, 0)` the correction overflows. It used to return
+/// `u = (+inf, 0)`; now it must give `CommandOverflow` (or a finite command).
 #[test]
-#[ignore = "library bug: CbfQpLaw can return a non-finite command (fuzz finding)"]
 fn cbf_qp_overflowing_correction_is_an_error_not_a_non_finite_command() {
     let law = invariance_control::CbfQpLaw::new(1.0).unwrap();
     let mut outputs = ConstraintOutputs::new(2, &[1, 1], &[-1.0, -1.0]).unwrap();

@@ -66,7 +66,7 @@ fn relative_degree_one_plane_is_a_projection() {
     }
     let report = ws.report();
     assert_eq!(report.active(), &[0]);
-    assert_eq!(report.cases()[0], Case::Boundary);
+    assert_eq!(report.cases()[0], Case::Barrier);
     assert_eq!(report.solution(), Solution::QuadraticProgram);
     assert!((report.targets()[0] - beta).abs() < 1e-12);
 }
@@ -124,7 +124,7 @@ fn corner_of_two_planes_clips_each_coordinate() {
         assert!((a - b).abs() < TOL, "{u:?} vs {expected:?}");
     }
     assert_eq!(ws.report().active(), &[0, 1]);
-    assert_eq!(ws.report().cases(), &[Case::Boundary, Case::Boundary]);
+    assert_eq!(ws.report().cases(), &[Case::Barrier, Case::Barrier]);
 }
 
 #[test]

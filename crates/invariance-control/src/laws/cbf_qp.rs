@@ -53,7 +53,7 @@
 //!
 //! The [`Report`](super::Report) lists as active the constraints whose condition
 //! binds at the solution (Clarabel's dual variable exceeds the slack, or the
-//! condition is tight within [`ACTIVE_TOLERANCE`]), with case [`Case::Boundary`]
+//! condition is tight within [`ACTIVE_TOLERANCE`]), with case [`Case::Barrier`]
 //! (the command sits on the boundary of that constraint's barrier half-space) and
 //! target `beta_i`; the solution is [`Solution::QuadraticProgram`]. Without an
 //! active constraint the unconstrained minimiser `u_no` is feasible, so the command
@@ -63,13 +63,15 @@
 //! When the program has no solution (contradictory barrier conditions, e.g. two
 //! planes whose half-spaces do not meet), the command is the minimum-norm
 //! least-squares correction `u_no + pinv(A_K) (beta_K - z_no,K)` over the
-//! conditions `K` that `u_no` violates, through an SVD, or `u_no` itself should
-//! that not be finite; the report then says [`Solution::LeastSquares`] and lists
-//! `K` as active. The command is finite in every case. Every call allocates (the
+//! conditions `K` that `u_no` violates, through an SVD (shared with the fallback of
+//! the invariance laws); the report then says [`Solution::LeastSquares`] and lists
+//! `K` as active. Should that overflow, the call returns
+//! [`Error::CommandOverflow`] with `u = u_no`: the command is never non-finite.
+//! Every call allocates (the
 //! solver or its problem data, and the solution).
 
 use super::{validate_step, Case, CorrectiveLaw, Workspace};
-use crate::corrective::Solution;
+use crate::corrective::{least_squares, project_onto_halfspaces, Projection, Solution};
 use crate::error::Error;
 use crate::outputs::ConstraintOutputs;
 use crate::polynomial::MAX_RELATIVE_DEGREE;
@@ -77,7 +79,6 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT,
 };
-use nalgebra::{DMatrix, DVector};
 use std::sync::{Mutex, PoisonError};
 
 /// Default pole `lambda = 20 rad/s` of [`CbfQpLaw::default`]: a time constant of
@@ -278,7 +279,10 @@ impl CorrectiveLaw for CbfQpLaw {
             report.targets[i] = barrier_bound(outputs.xi(i), lambda);
         }
         let qp = match &self.reused {
-            None => solve(outputs, u_no, &report.targets),
+            None => {
+                let every_row: Vec<usize> = (0..l).collect();
+                project_onto_halfspaces(outputs, u_no, &every_row, &report.targets)
+            }
             Some(cache) => solve_reused(cache, outputs, u_no, &report.targets),
         };
         match qp {
@@ -304,9 +308,17 @@ impl CorrectiveLaw for CbfQpLaw {
                         report.active.push(i);
                     }
                 }
-                least_squares(outputs, u_no, &report.active, &report.targets, u);
+                if !report.active.is_empty() {
+                    least_squares(outputs, u_no, &report.active, &report.targets, u);
+                }
                 report.solution = Solution::LeastSquares;
             }
+        }
+        if !u.iter().all(|v| v.is_finite()) {
+            u.copy_from_slice(u_no);
+            return Err(Error::CommandOverflow {
+                active: report.active.len(),
+            });
         }
         if !report.active.is_empty() {
             report.rounds = 1;
@@ -319,7 +331,7 @@ impl CorrectiveLaw for CbfQpLaw {
             ..
         } = report;
         for &i in active.iter() {
-            cases[i] = Case::Boundary;
+            cases[i] = Case::Barrier;
             is_active[i] = true;
         }
         for i in 0..l {
@@ -331,59 +343,7 @@ impl CorrectiveLaw for CbfQpLaw {
     }
 }
 
-/// Primal solution, duals and slacks of the QP.
-struct QpSolution {
-    x: Vec<f64>,
-    z: Vec<f64>,
-    s: Vec<f64>,
-}
-
-/// `min 1/2 u^T u - u_no^T u  s.t.  A u + s = beta - b, s >= 0` with Clarabel;
-/// `None` unless it solved to a finite point.
-fn solve(outputs: &ConstraintOutputs, u_no: &[f64], bounds: &[f64]) -> Option<QpSolution> {
-    let m = u_no.len();
-    let l = outputs.len();
-    let p = CscMatrix::identity(m);
-    let q: Vec<f64> = u_no.iter().map(|x| -x).collect();
-    let mut colptr = Vec::with_capacity(m + 1);
-    let mut rowval = Vec::with_capacity(l * m);
-    let mut nzval = Vec::with_capacity(l * m);
-    colptr.push(0);
-    for j in 0..m {
-        for i in 0..l {
-            let v = outputs.a(i)[j];
-            if v != 0.0 {
-                rowval.push(i);
-                nzval.push(v);
-            }
-        }
-        colptr.push(rowval.len());
-    }
-    let a = CscMatrix::new(l, m, colptr, rowval, nzval);
-    let b: Vec<f64> = (0..l).map(|i| bounds[i] - outputs.b(i)).collect();
-    let cones: [SupportedConeT<f64>; 1] = [NonnegativeConeT(l)];
-    let settings = DefaultSettings {
-        verbose: false,
-        ..DefaultSettings::default()
-    };
-    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).ok()?;
-    solver.solve();
-    let solution = &mut solver.solution;
-    let solved = matches!(
-        solution.status,
-        SolverStatus::Solved | SolverStatus::AlmostSolved
-    ) && solution.x.len() == m
-        && solution.z.len() == l
-        && solution.s.len() == l
-        && solution.x.iter().all(|x| x.is_finite());
-    solved.then(|| QpSolution {
-        x: std::mem::take(&mut solution.x),
-        z: std::mem::take(&mut solution.z),
-        s: std::mem::take(&mut solution.s),
-    })
-}
-
-/// As [`solve`] with the solver kept in `cache`: updated in place when the
+/// As [`project_onto_halfspaces`] with the solver kept in `cache`: updated in place when the
 /// problem has the size it was built for, built anew otherwise or when an update
 /// is refused. `A` is passed dense, zeros included, so its pattern is fixed.
 fn solve_reused(
@@ -391,7 +351,7 @@ fn solve_reused(
     outputs: &ConstraintOutputs,
     u_no: &[f64],
     bounds: &[f64],
-) -> Option<QpSolution> {
+) -> Option<Projection> {
     // A panic elsewhere while the lock was held leaves at worst a stale solver,
     // which the update overwrites.
     let mut cache = cache.lock().unwrap_or_else(PoisonError::into_inner);
@@ -440,43 +400,11 @@ fn solve_reused(
         && solution.z.len() == l
         && solution.s.len() == l
         && solution.x.iter().all(|x| x.is_finite());
-    solved.then(|| QpSolution {
+    solved.then(|| Projection {
         x: solution.x.clone(),
         z: solution.z.clone(),
         s: solution.s.clone(),
     })
-}
-
-/// Minimum-norm least-squares correction `u_no + pinv(A_K) (beta_K - z_no,K)`
-/// through an SVD; leaves `u = u_no` if it is not finite or `K` is empty.
-fn least_squares(
-    outputs: &ConstraintOutputs,
-    u_no: &[f64],
-    active: &[usize],
-    bounds: &[f64],
-    u: &mut [f64],
-) {
-    u.copy_from_slice(u_no);
-    if active.is_empty() {
-        return;
-    }
-    let m = u_no.len();
-    let a_k = DMatrix::from_fn(active.len(), m, |p, j| outputs.a(active[p])[j]);
-    let rhs = DVector::from_fn(active.len(), |p, _| {
-        bounds[active[p]] - outputs.pseudo_input(active[p], u_no)
-    });
-    let Some(svd) = nalgebra::SVD::try_new(a_k, true, true, f64::EPSILON, 0) else {
-        return;
-    };
-    let scale = svd.singular_values.max();
-    let Ok(correction) = svd.solve(&rhs, scale * 1e-9) else {
-        return;
-    };
-    if correction.iter().all(|x| x.is_finite()) {
-        for (uj, cj) in u.iter_mut().zip(correction.iter()) {
-            *uj += cj;
-        }
-    }
 }
 
 #[cfg(test)]

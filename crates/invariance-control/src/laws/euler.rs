@@ -1,6 +1,6 @@
-//! The earlier chattering reduction [9], as reconstructed in SPEC 5.
+//! The earlier chattering reduction \[9\], as reconstructed in SPEC 5.
 //!
-//! The source describes [9] only as approximating the invariance function of the
+//! The source describes \[9\] only as approximating the invariance function of the
 //! next step by Euler's method and adapting `gamma`, with parameters
 //! `alpha_1 = 0.25, alpha_2 = 0.75, k = 50`. Its exact law is not public; this is
 //! the project's reconstruction, documented as such:
@@ -21,7 +21,7 @@ use crate::invariance_function::invariance_function;
 use crate::outputs::ConstraintOutputs;
 use crate::polynomial::MAX_RELATIVE_DEGREE;
 
-/// The Euler look-ahead reconstruction of [9] (SPEC 5).
+/// The Euler look-ahead reconstruction of \[9\] (SPEC 5).
 #[derive(Clone, Copy, Debug)]
 pub struct EulerLookAheadLaw {
     alpha_1: f64,

@@ -4,7 +4,8 @@
 //! one round only (SPEC 3 and 5).
 //!
 //! One file per law: [`standard`] (SPEC 3), [`euler`] (SPEC 5, a reconstruction),
-//! [`novel`] (SPEC 4, the chattering-reduction law).
+//! [`novel`] (SPEC 4, the chattering-reduction law), and [`cbf_qp`], a control
+//! barrier function QP filter as the optimisation-based baseline.
 
 pub mod cbf_qp;
 pub mod euler;
@@ -18,7 +19,8 @@ use crate::outputs::{check_sampling_interval, check_vector, ConstraintOutputs};
 /// Which branch of a law a constraint fell in at this sample.
 ///
 /// `Case1` .. `Case3b` are the cases of (26) (SPEC 4); `Boundary` is the activation
-/// of standard invariance control (13)(18); `LookAhead` the Euler look-ahead of SPEC 5.
+/// of standard invariance control (13)(18); `LookAhead` the Euler look-ahead of
+/// SPEC 5; `Barrier` a binding condition of the CBF-QP baseline.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Hash)]
 pub enum Case {
     /// No correction: the pseudo input passes through.
@@ -38,10 +40,13 @@ pub enum Case {
     Boundary,
     /// Euler look-ahead law: current or predicted invariance function non-negative.
     LookAhead,
+    /// CBF-QP baseline: the barrier condition binds at the QP solution.
+    Barrier,
 }
 
 impl Case {
-    /// Short label: `none`, `1`, `2a`, `2b`, `3a`, `3b`, `boundary`, `lookahead`.
+    /// Short label: `none`, `1`, `2a`, `2b`, `3a`, `3b`, `boundary`, `lookahead`,
+    /// `barrier`.
     pub fn label(self) -> &'static str {
         match self {
             Case::None => "none",
@@ -52,6 +57,7 @@ impl Case {
             Case::Case3b => "3b",
             Case::Boundary => "boundary",
             Case::LookAhead => "lookahead",
+            Case::Barrier => "barrier",
         }
     }
 

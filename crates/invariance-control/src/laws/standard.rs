@@ -1,4 +1,4 @@
-//! Standard invariance control, the paper's baseline [8] (SPEC 3, equations (13),
+//! Standard invariance control, the paper's baseline \[8\] (SPEC 3, equations (13),
 //! (17), (18)): constraint `i` is active when `Phi_i(x, gamma_i) >= 0` and
 //! `z_no,i > gamma_i`; active constraints get `z_c,i = gamma_i`; one pass.
 //!
