@@ -65,6 +65,11 @@ pub mod models;
 pub mod outputs;
 mod polynomial;
 
+/// The README's example, compiled and run as a doc test.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeExample;
+
 pub use corrective::{Solution, RANK_TOLERANCE};
 pub use error::Error;
 pub use filter::InvarianceFilter;
