@@ -3,25 +3,10 @@
 //! prediction polynomial, and monotone bisection on `zeta` over that sampled
 //! maximum. The references never call the root-based code under test.
 
+mod common;
+
+use common::Rng;
 use invariance_control::{invariance_function, max_over_interval, taylor_step, z_c1, z_c2};
-
-/// SplitMix64: a fixed, dependency-free stream of test inputs.
-struct Rng(u64);
-
-impl Rng {
-    fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next_f64()
-    }
-}
 
 fn factorial(j: usize) -> f64 {
     (1..=j).map(|k| k as f64).product()
@@ -116,18 +101,18 @@ fn random_xi(rng: &mut Rng, r: usize) -> Vec<f64> {
     (0..r)
         .map(|j| {
             let scale = 0.5_f64.powi(j as i32);
-            rng.range(-1.0, 1.0) * scale
+            rng.uniform(-1.0, 1.0) * scale
         })
         .collect()
 }
 
 #[test]
 fn invariance_function_matches_dense_sampling_for_r_1_to_5() {
-    let mut rng = Rng(1);
+    let mut rng = Rng::new(1);
     for r in 1..=5 {
         for _ in 0..60 {
             let xi = random_xi(&mut rng, r);
-            let gamma = -rng.range(0.2, 5.0);
+            let gamma = -rng.uniform(0.2, 5.0);
             let got = invariance_function(&xi, gamma);
             let want = reference_phi(&xi, gamma);
             assert!(
@@ -141,7 +126,7 @@ fn invariance_function_matches_dense_sampling_for_r_1_to_5() {
 
 #[test]
 fn invariance_function_with_zero_pseudo_input() {
-    let mut rng = Rng(2);
+    let mut rng = Rng::new(2);
     for r in 1..=5 {
         for _ in 0..40 {
             let xi = random_xi(&mut rng, r);
@@ -161,16 +146,16 @@ fn invariance_function_with_zero_pseudo_input() {
 
 #[test]
 fn invariance_function_is_monotone() {
-    let mut rng = Rng(3);
+    let mut rng = Rng::new(3);
     for r in 1..=5 {
         for _ in 0..40 {
             let xi = random_xi(&mut rng, r);
-            let g1 = -rng.range(0.5, 5.0);
-            let g2 = g1 * rng.range(0.1, 0.9); // g1 < g2 < 0
+            let g1 = -rng.uniform(0.5, 5.0);
+            let g2 = g1 * rng.uniform(0.1, 0.9); // g1 < g2 < 0
             assert!(invariance_function(&xi, g1) <= invariance_function(&xi, g2) + 1e-15);
-            let j = (rng.next_f64() * r as f64) as usize % r;
+            let j = (rng.unit() * r as f64) as usize % r;
             let mut bigger = xi.clone();
-            bigger[j] += rng.range(0.0, 0.5);
+            bigger[j] += rng.uniform(0.0, 0.5);
             assert!(invariance_function(&xi, g1) <= invariance_function(&bigger, g1) + 1e-15);
         }
     }
@@ -178,12 +163,12 @@ fn invariance_function_is_monotone() {
 
 #[test]
 fn max_over_interval_matches_dense_sampling() {
-    let mut rng = Rng(4);
+    let mut rng = Rng::new(4);
     for r in 1..=5 {
         for _ in 0..40 {
             let xi = random_xi(&mut rng, r);
-            let z = rng.range(-5.0, 5.0);
-            let t = rng.range(0.05, 2.0);
+            let z = rng.uniform(-5.0, 5.0);
+            let t = rng.uniform(0.05, 2.0);
             let got = max_over_interval(&xi, z, t);
             let want = sampled_max(&xi, z, t);
             assert!(
@@ -198,9 +183,9 @@ fn max_over_interval_matches_dense_sampling() {
 fn case_b_state(rng: &mut Rng, r: usize) -> (Vec<f64>, f64) {
     loop {
         let mut xi = random_xi(rng, r);
-        xi[0] = -rng.range(0.01, 1.0);
-        xi[r - 1] = rng.range(0.01, 1.0) * 0.5_f64.powi(r as i32 - 1);
-        let gamma = -rng.range(1.0, 50.0);
+        xi[0] = -rng.uniform(0.01, 1.0);
+        xi[r - 1] = rng.uniform(0.01, 1.0) * 0.5_f64.powi(r as i32 - 1);
+        let gamma = -rng.uniform(1.0, 50.0);
         if r > 1 && invariance_function(&xi, gamma) <= 0.0 && invariance_function(&xi, 0.0) > 0.0 {
             return (xi, gamma);
         }
@@ -209,7 +194,7 @@ fn case_b_state(rng: &mut Rng, r: usize) -> (Vec<f64>, f64) {
 
 #[test]
 fn z_c1_matches_bisection_for_r_2_to_5() {
-    let mut rng = Rng(5);
+    let mut rng = Rng::new(5);
     for r in 2..=5 {
         for _ in 0..25 {
             let (xi, gamma) = case_b_state(&mut rng, r);
@@ -233,15 +218,15 @@ fn z_c1_for_relative_degree_one_is_zero_inside() {
 
 #[test]
 fn z_c2_matches_bisection_for_r_1_to_5() {
-    let mut rng = Rng(6);
+    let mut rng = Rng::new(6);
     for r in 1..=5 {
         for _ in 0..25 {
             let (xi, gamma) = if r == 1 {
-                (vec![-rng.range(0.01, 1.0)], -1.0)
+                (vec![-rng.uniform(0.01, 1.0)], -1.0)
             } else {
                 case_b_state(&mut rng, r)
             };
-            let t = rng.range(0.01, 0.5);
+            let t = rng.uniform(0.01, 0.5);
             let mut next = vec![0.0; r];
             let feasible = |zeta: f64| {
                 let mut next = vec![0.0; r];

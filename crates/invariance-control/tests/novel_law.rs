@@ -2,6 +2,8 @@
 //! states with hand-derived numbers, the iterative active set (28), and the QP
 //! fallback on degenerate active sets.
 
+mod common;
+
 use invariance_control::{
     corrective_pseudo_input, Case, ChatteringReductionLaw, ConstraintOutputs, CorrectiveLaw,
     Solution, StandardLaw, Workspace,
@@ -226,13 +228,8 @@ fn case_by_definition(xi: &[f64], gamma: f64, z: f64, t: f64) -> (Case, f64) {
 
 #[test]
 fn relative_degree_two_path_agrees_with_the_definition() {
-    let mut state = 7_u64;
-    let mut uniform = |lo: f64, hi: f64| {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
-    };
+    let mut rng = common::Rng::new(7);
+    let mut uniform = |lo: f64, hi: f64| rng.uniform(lo, hi);
     let mut seen = std::collections::HashSet::new();
     for _ in 0..200_000 {
         let xi = [uniform(-3e-3, 1e-4), uniform(-0.5, 0.5)];
