@@ -145,6 +145,38 @@ impl CorrectiveControl {
     }
 }
 
+/// Clarabel's default settings without its progress output (on by default).
+pub(crate) fn quiet_settings() -> DefaultSettings<f64> {
+    DefaultSettings {
+        verbose: false,
+        ..DefaultSettings::default()
+    }
+}
+
+/// The `rows x cols` matrix with entries `entry(row, col)` in Clarabel's
+/// compressed-column form, zeros left out.
+pub(crate) fn sparse_rows(
+    rows: usize,
+    cols: usize,
+    entry: impl Fn(usize, usize) -> f64,
+) -> CscMatrix<f64> {
+    let mut colptr = Vec::with_capacity(cols + 1);
+    let mut rowval = Vec::with_capacity(rows * cols);
+    let mut nzval = Vec::with_capacity(rows * cols);
+    colptr.push(0);
+    for j in 0..cols {
+        for row in 0..rows {
+            let v = entry(row, j);
+            if v != 0.0 {
+                rowval.push(row);
+                nzval.push(v);
+            }
+        }
+        colptr.push(rowval.len());
+    }
+    CscMatrix::new(rows, cols, colptr, rowval, nzval)
+}
+
 /// Primal solution, duals and slacks of the projection QP.
 pub(crate) struct Projection {
     /// The command.
@@ -168,21 +200,7 @@ pub(crate) fn project_onto_halfspaces(
     let k = rows.len();
     let p = CscMatrix::identity(m);
     let q: Vec<f64> = u_no.iter().map(|x| -x).collect();
-    let mut colptr = Vec::with_capacity(m + 1);
-    let mut rowval = Vec::with_capacity(k * m);
-    let mut nzval = Vec::with_capacity(k * m);
-    colptr.push(0);
-    for j in 0..m {
-        for (row, &i) in rows.iter().enumerate() {
-            let v = outputs.a(i)[j];
-            if v != 0.0 {
-                rowval.push(row);
-                nzval.push(v);
-            }
-        }
-        colptr.push(rowval.len());
-    }
-    let a = CscMatrix::new(k, m, colptr, rowval, nzval);
+    let a = sparse_rows(k, m, |row, j| outputs.a(rows[row])[j]);
     let b: Vec<f64> = rows.iter().map(|&i| bounds[i] - outputs.b(i)).collect();
     // Clarabel's behaviour on non-finite data is unspecified; such bounds come
     // only from overflow, where the least-squares path reports what it can.
@@ -190,11 +208,7 @@ pub(crate) fn project_onto_halfspaces(
         return None;
     }
     let cones: [SupportedConeT<f64>; 1] = [NonnegativeConeT(k)];
-    let settings = DefaultSettings {
-        verbose: false,
-        ..DefaultSettings::default()
-    };
-    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).ok()?;
+    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, quiet_settings()).ok()?;
     solver.solve();
     let solution = &mut solver.solution;
     let solved = matches!(

@@ -71,7 +71,9 @@
 //! solver or its problem data, and the solution).
 
 use super::{validate_step, Case, CorrectiveLaw, Workspace};
-use crate::corrective::{least_squares, project_onto_halfspaces, Projection, Solution};
+use crate::corrective::{
+    least_squares, project_onto_halfspaces, quiet_settings, Projection, Solution,
+};
 use crate::error::Error;
 use crate::outputs::ConstraintOutputs;
 use crate::polynomial::MAX_RELATIVE_DEGREE;
@@ -377,10 +379,10 @@ fn solve_reused(
         let rowval = (0..m).flat_map(|_| 0..l).collect();
         let a = CscMatrix::new(l, m, colptr, rowval, dense);
         let cones: [SupportedConeT<f64>; 1] = [NonnegativeConeT(l)];
+        // Presolve off: Clarabel refuses data updates of a presolved problem.
         let settings = DefaultSettings {
-            verbose: false,
             presolve_enable: false,
-            ..DefaultSettings::default()
+            ..quiet_settings()
         };
         let p = CscMatrix::identity(m);
         let solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).ok()?;

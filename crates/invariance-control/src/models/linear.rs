@@ -11,13 +11,12 @@
 //! `h = n^T q + c`, for which `r = 2`, `a = M^-1 n` and `b = 0`.
 
 use super::DEFAULT_RELATIVE_DEGREE_TOLERANCE;
+use crate::corrective::{quiet_settings, sparse_rows};
 use crate::error::Error;
 use crate::outputs::{check_vector, ConstraintModel, ConstraintOutputs};
 use crate::polynomial::MAX_RELATIVE_DEGREE;
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT,
-};
+use clarabel::solver::{DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT};
 use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut};
 
 /// One linear constraint `c^T x + d <= 0` with its controller parameter.
@@ -322,28 +321,12 @@ pub(crate) fn inverse_mass(mass: &DMatrix<f64>) -> Result<DMatrix<f64>, Error> {
 /// (zero objective) solved with Clarabel; primal infeasibility is the certificate.
 fn admissible_set_is_empty(dim: usize, planes: &[LinearConstraint]) -> bool {
     let rows = planes.len();
-    let mut colptr = vec![0];
-    let mut rowval = Vec::new();
-    let mut nzval = Vec::new();
-    for j in 0..dim {
-        for (row, plane) in planes.iter().enumerate() {
-            if plane.normal[j] != 0.0 {
-                rowval.push(row);
-                nzval.push(plane.normal[j]);
-            }
-        }
-        colptr.push(rowval.len());
-    }
-    let a = CscMatrix::new(rows, dim, colptr, rowval, nzval);
+    let a = sparse_rows(rows, dim, |row, j| planes[row].normal[j]);
     let b: Vec<f64> = planes.iter().map(|p| -p.offset).collect();
     let p = CscMatrix::zeros((dim, dim));
     let q = vec![0.0; dim];
     let cones: [SupportedConeT<f64>; 1] = [NonnegativeConeT(rows)];
-    let settings = DefaultSettings {
-        verbose: false,
-        ..DefaultSettings::default()
-    };
-    match DefaultSolver::new(&p, &q, &a, &b, &cones, settings) {
+    match DefaultSolver::new(&p, &q, &a, &b, &cones, quiet_settings()) {
         Ok(mut solver) => {
             solver.solve();
             matches!(
