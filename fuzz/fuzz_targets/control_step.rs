@@ -221,7 +221,7 @@ fn run_outputs(m: usize, rows: &[OutputRow], input: &Input) {
         a_out.copy_from_slice(&fill(&row.a, m));
         *b_out = row.b.get();
     }
-    for law in laws(&input.euler, input.pole) {
+    for mut law in laws(&input.euler, input.pole) {
         let mut workspace = Workspace::new(&outputs);
         for sample in input.samples.iter().take(MAX_SAMPLES) {
             let (_, u_no) = sized(sample, 0, m);

@@ -25,8 +25,9 @@ pub enum Error {
         /// The value.
         value: f64,
     },
-    /// The controller parameter of a constraint is not strictly negative and finite.
-    #[error("constraint {constraint}: gamma must be finite and < 0, got {gamma}")]
+    /// The controller parameter of a constraint is not finite and at most
+    /// `-MIN_GAMMA_MAGNITUDE` (`-1e-12`).
+    #[error("constraint {constraint}: gamma must be finite and <= -1e-12 (the braking the plant can always give on the output, in units of its r-th derivative), got {gamma:e}")]
     InvalidGamma {
         /// Constraint index.
         constraint: usize,
@@ -95,6 +96,25 @@ pub enum Error {
     CommandOverflow {
         /// Size of the active set.
         active: usize,
+    },
+    /// The command misses the target pseudo input of an active constraint by more
+    /// than the tolerance ([`crate::TARGET_TOLERANCE`]): the nominal command or the
+    /// state is so large that the correction cannot be represented in the command
+    /// (`u` holds `u_no`).
+    #[error(
+        "constraint {constraint}: the corrective command misses its target pseudo input \
+         {target:e} by {residual:e} (tolerance {tolerance:e}); the nominal command is too \
+         large for the correction to be represented"
+    )]
+    TargetNotMet {
+        /// Constraint index.
+        constraint: usize,
+        /// The target `z_c,i`.
+        target: f64,
+        /// `a_i^T u + b_i - z_c,i` under the command found.
+        residual: f64,
+        /// The tolerance it exceeds.
+        tolerance: f64,
     },
     /// The user's model produced a non-finite output state, row or drift term.
     #[error("constraint {constraint}: the model evaluated to a non-finite {what}")]

@@ -58,6 +58,30 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
         Ok(&self.command)
     }
 
+    /// As [`InvarianceFilter::step`], writing the command into `u` (length `m`) and
+    /// returning the report of the sample, so that both can be read at once.
+    ///
+    /// # Errors
+    /// As [`InvarianceFilter::step`], and [`Error::DimensionMismatch`] for `u`.
+    pub fn step_into(
+        &mut self,
+        x: &[f64],
+        u_no: &[f64],
+        sampling_interval: f64,
+        u: &mut [f64],
+    ) -> Result<&Report, Error> {
+        if u.len() != self.command.len() {
+            return Err(Error::DimensionMismatch {
+                what: "u",
+                expected: self.command.len(),
+                got: u.len(),
+            });
+        }
+        self.step(x, u_no, sampling_interval)?;
+        u.copy_from_slice(&self.command);
+        Ok(self.workspace.report())
+    }
+
     /// What the law did at the last sample.
     pub fn report(&self) -> &Report {
         self.workspace.report()
@@ -81,5 +105,10 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
     /// The law.
     pub fn law(&self) -> &L {
         &self.law
+    }
+
+    /// The law, to change its parameters between samples.
+    pub fn law_mut(&mut self) -> &mut L {
+        &mut self.law
     }
 }

@@ -28,7 +28,23 @@
 //! Active constraints are combined by corrective control (17),
 //! `u = u_no + A_K^+ (z_c,K - z_no,K)`; where more constraints are active than
 //! there are inputs, or their rows are dependent, the QP (16) is solved instead and
-//! the [`Report`] says so.
+//! the [`Report`] says so. Every step checks that the command meets the active
+//! targets ([`TARGET_TOLERANCE`]) and refuses corrections that a nearly zero row
+//! would turn into an enormous command ([`MAX_CORRECTION_RATIO`],
+//! [`Report::unenforced`]).
+//!
+//! ## Choosing `gamma`
+//!
+//! `gamma_i < 0` is, per constraint, the value of the `r_i`-th derivative of the
+//! output that the plant can always produce while braking: for a position
+//! constraint of relative degree 2 on a robot, a deceleration in m/s^2 that the
+//! actuators can deliver in every state of the workspace. The invariant set (7) is
+//! the set of states from which braking at `gamma` keeps the output non-positive,
+//! so a smaller `|gamma|` makes the filter start braking earlier and more gently,
+//! a larger one lets the plant approach a boundary faster. It does not bound the
+//! command: the novel law's case 2b (25) brakes within one sample and can ask for
+//! much more than `gamma` for that sample. `|gamma|` must be at least
+//! [`MIN_GAMMA_MAGNITUDE`].
 //!
 //! ## Example: the paper's Cartesian robot against a wall
 //!
@@ -55,6 +71,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod barrier;
 pub mod corrective;
 pub mod diagnostics;
 pub mod error;
@@ -64,28 +81,36 @@ pub mod laws;
 pub mod models;
 pub mod outputs;
 mod polynomial;
+mod qp;
+
+/// The automatic-differentiation crate whose dual numbers implement [`Scalar`].
+pub use num_dual;
 
 /// The README's example, compiled and run as a doc test.
 #[cfg(doctest)]
 #[doc = include_str!("../../../README.md")]
 pub struct ReadmeExample;
 
-pub use corrective::{Solution, RANK_TOLERANCE};
+pub use barrier::{barrier_bound, barrier_gains, DEFAULT_POLE};
+pub use corrective::{CommandSource, RANK_TOLERANCE, TARGET_TOLERANCE};
 pub use error::Error;
 pub use filter::InvarianceFilter;
 pub use invariance_function::{
     invariance_function, max_over_interval, prediction_polynomial, taylor_step, z_c1, z_c2,
 };
-pub use laws::cbf_qp::{barrier_bound, barrier_gains, CbfQpLaw};
+pub use laws::cbf_qp::CbfQpLaw;
 pub use laws::euler::EulerLookAheadLaw;
 pub use laws::novel::{corrective_pseudo_input, ChatteringReductionLaw};
 pub use laws::standard::StandardLaw;
-pub use laws::{Case, CorrectiveLaw, Report, Workspace};
+pub use laws::{
+    run_active_set, ActiveSetRounds, Case, CorrectiveLaw, Report, TargetRule, Workspace,
+    MAX_CORRECTION_RATIO,
+};
 pub use models::analytic::AnalyticConstraints;
 pub use models::autodiff::{
     AutoDiffConstraints, ConstraintFunctions, ControlAffineSystem, MechanicalSystem,
     RelativeDegreeSearch, Scalar,
 };
 pub use models::linear::{LinearConstraint, LinearConstraints};
-pub use outputs::{ConstraintModel, ConstraintOutputs};
+pub use outputs::{check_gamma, ConstraintModel, ConstraintOutputs, MIN_GAMMA_MAGNITUDE};
 pub use polynomial::MAX_RELATIVE_DEGREE;

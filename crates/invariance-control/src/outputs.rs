@@ -62,7 +62,7 @@ impl ConstraintOutputs {
                     max: MAX_RELATIVE_DEGREE,
                 });
             }
-            validate_gamma(constraint, gamma)?;
+            check_gamma(constraint, gamma)?;
             offset.push(offset[constraint] + r);
         }
         let l = relative_degrees.len();
@@ -116,9 +116,17 @@ impl ConstraintOutputs {
     /// Replaces `gamma_i`.
     ///
     /// # Errors
-    /// [`Error::InvalidGamma`] unless `gamma < 0` and finite.
+    /// [`Error::InvalidGamma`] as [`check_gamma`]; [`Error::DimensionMismatch`] for
+    /// an index out of range.
     pub fn set_gamma(&mut self, i: usize, gamma: f64) -> Result<(), Error> {
-        validate_gamma(i, gamma)?;
+        if i >= self.gamma.len() {
+            return Err(Error::DimensionMismatch {
+                what: "constraint index",
+                expected: self.gamma.len(),
+                got: i,
+            });
+        }
+        check_gamma(i, gamma)?;
         self.gamma[i] = gamma;
         Ok(())
     }
@@ -228,8 +236,22 @@ impl ConstraintOutputs {
     }
 }
 
-fn validate_gamma(constraint: usize, gamma: f64) -> Result<(), Error> {
-    if gamma < 0.0 && gamma.is_finite() {
+/// Smallest admissible `|gamma|`. The controller parameter is the braking the
+/// plant can always give on the output (its unit is that of `y^(r)`); with
+/// `|gamma|` this small the invariance function `Phi(xi, gamma)` overflows for any
+/// rounding-size velocity (`y'^2 / (2 gamma)` at `r = 2`), case 1 then brakes with
+/// practically nothing, and a law can drift through a boundary: measured on the
+/// paper's example (`paper-fig3`, variant `h3`), `gamma = -1e-300` crossed by
+/// 1.2 cm, while every `gamma` from `-1e-12` to `-1e8` kept zero violation.
+pub const MIN_GAMMA_MAGNITUDE: f64 = 1e-12;
+
+/// Checks a controller parameter: finite and `gamma <= -MIN_GAMMA_MAGNITUDE`. The
+/// one check of `gamma` that every model, the outputs and the scenario files use.
+///
+/// # Errors
+/// [`Error::InvalidGamma`] naming the constraint.
+pub fn check_gamma(constraint: usize, gamma: f64) -> Result<(), Error> {
+    if gamma <= -MIN_GAMMA_MAGNITUDE && gamma.is_finite() {
         Ok(())
     } else {
         Err(Error::InvalidGamma { constraint, gamma })

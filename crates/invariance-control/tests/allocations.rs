@@ -123,7 +123,7 @@ fn count_allocations(model: impl ConstraintModel, law: impl CorrectiveLaw) -> (u
             Err(_) => false,
         };
         let active = filter.report().active().len();
-        let fallback = filter.report().solution().is_fallback();
+        let fallback = filter.report().command_source().is_fallback();
         COUNTING.with(|on| on.set(false));
         assert!(ok && !fallback);
         most_active = most_active.max(active);

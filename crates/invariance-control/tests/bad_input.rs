@@ -5,10 +5,10 @@
 
 use invariance_control::diagnostics::{invariance_condition, stability_condition};
 use invariance_control::{
-    AnalyticConstraints, AutoDiffConstraints, ChatteringReductionLaw, ConstraintFunctions,
-    ConstraintModel, ConstraintOutputs, ControlAffineSystem, CorrectiveLaw, Error,
-    EulerLookAheadLaw, InvarianceFilter, LinearConstraint, LinearConstraints, RelativeDegreeSearch,
-    Scalar, Solution, StandardLaw, Workspace, MAX_RELATIVE_DEGREE,
+    AnalyticConstraints, AutoDiffConstraints, ChatteringReductionLaw, CommandSource,
+    ConstraintFunctions, ConstraintModel, ConstraintOutputs, ControlAffineSystem, CorrectiveLaw,
+    Error, EulerLookAheadLaw, InvarianceFilter, LinearConstraint, LinearConstraints,
+    RelativeDegreeSearch, Scalar, StandardLaw, Workspace, MAX_RELATIVE_DEGREE,
 };
 use nalgebra::DMatrix;
 
@@ -116,7 +116,7 @@ fn law_called_directly_with_wrong_buffers_is_rejected() {
     let mut outputs = model.outputs().unwrap();
     model.evaluate(&X_OK, &mut outputs).unwrap();
     let other = ConstraintOutputs::new(3, &[2, 2], &[-1.0, -1.0]).unwrap();
-    for law in laws() {
+    for mut law in laws() {
         let mut workspace = Workspace::new(&outputs);
         let mut u = [0.0; 2];
         assert_eq!(
@@ -739,7 +739,11 @@ fn duplicate_constraints_fall_back_to_the_qp_with_a_finite_command() {
         assert!(u.iter().all(|v| v.is_finite()), "{u:?}");
         let report = filter.report();
         assert_eq!(report.active(), &[0, 1]);
-        assert!(report.solution().is_fallback(), "{:?}", report.solution());
+        assert!(
+            report.command_source().is_fallback(),
+            "{:?}",
+            report.command_source()
+        );
         // The QP meets both (identical) targets: z = u_1 / 15 <= z_c.
         let target = report.targets()[0].min(report.targets()[1]);
         assert!(
@@ -764,14 +768,15 @@ fn more_active_constraints_than_inputs_fall_back_to_the_qp() {
     assert!(u[0].is_finite() && u[0] < 0.0, "{u:?}");
     let report = filter.report();
     assert_eq!(report.active().len(), 2);
-    assert_eq!(report.solution(), Solution::QuadraticProgram);
+    assert_eq!(report.command_source(), CommandSource::QuadraticProgram);
 }
 
 #[test]
-fn input_matrix_losing_rank_gives_a_finite_command_and_reports_the_fallback() {
+fn input_matrix_losing_rank_gives_a_finite_command_and_reports_the_constraint_unenforced() {
     // G(x) = [0; x1]: at x1 = 0 the row a = L_g h vanishes, although h = x2 - 1
     // has relative degree 1 elsewhere. Outside the set with a positive drift, no
-    // command can help: the result must still be finite and marked as fallback.
+    // command can help: the nominal command passes, and the report names the
+    // constraint whose correction could not be given (Assumption 5 fails there).
     let model = AnalyticConstraints::new(2, 1)
         .unwrap()
         .with_constraint(1, -1.0, |x, xi, a| {
@@ -794,12 +799,11 @@ fn input_matrix_losing_rank_gives_a_finite_command_and_reports_the_fallback() {
         )
         .unwrap();
         let u = filter.step(&[0.0, 1.01], &[3.0], T_A).unwrap().to_vec();
-        assert!(u[0].is_finite(), "{u:?}");
-        assert!(
-            filter.report().solution().is_fallback(),
-            "{:?}",
-            filter.report().solution()
-        );
+        assert_eq!(u, [3.0]);
+        let report = filter.report();
+        assert_eq!(report.unenforced(), &[0]);
+        assert!(report.active().is_empty());
+        assert!(!report.guarantee_holds());
     }
     let mut outputs = model.outputs().unwrap();
     model.evaluate(&[0.0, 1.01], &mut outputs).unwrap();
@@ -823,21 +827,28 @@ fn two_rows_made_parallel_by_the_input_matrix_fall_back() {
         assert!(u.iter().all(|v| v.is_finite()), "{u:?}");
         let report = filter.report();
         assert_eq!(report.active().len(), 2, "{:?}", report.cases());
-        assert!(report.solution().is_fallback(), "{:?}", report.solution());
+        assert!(
+            report.command_source().is_fallback(),
+            "{:?}",
+            report.command_source()
+        );
     }
 }
 
 /// Found by the `control_step` fuzz target (docs/verification.md): a legal but
-/// extreme problem where the corrective command overflows. More active
-/// constraints than inputs (so the pseudo-inverse is skipped), targets no command
-/// meets (vanishing rows `a = 0` with `b > gamma`, so the QP is infeasible), and
-/// one row `a = (-1, 0)` with `b = f64::MAX`, `u_no = (1e300, 0)`: the
-/// least-squares correction `(f64::MAX, 0)` is finite, but `u_no + correction`
-/// overflows to `+inf`. The library used to return that; it now reports
-/// `CommandOverflow` instead of a non-finite command.
+/// extreme problem where the corrective command overflows. Vanishing rows
+/// `a = 0` with `b > gamma` (no command meets their targets) and one row
+/// `a = (-1, 0)` with `b = f64::MAX`, `u_no = (1e300, 0)`: the least-squares
+/// correction `(f64::MAX, 0)` was finite, but `u_no + correction` overflowed to
+/// `+inf`. The library used to return that; then it reported `CommandOverflow`.
+/// Now the zero rows are unenforced (their correction would need an infinite
+/// command) and so is the last one, whose correction is `1.8e8` times the nominal
+/// command: the nominal command passes and the report says why. With a nominal
+/// command of `1e305` the last row's correction is within bounds, but its
+/// half-size row needs `3.6e308`: an overflow, reported as such.
 #[test]
 fn overflowing_correction_is_an_error_not_a_non_finite_command() {
-    for law in laws() {
+    for mut law in laws() {
         let mut outputs = ConstraintOutputs::new(2, &[1, 1, 1], &[-1.0, -1.0, -1.0]).unwrap();
         for (i, a0, b) in [(0, 0.0, 1.0), (1, 0.0, 1.0), (2, -1.0, f64::MAX)] {
             let (xi, a, b_out) = outputs.row_mut(i);
@@ -849,14 +860,20 @@ fn overflowing_correction_is_an_error_not_a_non_finite_command() {
         let mut workspace = Workspace::new(&outputs);
         let mut u = [0.0; 2];
         let result = law.correct(&outputs, &[1e300, 0.0], T_A, &mut workspace, &mut u);
+        assert_eq!(result, Ok(()), "{}", law.name());
+        assert_eq!(u, [1e300, 0.0]);
+        assert_eq!(workspace.report().unenforced(), &[0, 1, 2]);
+
+        outputs.row_mut(2).1[0] = -0.5;
+        let result = law.correct(&outputs, &[1e305, 0.0], T_A, &mut workspace, &mut u);
         assert_eq!(
             result,
-            Err(Error::CommandOverflow { active: 3 }),
+            Err(Error::CommandOverflow { active: 1 }),
             "{}",
             law.name()
         );
-        assert!(u.iter().all(|v| v.is_finite()), "{u:?}");
-        assert_eq!(workspace.report().solution(), Solution::LeastSquares);
+        assert_eq!(u, [1e305, 0.0], "on error the command is the nominal one");
+        assert_eq!(workspace.report().unenforced(), &[0, 1]);
     }
 }
 
@@ -926,7 +943,8 @@ fn errors_have_readable_messages() {
     };
     assert_eq!(
         err.to_string(),
-        "constraint 2: gamma must be finite and < 0, got 0.5"
+        "constraint 2: gamma must be finite and <= -1e-12 (the braking the plant can \
+         always give on the output, in units of its r-th derivative), got 5e-1"
     );
     let err = Error::InvalidSamplingInterval {
         sampling_interval: -1e-3,
@@ -949,7 +967,7 @@ fn errors_have_readable_messages() {
 /// `u = (+inf, 0)`; now it must give `CommandOverflow` (or a finite command).
 #[test]
 fn cbf_qp_overflowing_correction_is_an_error_not_a_non_finite_command() {
-    let law = invariance_control::CbfQpLaw::new(1.0).unwrap();
+    let mut law = invariance_control::CbfQpLaw::new(1.0).unwrap();
     let mut outputs = ConstraintOutputs::new(2, &[1, 1], &[-1.0, -1.0]).unwrap();
     for (i, a0, b) in [(0, 0.0, 1.0), (1, -1.0, f64::MAX)] {
         let (xi, a, b_out) = outputs.row_mut(i);

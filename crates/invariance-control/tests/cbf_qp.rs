@@ -4,8 +4,8 @@
 //! on a double integrator pushed against a wall.
 
 use invariance_control::{
-    barrier_bound, Case, CbfQpLaw, ConstraintModel, ConstraintOutputs, CorrectiveLaw, Error,
-    InvarianceFilter, LinearConstraint, LinearConstraints, Solution, Workspace,
+    barrier_bound, Case, CbfQpLaw, CommandSource, ConstraintModel, ConstraintOutputs,
+    CorrectiveLaw, Error, InvarianceFilter, LinearConstraint, LinearConstraints, Workspace,
 };
 use nalgebra::DMatrix;
 
@@ -13,7 +13,7 @@ use nalgebra::DMatrix;
 const TOL: f64 = 1e-6;
 
 fn run(
-    law: &CbfQpLaw,
+    law: &mut CbfQpLaw,
     model: &impl ConstraintModel,
     x: &[f64],
     u_no: &[f64],
@@ -53,10 +53,10 @@ fn relative_degree_one_plane_is_a_projection() {
     )
     .unwrap();
     let lambda = 5.0;
-    let law = CbfQpLaw::new(lambda).unwrap();
+    let mut law = CbfQpLaw::new(lambda).unwrap();
     let x = [0.1, 0.1]; // y = 0.7 - 1 = -0.3
     let u_no = [2.0, 1.0]; // z_no = 10 > beta = -5 (-0.3) = 1.5
-    let (u, ws, _) = run(&law, &model, &x, &u_no);
+    let (u, ws, _) = run(&mut law, &model, &x, &u_no);
     let beta: f64 = -lambda * (-0.3);
     let expected = project(&u_no, &[3.0, 4.0], beta);
     // (10 - 1.5) / 25 = 0.34: u = (2 - 1.02, 1 - 1.36)
@@ -67,7 +67,7 @@ fn relative_degree_one_plane_is_a_projection() {
     let report = ws.report();
     assert_eq!(report.active(), &[0]);
     assert_eq!(report.cases()[0], Case::Barrier);
-    assert_eq!(report.solution(), Solution::QuadraticProgram);
+    assert_eq!(report.command_source(), CommandSource::QuadraticProgram);
     assert!((report.targets()[0] - beta).abs() < 1e-12);
 }
 
@@ -79,10 +79,10 @@ fn relative_degree_two_plane_is_a_projection() {
         LinearConstraints::mechanical(&mass, &[LinearConstraint::new(vec![1.0, 1.0], -1.0, -1.0)])
             .unwrap();
     let lambda = 4.0;
-    let law = CbfQpLaw::new(lambda).unwrap();
+    let mut law = CbfQpLaw::new(lambda).unwrap();
     let x = [0.4, 0.5, 0.2, 0.1]; // y = -0.1, y' = 0.3
     let u_no = [3.0, -1.0]; // z_no = 1.0
-    let (u, ws, out) = run(&law, &model, &x, &u_no);
+    let (u, ws, out) = run(&mut law, &model, &x, &u_no);
     let (y, dy): (f64, f64) = (-0.1, 0.3);
     // (s + 4)^2 = s^2 + 8 s + 16: beta = -(16 y + 8 y') = 1.6 - 2.4 = -0.8
     let beta = -(lambda * lambda * y + 2.0 * lambda * dy);
@@ -113,10 +113,10 @@ fn corner_model() -> LinearConstraints {
 fn corner_of_two_planes_clips_each_coordinate() {
     let model = corner_model();
     let lambda = 10.0;
-    let law = CbfQpLaw::new(lambda).unwrap();
+    let mut law = CbfQpLaw::new(lambda).unwrap();
     let x = [0.69, 0.48, 0.0, 0.2, 0.1, 0.0];
     let u_no = [5.0, 4.0, -2.0];
-    let (u, ws, _) = run(&law, &model, &x, &u_no);
+    let (u, ws, _) = run(&mut law, &model, &x, &u_no);
     let beta1: f64 = -(100.0 * (0.69 - 0.7) + 20.0 * 0.2); // -3
     let beta2: f64 = -(100.0 * (0.48 - 0.5) + 20.0 * 0.1); // 0
     let expected = [beta1.min(5.0), beta2.min(4.0), -2.0];
@@ -130,10 +130,10 @@ fn corner_of_two_planes_clips_each_coordinate() {
 #[test]
 fn one_of_two_active_leaves_the_other_untouched() {
     let model = corner_model();
-    let law = CbfQpLaw::new(10.0).unwrap();
+    let mut law = CbfQpLaw::new(10.0).unwrap();
     let x = [0.69, 0.2, 0.0, 0.2, 0.0, 0.0];
     let u_no = [5.0, 4.0, -2.0]; // beta2 = 30 > 4: inactive
-    let (u, ws, out) = run(&law, &model, &x, &u_no);
+    let (u, ws, out) = run(&mut law, &model, &x, &u_no);
     assert!((u[0] + 3.0).abs() < TOL && (u[1] - 4.0).abs() < TOL && (u[2] + 2.0).abs() < TOL);
     assert_eq!(ws.report().active(), &[0]);
     assert!(!ws.report().is_active(1));
@@ -144,13 +144,13 @@ fn one_of_two_active_leaves_the_other_untouched() {
 #[test]
 fn inactive_case_returns_the_nominal_command_exactly() {
     let model = corner_model();
-    let law = CbfQpLaw::default();
+    let mut law = CbfQpLaw::default();
     let x = [0.3, 0.2, 0.0, 0.0, 0.0, 0.0];
     let u_no = [1.25, -0.5, 3.0];
-    let (u, ws, _) = run(&law, &model, &x, &u_no);
+    let (u, ws, _) = run(&mut law, &model, &x, &u_no);
     assert_eq!(u, u_no);
     assert!(ws.report().active().is_empty());
-    assert_eq!(ws.report().solution(), Solution::Nominal);
+    assert_eq!(ws.report().command_source(), CommandSource::PassThrough);
     assert_eq!(ws.report().rounds(), 0);
 }
 
@@ -163,14 +163,17 @@ fn duplicated_planes_are_handled_by_the_qp() {
         &[plane.clone(), plane.clone(), plane],
     )
     .unwrap();
-    let law = CbfQpLaw::new(10.0).unwrap();
-    let (u, ws, _) = run(&law, &model, &[0.69, 0.0, 0.2, 0.0], &[5.0, 1.0]);
+    let mut law = CbfQpLaw::new(10.0).unwrap();
+    let (u, ws, _) = run(&mut law, &model, &[0.69, 0.0, 0.2, 0.0], &[5.0, 1.0]);
     assert!(
         (u[0] + 3.0).abs() < TOL && (u[1] - 1.0).abs() < TOL,
         "{u:?}"
     );
     assert_eq!(ws.report().active(), &[0, 1, 2]);
-    assert_eq!(ws.report().solution(), Solution::QuadraticProgram);
+    assert_eq!(
+        ws.report().command_source(),
+        CommandSource::QuadraticProgram
+    );
 }
 
 /// One input, two first-order outputs filled by hand: `u <= -y0` and `u >= y1`.
@@ -188,7 +191,7 @@ fn contradictory_outputs(y0: f64, y1: f64) -> ConstraintOutputs {
 #[test]
 fn infeasible_conditions_give_a_finite_command_and_say_so() {
     // lambda = 1: u <= -1 and u >= 1 cannot both hold.
-    let law = CbfQpLaw::new(1.0).unwrap();
+    let mut law = CbfQpLaw::new(1.0).unwrap();
     let out = contradictory_outputs(1.0, 1.0);
     let mut ws = Workspace::new(&out);
     let mut u = [f64::NAN];
@@ -196,13 +199,13 @@ fn infeasible_conditions_give_a_finite_command_and_say_so() {
     assert!(u[0].is_finite());
     // Least squares over both violated rows (1 u = -1, -1 u = -1): u = 0.
     assert!(u[0].abs() < 1e-12, "{u:?}");
-    assert_eq!(ws.report().solution(), Solution::LeastSquares);
+    assert_eq!(ws.report().command_source(), CommandSource::LeastSquares);
     assert_eq!(ws.report().active(), &[0, 1]);
 
     // Only the first row is violated by u_no = 5: its least-squares target is -1.
     law.correct(&out, &[5.0], 1e-3, &mut ws, &mut u).unwrap();
     assert!((u[0] + 1.0).abs() < 1e-12, "{u:?}");
-    assert_eq!(ws.report().solution(), Solution::LeastSquares);
+    assert_eq!(ws.report().command_source(), CommandSource::LeastSquares);
     assert_eq!(ws.report().active(), &[0]);
 }
 
@@ -215,7 +218,7 @@ fn bad_arguments_are_typed_errors() {
         .unwrap();
     let mut ws = Workspace::new(&out);
     let mut u = [0.0; 3];
-    let law = CbfQpLaw::default();
+    let mut law = CbfQpLaw::default();
     assert!(matches!(
         law.correct(&out, &[0.0, f64::NAN, 0.0], 1e-3, &mut ws, &mut u),
         Err(Error::NonFinite { what: "u_no", .. })
@@ -228,7 +231,7 @@ fn bad_arguments_are_typed_errors() {
         law.correct(&out, &[0.0; 3], 0.0, &mut ws, &mut u),
         Err(Error::InvalidSamplingInterval { .. })
     ));
-    let three_poles = CbfQpLaw::with_poles(&[1.0, 2.0, 3.0]).unwrap();
+    let mut three_poles = CbfQpLaw::with_poles(&[1.0, 2.0, 3.0]).unwrap();
     assert!(matches!(
         three_poles.correct(&out, &[0.0; 3], 1e-3, &mut ws, &mut u),
         Err(Error::DimensionMismatch {
@@ -246,9 +249,9 @@ fn bad_arguments_are_typed_errors() {
 #[test]
 fn per_constraint_poles_set_each_bound() {
     let model = corner_model();
-    let law = CbfQpLaw::with_poles(&[10.0, 1.0]).unwrap();
+    let mut law = CbfQpLaw::with_poles(&[10.0, 1.0]).unwrap();
     let x = [0.69, 0.48, 0.0, 0.2, 0.1, 0.0];
-    let (u, ws, _) = run(&law, &model, &x, &[5.0, 4.0, 0.0]);
+    let (u, ws, _) = run(&mut law, &model, &x, &[5.0, 4.0, 0.0]);
     let beta1 = -(100.0 * -0.01 + 20.0 * 0.2); // -3
     let beta2 = -(1.0 * -0.02 + 2.0 * 0.1); // -0.18
     assert!(
@@ -333,8 +336,8 @@ fn closed_loop_with_a_pole_beyond_the_sampling_rate_violates() {
 #[test]
 fn a_reused_solver_gives_the_same_commands_as_a_new_one() {
     let model = corner_model();
-    let fresh = CbfQpLaw::new(10.0).unwrap();
-    let reused = CbfQpLaw::new(10.0).unwrap().reusing_solver();
+    let mut fresh = CbfQpLaw::new(10.0).unwrap();
+    let mut reused = CbfQpLaw::new(10.0).unwrap().reusing_solver();
     assert!(reused.reuses_solver() && !fresh.reuses_solver());
     let mut out = model.outputs().unwrap();
     let mut ws_fresh = Workspace::new(&out);
@@ -362,7 +365,7 @@ fn a_reused_solver_gives_the_same_commands_as_a_new_one() {
         assert_eq!(ws_fresh.report().active(), ws_reused.report().active());
     }
     // A clone starts with its own solver and agrees too.
-    let clone = reused.clone();
+    let mut clone = reused.clone();
     clone
         .correct(&out, &states[0].1, 1e-3, &mut ws_reused, &mut u_reused)
         .unwrap();
@@ -371,18 +374,21 @@ fn a_reused_solver_gives_the_same_commands_as_a_new_one() {
 
 #[test]
 fn a_reused_solver_recovers_after_an_infeasible_sample() {
-    let law = CbfQpLaw::new(1.0).unwrap().reusing_solver();
+    let mut law = CbfQpLaw::new(1.0).unwrap().reusing_solver();
     let mut u = [f64::NAN];
     let infeasible = contradictory_outputs(1.0, 1.0);
     let mut ws = Workspace::new(&infeasible);
     law.correct(&infeasible, &[0.0], 1e-3, &mut ws, &mut u)
         .unwrap();
-    assert_eq!(ws.report().solution(), Solution::LeastSquares);
+    assert_eq!(ws.report().command_source(), CommandSource::LeastSquares);
     // u <= 0.5 and u >= -0.5: u_no = 2 is projected to 0.5.
     let feasible = contradictory_outputs(-0.5, -0.5);
     law.correct(&feasible, &[2.0], 1e-3, &mut ws, &mut u)
         .unwrap();
     assert!((u[0] - 0.5).abs() < TOL, "{u:?}");
-    assert_eq!(ws.report().solution(), Solution::QuadraticProgram);
+    assert_eq!(
+        ws.report().command_source(),
+        CommandSource::QuadraticProgram
+    );
     assert_eq!(ws.report().active(), &[0]);
 }

@@ -5,8 +5,8 @@
 mod common;
 
 use invariance_control::{
-    corrective_pseudo_input, Case, ChatteringReductionLaw, ConstraintOutputs, CorrectiveLaw,
-    Solution, StandardLaw, Workspace,
+    corrective_pseudo_input, Case, ChatteringReductionLaw, CommandSource, ConstraintOutputs,
+    CorrectiveLaw, StandardLaw, Workspace,
 };
 
 const T: f64 = 1e-3;
@@ -95,7 +95,7 @@ fn second_constraint_becomes_active_only_after_the_first_correction() {
     // correction of A alone gives u = (0, 7), under which z_B = 7/sqrt 2 drives B
     // out within one step: B joins in the second round, and both get z_c = 0.
     let out = outputs(&[([-1e-6, 0.0], [1.0, 0.0]), ([-1e-6, 0.0], [-s, s])]);
-    let law = ChatteringReductionLaw::new();
+    let mut law = ChatteringReductionLaw::new();
     let mut ws = Workspace::new(&out);
     let mut u = [0.0; 2];
     law.correct(&out, &[10.0, 7.0], T, &mut ws, &mut u).unwrap();
@@ -103,7 +103,7 @@ fn second_constraint_becomes_active_only_after_the_first_correction() {
     assert_eq!(report.active(), &[0, 1]);
     assert_eq!(report.rounds(), 2);
     assert_eq!(report.cases(), &[Case::Case2a, Case::Case2a]);
-    assert_eq!(report.solution(), Solution::PseudoInverse);
+    assert_eq!(report.command_source(), CommandSource::PseudoInverse);
     for i in 0..2 {
         assert!((out.pseudo_input(i, &u) - report.targets()[i]).abs() < 1e-12);
     }
@@ -136,7 +136,7 @@ fn duplicate_plane_takes_the_qp_path() {
     let (out, ws, u) = pushing_into(&[[1.0, 0.0], [1.0, 0.0]], [10.0, 3.0]);
     let report = ws.report();
     assert_eq!(report.active().len(), 2);
-    assert_eq!(report.solution(), Solution::QuadraticProgram);
+    assert_eq!(report.command_source(), CommandSource::QuadraticProgram);
     assert!(u.iter().all(|v| v.is_finite()));
     for &i in report.active() {
         assert!(out.pseudo_input(i, &u) <= report.targets()[i] + 1e-7);
@@ -151,8 +151,8 @@ fn three_planes_on_a_two_input_plant_take_the_qp_path() {
     let (out, ws, u) = pushing_into(&[[1.0, 0.0], [0.0, 1.0], [s, s]], [10.0, 5.0]);
     let report = ws.report();
     assert_eq!(report.active(), &[0, 1, 2]);
-    assert_eq!(report.solution(), Solution::QuadraticProgram);
-    assert!(report.solution().is_fallback());
+    assert_eq!(report.command_source(), CommandSource::QuadraticProgram);
+    assert!(report.command_source().is_fallback());
     for &i in report.active() {
         assert!(out.pseudo_input(i, &u) <= report.targets()[i] + 1e-7);
     }
@@ -175,7 +175,7 @@ fn contradictory_targets_still_give_a_finite_command() {
         .correct(&out, &[1.0, 2.0], T, &mut ws, &mut u)
         .unwrap();
     assert!(u.iter().all(|v| v.is_finite()));
-    assert!(ws.report().solution().is_fallback());
+    assert!(ws.report().command_source().is_fallback());
 }
 
 #[test]

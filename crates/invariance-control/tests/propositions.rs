@@ -45,8 +45,8 @@ use common::{
 };
 use invariance_control::diagnostics::{invariance_condition, stability_condition, SIGN_TOLERANCE};
 use invariance_control::{
-    invariance_function, Case, ChatteringReductionLaw, ConstraintModel, CorrectiveLaw,
-    InvarianceFilter, LinearConstraint, LinearConstraints, Solution, StandardLaw,
+    invariance_function, Case, ChatteringReductionLaw, CommandSource, ConstraintModel,
+    CorrectiveLaw, InvarianceFilter, LinearConstraint, LinearConstraints, StandardLaw,
 };
 use nalgebra::DMatrix;
 use proptest::prelude::*;
@@ -587,7 +587,7 @@ fn simulate_corner(spec: &CornerSpec, law: Box<dyn CorrectiveLaw>) -> CornerOutc
                 condition_held_so_far = false;
             }
         }
-        if report.solution().is_fallback() {
+        if report.command_source().is_fallback() {
             outcome.fallback_samples += 1;
         }
         let a = mat_vec(&plant.inverse_mass, &u);
@@ -756,7 +756,7 @@ fn simulate_impedance(spec: &CornerSpec, law: Box<dyn CorrectiveLaw>) -> Lyapuno
                     outcome.targets_above_nominal += 1;
                 }
             }
-            if check.holds && below && report.solution() == Solution::PseudoInverse {
+            if check.holds && below && report.command_source() == CommandSource::PseudoInverse {
                 // Proposition 1 at the sample: V' = -e'^T D_p e' + e'^T A_K^+ (z_c - z_no).
                 // `holds` accepts entries of the row down to
                 // -SIGN_TOLERANCE max(1, max |row|), which can add that much times
@@ -986,16 +986,16 @@ fn fallback_run(extras: &[Extra], log_t: f64, seed: u64) -> Result<(), TestCaseE
             .any(|&(i, j)| report.is_active(i) && report.is_active(j));
         if active.len() > 2 || duplicate_active {
             prop_assert!(
-                report.solution().is_fallback(),
+                report.command_source().is_fallback(),
                 "active {:?} solved by {:?}",
                 active,
-                report.solution()
+                report.command_source()
             );
         }
-        if report.solution().is_fallback() {
+        if report.command_source().is_fallback() {
             fallbacks += 1;
         }
-        if report.solution() == Solution::QuadraticProgram {
+        if report.command_source() == CommandSource::QuadraticProgram {
             // The QP (16) in inequality form: every active target met, to the
             // interior-point solver's accuracy. Clarabel's default feasibility
             // tolerance is 1e-8 relative to the data, and `AlmostSolved` is

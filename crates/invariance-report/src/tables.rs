@@ -178,7 +178,7 @@ pub fn write_run_csv(path: &Path, trace: &Trace) -> Result<(), ReportError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use invariance_control::{Case, Solution};
+    use invariance_control::{Case, CommandSource};
 
     fn record(law: &str, max_violation: f64) -> RunRecord {
         RunRecord {
@@ -233,7 +233,7 @@ mod tests {
             u: vec![1.0, -3.0],
             active: vec![false, false, false, true],
             cases: vec![Case::None, Case::None, Case::None, Case::Case2b],
-            solution: vec![Solution::Nominal, Solution::PseudoInverse],
+            solution: vec![CommandSource::PassThrough, CommandSource::PseudoInverse],
             constraint_values: vec![-1.0, -2.0, -0.5, -1.5, 0.0, -1.0],
             inter_sample_max: vec![-0.6, -1.6, 0.1, -1.1],
             step_time: vec![1e-7, 2e-7],

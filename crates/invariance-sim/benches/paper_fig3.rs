@@ -8,7 +8,7 @@
 //! `cargo bench -p invariance-sim --bench paper_fig3`
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use invariance_control::laws::cbf_qp::DEFAULT_POLE;
+use invariance_control::DEFAULT_POLE;
 use invariance_sim::{LawSpec, Scenario};
 use std::hint::black_box;
 use std::time::Duration;

@@ -11,7 +11,7 @@ use crate::monitor::ConstraintMonitor;
 use crate::nominal::NominalController;
 use crate::plant::Plant;
 use crate::reference::Reference;
-use invariance_control::{Case, ConstraintModel, CorrectiveLaw, InvarianceFilter, Solution};
+use invariance_control::{Case, CommandSource, ConstraintModel, CorrectiveLaw, InvarianceFilter};
 use std::time::Instant;
 
 /// Fewest inter-sample points per interval (SPEC 7).
@@ -103,7 +103,7 @@ pub struct Trace {
     /// Per sample and constraint: the law's case.
     pub cases: Vec<Case>,
     /// Per sample: how the command was computed.
-    pub solution: Vec<Solution>,
+    pub solution: Vec<CommandSource>,
     /// Constraint values `h_i(x(t_k))`, `N + 1` rows of `l`.
     pub constraint_values: Vec<f64>,
     /// Largest constraint value over the inter-sample points of each interval,
@@ -303,13 +303,13 @@ impl Simulation {
                 Controller::Nominal => {
                     trace.active.extend((0..l).map(|_| false));
                     trace.cases.extend((0..l).map(|_| Case::None));
-                    trace.solution.push(Solution::Nominal);
+                    trace.solution.push(CommandSource::PassThrough);
                 }
                 Controller::Filter(filter) => {
                     let report = filter.report();
                     trace.active.extend((0..l).map(|i| report.is_active(i)));
                     trace.cases.extend_from_slice(report.cases());
-                    trace.solution.push(report.solution());
+                    trace.solution.push(report.command_source());
                 }
             }
 

@@ -15,7 +15,7 @@
 //!
 //! Active constraints get `z_c = gamma_tilde`, combined by (17) in one pass.
 
-use super::{active_set_step, Case, CorrectiveLaw, TargetRule, Workspace};
+use super::{run_active_set, ActiveSetRounds, Case, CorrectiveLaw, TargetRule, Workspace};
 use crate::error::Error;
 use crate::invariance_function::invariance_function;
 use crate::outputs::ConstraintOutputs;
@@ -111,15 +111,15 @@ impl EulerLookAheadLaw {
     }
 }
 
-struct Rule<'a> {
-    law: &'a EulerLookAheadLaw,
-    sampling_interval: f64,
-}
-
-impl TargetRule for Rule<'_> {
-    fn target(&self, outputs: &ConstraintOutputs, i: usize, z: f64) -> Option<(Case, f64)> {
-        self.law
-            .adapted_gamma(outputs.xi(i), outputs.gamma(i), z, self.sampling_interval)
+impl TargetRule for EulerLookAheadLaw {
+    fn target(
+        &self,
+        outputs: &ConstraintOutputs,
+        i: usize,
+        z: f64,
+        sampling_interval: f64,
+    ) -> Option<(Case, f64)> {
+        self.adapted_gamma(outputs.xi(i), outputs.gamma(i), z, sampling_interval)
             .map(|g| (Case::LookAhead, g))
     }
 }
@@ -130,17 +130,22 @@ impl CorrectiveLaw for EulerLookAheadLaw {
     }
 
     fn correct(
-        &self,
+        &mut self,
         outputs: &ConstraintOutputs,
         u_no: &[f64],
         sampling_interval: f64,
         workspace: &mut Workspace,
         u: &mut [f64],
     ) -> Result<(), Error> {
-        let rule = Rule {
-            law: self,
+        let rounds = ActiveSetRounds::Single;
+        run_active_set(
+            &*self,
+            rounds,
+            outputs,
+            u_no,
             sampling_interval,
-        };
-        active_set_step(&rule, false, outputs, u_no, sampling_interval, workspace, u)
+            workspace,
+            u,
+        )
     }
 }

@@ -1,144 +1,65 @@
 //! The corrective laws behind one trait, [`CorrectiveLaw`], and what they share: the
-//! per-sample [`Report`], the [`Workspace`] allocated once, and the active-set
-//! construction of SPEC 4.1 (equation (28)), which the single-pass laws run for
-//! one round only (SPEC 3 and 5).
+//! per-sample [`Report`], the [`Workspace`] allocated once through which a law
+//! fills it, and the active-set construction of SPEC 4.1 ([`run_active_set`]).
 //!
 //! One file per law: [`standard`] (SPEC 3), [`euler`] (SPEC 5, a reconstruction),
 //! [`novel`] (SPEC 4, the chattering-reduction law), and [`cbf_qp`], a control
 //! barrier function QP filter as the optimisation-based baseline.
+//!
+//! ## Writing a law
+//!
+//! A law that assigns targets constraint by constraint implements [`TargetRule`]
+//! and calls [`run_active_set`] from [`CorrectiveLaw::correct`]. A law that
+//! computes its command otherwise calls, in order, [`Workspace::begin`],
+//! [`Workspace::activate`] for each constraint it corrects,
+//! [`Workspace::correct_active`] and [`Workspace::finish`]; `tests/user_law.rs`
+//! shows both.
+//!
+//! ## Where the parameters live
+//!
+//! `gamma_i` belongs to the constraint, not to the law: it is the braking the plant
+//! can always deliver on that output (the unit of `y_i^(r_i)`), and it defines the
+//! invariant set (7) that every invariance law keeps, so the constraint model
+//! carries it ([`crate::ConstraintModel::gammas`]). Parameters that only shape one
+//! law's response (the Euler look-ahead's `alpha_1, alpha_2, k`, the barrier pole
+//! `lambda` of the CBF-QP baseline) belong to that law's value.
 
+pub mod active_set;
 pub mod cbf_qp;
 pub mod euler;
 pub mod novel;
+mod report;
 pub mod standard;
 
-use crate::corrective::{CorrectiveControl, Solution};
+pub use active_set::{run_active_set, ActiveSetRounds, TargetRule};
+pub use report::{Case, Report};
+
+use crate::corrective::{CommandSource, CorrectiveControl};
 use crate::error::Error;
 use crate::outputs::{check_sampling_interval, check_vector, ConstraintOutputs};
 
-/// Which branch of a law a constraint fell in at this sample.
-///
-/// `Case1` .. `Case3b` are the cases of (26) (SPEC 4); `Boundary` is the activation
-/// of standard invariance control (13)(18); `LookAhead` the Euler look-ahead of
-/// SPEC 5; `Barrier` a binding condition of the CBF-QP baseline.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Hash)]
-pub enum Case {
-    /// No correction: the pseudo input passes through.
-    #[default]
-    None,
-    /// `Phi_k(gamma) > 0`: outside the invariant set.
-    Case1,
-    /// Leaves the invariant set within one step; `Phi_k(0) <= 0`.
-    Case2a,
-    /// Leaves the invariant set within one step; `Phi_k(0) > 0`.
-    Case2b,
-    /// Crosses zero between the samples; `Phi_k(0) <= 0`.
-    Case3a,
-    /// Crosses zero between the samples; `Phi_k(0) > 0`.
-    Case3b,
-    /// Standard law: `Phi_k(gamma) >= 0` and `z > gamma`.
-    Boundary,
-    /// Euler look-ahead law: current or predicted invariance function non-negative.
-    LookAhead,
-    /// CBF-QP baseline: the barrier condition binds at the QP solution.
-    Barrier,
-}
+/// Largest correction a single constraint may ask for, relative to the nominal
+/// command: constraint `i` is corrected only if
+/// `|z_c,i - z_i| / ||a_i|| <= MAX_CORRECTION_RATIO (1 + ||u_no||_inf)`, the
+/// left side being the size of the command change that its row alone needs. A row
+/// that fails it is zero or nearly so (a kinematic singularity, a constraint the
+/// inputs barely move): Assumption 5 fails for that constraint at this state, and
+/// the law reports it as unenforced ([`Report::unenforced`]) instead of emitting a
+/// command no actuator can give (a row of `1e-16` with a correction of 10 would ask
+/// for `1e17`).
+pub const MAX_CORRECTION_RATIO: f64 = 1e8;
 
-impl Case {
-    /// Short label: `none`, `1`, `2a`, `2b`, `3a`, `3b`, `boundary`, `lookahead`,
-    /// `barrier`.
-    pub fn label(self) -> &'static str {
-        match self {
-            Case::None => "none",
-            Case::Case1 => "1",
-            Case::Case2a => "2a",
-            Case::Case2b => "2b",
-            Case::Case3a => "3a",
-            Case::Case3b => "3b",
-            Case::Boundary => "boundary",
-            Case::LookAhead => "lookahead",
-            Case::Barrier => "barrier",
-        }
-    }
-
-    /// True for every case that requires a correction.
-    pub fn is_corrective(self) -> bool {
-        self != Case::None
-    }
-}
-
-/// What a law did at one sample, for logging.
-#[derive(Clone, Debug, Default)]
-pub struct Report {
-    cases: Vec<Case>,
-    targets: Vec<f64>,
-    active: Vec<usize>,
-    is_active: Vec<bool>,
-    solution: Solution,
-    rounds: usize,
-}
-
-impl Report {
-    fn new(constraints: usize) -> Self {
-        Self {
-            cases: vec![Case::None; constraints],
-            targets: vec![0.0; constraints],
-            active: Vec::with_capacity(constraints),
-            is_active: vec![false; constraints],
-            solution: Solution::Nominal,
-            rounds: 0,
-        }
-    }
-
-    fn clear(&mut self) {
-        self.cases.fill(Case::None);
-        self.targets.fill(0.0);
-        self.active.clear();
-        self.is_active.fill(false);
-        self.solution = Solution::Nominal;
-        self.rounds = 0;
-    }
-
-    /// The case of every constraint.
-    pub fn cases(&self) -> &[Case] {
-        &self.cases
-    }
-
-    /// The target pseudo input `z_c,i` of every constraint: the corrective value
-    /// for active constraints, the pseudo input under the final command otherwise
-    /// ("no correction" gives `z_c = z`).
-    pub fn targets(&self) -> &[f64] {
-        &self.targets
-    }
-
-    /// The active set `K`, in the order constraints were added.
-    pub fn active(&self) -> &[usize] {
-        &self.active
-    }
-
-    /// Whether constraint `i` is in `K`.
-    pub fn is_active(&self, i: usize) -> bool {
-        self.is_active[i]
-    }
-
-    /// How the command was computed, and whether the fallback was used.
-    pub fn solution(&self) -> Solution {
-        self.solution
-    }
-
-    /// Rounds of the active-set iteration (28) that added constraints.
-    pub fn rounds(&self) -> usize {
-        self.rounds
-    }
-}
-
-/// Buffers a law needs per sample, sized once for a constraint set.
+/// Buffers a law needs per sample, sized once for a constraint set, and the
+/// sanctioned way to fill the [`Report`].
 #[derive(Clone, Debug)]
 pub struct Workspace {
     constraints: usize,
     input_dim: usize,
     report: Report,
     corrective: CorrectiveControl,
+    /// Whether the targets of inactive constraints hold their pseudo input under
+    /// the current command.
+    targets_current: bool,
 }
 
 impl Workspace {
@@ -149,6 +70,7 @@ impl Workspace {
             input_dim: outputs.input_dim(),
             report: Report::new(outputs.len()),
             corrective: CorrectiveControl::new(outputs.input_dim()),
+            targets_current: true,
         }
     }
 
@@ -156,11 +78,147 @@ impl Workspace {
     pub fn report(&self) -> &Report {
         &self.report
     }
+
+    /// Starts a sample: checks the inputs, clears the report, records the nominal
+    /// pseudo inputs `z_no` and sets `u = u_no`.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] if `u_no`, `u` or this workspace do not fit
+    /// `outputs`; [`Error::NonFinite`] for a non-finite `u_no`;
+    /// [`Error::NonFiniteModel`] for non-finite outputs;
+    /// [`Error::InvalidSamplingInterval`] unless `T_A > 0` finite.
+    pub fn begin(
+        &mut self,
+        outputs: &ConstraintOutputs,
+        u_no: &[f64],
+        sampling_interval: f64,
+        u: &mut [f64],
+    ) -> Result<(), Error> {
+        let m = outputs.input_dim();
+        check_vector("u_no", u_no, m)?;
+        if u.len() != m {
+            return Err(Error::DimensionMismatch {
+                what: "u",
+                expected: m,
+                got: u.len(),
+            });
+        }
+        if self.constraints != outputs.len() || self.input_dim != m {
+            return Err(Error::DimensionMismatch {
+                what: "workspace constraints",
+                expected: outputs.len(),
+                got: self.constraints,
+            });
+        }
+        check_sampling_interval(sampling_interval)?;
+        outputs.validate()?;
+        self.report.clear();
+        for i in 0..outputs.len() {
+            let z = outputs.pseudo_input(i, u_no);
+            self.report.nominal[i] = z;
+            self.report.targets[i] = z;
+        }
+        u.copy_from_slice(u_no);
+        self.targets_current = true;
+        Ok(())
+    }
+
+    /// Adds constraint `i` to the active set with its case and target `z_c,i`,
+    /// given its pseudo input `z` under the current command; or, when the
+    /// correction its row needs is beyond [`MAX_CORRECTION_RATIO`], records it as
+    /// unenforced. Returns whether it was activated. A constraint already active
+    /// or unenforced, or an index out of range, is left as it is.
+    pub fn activate(
+        &mut self,
+        outputs: &ConstraintOutputs,
+        i: usize,
+        case: Case,
+        target: f64,
+        z: f64,
+        u_no: &[f64],
+    ) -> bool {
+        let report = &mut self.report;
+        if i >= report.cases.len() || report.is_active[i] || report.is_unenforced[i] {
+            return false;
+        }
+        report.cases[i] = case;
+        report.targets[i] = target;
+        let row = outputs.a(i).iter().map(|a| a * a).sum::<f64>().sqrt();
+        let nominal = u_no.iter().fold(0.0_f64, |m, u| m.max(u.abs()));
+        // Written so that a zero row (0 / 0 or x / 0) fails as well.
+        let correctable = (target - z).abs() <= MAX_CORRECTION_RATIO * (1.0 + nominal) * row;
+        if correctable {
+            report.is_active[i] = true;
+            report.active.push(i);
+        } else {
+            report.is_unenforced[i] = true;
+            report.unenforced.push(i);
+        }
+        correctable
+    }
+
+    /// Corrective control (17) over the active set, with the QP fallback (16) where
+    /// Assumption 5 or 7 fails: writes the command into `u` and records how it was
+    /// obtained.
+    ///
+    /// # Errors
+    /// [`Error::TargetNotMet`] when the command cannot meet a target within
+    /// [`crate::TARGET_TOLERANCE`]; [`Error::CommandOverflow`] when it is not
+    /// finite. Then `u` holds `u_no`.
+    pub fn correct_active(
+        &mut self,
+        outputs: &ConstraintOutputs,
+        u_no: &[f64],
+        u: &mut [f64],
+    ) -> Result<(), Error> {
+        self.targets_current = false;
+        self.report.source =
+            self.corrective
+                .apply(outputs, u_no, &self.report.active, &self.report.targets, u)?;
+        Ok(())
+    }
+
+    /// Ends a sample: the targets of the constraints outside `K` become their
+    /// pseudo input under the final command `u`.
+    pub fn finish(&mut self, outputs: &ConstraintOutputs, u: &[f64]) {
+        if self.targets_current {
+            return;
+        }
+        let report = &mut self.report;
+        for i in 0..outputs.len().min(report.targets.len()) {
+            if !report.is_active[i] && !report.is_unenforced[i] {
+                report.targets[i] = outputs.pseudo_input(i, u);
+            }
+        }
+        self.targets_current = true;
+    }
+
+    /// The command from a solution `qp` of the projection QP over `rows` with
+    /// bounds `bounds`, made exact on its binding rows where possible (see
+    /// `CorrectiveControl::polish`).
+    pub(crate) fn polish(
+        &mut self,
+        outputs: &ConstraintOutputs,
+        u_no: &[f64],
+        rows: &[usize],
+        bounds: &[f64],
+        qp: &crate::qp::Projection,
+        u: &mut [f64],
+    ) -> Result<(), Error> {
+        self.corrective.polish(outputs, u_no, rows, bounds, qp, u)
+    }
+
+    /// Records a command computed by the law itself (the CBF-QP baseline).
+    pub(crate) fn set_command_source(&mut self, source: CommandSource) {
+        self.report.source = source;
+        self.targets_current = false;
+    }
 }
 
 /// A corrective law: one call per sample turns the nominal command into the
-/// corrective one.
-pub trait CorrectiveLaw: Send + Sync {
+/// corrective one. The law is owned by its filter, so it may keep state between
+/// calls (a reused solver, say).
+pub trait CorrectiveLaw: Send {
     /// Short name used in scenario files and reports.
     fn name(&self) -> &'static str;
 
@@ -173,10 +231,11 @@ pub trait CorrectiveLaw: Send + Sync {
     /// `outputs`; [`Error::NonFinite`] for a non-finite `u_no`;
     /// [`Error::NonFiniteModel`] for non-finite outputs;
     /// [`Error::InvalidSamplingInterval`] unless `T_A > 0` finite;
-    /// [`Error::CommandOverflow`] if the corrective command is not representable
-    /// (then `u` holds `u_no`).
+    /// [`Error::TargetNotMet`] if the command cannot meet an active target within
+    /// [`crate::TARGET_TOLERANCE`]; [`Error::CommandOverflow`] if the corrective
+    /// command is not representable (then `u` holds `u_no`).
     fn correct(
-        &self,
+        &mut self,
         outputs: &ConstraintOutputs,
         u_no: &[f64],
         sampling_interval: f64,
@@ -191,7 +250,7 @@ impl<L: CorrectiveLaw + ?Sized> CorrectiveLaw for Box<L> {
     }
 
     fn correct(
-        &self,
+        &mut self,
         outputs: &ConstraintOutputs,
         u_no: &[f64],
         sampling_interval: f64,
@@ -200,104 +259,4 @@ impl<L: CorrectiveLaw + ?Sized> CorrectiveLaw for Box<L> {
     ) -> Result<(), Error> {
         (**self).correct(outputs, u_no, sampling_interval, workspace, u)
     }
-}
-
-/// How a law assigns a target to one constraint given its candidate pseudo input.
-pub(crate) trait TargetRule {
-    /// `Some((case, z_c))` if constraint `i` needs a correction at candidate `z`.
-    fn target(&self, outputs: &ConstraintOutputs, i: usize, z: f64) -> Option<(Case, f64)>;
-}
-
-/// The active set construction shared by all laws. With `iterate`, the loop (28):
-/// re-check every inactive constraint under the corrected command until none is
-/// added; without, one round on `z_no` (13)(18).
-pub(crate) fn active_set_step(
-    rule: &impl TargetRule,
-    iterate: bool,
-    outputs: &ConstraintOutputs,
-    u_no: &[f64],
-    sampling_interval: f64,
-    workspace: &mut Workspace,
-    u: &mut [f64],
-) -> Result<(), Error> {
-    validate_step(outputs, u_no, sampling_interval, workspace, u)?;
-    let Workspace {
-        report, corrective, ..
-    } = workspace;
-    report.clear();
-    u.copy_from_slice(u_no);
-    let mut first_round = true;
-    loop {
-        let before = report.active.len();
-        for i in 0..outputs.len() {
-            if report.is_active[i] {
-                continue;
-            }
-            let z = outputs.pseudo_input(i, u);
-            // Every test of (26) (and of (13), SPEC 5) is monotone in z: a constraint
-            // found inactive at a larger pseudo input in an earlier round stays
-            // inactive, so only those whose pseudo input grew are checked again.
-            let settled = !first_round && z <= report.targets[i];
-            report.targets[i] = z;
-            if settled {
-                continue;
-            }
-            if let Some((case, target)) = rule.target(outputs, i, z) {
-                report.cases[i] = case;
-                report.targets[i] = target;
-                report.is_active[i] = true;
-                report.active.push(i);
-            }
-        }
-        if report.active.len() == before {
-            break;
-        }
-        report.rounds += 1;
-        report.solution = corrective.apply(outputs, u_no, &report.active, &report.targets, u);
-        if !u.iter().all(|v| v.is_finite()) {
-            u.copy_from_slice(u_no);
-            return Err(Error::CommandOverflow {
-                active: report.active.len(),
-            });
-        }
-        if !iterate {
-            for i in 0..outputs.len() {
-                if !report.is_active[i] {
-                    report.targets[i] = outputs.pseudo_input(i, u);
-                }
-            }
-            break;
-        }
-        first_round = false;
-    }
-    // With `iterate`, the last round saw every inactive constraint under the final
-    // command and left its pseudo input in `targets`.
-    Ok(())
-}
-
-fn validate_step(
-    outputs: &ConstraintOutputs,
-    u_no: &[f64],
-    sampling_interval: f64,
-    workspace: &Workspace,
-    u: &[f64],
-) -> Result<(), Error> {
-    let m = outputs.input_dim();
-    check_vector("u_no", u_no, m)?;
-    if u.len() != m {
-        return Err(Error::DimensionMismatch {
-            what: "u",
-            expected: m,
-            got: u.len(),
-        });
-    }
-    if workspace.constraints != outputs.len() || workspace.input_dim != m {
-        return Err(Error::DimensionMismatch {
-            what: "workspace constraints",
-            expected: outputs.len(),
-            got: workspace.constraints,
-        });
-    }
-    check_sampling_interval(sampling_interval)?;
-    outputs.validate()
 }

@@ -14,7 +14,7 @@
 //! (`Phi_k(0) > 0`: `z_c = min(z_c1, z_c2, z)`, conditions C1 (24) and C2 (25)).
 //! Constraints are added to the active set by the iteration (28).
 
-use super::{active_set_step, Case, CorrectiveLaw, TargetRule, Workspace};
+use super::{run_active_set, ActiveSetRounds, Case, CorrectiveLaw, TargetRule, Workspace};
 use crate::error::Error;
 use crate::invariance_function::{
     invariance_function, max_over_interval, max_over_interval_r2, phi_r2, taylor_step,
@@ -97,14 +97,16 @@ fn corrective_pseudo_input_r2(y: f64, dy: f64, gamma: f64, z: f64, t: f64) -> (C
     (case, target)
 }
 
-struct Rule {
-    sampling_interval: f64,
-}
-
-impl TargetRule for Rule {
-    fn target(&self, outputs: &ConstraintOutputs, i: usize, z: f64) -> Option<(Case, f64)> {
+impl TargetRule for ChatteringReductionLaw {
+    fn target(
+        &self,
+        outputs: &ConstraintOutputs,
+        i: usize,
+        z: f64,
+        sampling_interval: f64,
+    ) -> Option<(Case, f64)> {
         let (case, target) =
-            corrective_pseudo_input(outputs.xi(i), outputs.gamma(i), z, self.sampling_interval);
+            corrective_pseudo_input(outputs.xi(i), outputs.gamma(i), z, sampling_interval);
         case.is_corrective().then_some((case, target))
     }
 }
@@ -115,14 +117,22 @@ impl CorrectiveLaw for ChatteringReductionLaw {
     }
 
     fn correct(
-        &self,
+        &mut self,
         outputs: &ConstraintOutputs,
         u_no: &[f64],
         sampling_interval: f64,
         workspace: &mut Workspace,
         u: &mut [f64],
     ) -> Result<(), Error> {
-        let rule = Rule { sampling_interval };
-        active_set_step(&rule, true, outputs, u_no, sampling_interval, workspace, u)
+        let rounds = ActiveSetRounds::UntilSettled;
+        run_active_set(
+            &*self,
+            rounds,
+            outputs,
+            u_no,
+            sampling_interval,
+            workspace,
+            u,
+        )
     }
 }

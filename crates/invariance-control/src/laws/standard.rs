@@ -5,7 +5,7 @@
 //! In discrete time this law chatters at the boundary: the switch to corrective
 //! control happens only at the sample after the invariant set was left.
 
-use super::{active_set_step, Case, CorrectiveLaw, TargetRule, Workspace};
+use super::{run_active_set, ActiveSetRounds, Case, CorrectiveLaw, TargetRule, Workspace};
 use crate::error::Error;
 use crate::invariance_function::invariance_function;
 use crate::outputs::ConstraintOutputs;
@@ -23,7 +23,13 @@ impl StandardLaw {
 }
 
 impl TargetRule for StandardLaw {
-    fn target(&self, outputs: &ConstraintOutputs, i: usize, z: f64) -> Option<(Case, f64)> {
+    fn target(
+        &self,
+        outputs: &ConstraintOutputs,
+        i: usize,
+        z: f64,
+        _sampling_interval: f64,
+    ) -> Option<(Case, f64)> {
         let gamma = outputs.gamma(i);
         (invariance_function(outputs.xi(i), gamma) >= 0.0 && z > gamma)
             .then_some((Case::Boundary, gamma))
@@ -36,13 +42,22 @@ impl CorrectiveLaw for StandardLaw {
     }
 
     fn correct(
-        &self,
+        &mut self,
         outputs: &ConstraintOutputs,
         u_no: &[f64],
         sampling_interval: f64,
         workspace: &mut Workspace,
         u: &mut [f64],
     ) -> Result<(), Error> {
-        active_set_step(self, false, outputs, u_no, sampling_interval, workspace, u)
+        let rounds = ActiveSetRounds::Single;
+        run_active_set(
+            &*self,
+            rounds,
+            outputs,
+            u_no,
+            sampling_interval,
+            workspace,
+            u,
+        )
     }
 }

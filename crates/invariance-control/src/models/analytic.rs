@@ -2,7 +2,7 @@
 //! by hand: the fastest path.
 
 use crate::error::Error;
-use crate::outputs::{check_vector, ConstraintModel, ConstraintOutputs};
+use crate::outputs::{check_gamma, check_vector, ConstraintModel, ConstraintOutputs};
 use crate::polynomial::MAX_RELATIVE_DEGREE;
 
 /// `f(x, xi, a) -> b`: writes `xi = (y, ..., y^(r-1))` and `a^T = L_G L_f^(r-1) h`
@@ -69,9 +69,7 @@ impl AnalyticConstraints {
                 max: MAX_RELATIVE_DEGREE,
             });
         }
-        if !(gamma < 0.0 && gamma.is_finite()) {
-            return Err(Error::InvalidGamma { constraint, gamma });
-        }
+        check_gamma(constraint, gamma)?;
         self.relative_degrees.push(relative_degree);
         self.gammas.push(gamma);
         self.functions.push(Box::new(output));

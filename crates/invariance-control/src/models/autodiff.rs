@@ -12,7 +12,7 @@
 
 use super::DEFAULT_RELATIVE_DEGREE_TOLERANCE;
 use crate::error::Error;
-use crate::outputs::{check_vector, ConstraintModel, ConstraintOutputs};
+use crate::outputs::{check_gamma, check_vector, ConstraintModel, ConstraintOutputs};
 use num_dual::{Dual, DualNum};
 use std::marker::PhantomData;
 
@@ -23,6 +23,49 @@ pub const MAX_AD_STATE_DIM: usize = 32;
 pub const MAX_AD_ORDER: usize = 4;
 
 /// A real number or a (nested) dual number: what the user's functions compute with.
+///
+/// It has the arithmetic of [`num_dual::DualNum`] (re-exported as
+/// [`crate::num_dual`]): `+ - * /` between two `Scalar`s and with an `f64` on the
+/// right (`x * 2.0`, `x - 0.2`), negation, and the elementary functions as methods
+/// (`x.sin()`, `x.sqrt()`, `x.powi(3)`, `x.exp()`, ...). An `f64` on the left does
+/// not compile (`2.0 * x`, `0.2 - x`): write `x * 2.0` and `-x + 0.2`, or lift the
+/// constant with `D::from(0.2)`.
+///
+/// ```
+/// use invariance_control::{
+///     AutoDiffConstraints, ConstraintFunctions, ConstraintModel, MechanicalSystem,
+///     RelativeDegreeSearch, Scalar,
+/// };
+/// use nalgebra::DMatrix;
+///
+/// // Stay inside the disc (q1 - 0.6)^2 + (q2 - 0.3)^2 <= 0.15^2 with M q'' = u.
+/// struct Disc;
+/// impl ConstraintFunctions for Disc {
+///     fn count(&self) -> usize {
+///         1
+///     }
+///     fn constraint<D: Scalar>(&self, _i: usize, x: &[D]) -> D {
+///         let dx = x[0] - 0.6;
+///         let dy = x[1] - 0.3;
+///         dx * dx + dy * dy - D::from(0.15 * 0.15)
+///     }
+/// }
+///
+/// let plant = MechanicalSystem::new(&DMatrix::from_diagonal_element(2, 2, 15.0))?;
+/// // The probe state must not be the centre, where the gradient of h vanishes.
+/// let probe = [0.7, 0.3, 0.0, 0.0];
+/// let model = AutoDiffConstraints::new(plant, Disc, &[-18.0], &probe,
+///     RelativeDegreeSearch::default())?;
+/// assert_eq!(model.relative_degrees(), &[2]);
+/// let mut outputs = model.outputs()?;
+/// model.evaluate(&[0.7, 0.3, 1.0, 0.0], &mut outputs)?;
+/// // y = 0.1^2 - 0.0225, y' = 2 (0.1)(1.0), a = 2 (0.1, 0) / 15, b = 2 |q'|^2.
+/// assert!((outputs.xi(0)[0] - (0.01 - 0.0225)).abs() < 1e-15);
+/// assert!((outputs.xi(0)[1] - 0.2).abs() < 1e-15);
+/// assert!((outputs.a(0)[0] - 0.2 / 15.0).abs() < 1e-15);
+/// assert!((outputs.b(0) - 2.0).abs() < 1e-15);
+/// # Ok::<(), invariance_control::Error>(())
+/// ```
 pub trait Scalar: DualNum<Primitive = f64> + Copy {}
 impl<T: DualNum<Primitive = f64> + Copy> Scalar for T {}
 
@@ -125,6 +168,9 @@ pub struct RelativeDegreeSearch {
 }
 
 impl Default for RelativeDegreeSearch {
+    /// `tolerance` = [`DEFAULT_RELATIVE_DEGREE_TOLERANCE`] (`1e-10`: a row
+    /// `a = L_G L_f^(r-1) h` whose largest entry is at most `1e-10` at the probe
+    /// state counts as zero) and `max_order` = [`MAX_AD_ORDER`] (4).
     fn default() -> Self {
         Self {
             tolerance: DEFAULT_RELATIVE_DEGREE_TOLERANCE,
@@ -133,8 +179,9 @@ impl Default for RelativeDegreeSearch {
     }
 }
 
-/// Constraints whose outputs come from automatic differentiation.
-#[derive(Debug)]
+/// Constraints whose outputs come from automatic differentiation. `Clone` when the
+/// plant and the constraint functions are.
+#[derive(Clone, Debug)]
 pub struct AutoDiffConstraints<S, H> {
     system: S,
     functions: H,
@@ -198,9 +245,7 @@ impl<S: ControlAffineSystem, H: ConstraintFunctions> AutoDiffConstraints<S, H> {
         }
         check_vector("probe state", probe_state, n)?;
         for (constraint, &gamma) in gammas.iter().enumerate() {
-            if !(gamma < 0.0 && gamma.is_finite()) {
-                return Err(Error::InvalidGamma { constraint, gamma });
-            }
+            check_gamma(constraint, gamma)?;
         }
         let mut relative_degrees = Vec::with_capacity(gammas.len());
         for i in 0..functions.count() {

@@ -11,12 +11,10 @@
 //! `h = n^T q + c`, for which `r = 2`, `a = M^-1 n` and `b = 0`.
 
 use super::DEFAULT_RELATIVE_DEGREE_TOLERANCE;
-use crate::corrective::{quiet_settings, sparse_rows};
 use crate::error::Error;
-use crate::outputs::{check_vector, ConstraintModel, ConstraintOutputs};
+use crate::outputs::{check_gamma, check_vector, ConstraintModel, ConstraintOutputs};
 use crate::polynomial::MAX_RELATIVE_DEGREE;
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT};
+use crate::qp::halfspaces_are_disjoint;
 use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut};
 
 /// One linear constraint `c^T x + d <= 0` with its controller parameter.
@@ -148,12 +146,7 @@ impl LinearConstraints {
                     value: constraint.offset,
                 });
             }
-            if !(constraint.gamma < 0.0 && constraint.gamma.is_finite()) {
-                return Err(Error::InvalidGamma {
-                    constraint: i,
-                    gamma: constraint.gamma,
-                });
-            }
+            check_gamma(i, constraint.gamma)?;
             let mut row = DVector::from_column_slice(&constraint.normal);
             let mut rows = vec![row.clone()];
             let mut found = None;
@@ -317,25 +310,12 @@ pub(crate) fn inverse_mass(mass: &DMatrix<f64>) -> Result<DMatrix<f64>, Error> {
     }
 }
 
-/// Whether no `x` satisfies `c_i^T x + d_i <= 0` for all constraints: a feasibility LP
-/// (zero objective) solved with Clarabel; primal infeasibility is the certificate.
+/// Whether no `x` satisfies `c_i^T x + d_i <= 0` for all constraints (Assumption 2
+/// fails), decided by a feasibility LP.
 fn admissible_set_is_empty(dim: usize, planes: &[LinearConstraint]) -> bool {
-    let rows = planes.len();
-    let a = sparse_rows(rows, dim, |row, j| planes[row].normal[j]);
-    let b: Vec<f64> = planes.iter().map(|p| -p.offset).collect();
-    let p = CscMatrix::zeros((dim, dim));
-    let q = vec![0.0; dim];
-    let cones: [SupportedConeT<f64>; 1] = [NonnegativeConeT(rows)];
-    match DefaultSolver::new(&p, &q, &a, &b, &cones, quiet_settings()) {
-        Ok(mut solver) => {
-            solver.solve();
-            matches!(
-                solver.solution.status,
-                SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible
-            )
-        }
-        Err(_) => false,
-    }
+    let normals: Vec<&[f64]> = planes.iter().map(|p| p.normal.as_slice()).collect();
+    let offsets: Vec<f64> = planes.iter().map(|p| p.offset).collect();
+    halfspaces_are_disjoint(dim, &normals, &offsets)
 }
 
 #[cfg(test)]

@@ -1,0 +1,107 @@
+//! The exponential (high-order) barrier condition on the pseudo input, shared by
+//! the CBF-QP baseline ([`crate::CbfQpLaw`]) and any law that shapes the approach
+//! to a boundary like a barrier.
+//!
+//! For constraint `i` of relative degree `r` with output state
+//! `xi = (y, y', ..., y^(r-1))` define `psi_0 = y`, `psi_(j+1) = psi_j' + lambda psi_j`.
+//! With the same pole `-lambda` at every level
+//!
+//! ```text
+//! psi_r = (d/dt + lambda)^r y = y^(r) + sum_{j<r} k_j y^(j),
+//! (s + lambda)^r = s^r + k_(r-1) s^(r-1) + ... + k_0,   k_j = C(r, j) lambda^(r-j),
+//! ```
+//!
+//! and `psi_r <= 0` bounds the pseudo input `z = a^T u + b` by
+//! `z <= -sum_{j<r} k_j xi[j] =: beta(xi)`. In continuous time, started with every
+//! `psi_j <= 0`, the comparison lemma applied down the chain keeps `y <= 0` for
+//! ever (Nguyen and Sreenath, ACC 2016; Xiao and Belta, CDC 2019, with linear
+//! class-K functions), written in this crate's sign convention (`h <= 0` holds).
+
+use crate::error::Error;
+use crate::polynomial::MAX_RELATIVE_DEGREE;
+
+/// Default pole `lambda = 20 rad/s`: a time constant of 50 ms, 50 samples at the
+/// paper's `T_A = 1 ms`, and three times the natural frequency
+/// `sqrt(600 / 15) = 6.3 rad/s` of the paper's impedance loop (SPEC 8), so the
+/// barrier is faster than the nominal motion but far from the sampling rate.
+pub const DEFAULT_POLE: f64 = 20.0;
+
+/// Writes into `gains` (length `r`, the relative degree) the coefficients `k_j` of
+/// `(s + lambda)^r = s^r + k_(r-1) s^(r-1) + ... + k_0`, that is
+/// `k_j = C(r, j) lambda^(r-j)`.
+pub fn barrier_gains(lambda: f64, gains: &mut [f64]) {
+    let r = gains.len();
+    // Walk j downwards from r - 1: C(r, j) = C(r, j + 1) (j + 1) / (r - j), and
+    // one more power of lambda per step.
+    let mut binomial = 1.0;
+    let mut power = 1.0;
+    for j in (0..r).rev() {
+        binomial = binomial * (j + 1) as f64 / (r - j) as f64;
+        power *= lambda;
+        gains[j] = binomial * power;
+    }
+}
+
+/// The bound `beta = -sum_{j<r} k_j xi[j]` on the pseudo input that the
+/// exponential barrier condition imposes, for output state `xi` (length `r`) and
+/// pole `-lambda`.
+pub fn barrier_bound(xi: &[f64], lambda: f64) -> f64 {
+    let r = xi.len().min(MAX_RELATIVE_DEGREE);
+    let mut gains = [0.0; MAX_RELATIVE_DEGREE];
+    barrier_gains(lambda, &mut gains[..r]);
+    -gains[..r].iter().zip(xi).map(|(k, y)| k * y).sum::<f64>()
+}
+
+/// Checks a pole location: `lambda > 0` and finite (the pole is at `-lambda`).
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming `name`.
+pub(crate) fn check_pole(name: &'static str, lambda: f64) -> Result<(), Error> {
+    if lambda > 0.0 && lambda.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter {
+            name,
+            value: lambda,
+            reason: "the pole location must be finite and > 0 (pole at -lambda)",
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gains_are_the_binomial_coefficients_of_the_repeated_pole() {
+        let mut k = [0.0; 3];
+        barrier_gains(2.0, &mut k);
+        // (s + 2)^3 = s^3 + 6 s^2 + 12 s + 8
+        assert_eq!(k, [8.0, 12.0, 6.0]);
+        let mut k = [0.0; 1];
+        barrier_gains(5.0, &mut k);
+        assert_eq!(k, [5.0]);
+        let mut k = [0.0; 2];
+        barrier_gains(3.0, &mut k);
+        // (s + 3)^2 = s^2 + 6 s + 9
+        assert_eq!(k, [9.0, 6.0]);
+    }
+
+    #[test]
+    fn bound_of_a_second_order_output() {
+        // y = -0.1, y' = 0.5, lambda = 10: beta = -(100 (-0.1) + 20 (0.5)) = 0.
+        assert!((barrier_bound(&[-0.1, 0.5], 10.0)).abs() < 1e-14);
+        assert!((barrier_bound(&[-0.1, 0.0], 10.0) - 10.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn poles_are_checked() {
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert!(matches!(
+                check_pole("lambda", bad),
+                Err(Error::InvalidParameter { name: "lambda", .. })
+            ));
+        }
+        assert!(check_pole("lambda", 1e-3).is_ok());
+    }
+}

@@ -1,0 +1,97 @@
+//! The active-set construction that the invariance laws share: SPEC 4.1, the
+//! iteration (28), which the single-pass laws (SPEC 3 and 5) run for one round only.
+//!
+//! A law describes only how it assigns a target to one constraint, as a
+//! [`TargetRule`]; [`run_active_set`] does the rest through the law's
+//! [`Workspace`]. Both are public so that a user can write a law of their own
+//! (see `tests/user_law.rs`).
+
+use super::{Case, Workspace};
+use crate::error::Error;
+use crate::outputs::ConstraintOutputs;
+
+/// How a law assigns a target to one constraint given its candidate pseudo input.
+pub trait TargetRule {
+    /// `Some((case, z_c))` if constraint `i` needs a correction at candidate pseudo
+    /// input `z`, with sampling interval `sampling_interval`; `None` otherwise.
+    ///
+    /// For the iteration (28) to settle, the test must be monotone in `z`: a
+    /// constraint that needs no correction at some `z` needs none at any smaller
+    /// one (true of (13), (26) and SPEC 5).
+    fn target(
+        &self,
+        outputs: &ConstraintOutputs,
+        i: usize,
+        z: f64,
+        sampling_interval: f64,
+    ) -> Option<(Case, f64)>;
+}
+
+/// How many rounds of the active-set construction a law runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ActiveSetRounds {
+    /// One round on the nominal pseudo inputs `z_no` (13)(18): standard invariance
+    /// control and the Euler look-ahead.
+    Single,
+    /// The iteration (28): re-check every inactive constraint under the corrected
+    /// command until none is added (at most `l` rounds).
+    UntilSettled,
+}
+
+/// One sample of a law given by its [`TargetRule`]: validates the inputs, builds
+/// the active set `K` (SPEC 4.1), computes the command by corrective control (17)
+/// (or the QP fallback) into `u` and fills the workspace's report.
+///
+/// # Errors
+/// As [`super::CorrectiveLaw::correct`].
+pub fn run_active_set(
+    rule: &impl TargetRule,
+    rounds: ActiveSetRounds,
+    outputs: &ConstraintOutputs,
+    u_no: &[f64],
+    sampling_interval: f64,
+    workspace: &mut Workspace,
+    u: &mut [f64],
+) -> Result<(), Error> {
+    workspace.begin(outputs, u_no, sampling_interval, u)?;
+    let mut first_round = true;
+    loop {
+        let before = workspace.report.active.len();
+        for i in 0..outputs.len() {
+            let report = &mut workspace.report;
+            if report.is_active[i] || report.is_unenforced[i] {
+                continue;
+            }
+            let z = if first_round {
+                report.nominal[i]
+            } else {
+                outputs.pseudo_input(i, u)
+            };
+            // Every test of (26) (and of (13), SPEC 5) is monotone in z: a constraint
+            // found inactive at a larger pseudo input in an earlier round stays
+            // inactive, so only those whose pseudo input grew are checked again.
+            let settled = !first_round && z <= report.targets[i];
+            report.targets[i] = z;
+            if settled {
+                continue;
+            }
+            if let Some((case, target)) = rule.target(outputs, i, z, sampling_interval) {
+                workspace.activate(outputs, i, case, target, z, u_no);
+            }
+        }
+        if workspace.report.active.len() == before {
+            // This round saw every inactive constraint under the final command and
+            // left its pseudo input in `targets`.
+            workspace.targets_current = true;
+            break;
+        }
+        workspace.report.rounds += 1;
+        workspace.correct_active(outputs, u_no, u)?;
+        if rounds == ActiveSetRounds::Single {
+            break;
+        }
+        first_round = false;
+    }
+    workspace.finish(outputs, u);
+    Ok(())
+}

@@ -1,0 +1,152 @@
+//! What a law did at one sample: the case of every constraint, the active set, the
+//! targets, the nominal pseudo inputs and how the command was computed.
+
+use crate::corrective::CommandSource;
+
+/// Which branch of a law a constraint fell in at this sample.
+///
+/// `Case1` .. `Case3b` are the cases of (26) (SPEC 4); `Boundary` is the activation
+/// of standard invariance control (13)(18); `LookAhead` the Euler look-ahead of
+/// SPEC 5; `Barrier` a binding condition of the CBF-QP baseline.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Hash)]
+pub enum Case {
+    /// No correction: the pseudo input passes through.
+    #[default]
+    None,
+    /// `Phi_k(gamma) > 0`: outside the invariant set.
+    Case1,
+    /// Leaves the invariant set within one step; `Phi_k(0) <= 0`.
+    Case2a,
+    /// Leaves the invariant set within one step; `Phi_k(0) > 0`.
+    Case2b,
+    /// Crosses zero between the samples; `Phi_k(0) <= 0`.
+    Case3a,
+    /// Crosses zero between the samples; `Phi_k(0) > 0`.
+    Case3b,
+    /// Standard law: `Phi_k(gamma) >= 0` and `z > gamma`.
+    Boundary,
+    /// Euler look-ahead law: current or predicted invariance function non-negative.
+    LookAhead,
+    /// CBF-QP baseline: the barrier condition binds at the QP solution.
+    Barrier,
+}
+
+impl Case {
+    /// Short label: `none`, `1`, `2a`, `2b`, `3a`, `3b`, `boundary`, `lookahead`,
+    /// `barrier`.
+    pub fn label(self) -> &'static str {
+        match self {
+            Case::None => "none",
+            Case::Case1 => "1",
+            Case::Case2a => "2a",
+            Case::Case2b => "2b",
+            Case::Case3a => "3a",
+            Case::Case3b => "3b",
+            Case::Boundary => "boundary",
+            Case::LookAhead => "lookahead",
+            Case::Barrier => "barrier",
+        }
+    }
+
+    /// True for every case that requires a correction.
+    pub fn is_corrective(self) -> bool {
+        self != Case::None
+    }
+}
+
+/// What a law did at one sample, for logging. Filled through the
+/// [`Workspace`](super::Workspace) of the law, which keeps it consistent.
+#[derive(Clone, Debug, Default)]
+pub struct Report {
+    pub(super) cases: Vec<Case>,
+    pub(super) targets: Vec<f64>,
+    pub(super) nominal: Vec<f64>,
+    pub(super) active: Vec<usize>,
+    pub(super) is_active: Vec<bool>,
+    pub(super) unenforced: Vec<usize>,
+    pub(super) is_unenforced: Vec<bool>,
+    pub(super) source: CommandSource,
+    pub(super) rounds: usize,
+}
+
+impl Report {
+    pub(super) fn new(constraints: usize) -> Self {
+        Self {
+            cases: vec![Case::None; constraints],
+            targets: vec![0.0; constraints],
+            nominal: vec![0.0; constraints],
+            active: Vec::with_capacity(constraints),
+            is_active: vec![false; constraints],
+            unenforced: Vec::with_capacity(constraints),
+            is_unenforced: vec![false; constraints],
+            source: CommandSource::PassThrough,
+            rounds: 0,
+        }
+    }
+
+    pub(super) fn clear(&mut self) {
+        self.cases.fill(Case::None);
+        self.targets.fill(0.0);
+        self.active.clear();
+        self.is_active.fill(false);
+        self.unenforced.clear();
+        self.is_unenforced.fill(false);
+        self.source = CommandSource::PassThrough;
+        self.rounds = 0;
+    }
+
+    /// The case of every constraint.
+    pub fn cases(&self) -> &[Case] {
+        &self.cases
+    }
+
+    /// The target pseudo input `z_c,i` of every constraint: the corrective value
+    /// for active and unenforced constraints, the pseudo input under the final
+    /// command otherwise ("no correction" gives `z_c = z`).
+    pub fn targets(&self) -> &[f64] {
+        &self.targets
+    }
+
+    /// The nominal pseudo inputs `z_no,i = a_i^T u_no + b_i` (8) of this sample.
+    pub fn nominal_pseudo_inputs(&self) -> &[f64] {
+        &self.nominal
+    }
+
+    /// The active set `K`, in the order constraints were added.
+    pub fn active(&self) -> &[usize] {
+        &self.active
+    }
+
+    /// Whether constraint `i` is in `K`; false for an index out of range.
+    pub fn is_active(&self, i: usize) -> bool {
+        self.is_active.get(i).copied().unwrap_or(false)
+    }
+
+    /// Constraints that needed a correction this sample but could not be given
+    /// one: the correction their row asks for exceeds
+    /// [`MAX_CORRECTION_RATIO`](crate::MAX_CORRECTION_RATIO) times the size of the
+    /// nominal command (a row that is zero or nearly so: Assumption 5 fails for
+    /// that constraint at this state, e.g. at a kinematic singularity). They are
+    /// left out of `K`, keep their case and their wanted target, and the guarantee
+    /// of the law does not hold for them at this sample.
+    pub fn unenforced(&self) -> &[usize] {
+        &self.unenforced
+    }
+
+    /// True when every constraint that needed a correction got it from corrective
+    /// control (17) or the QP (16): nothing is unenforced and the least-squares
+    /// last resort was not used.
+    pub fn guarantee_holds(&self) -> bool {
+        self.unenforced.is_empty() && self.source != CommandSource::LeastSquares
+    }
+
+    /// How the command was computed, and whether the fallback was used.
+    pub fn command_source(&self) -> CommandSource {
+        self.source
+    }
+
+    /// Rounds of the active-set iteration (28) that added constraints.
+    pub fn rounds(&self) -> usize {
+        self.rounds
+    }
+}
