@@ -65,9 +65,11 @@ pub mod models;
 pub mod outputs;
 mod polynomial;
 
-/// The README's example, compiled and run as a doc test.
+/// The crate README's example, compiled and run as a doc test. It is the crate's own
+/// file, so the test also runs from the published package; the workspace README
+/// carries the same example, kept identical by `.ci/check-readme-example`.
 #[cfg(doctest)]
-#[doc = include_str!("../../../README.md")]
+#[doc = include_str!("../README.md")]
 pub struct ReadmeExample;
 
 pub use corrective::{Solution, RANK_TOLERANCE};
