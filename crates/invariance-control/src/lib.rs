@@ -86,9 +86,11 @@ mod qp;
 /// The automatic-differentiation crate whose dual numbers implement [`Scalar`].
 pub use num_dual;
 
-/// The README's example, compiled and run as a doc test.
+/// The crate README's example, compiled and run as a doc test. It is the crate's own
+/// file, so the test also runs from the published package; the workspace README
+/// carries the same example, kept identical by `.ci/check-readme-example`.
 #[cfg(doctest)]
-#[doc = include_str!("../../../README.md")]
+#[doc = include_str!("../README.md")]
 pub struct ReadmeExample;
 
 pub use barrier::{barrier_bound, barrier_gains, DEFAULT_POLE};
