@@ -242,7 +242,8 @@ impl ConstraintOutputs {
 /// rounding-size velocity (`y'^2 / (2 gamma)` at `r = 2`), case 1 then brakes with
 /// practically nothing, and a law can drift through a boundary: measured on the
 /// paper's example (`paper-fig3`, variant `h3`), `gamma = -1e-300` crossed by
-/// 1.2 cm, while every `gamma` from `-1e-12` to `-1e8` kept zero violation.
+/// 1.2 cm, while the novel law kept zero violation in every variant at `gamma` =
+/// `-1e-12`, `-1e-6`, `-18` and `-1e8`.
 pub const MIN_GAMMA_MAGNITUDE: f64 = 1e-12;
 
 /// Checks a controller parameter: finite and `gamma <= -MIN_GAMMA_MAGNITUDE`. The
