@@ -13,7 +13,7 @@
 //! machine without system fonts.
 
 use crate::ReportError;
-use invariance_sim::{Constraint, Trace};
+use invariance_sim::{Constraint, Outline, Trace};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
@@ -77,19 +77,24 @@ fn register_font() {
     });
 }
 
-/// Colour of a law's curves; unknown laws cycle through a palette.
-fn law_colour(law: &str, index: usize) -> RGBColor {
-    match law {
+/// The colour of each law kind of scenario files ([`LawSpec::KINDS`]).
+fn known_law_colour(law: &str) -> Option<RGBColor> {
+    Some(match law {
         "nominal" => RGBColor(150, 150, 150),
         "standard" => RGBColor(214, 39, 40),
         "euler" => RGBColor(255, 127, 14),
         "novel" => RGBColor(31, 119, 180),
         "cbf_qp" => RGBColor(148, 103, 189),
-        _ => {
-            let (r, g, b) = Palette99::pick(index).to_rgba().rgb();
-            RGBColor(r, g, b)
-        }
-    }
+        _ => return None,
+    })
+}
+
+/// Colour of a law's curves; unknown laws cycle through a palette.
+fn law_colour(law: &str, index: usize) -> RGBColor {
+    known_law_colour(law).unwrap_or_else(|| {
+        let (r, g, b) = Palette99::pick(index).to_rgba().rgb();
+        RGBColor(r, g, b)
+    })
 }
 
 /// A rectangle of the `x1`-`x2` plane.
@@ -149,13 +154,9 @@ fn dist(a: (f64, f64), b: (f64, f64)) -> f64 {
 fn plane_lines(constraints: &[Constraint]) -> Vec<(f64, f64, f64)> {
     constraints
         .iter()
-        .filter_map(|c| match c {
-            Constraint::Plane(p)
-                if p.normal.len() >= 2 && p.normal.iter().skip(2).all(|&v| v == 0.0) =>
-            {
-                Some((p.normal[0], p.normal[1], p.offset))
-            }
-            _ => None,
+        .filter_map(|c| match c.outline()? {
+            Outline::Line { a, b, c } => Some((a, b, c)),
+            Outline::Circle { .. } => None,
         })
         .collect()
 }
@@ -165,14 +166,9 @@ fn plane_lines(constraints: &[Constraint]) -> Vec<(f64, f64, f64)> {
 fn boundary_circles(constraints: &[Constraint]) -> Vec<(f64, f64, f64)> {
     constraints
         .iter()
-        .filter_map(|c| match c {
-            Constraint::Ball { centre, radius, .. }
-            | Constraint::Obstacle { centre, radius, .. }
-                if centre.len() >= 2 =>
-            {
-                Some((centre[0], centre[1], *radius))
-            }
-            _ => None,
+        .filter_map(|c| match c.outline()? {
+            Outline::Circle { centre, radius } => Some((centre.0, centre.1, radius)),
+            Outline::Line { .. } => None,
         })
         .collect()
 }
@@ -712,6 +708,18 @@ mod tests {
             lines.push(tilted);
             let (x, y) = upper_right_corner(&lines).unwrap();
             assert!((x - 0.7).abs() < 1e-12 && (y - expected_y).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn every_law_kind_has_its_own_colour() {
+        use invariance_sim::LawSpec;
+        let mut colours = Vec::new();
+        for kind in LawSpec::KINDS {
+            let colour = known_law_colour(kind);
+            assert!(colour.is_some(), "law `{kind}` has no colour in law_colour");
+            assert!(!colours.contains(&colour), "law `{kind}` shares a colour");
+            colours.push(colour);
         }
     }
 

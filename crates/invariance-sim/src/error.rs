@@ -82,4 +82,21 @@ pub enum ScenarioError {
         /// Why (in the message, so not also a `source`).
         error: SimError,
     },
+    /// A dry run of the first samples (`Scenario::dry_run`) failed: what the run
+    /// would reject at its start.
+    #[error(
+        "{file}: variant `{variant}`, law `{law}`: the first {samples} samples do not run: {error}"
+    )]
+    DryRun {
+        /// The file.
+        file: PathBuf,
+        /// The variant.
+        variant: String,
+        /// The law.
+        law: String,
+        /// Samples of the dry run.
+        samples: usize,
+        /// Why (in the message, so not also a `source`; boxed to keep the error small).
+        error: Box<SimError>,
+    },
 }

@@ -60,5 +60,5 @@ pub mod simulation;
 pub use error::{ScenarioError, SimError};
 pub use metrics::Metrics;
 pub use monitor::{ConstraintMonitor, ModelMonitor, PlaneMonitor};
-pub use scenario::{Constraint, LawSpec, Scenario, Variant};
+pub use scenario::{Constraint, LawSpec, Outline, Scenario, Variant};
 pub use simulation::{Controller, Simulation, Trace};

@@ -20,6 +20,28 @@ pub const MIN_INTER_SAMPLE_POINTS: usize = 10;
 /// Most inter-sample points per interval: a bound that keeps the buffers small.
 pub const MAX_INTER_SAMPLE_POINTS: usize = 1000;
 
+/// The one check of the number of inter-sample points, for the simulation and the
+/// scenario files.
+///
+/// # Errors
+/// [`SimError::InvalidParameter`] outside
+/// [`MIN_INTER_SAMPLE_POINTS`]`..=`[`MAX_INTER_SAMPLE_POINTS`].
+pub fn check_inter_sample_points(points: usize) -> Result<(), SimError> {
+    // The reasons spell the bounds out (a `&'static str`); a test ties them.
+    let reason = if points < MIN_INTER_SAMPLE_POINTS {
+        "must be at least 10 (SPEC 7)"
+    } else if points > MAX_INTER_SAMPLE_POINTS {
+        "must be at most 1000"
+    } else {
+        return Ok(());
+    };
+    Err(SimError::InvalidParameter {
+        name: "inter-sample points",
+        value: points as f64,
+        reason,
+    })
+}
+
 /// Most samples per run: the trace holds about 200 bytes per sample of the paper's
 /// plant, so this bound keeps a run below about 2 GB.
 pub const MAX_SAMPLES: usize = 10_000_000;
@@ -32,8 +54,8 @@ pub type DynFilter = InvarianceFilter<Box<dyn ConstraintModel>, Box<dyn Correcti
 
 /// What sits between the nominal controller and the plant.
 pub enum Controller {
-    /// No filter: `u = u_no` (the law `nominal`).
-    Nominal,
+    /// No filter: `u = u_no` (the law `nominal` of scenario files).
+    Unfiltered,
     /// An invariance filter.
     Filter(Box<DynFilter>),
 }
@@ -41,7 +63,7 @@ pub enum Controller {
 impl std::fmt::Debug for Controller {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Controller::Nominal => f.write_str("Controller::Nominal"),
+            Controller::Unfiltered => f.write_str("Controller::Unfiltered"),
             Controller::Filter(filter) => write!(f, "Controller::Filter({})", filter.law().name()),
         }
     }
@@ -172,20 +194,7 @@ impl Simulation {
                 });
             }
         }
-        if self.inter_sample_points < MIN_INTER_SAMPLE_POINTS {
-            return Err(SimError::InvalidParameter {
-                name: "inter-sample points",
-                value: self.inter_sample_points as f64,
-                reason: "must be at least 10 (SPEC 7)",
-            });
-        }
-        if self.inter_sample_points > MAX_INTER_SAMPLE_POINTS {
-            return Err(SimError::InvalidParameter {
-                name: "inter-sample points",
-                value: self.inter_sample_points as f64,
-                reason: "must be at most 1000",
-            });
-        }
+        check_inter_sample_points(self.inter_sample_points)?;
         let samples = self.end_time / self.sampling_interval;
         if samples > MAX_SAMPLES as f64 {
             return Err(SimError::InvalidParameter {
@@ -291,7 +300,7 @@ impl Simulation {
             self.nominal.command(t, &x, &position, &velocity, &mut u_no);
             let start = Instant::now();
             match controller {
-                Controller::Nominal => u.copy_from_slice(&u_no),
+                Controller::Unfiltered => u.copy_from_slice(&u_no),
                 Controller::Filter(filter) => {
                     u.copy_from_slice(filter.step(&x, &u_no, t_a)?);
                 }
@@ -300,7 +309,7 @@ impl Simulation {
             trace.u_no.extend_from_slice(&u_no);
             trace.u.extend_from_slice(&u);
             match controller {
-                Controller::Nominal => {
+                Controller::Unfiltered => {
                     trace.active.extend((0..l).map(|_| false));
                     trace.cases.extend((0..l).map(|_| Case::None));
                     trace.solution.push(Solution::Nominal);
@@ -363,7 +372,7 @@ mod tests {
         let wall = LinearConstraint::new(vec![1.0], 0.0, -1.0);
         let mut monitor = PlaneMonitor::new(1, &[wall]).unwrap();
         simulation
-            .run(&mut Controller::Nominal, &mut monitor, &mut |_| {})
+            .run(&mut Controller::Unfiltered, &mut monitor, &mut |_| {})
             .unwrap()
     }
 
@@ -382,6 +391,24 @@ mod tests {
     }
 
     #[test]
+    fn the_reasons_of_the_inter_sample_check_name_its_bounds() {
+        for (points, bound) in [
+            (MIN_INTER_SAMPLE_POINTS - 1, MIN_INTER_SAMPLE_POINTS),
+            (MAX_INTER_SAMPLE_POINTS + 1, MAX_INTER_SAMPLE_POINTS),
+        ] {
+            match check_inter_sample_points(points) {
+                Err(SimError::InvalidParameter { reason, .. }) => {
+                    assert!(reason.contains(&bound.to_string()), "{reason}")
+                }
+                other => panic!("{other:?}"),
+            }
+        }
+        for points in [MIN_INTER_SAMPLE_POINTS, MAX_INTER_SAMPLE_POINTS] {
+            assert!(check_inter_sample_points(points).is_ok());
+        }
+    }
+
+    #[test]
     fn fewer_than_ten_inter_sample_points_are_rejected() {
         let simulation = Simulation {
             plant: Box::new(CartesianRobot::diagonal(&[1.0]).unwrap()),
@@ -394,7 +421,7 @@ mod tests {
         };
         let wall = LinearConstraint::new(vec![1.0], 0.0, -1.0);
         let mut monitor = PlaneMonitor::new(1, &[wall]).unwrap();
-        let result = simulation.run(&mut Controller::Nominal, &mut monitor, &mut |_| {});
+        let result = simulation.run(&mut Controller::Unfiltered, &mut monitor, &mut |_| {});
         assert!(matches!(
             result,
             Err(SimError::InvalidParameter {
@@ -422,7 +449,9 @@ mod tests {
         let mut monitor = PlaneMonitor::new(2, &[wall]).unwrap();
         let mut done = 0;
         let trace = simulation
-            .run(&mut Controller::Nominal, &mut monitor, &mut |n| done += n)
+            .run(&mut Controller::Unfiltered, &mut monitor, &mut |n| {
+                done += n
+            })
             .unwrap();
         assert_eq!(done, 2500);
         let m = trace.metrics();

@@ -201,3 +201,143 @@ fn the_shipped_scenarios_are_valid() {
     }
     assert!(count >= 1);
 }
+
+#[test]
+fn a_denormal_mass_is_named_as_the_mass() {
+    let text = VALID.replace("mass = [15.0, 15.0]", "mass = [15.0, 1e-320]");
+    let e = error_of(&text);
+    assert_mentions(
+        &e,
+        &["broken.toml", "`plant.mass`", "1e-320", "finite inverse"],
+    );
+    let damped = VALID.replace(
+        "kind = \"cartesian_robot\"\nmass = [15.0, 15.0]",
+        "kind = \"damped_robot\"\nmass = [1e-320, 15.0]\nviscous = [1.0, 1.0]\ncubic = [0.0, 0.0]\nsubsteps = 1",
+    );
+    assert_mentions(&error_of(&damped), &["`plant.mass`", "1e-320"]);
+}
+
+#[test]
+fn a_denormal_sampling_interval_gives_a_short_message_naming_the_field() {
+    for t_a in ["1e-320", "1e-310"] {
+        let text = VALID.replace(
+            "sampling_interval = 0.001",
+            &format!("sampling_interval = {t_a}"),
+        );
+        let e = error_of(&text);
+        assert_mentions(&e, &["`sampling_interval`", t_a]);
+        assert!(e.len() < 200, "{} characters: {e}", e.len());
+    }
+    // A whole number of tiny intervals that is too many samples: no long number either.
+    let text = VALID
+        .replace("sampling_interval = 0.001", "sampling_interval = 1e-300")
+        .replace("end_time = 0.2", "end_time = 1e-290");
+    let e = error_of(&text);
+    assert_mentions(&e, &["`end_time`", "at most 10000000"]);
+    assert!(e.len() < 200, "{} characters: {e}", e.len());
+}
+
+#[test]
+fn every_kind_is_documented_in_the_fuzz_dictionary_and_the_docs() {
+    use invariance_sim::scenario::{ForceSpec, NominalSpec, PlantSpec, ReferenceSpec, Shape};
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let read = |path: &str| std::fs::read_to_string(format!("{root}/{path}")).unwrap();
+    let dictionary = read("fuzz/scenario.dict");
+    let module_doc = read("crates/invariance-sim/src/scenario/mod.rs");
+    let results = read("docs/results.md");
+    for (table, kinds) in [
+        ("plant", PlantSpec::KINDS),
+        ("nominal", NominalSpec::KINDS),
+        ("external_force", ForceSpec::KINDS),
+        ("reference", ReferenceSpec::KINDS),
+        ("constraint", Shape::KINDS),
+        ("law", invariance_sim::LawSpec::KINDS),
+    ] {
+        for kind in kinds {
+            let quoted = format!("\"{kind}\"");
+            assert!(
+                dictionary.lines().any(|l| l == quoted),
+                "fuzz/scenario.dict lacks {quoted}"
+            );
+            let code = format!("`{kind}`");
+            assert!(
+                module_doc.contains(&code),
+                "the scenario module doc lacks {table} kind {code}"
+            );
+            assert!(
+                results.contains(&code),
+                "docs/results.md lacks {table} kind {code}"
+            );
+        }
+    }
+}
+
+/// The names in backticks after "expected" in a parser message.
+fn expected_names(message: &str) -> Vec<String> {
+    let Some((_, list)) = message.split_once("expected") else {
+        return Vec::new();
+    };
+    list.split('`')
+        .skip(1)
+        .step_by(2)
+        .map(str::to_string)
+        .collect()
+}
+
+/// The parser's own lists of kinds and fields, harvested from its messages for an
+/// unknown kind and an unknown field: the dictionary must hold every one, so a
+/// kind or field added without its dictionary entry fails here.
+#[test]
+fn the_fuzz_dictionary_holds_every_kind_and_field_the_parser_knows() {
+    use invariance_sim::scenario::{NominalSpec, PlantSpec, ReferenceSpec, Shape};
+    let dictionary = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fuzz/scenario.dict"
+    ))
+    .unwrap();
+    let in_dictionary = |name: &str| dictionary.lines().any(|l| l == format!("\"{name}\""));
+    // (text to replace in VALID, the kinds of that table)
+    let tables: [(&str, &[&str]); 5] = [
+        ("kind = \"cartesian_robot\"", PlantSpec::KINDS),
+        ("kind = \"impedance\"", NominalSpec::KINDS),
+        ("kind = \"constant\"", ReferenceSpec::KINDS),
+        ("kind = \"plane\"", Shape::KINDS),
+        ("kind = \"novel\"", invariance_sim::LawSpec::KINDS),
+    ];
+    let mut names = Vec::new();
+    for (at, kinds) in tables {
+        let unknown = error_of(&VALID.replacen(at, "kind = \"no_such_kind\"", 1));
+        let listed = expected_names(&unknown);
+        assert_eq!(
+            listed, kinds,
+            "KINDS differs from the parser's list: {unknown}"
+        );
+        for kind in kinds {
+            let text = VALID.replacen(at, &format!("kind = \"{kind}\"\nzzz_unknown = 1"), 1);
+            let message = error_of(&text);
+            assert!(message.contains("unknown field"), "{message}");
+            names.push(kind.to_string());
+            names.extend(expected_names(&message));
+        }
+    }
+    // The top level and the variant table.
+    names.extend(expected_names(&error_of(&format!(
+        "zzz_unknown = 1\n{VALID}"
+    ))));
+    names.extend(expected_names(&error_of(
+        &VALID.replace("name = \"base\"", "name = \"base\"\nzzz_unknown = 1"),
+    )));
+    for name in [
+        "gamma",
+        "zero",
+        "constant",
+        "piecewise_linear",
+        "times",
+        "forces",
+        "force",
+    ] {
+        names.push(name.to_string());
+    }
+    let missing: Vec<&String> = names.iter().filter(|n| !in_dictionary(n)).collect();
+    assert!(missing.is_empty(), "fuzz/scenario.dict lacks {missing:?}");
+}

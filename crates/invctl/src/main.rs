@@ -7,7 +7,8 @@
 //!
 //! `run` simulates every variant with every law and writes `metrics.json`,
 //! `summary.md`, one `VARIANT-LAW.csv` per run and the figures (PNG and SVG) into
-//! the output directory; `check` validates files without running them.
+//! the output directory; `check` validates files and runs the first samples of each (variant, law), so
+//! that it rejects what `run` would reject at its start.
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
@@ -19,6 +20,7 @@ use invariance_report::{
 use invariance_sim::Scenario;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 #[derive(Parser)]
@@ -51,7 +53,8 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
-    /// Validate scenario files without running them.
+    /// Validate scenario files: parse, check and build them, and run the first samples
+    /// of every variant with every law.
     Check {
         /// The scenario files (TOML).
         #[arg(required = true)]
@@ -59,8 +62,24 @@ enum Command {
     },
 }
 
-fn main() -> Result<()> {
-    match Cli::parse().command {
+/// Prints a user error with its cause chain and no backtrace, whatever
+/// `RUST_BACKTRACE` says (anyhow's `Debug` of an error from `main` would add one).
+fn main() -> ExitCode {
+    match dispatch(Cli::parse().command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            let mut stderr = std::io::stderr().lock();
+            let _ = writeln!(stderr, "error: {error}");
+            for cause in error.chain().skip(1) {
+                let _ = writeln!(stderr, "  caused by: {cause}");
+            }
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn dispatch(command: Command) -> Result<()> {
+    match command {
         Command::Run {
             scenario,
             out,
@@ -75,7 +94,7 @@ fn main() -> Result<()> {
 fn check(paths: &[PathBuf]) -> Result<()> {
     let mut failed = 0;
     for path in paths {
-        match Scenario::from_path(path) {
+        match Scenario::from_path(path).and_then(|s| s.dry_run().map(|()| s)) {
             Ok(s) => println!(
                 "{}: ok ({} variants x {} laws, {} samples each)",
                 path.display(),
@@ -125,20 +144,12 @@ fn run(path: &Path, out: &Path, csv: bool, figures: bool, quiet: bool) -> Result
     let mut controller_time = 0.0;
     let mut written = Vec::new();
     for variant in &variants {
-        let mut monitor = scenario
-            .monitor(variant)
-            .with_context(|| format!("variant {}", variant.name))?;
         let mut runs = Vec::new();
         for law in laws {
             bar.set_message(format!("{}-{}", variant.name, law.name()));
-            let mut controller = scenario
-                .controller(variant, law)
-                .with_context(|| format!("variant {}, law {}", variant.name, law.name()))?;
             let start = Instant::now();
-            let trace = simulation
-                .run(&mut controller, monitor.as_mut(), &mut |done| {
-                    bar.inc(done as u64)
-                })
+            let trace = scenario
+                .run(variant, law, &mut |done| bar.inc(done as u64))
                 .with_context(|| format!("variant {}, law {}", variant.name, law.name()))?;
             simulate_time += start.elapsed();
             controller_time += trace.step_time.iter().sum::<f64>();

@@ -163,3 +163,87 @@ fn check_accepts_the_paper_scenario_and_names_the_mistake_in_a_bad_file() {
     assert!(stderr.contains("bad.toml") && stderr.contains("end_time") && stderr.contains("-1.0"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_user_error_prints_its_message_and_no_backtrace_even_with_rust_backtrace_set() {
+    let dir = scratch("trace-env");
+    let bad = write(
+        &dir,
+        "bad.toml",
+        &SCENARIO.replace("end_time = 1.0", "end_time = -1.0"),
+    );
+    let missing = dir.join("missing.toml");
+    for args in [
+        vec!["check", bad.to_str().unwrap()],
+        vec![
+            "run",
+            missing.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+        ],
+    ] {
+        let out = invctl()
+            .args(&args)
+            .env("RUST_BACKTRACE", "1")
+            .env("RUST_LIB_BACKTRACE", "1")
+            .output()
+            .unwrap();
+        assert!(!out.status.success());
+        assert_eq!(out.status.code(), Some(1));
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.starts_with("error: "), "{stderr}");
+        assert!(
+            !stderr.to_lowercase().contains("backtrace"),
+            "{args:?} printed a backtrace:\n{stderr}"
+        );
+    }
+    // The cause chain is kept.
+    let out = invctl()
+        .args([
+            "run",
+            missing.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("missing.toml") && stderr.contains("cannot read"),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn check_rejects_what_the_first_samples_of_a_run_would_reject() {
+    let dir = scratch("dry-run");
+    for (name, text, expected) in [
+        (
+            "overflow.toml",
+            SCENARIO.replace("normal = [1.0, 0.0, 0.0]", "normal = [1e308, 0.0, 0.0]"),
+            "law `standard`",
+        ),
+        (
+            "stiff.toml",
+            SCENARIO.replace(
+                "stiffness = [600.0, 600.0, 600.0]",
+                "stiffness = [1e300, 1e300, 1e300]",
+            ),
+            "not finite",
+        ),
+    ] {
+        let file = write(&dir, name, &text);
+        let out = invctl()
+            .args(["check", file.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{name} accepted");
+        assert!(
+            stderr.contains(name) && stderr.contains("variant `flat`") && stderr.contains(expected),
+            "{stderr}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1,0 +1,299 @@
+//! Constraint kinds: each one type that owns its function `h`, its checks (with
+//! the field path), its linear form if it has one and its outline for the figures.
+//! Adding a kind is its type and one line in [`Shape`] and in `each_shape!`.
+
+use super::validate::Check;
+use crate::error::ScenarioError;
+use invariance_control::{ConstraintFunctions, LinearConstraint, Scalar};
+use serde::Deserialize;
+
+/// What a constraint kind provides. `h` must be written once for `f64` and for the
+/// dual numbers of the library's automatic differentiation.
+pub trait ConstraintKind {
+    /// `h(q)` on the position `q`.
+    fn h<D: Scalar>(&self, q: &[D]) -> D;
+    /// Checks the fields for a plant of `axes` axes; `at` is the table's path,
+    /// e.g. `variant[1].constraint[0]`.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] naming the field.
+    fn check(&self, axes: usize, at: &str, check: &Check<'_>) -> Result<(), ScenarioError>;
+    /// `(normal, offset)` when `h = normal^T q + offset`.
+    fn linear(&self) -> Option<(&[f64], f64)> {
+        None
+    }
+    /// Its boundary in the `x1`-`x2` plane, for the figures.
+    fn outline(&self) -> Option<Outline>;
+}
+
+/// A boundary drawn in the `x1`-`x2` plane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Outline {
+    /// The line `a x1 + b x2 + c = 0`.
+    Line {
+        /// Coefficient of `x1`.
+        a: f64,
+        /// Coefficient of `x2`.
+        b: f64,
+        /// Offset.
+        c: f64,
+    },
+    /// A circle.
+    Circle {
+        /// Centre `(x1, x2)`.
+        centre: (f64, f64),
+        /// Radius.
+        radius: f64,
+    },
+}
+
+/// The plane `normal^T q + offset <= 0` in position space (relative degree 2).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Plane {
+    /// Normal in position space.
+    pub normal: Vec<f64>,
+    /// Offset.
+    pub offset: f64,
+}
+
+impl ConstraintKind for Plane {
+    fn h<D: Scalar>(&self, q: &[D]) -> D {
+        let mut h = D::from(self.offset);
+        for (&x, &n) in q.iter().zip(&self.normal) {
+            h += x * n;
+        }
+        h
+    }
+
+    fn check(&self, axes: usize, at: &str, check: &Check<'_>) -> Result<(), ScenarioError> {
+        let field = format!("{at}.normal");
+        check.vector(&field, &self.normal, axes, false)?;
+        if self.normal.iter().all(|&v| v == 0.0) {
+            return Err(check.invalid(field, &self.normal, "must not be zero"));
+        }
+        if !self.offset.is_finite() {
+            return Err(check.invalid(format!("{at}.offset"), self.offset, "must be finite"));
+        }
+        Ok(())
+    }
+
+    fn linear(&self) -> Option<(&[f64], f64)> {
+        Some((&self.normal, self.offset))
+    }
+
+    fn outline(&self) -> Option<Outline> {
+        let n = &self.normal;
+        (n.len() >= 2 && n.iter().skip(2).all(|&v| v == 0.0)).then(|| Outline::Line {
+            a: n[0],
+            b: n[1],
+            c: self.offset,
+        })
+    }
+}
+
+/// Stay inside the ball `||q - centre|| <= radius`:
+/// `h = ||q - centre||^2 - radius^2` (relative degree 2 away from the centre).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ball {
+    /// Centre, one entry per axis.
+    pub centre: Vec<f64>,
+    /// Radius > 0, m.
+    pub radius: f64,
+}
+
+/// Stay outside the ball `||q - centre|| >= radius` (an obstacle):
+/// `h = radius^2 - ||q - centre||^2`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Obstacle {
+    /// Centre, one entry per axis.
+    pub centre: Vec<f64>,
+    /// Radius > 0, m.
+    pub radius: f64,
+}
+
+fn squared_distance<D: Scalar>(q: &[D], centre: &[f64]) -> D {
+    let mut d2 = D::from(0.0);
+    for (&x, &c) in q.iter().zip(centre) {
+        let e = x - c;
+        d2 += e * e;
+    }
+    d2
+}
+
+fn check_sphere(
+    centre: &[f64],
+    radius: f64,
+    axes: usize,
+    at: &str,
+    check: &Check<'_>,
+) -> Result<(), ScenarioError> {
+    check.vector(&format!("{at}.centre"), centre, axes, false)?;
+    if !(radius.is_finite() && radius > 0.0) {
+        return Err(check.invalid(format!("{at}.radius"), radius, "must be finite and > 0"));
+    }
+    Ok(())
+}
+
+fn circle(centre: &[f64], radius: f64) -> Option<Outline> {
+    (centre.len() >= 2).then(|| Outline::Circle {
+        centre: (centre[0], centre[1]),
+        radius,
+    })
+}
+
+impl ConstraintKind for Ball {
+    fn h<D: Scalar>(&self, q: &[D]) -> D {
+        squared_distance(q, &self.centre) - self.radius * self.radius
+    }
+
+    fn check(&self, axes: usize, at: &str, check: &Check<'_>) -> Result<(), ScenarioError> {
+        check_sphere(&self.centre, self.radius, axes, at, check)
+    }
+
+    fn outline(&self) -> Option<Outline> {
+        circle(&self.centre, self.radius)
+    }
+}
+
+impl ConstraintKind for Obstacle {
+    fn h<D: Scalar>(&self, q: &[D]) -> D {
+        -squared_distance(q, &self.centre) + self.radius * self.radius
+    }
+
+    fn check(&self, axes: usize, at: &str, check: &Check<'_>) -> Result<(), ScenarioError> {
+        check_sphere(&self.centre, self.radius, axes, at, check)
+    }
+
+    fn outline(&self) -> Option<Outline> {
+        circle(&self.centre, self.radius)
+    }
+}
+
+/// The constraint kinds; `kind = "..."` is the variant name in snake case.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Shape {
+    /// See [`Plane`].
+    Plane(Plane),
+    /// See [`Ball`].
+    Ball(Ball),
+    /// See [`Obstacle`].
+    Obstacle(Obstacle),
+}
+
+/// Calls `$body` with `$kind` bound to the kind type inside a [`Shape`].
+macro_rules! each_shape {
+    ($shape:expr, $kind:ident => $body:expr) => {
+        match $shape {
+            Shape::Plane($kind) => $body,
+            Shape::Ball($kind) => $body,
+            Shape::Obstacle($kind) => $body,
+        }
+    };
+}
+
+impl Shape {
+    /// The kinds, as written in `kind = "..."`.
+    pub const KINDS: &'static [&'static str] = &["plane", "ball", "obstacle"];
+
+    /// `h(q)`.
+    pub fn h<D: Scalar>(&self, q: &[D]) -> D {
+        each_shape!(self, kind => kind.h(q))
+    }
+
+    /// The kind's checks.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] naming the field.
+    pub fn check(&self, axes: usize, at: &str, check: &Check<'_>) -> Result<(), ScenarioError> {
+        each_shape!(self, kind => kind.check(axes, at, check))
+    }
+
+    /// `(normal, offset)` for a linear `h`.
+    pub fn linear(&self) -> Option<(&[f64], f64)> {
+        each_shape!(self, kind => kind.linear())
+    }
+
+    /// The boundary in the `x1`-`x2` plane.
+    pub fn outline(&self) -> Option<Outline> {
+        each_shape!(self, kind => kind.outline())
+    }
+}
+
+/// A constraint as written: its kind and an optional `gamma` (default: the
+/// scenario's).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConstraintSpec {
+    /// The kind and its fields.
+    pub shape: Shape,
+    /// Controller parameter `gamma < 0`; default: the scenario's `gamma`.
+    pub gamma: Option<f64>,
+}
+
+impl ConstraintSpec {
+    /// Reads `{ kind = "...", gamma = ..., fields... }`: `gamma` belongs to every
+    /// kind, the other fields to the kind.
+    pub(crate) fn from_table(mut table: toml::Table) -> Result<Self, String> {
+        let gamma = match table.remove("gamma") {
+            None => None,
+            Some(value) => Some(
+                value
+                    .try_into::<f64>()
+                    .map_err(|e| format!("{} in `gamma`", super::schema::one_line(&e)))?,
+            ),
+        };
+        Ok(Self {
+            shape: super::schema::tagged_value(table)?,
+            gamma,
+        })
+    }
+}
+
+/// One constraint of a variant after checking, with its `gamma`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Constraint {
+    /// The kind and its fields.
+    pub shape: Shape,
+    /// Controller parameter `gamma < 0`.
+    pub gamma: f64,
+}
+
+impl Constraint {
+    /// The controller parameter `gamma`.
+    pub fn gamma(&self) -> f64 {
+        self.gamma
+    }
+
+    /// The plane with its `gamma`, for a linear constraint.
+    pub fn plane(&self) -> Option<LinearConstraint> {
+        self.shape
+            .linear()
+            .map(|(normal, offset)| LinearConstraint::new(normal.to_vec(), offset, self.gamma))
+    }
+
+    /// The boundary in the `x1`-`x2` plane, for the figures.
+    pub fn outline(&self) -> Option<Outline> {
+        self.shape.outline()
+    }
+}
+
+/// Position constraints written once for automatic differentiation: the first
+/// `axes` states are the position `q`.
+#[derive(Clone, Debug)]
+pub(crate) struct PositionConstraints {
+    pub(crate) axes: usize,
+    pub(crate) constraints: Vec<Constraint>,
+}
+
+impl ConstraintFunctions for PositionConstraints {
+    fn count(&self) -> usize {
+        self.constraints.len()
+    }
+
+    fn constraint<D: Scalar>(&self, i: usize, x: &[D]) -> D {
+        self.constraints[i].shape.h(&x[..self.axes.min(x.len())])
+    }
+}

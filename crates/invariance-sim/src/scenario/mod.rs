@@ -1,0 +1,420 @@
+//! Scenario files: TOML read with `serde`, checked, and turned into simulations.
+//!
+//! A scenario names a plant, a nominal controller, a reference, constraints common
+//! to every variant, variants (each adding its own constraints) and the laws to
+//! compare; `invctl run` runs every variant with every law. Unknown fields are
+//! rejected; every error names the file, the field and the value. Defaults exist
+//! only where the paper gives them: the \[9\] parameters `alpha_1 = 0.25`,
+//! `alpha_2 = 0.75`, `k = 50` (Table I), `f_ext = 0` (section V), the start at
+//! rest at `y_des(0)` (section V, SPEC 8), and 10 inter-sample points (SPEC 7).
+//!
+//! Tables with a `kind` ([`PlantSpec`], [`NominalSpec`], [`ForceSpec`],
+//! [`ReferenceSpec`], [`Shape`], [`LawSpec`]; the kinds are the variant names in
+//! snake case, listed in each type's `KINDS`):
+//!
+//! * `[plant]`: `cartesian_robot` (exact step) or `damped_robot` (RK4);
+//! * `[nominal]`: `impedance` (with `external_force` = `zero`, `constant`,
+//!   `piecewise_linear`) or `pd`;
+//! * `[reference]`: `circle`, `constant` or `piecewise_linear`;
+//! * `[[constraint]]` and `[[variant.constraint]]`: `plane`, `ball`, `obstacle`;
+//! * `[[law]]`: `nominal`, `standard`, `euler`, `novel`, `cbf_qp`.
+//!
+//! Planes on the Cartesian robot use the exact linear model; every other
+//! combination goes through the library's automatic differentiation.
+//!
+//! The module is split by concern: [`schema`] (the file as written), [`plants`]
+//! and [`constraints`] (one type per kind with its checks and its models),
+//! [`laws`], [`validate`] (the checks no constructor makes). A file is parsed,
+//! checked and built once, in [`Scenario::from_toml`].
+//!
+//! ```toml
+//! name = "wall"
+//! sampling_interval = 0.001   # T_A, s
+//! end_time = 2.0              # T_end, s
+//! gamma = -18.0               # for every constraint without its own
+//!
+//! [plant]
+//! kind = "cartesian_robot"
+//! mass = [15.0, 15.0, 15.0]   # diagonal of M, kg
+//!
+//! [nominal]
+//! kind = "impedance"
+//! stiffness = [600.0, 600.0, 600.0]
+//! damping = [80.0, 80.0, 80.0]
+//!
+//! [reference]
+//! kind = "constant"
+//! position = [0.8, 0.3, 0.0]
+//!
+//! [[constraint]]              # normal^T q + offset <= 0: here x1 <= 0.70
+//! kind = "plane"
+//! normal = [1.0, 0.0, 0.0]
+//! offset = -0.70
+//!
+//! [[variant]]
+//! name = "base"
+//!
+//! [[law]]
+//! kind = "novel"
+//! ```
+
+pub mod constraints;
+pub mod laws;
+pub mod plants;
+pub mod schema;
+pub mod validate;
+
+pub use constraints::{
+    Ball, Constraint, ConstraintKind, ConstraintSpec, Obstacle, Outline, Plane, Shape,
+};
+pub use laws::{LawSpec, UNFILTERED};
+pub use plants::{CartesianRobotSpec, DampedRobotSpec, PlantKind, PlantSpec};
+pub use schema::{ForceSpec, NominalSpec, ReferenceSpec, ScenarioFile, VariantSpec};
+
+use crate::error::{ScenarioError, SimError};
+use crate::monitor::{ConstraintMonitor, ModelMonitor, PlaneMonitor};
+use crate::nominal::{ExternalForce, Impedance, NominalController, Pd};
+use crate::reference::{Circle, Constant, PiecewiseLinear, Reference};
+use crate::simulation::{Controller, Simulation, Trace, MIN_INTER_SAMPLE_POINTS};
+use invariance_control::{ConstraintModel, InvarianceFilter, LinearConstraint};
+use std::path::{Path, PathBuf};
+use validate::Check;
+
+/// Samples of the dry run of [`Scenario::dry_run`].
+pub const DRY_RUN_SAMPLES: usize = 100;
+
+/// A checked scenario, ready to run: its variants, initial state and probe state
+/// are built once.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    path: PathBuf,
+    file: ScenarioFile,
+    variants: Vec<Variant>,
+    initial_state: Vec<f64>,
+    probe: Vec<f64>,
+}
+
+/// One variant after checking: its name and all its constraints.
+#[derive(Clone, Debug)]
+pub struct Variant {
+    /// Name.
+    pub name: String,
+    /// Shared and own constraints, in file order (shared first): the order of
+    /// `h1, h2, ...` in every report.
+    pub constraints: Vec<Constraint>,
+    /// The planes among them, for the figures and the exact linear model.
+    pub planes: Vec<LinearConstraint>,
+}
+
+impl Variant {
+    /// True when every constraint is a plane.
+    pub fn is_linear(&self) -> bool {
+        self.planes.len() == self.constraints.len()
+    }
+}
+
+impl Scenario {
+    /// Reads and checks `path`.
+    ///
+    /// # Errors
+    /// [`ScenarioError`] naming the file, the field and the value.
+    pub fn from_path(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|error| ScenarioError::Read {
+            file: path.to_path_buf(),
+            error,
+        })?;
+        Self::from_toml(&text, path)
+    }
+
+    /// Parses, checks and builds `text` once; `path` only names the file in
+    /// errors. Every model and law is built here, so that `check` finds what
+    /// running would build.
+    ///
+    /// # Errors
+    /// [`ScenarioError`] naming the file, the field and the value.
+    pub fn from_toml(text: &str, path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
+        let path = path.as_ref().to_path_buf();
+        let file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+            file: path.clone(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        let check = Check::new(&path);
+        validate::validate(&check, &file)?;
+        let variants = Self::resolve_variants(&check, &file)?;
+        let all = |error| ScenarioError::Build {
+            file: path.clone(),
+            variant: "(all)".into(),
+            error,
+        };
+        let plant = file
+            .plant
+            .kind()
+            .plant()
+            .map_err(|e| check.constructor("plant", &file.plant, &e))?;
+        let reference = reference(&file.reference).map_err(all)?;
+        nominal(&file.nominal).map_err(all)?;
+        let initial_state = match &file.initial_state {
+            Some(x) => x.clone(),
+            None => {
+                let p = reference.dim();
+                let mut position = vec![0.0; p];
+                let mut velocity = vec![0.0; p];
+                reference.sample(0.0, &mut position, &mut velocity);
+                position.extend(std::iter::repeat_n(0.0, p));
+                position
+            }
+        };
+        // The state at which relative degrees are found: the initial state, moved
+        // off any symmetry point (a ball's centre, where `a = 0`) by 1 mm per axis.
+        let mut probe = initial_state.clone();
+        for q in probe.iter_mut().take(plant.output_dim()) {
+            *q += 1e-3;
+        }
+        let scenario = Self {
+            path,
+            file,
+            variants,
+            initial_state,
+            probe,
+        };
+        for variant in &scenario.variants {
+            scenario
+                .constraint_model(variant)
+                .map_err(|error| scenario.build_error(variant, error))?;
+        }
+        Ok(scenario)
+    }
+
+    /// The constraints of every variant with their `gamma` (own, else the file's).
+    fn resolve_variants(
+        check: &Check<'_>,
+        f: &ScenarioFile,
+    ) -> Result<Vec<Variant>, ScenarioError> {
+        let resolve = |at: String, c: &ConstraintSpec| {
+            Ok(Constraint {
+                shape: c.shape.clone(),
+                gamma: check.constraint_gamma(&at, c.gamma, f.gamma)?,
+            })
+        };
+        f.variants
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                let shared = f
+                    .constraints
+                    .iter()
+                    .enumerate()
+                    .map(|(j, c)| resolve(format!("constraint[{j}]"), c));
+                let own = v
+                    .constraints
+                    .iter()
+                    .enumerate()
+                    .map(|(j, c)| resolve(format!("variant[{i}].constraint[{j}]"), c));
+                let constraints = shared
+                    .chain(own)
+                    .collect::<Result<Vec<_>, ScenarioError>>()?;
+                let planes = constraints.iter().filter_map(Constraint::plane).collect();
+                Ok(Variant {
+                    name: v.name.clone(),
+                    constraints,
+                    planes,
+                })
+            })
+            .collect()
+    }
+
+    fn build_error(&self, variant: &Variant, error: SimError) -> ScenarioError {
+        ScenarioError::Build {
+            file: self.path.clone(),
+            variant: variant.name.clone(),
+            error,
+        }
+    }
+
+    /// The file the scenario came from.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The file as parsed.
+    pub fn file(&self) -> &ScenarioFile {
+        &self.file
+    }
+
+    /// The scenario's name.
+    pub fn name(&self) -> &str {
+        &self.file.name
+    }
+
+    /// The laws, in file order.
+    pub fn laws(&self) -> &[LawSpec] {
+        &self.file.laws
+    }
+
+    /// The variants with all their constraints, in file order.
+    pub fn variants(&self) -> Vec<Variant> {
+        self.variants.clone()
+    }
+
+    /// The plant, nominal controller, reference and timing shared by every run.
+    ///
+    /// # Errors
+    /// The constructors' checks (already passed by a checked scenario).
+    pub fn simulation(&self) -> Result<Simulation, SimError> {
+        let f = &self.file;
+        Ok(Simulation {
+            plant: f.plant.kind().plant()?,
+            nominal: nominal(&f.nominal)?,
+            reference: reference(&f.reference)?,
+            sampling_interval: f.sampling_interval,
+            end_time: f.end_time,
+            initial_state: self.initial_state.clone(),
+            inter_sample_points: f.inter_sample_points.unwrap_or(MIN_INTER_SAMPLE_POINTS),
+        })
+    }
+
+    /// The constraint model of `variant` for the scenario's plant.
+    ///
+    /// # Errors
+    /// The library's model checks (e.g. an empty admissible set).
+    pub fn constraint_model(
+        &self,
+        variant: &Variant,
+    ) -> Result<Box<dyn ConstraintModel>, SimError> {
+        self.file
+            .plant
+            .kind()
+            .constraint_model(variant, &self.probe)
+    }
+
+    /// The monitor of the constraint values of `variant`, for the metrics.
+    ///
+    /// # Errors
+    /// [`SimError::DimensionMismatch`] for planes that do not fit the plant.
+    pub fn monitor(&self, variant: &Variant) -> Result<Box<dyn ConstraintMonitor>, SimError> {
+        if variant.is_linear() {
+            Ok(Box::new(PlaneMonitor::new(
+                self.file.plant.axes(),
+                &variant.planes,
+            )?))
+        } else {
+            Ok(Box::new(ModelMonitor::new(
+                self.constraint_model(variant)?,
+            )?))
+        }
+    }
+
+    /// The controller for `law` on `variant`: no filter for the unfiltered run,
+    /// else an invariance filter with a fresh constraint model.
+    ///
+    /// # Errors
+    /// As [`Scenario::constraint_model`] and [`LawSpec::build`].
+    pub fn controller(&self, variant: &Variant, law: &LawSpec) -> Result<Controller, SimError> {
+        Ok(match law.build()? {
+            None => Controller::Unfiltered,
+            Some(law) => Controller::Filter(Box::new(InvarianceFilter::new(
+                self.constraint_model(variant)?,
+                law,
+            )?)),
+        })
+    }
+
+    /// Runs `law` on `variant` end to end: simulation, controller and monitor built
+    /// fresh, `progress` as in [`Simulation::run`]. `invctl run` runs every
+    /// (variant, law) pair through this.
+    ///
+    /// # Errors
+    /// As [`Scenario::simulation`], [`Scenario::controller`], [`Scenario::monitor`]
+    /// and [`Simulation::run`].
+    pub fn run(
+        &self,
+        variant: &Variant,
+        law: &LawSpec,
+        progress: &mut dyn FnMut(usize),
+    ) -> Result<Trace, SimError> {
+        self.run_until(variant, law, self.file.end_time, progress)
+    }
+
+    fn run_until(
+        &self,
+        variant: &Variant,
+        law: &LawSpec,
+        end_time: f64,
+        progress: &mut dyn FnMut(usize),
+    ) -> Result<Trace, SimError> {
+        let mut simulation = self.simulation()?;
+        simulation.end_time = end_time;
+        let mut controller = self.controller(variant, law)?;
+        let mut monitor = self.monitor(variant)?;
+        simulation.run(&mut controller, monitor.as_mut(), progress)
+    }
+
+    /// Runs the first [`DRY_RUN_SAMPLES`] samples of every variant with every law,
+    /// so that what a run would reject at its start (a command that overflows, a
+    /// state that is not finite) is found without running it.
+    ///
+    /// # Errors
+    /// [`ScenarioError::DryRun`] naming the variant, the law and the failure.
+    pub fn dry_run(&self) -> Result<(), ScenarioError> {
+        let samples = (self.end_time_samples()).min(DRY_RUN_SAMPLES);
+        let end_time = samples as f64 * self.file.sampling_interval;
+        for variant in &self.variants {
+            for law in self.laws() {
+                self.run_until(variant, law, end_time, &mut |_| {})
+                    .map_err(|error| ScenarioError::DryRun {
+                        file: self.path.clone(),
+                        variant: variant.name.clone(),
+                        law: law.name().to_string(),
+                        samples,
+                        error: Box::new(error),
+                    })?;
+            }
+        }
+        Ok(())
+    }
+
+    fn end_time_samples(&self) -> usize {
+        (self.file.end_time / self.file.sampling_interval).round() as usize
+    }
+}
+
+fn nominal(spec: &NominalSpec) -> Result<Box<dyn NominalController>, SimError> {
+    Ok(match spec {
+        NominalSpec::Impedance {
+            stiffness,
+            damping,
+            external_force,
+        } => {
+            let force = match external_force {
+                None | Some(ForceSpec::Zero {}) => ExternalForce::Zero,
+                Some(ForceSpec::Constant { force }) => ExternalForce::Constant(force.clone()),
+                Some(ForceSpec::PiecewiseLinear { times, forces }) => {
+                    ExternalForce::PiecewiseLinear(PiecewiseLinear::new(
+                        times.clone(),
+                        forces.clone(),
+                    )?)
+                }
+            };
+            Box::new(Impedance::new(stiffness.clone(), damping.clone(), force)?)
+        }
+        NominalSpec::Pd {
+            proportional,
+            derivative,
+        } => Box::new(Pd::new(proportional.clone(), derivative.clone())?),
+    })
+}
+
+fn reference(spec: &ReferenceSpec) -> Result<Box<dyn Reference>, SimError> {
+    Ok(match spec {
+        ReferenceSpec::Circle {
+            centre,
+            radius,
+            duration,
+        } => Box::new(Circle::new(centre.clone(), *radius, *duration)?),
+        ReferenceSpec::Constant { position } => Box::new(Constant::new(position.clone())),
+        ReferenceSpec::PiecewiseLinear { times, positions } => {
+            Box::new(PiecewiseLinear::new(times.clone(), positions.clone())?)
+        }
+    })
+}

@@ -1,0 +1,198 @@
+//! Plant kinds: each one type that checks its fields, builds its plant and the
+//! constraint model of a variant for it. Adding a kind is its type and one line
+//! in [`PlantSpec`] and in [`PlantSpec::kind`].
+
+use super::constraints::PositionConstraints;
+use super::validate::Check;
+use super::Variant;
+use crate::error::{ScenarioError, SimError};
+use crate::plant::{CartesianRobot, ControlAffinePlant, DampedRobot, Plant};
+use invariance_control::{
+    AutoDiffConstraints, ConstraintModel, LinearConstraints, MechanicalSystem, RelativeDegreeSearch,
+};
+use nalgebra::{DMatrix, DVector};
+use serde::Deserialize;
+
+/// What a plant kind provides.
+pub trait PlantKind {
+    /// Number of axes `p` (output dimension and input dimension).
+    fn axes(&self) -> usize;
+    /// Checks the fields of `[plant]`.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] naming the field.
+    fn check(&self, check: &Check<'_>) -> Result<(), ScenarioError>;
+    /// The plant the simulation steps.
+    ///
+    /// # Errors
+    /// The constructors' checks.
+    fn plant(&self) -> Result<Box<dyn Plant>, SimError>;
+    /// The constraint model of `variant` for this plant; `probe` is the state at
+    /// which automatic differentiation finds the relative degrees.
+    ///
+    /// # Errors
+    /// The library's model checks (e.g. an empty admissible set).
+    fn constraint_model(
+        &self,
+        variant: &Variant,
+        probe: &[f64],
+    ) -> Result<Box<dyn ConstraintModel>, SimError>;
+}
+
+/// The masses shared by the robots: at least one, finite, `> 0`, with a finite
+/// inverse (a denormal mass gives an infinite acceleration).
+fn check_masses(check: &Check<'_>, mass: &[f64]) -> Result<(), ScenarioError> {
+    if mass.is_empty()
+        || mass
+            .iter()
+            .any(|m| !(m.is_finite() && *m > 0.0 && (1.0 / m).is_finite()))
+    {
+        return Err(check.invalid(
+            "plant.mass",
+            mass,
+            "must list at least one finite mass > 0 kg (with a finite inverse)",
+        ));
+    }
+    Ok(())
+}
+
+/// Constraints of a position-output plant through automatic differentiation.
+fn autodiff_model<S: invariance_control::ControlAffineSystem + 'static>(
+    system: S,
+    axes: usize,
+    variant: &Variant,
+    probe: &[f64],
+) -> Result<Box<dyn ConstraintModel>, SimError> {
+    let functions = PositionConstraints {
+        axes,
+        constraints: variant.constraints.clone(),
+    };
+    let gammas: Vec<f64> = variant.constraints.iter().map(|c| c.gamma).collect();
+    Ok(Box::new(AutoDiffConstraints::new(
+        system,
+        functions,
+        &gammas,
+        probe,
+        RelativeDegreeSearch::default(),
+    )?))
+}
+
+/// `M q'' = u` with diagonal `M` (44), exact zero-order-hold step.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CartesianRobotSpec {
+    /// Diagonal of `M`, kg; its length is the number of axes.
+    pub mass: Vec<f64>,
+}
+
+impl PlantKind for CartesianRobotSpec {
+    fn axes(&self) -> usize {
+        self.mass.len()
+    }
+
+    fn check(&self, check: &Check<'_>) -> Result<(), ScenarioError> {
+        check_masses(check, &self.mass)
+    }
+
+    fn plant(&self) -> Result<Box<dyn Plant>, SimError> {
+        Ok(Box::new(CartesianRobot::diagonal(&self.mass)?))
+    }
+
+    fn constraint_model(
+        &self,
+        variant: &Variant,
+        probe: &[f64],
+    ) -> Result<Box<dyn ConstraintModel>, SimError> {
+        let mass = DMatrix::from_diagonal(&DVector::from_column_slice(&self.mass));
+        if variant.is_linear() {
+            Ok(Box::new(LinearConstraints::mechanical(
+                &mass,
+                &variant.planes,
+            )?))
+        } else {
+            autodiff_model(MechanicalSystem::new(&mass)?, self.axes(), variant, probe)
+        }
+    }
+}
+
+/// `m_j q_j'' = u_j - d_j q_j' - c_j q_j'^3`, integrated by RK4 on sub-steps;
+/// constraints through the library's automatic differentiation.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DampedRobotSpec {
+    /// Masses, kg.
+    pub mass: Vec<f64>,
+    /// Viscous coefficients `d_j`, Ns/m.
+    pub viscous: Vec<f64>,
+    /// Cubic drag coefficients `c_j`, Ns^3/m^3.
+    pub cubic: Vec<f64>,
+    /// RK4 steps between consecutive inter-sample points.
+    pub substeps: usize,
+}
+
+impl DampedRobotSpec {
+    fn robot(&self) -> Result<DampedRobot, SimError> {
+        DampedRobot::new(self.mass.clone(), self.viscous.clone(), self.cubic.clone())
+    }
+}
+
+impl PlantKind for DampedRobotSpec {
+    fn axes(&self) -> usize {
+        self.mass.len()
+    }
+
+    fn check(&self, check: &Check<'_>) -> Result<(), ScenarioError> {
+        check_masses(check, &self.mass)?;
+        let p = self.axes();
+        check.vector("plant.viscous", &self.viscous, p, true)?;
+        check.vector("plant.cubic", &self.cubic, p, true)?;
+        if self.substeps == 0 {
+            return Err(check.invalid("plant.substeps", self.substeps, "must be at least 1"));
+        }
+        Ok(())
+    }
+
+    fn plant(&self) -> Result<Box<dyn Plant>, SimError> {
+        Ok(Box::new(ControlAffinePlant::new(
+            self.robot()?,
+            self.axes(),
+            self.substeps,
+        )?))
+    }
+
+    fn constraint_model(
+        &self,
+        variant: &Variant,
+        probe: &[f64],
+    ) -> Result<Box<dyn ConstraintModel>, SimError> {
+        autodiff_model(self.robot()?, self.axes(), variant, probe)
+    }
+}
+
+/// The plant (SPEC 7); `kind = "..."` is the variant name in snake case.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlantSpec {
+    /// See [`CartesianRobotSpec`].
+    CartesianRobot(CartesianRobotSpec),
+    /// See [`DampedRobotSpec`].
+    DampedRobot(DampedRobotSpec),
+}
+
+impl PlantSpec {
+    /// The kinds, as written in `kind = "..."`.
+    pub const KINDS: &'static [&'static str] = &["cartesian_robot", "damped_robot"];
+
+    /// The kind's behaviour.
+    pub fn kind(&self) -> &dyn PlantKind {
+        match self {
+            PlantSpec::CartesianRobot(kind) => kind,
+            PlantSpec::DampedRobot(kind) => kind,
+        }
+    }
+
+    /// Number of axes `p` (output dimension and input dimension).
+    pub fn axes(&self) -> usize {
+        self.kind().axes()
+    }
+}
