@@ -6,8 +6,11 @@
 //! * [`Pd`]: a PD law on the position error with damping on the velocity,
 //!   `u_no = K_p (y_des - y_out) - K_d y_out'`.
 //!
-//! Both read the mechanical state `x = (q, q')` with `y_out = q` (44). The gains
-//! are diagonal, as in Table I.
+//! * [`StateFeedback`]: a state feedback for chains of integrators,
+//!   `u_no = -k_0 (q - y_des) - k_1 q' - ... - k_(r-1) q^(r-1)`.
+//!
+//! The first two read the mechanical state `x = (q, q')` with `y_out = q` (44);
+//! their gains are diagonal, as in Table I.
 
 use crate::error::SimError;
 use crate::reference::PiecewiseLinear;
@@ -34,6 +37,10 @@ fn check_gains(what: &'static str, gains: &[f64], axes: usize) -> Result<(), Sim
 pub trait NominalController: Send + Sync {
     /// Number of axes `p`: the length of `u`, of the reference and of `q`.
     fn dim(&self) -> usize;
+    /// The state dimension it reads: `2 p` for the mechanical state `(q, q')`.
+    fn state_dim(&self) -> usize {
+        2 * self.dim()
+    }
     /// Writes `u_no` at time `t` for state `x = (q, q')` and reference position and
     /// velocity into `u`.
     fn command(&self, t: f64, x: &[f64], position: &[f64], velocity: &[f64], u: &mut [f64]);
@@ -167,9 +174,69 @@ impl NominalController for Pd {
     }
 }
 
+/// `u_j = -k_0 (q_j - y_des_j) - sum_(i >= 1) k_i q_j^(i)` on the state
+/// `(q, q', ..., q^(r-1))` of chains of integrators, the same gains on every axis.
+/// The gains of `(s + a)^r` place every pole of `q^(r) = u` at `-a`.
+#[derive(Clone, Debug)]
+pub struct StateFeedback {
+    axes: usize,
+    gains: Vec<f64>,
+}
+
+impl StateFeedback {
+    /// The feedback with gains `k_0 .. k_(r-1)` on `axes` axes.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] for no axis, no gain or a non-finite gain.
+    pub fn new(axes: usize, gains: Vec<f64>) -> Result<Self, SimError> {
+        if axes == 0 || gains.is_empty() {
+            return Err(SimError::InvalidParameter {
+                name: "state feedback gains",
+                value: gains.len() as f64,
+                reason: "need at least one axis and one gain",
+            });
+        }
+        check_gains("state feedback gains", &gains, gains.len())?;
+        Ok(Self { axes, gains })
+    }
+}
+
+impl NominalController for StateFeedback {
+    fn dim(&self) -> usize {
+        self.axes
+    }
+
+    fn state_dim(&self) -> usize {
+        self.axes * self.gains.len()
+    }
+
+    fn command(&self, _t: f64, x: &[f64], position: &[f64], _velocity: &[f64], u: &mut [f64]) {
+        let p = self.axes;
+        for (j, uj) in u.iter_mut().enumerate().take(p) {
+            let mut v = -self.gains[0] * (x[j] - position[j]);
+            for (i, k) in self.gains.iter().enumerate().skip(1) {
+                v -= k * x[i * p + j];
+            }
+            *uj = v;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn state_feedback_is_the_written_sum() {
+        // r = 3: u = -27 (q - 2) - 27 q' - 9 q''.
+        let law = StateFeedback::new(1, vec![27.0, 27.0, 9.0]).unwrap();
+        assert_eq!(law.state_dim(), 3);
+        let mut u = [0.0];
+        law.command(0.0, &[0.5, 0.1, -0.2], &[2.0], &[0.0], &mut u);
+        assert!((u[0] - (-27.0 * (0.5 - 2.0) - 27.0 * 0.1 - 9.0 * -0.2)).abs() < 1e-12);
+        assert!(StateFeedback::new(1, vec![]).is_err());
+        assert!(StateFeedback::new(1, vec![f64::NAN]).is_err());
+    }
 
     #[test]
     fn impedance_law_is_equation_45() {

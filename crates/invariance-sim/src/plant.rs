@@ -6,7 +6,8 @@
 //! * [`CartesianRobot`]: the paper's plant `M q'' = u` (44), exact step;
 //! * [`ControlAffinePlant`]: any `x' = f(x) + G(x) u` (1) written as a
 //!   [`ControlAffineSystem`], integrated by classical Runge-Kutta (RK4) on fixed
-//!   sub-steps whose boundaries include the inter-sample points.
+//!   sub-steps whose boundaries include the inter-sample points;
+//! * [`IntegratorChain`]: chains of integrators `q^(r) = u`, exact step.
 
 use crate::error::SimError;
 use invariance_control::ControlAffineSystem;
@@ -403,10 +404,181 @@ impl ControlAffineSystem for DampedRobot {
     }
 }
 
+/// Highest order of [`IntegratorChain`]: the library's automatic differentiation
+/// finds relative degrees up to 4.
+pub const MAX_CHAIN_ORDER: usize = 4;
+
+/// Chains of `r` integrators, `q_j^(r) = u_j` on every axis `j`, output `y_out = q`.
+/// The state is `x = (q, q', ..., q^(r-1))`, derivative after derivative (for
+/// `r = 2` the mechanical layout of [`CartesianRobot`] with `M = I`). Under zero-order
+/// hold the step is exact: `q^(i)(s) = sum_{k=i}^{r-1} q^(k) s^(k-i) / (k-i)! +
+/// u s^(r-i) / (r-i)!`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IntegratorChain {
+    axes: usize,
+    order: usize,
+}
+
+impl IntegratorChain {
+    /// `axes >= 1` chains of order `1 <= order <= MAX_CHAIN_ORDER`.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] outside those ranges.
+    pub fn new(axes: usize, order: usize) -> Result<Self, SimError> {
+        if axes == 0 {
+            return Err(SimError::InvalidParameter {
+                name: "axes",
+                value: 0.0,
+                reason: "must be at least 1",
+            });
+        }
+        if !(1..=MAX_CHAIN_ORDER).contains(&order) {
+            return Err(SimError::InvalidParameter {
+                name: "order",
+                value: order as f64,
+                reason: "must be between 1 and 4",
+            });
+        }
+        Ok(Self { axes, order })
+    }
+
+    /// Number of axes `p`.
+    pub fn axes(&self) -> usize {
+        self.axes
+    }
+
+    /// The order `r` of every chain.
+    pub fn order(&self) -> usize {
+        self.order
+    }
+
+    /// The drift matrix `F` of `x' = F x + B u`: `q^(i)' = q^(i+1)`.
+    pub fn drift_matrix(&self) -> DMatrix<f64> {
+        let (p, n) = (self.axes, self.axes * self.order);
+        DMatrix::from_fn(n, n, |row, col| if col == row + p { 1.0 } else { 0.0 })
+    }
+
+    /// The input matrix `B`: `q^(r-1)' = u`.
+    pub fn input_matrix(&self) -> DMatrix<f64> {
+        let (p, n) = (self.axes, self.axes * self.order);
+        DMatrix::from_fn(n, p, |row, col| if row == n - p + col { 1.0 } else { 0.0 })
+    }
+
+    fn state_at(&self, x: &[f64], u: &[f64], s: f64, out: &mut [f64]) {
+        let (p, r) = (self.axes, self.order);
+        for i in 0..r {
+            for j in 0..p {
+                // Horner in s: v = c_m + v s / (m + 1) from the input down to q^(i).
+                let mut value = u[j];
+                for k in (i..r).rev() {
+                    value = x[k * p + j] + value * s / (k - i + 1) as f64;
+                }
+                out[i * p + j] = value;
+            }
+        }
+    }
+}
+
+impl Plant for IntegratorChain {
+    fn state_dim(&self) -> usize {
+        self.axes * self.order
+    }
+
+    fn input_dim(&self) -> usize {
+        self.axes
+    }
+
+    fn output_dim(&self) -> usize {
+        self.axes
+    }
+
+    fn step(
+        &self,
+        x: &[f64],
+        u: &[f64],
+        dt: f64,
+        next: &mut [f64],
+        interior: &mut [f64],
+    ) -> Result<(), SimError> {
+        let n = self.axes * self.order;
+        check_buffers(n, self.axes, x, u, next, interior)?;
+        let points = interior.len() / n;
+        for (j, state) in interior.chunks_exact_mut(n).enumerate() {
+            let s = dt * (j + 1) as f64 / (points + 1) as f64;
+            self.state_at(x, u, s, state);
+        }
+        self.state_at(x, u, dt, next);
+        Ok(())
+    }
+}
+
+impl ControlAffineSystem for IntegratorChain {
+    fn state_dim(&self) -> usize {
+        self.axes * self.order
+    }
+
+    fn input_dim(&self) -> usize {
+        self.axes
+    }
+
+    fn drift<D: invariance_control::Scalar>(&self, x: &[D], f: &mut [D]) {
+        let (p, n) = (self.axes, self.axes * self.order);
+        for (i, fi) in f.iter_mut().enumerate().take(n) {
+            *fi = if i + p < n { x[i + p] } else { D::from(0.0) };
+        }
+    }
+
+    fn input_field<D: invariance_control::Scalar>(&self, _x: &[D], k: usize, g: &mut [D]) {
+        let n = self.axes * self.order;
+        g.fill(D::from(0.0));
+        g[n - self.axes + k] = D::from(1.0);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use invariance_control::Scalar;
+
+    #[test]
+    fn chain_step_matches_the_closed_form_and_order_two_is_the_unit_mass_robot() {
+        // r = 3, one axis: q(s) = q + q' s + q'' s^2/2 + u s^3/6.
+        let chain = IntegratorChain::new(1, 3).unwrap();
+        let (x, u, dt) = ([0.3, -0.5, 2.0], [6.0], 0.1);
+        let mut next = [0.0; 3];
+        let mut interior = [0.0; 3 * 10];
+        chain.step(&x, &u, dt, &mut next, &mut interior).unwrap();
+        let q = 0.3 - 0.5 * dt + 2.0 * dt * dt / 2.0 + 6.0 * dt.powi(3) / 6.0;
+        let dq = -0.5 + 2.0 * dt + 6.0 * dt * dt / 2.0;
+        let ddq = 2.0 + 6.0 * dt;
+        for (got, want) in next.iter().zip([q, dq, ddq]) {
+            assert!((got - want).abs() < 1e-15, "{got} {want}");
+        }
+        // r = 2 on three axes is the Cartesian robot with M = I.
+        let chain = IntegratorChain::new(3, 2).unwrap();
+        let robot = CartesianRobot::diagonal(&[1.0; 3]).unwrap();
+        let x = [0.6, 0.15, 0.0, 0.2, -0.1, 0.05];
+        let u = [30.0, -15.0, 4.5];
+        let (mut a, mut b) = ([0.0; 6], [0.0; 6]);
+        let (mut ia, mut ib) = ([0.0; 60], [0.0; 60]);
+        chain.step(&x, &u, 1e-3, &mut a, &mut ia).unwrap();
+        robot.step(&x, &u, 1e-3, &mut b, &mut ib).unwrap();
+        for (p, q) in a.iter().chain(&ia).zip(b.iter().chain(&ib)) {
+            assert!((p - q).abs() < 1e-15);
+        }
+        // F and B are the chain's.
+        let chain = IntegratorChain::new(2, 3).unwrap();
+        let (f, b) = (chain.drift_matrix(), chain.input_matrix());
+        let mut dx = [0.0; 6];
+        let x = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0];
+        chain.drift(&x, &mut dx);
+        let fx = &f * nalgebra::DVector::from_column_slice(&x);
+        assert_eq!(fx.as_slice(), &dx);
+        assert_eq!(b[(4, 0)], 1.0);
+        assert_eq!(b[(5, 1)], 1.0);
+        assert_eq!(b.sum(), 2.0);
+        assert!(IntegratorChain::new(1, 5).is_err() && IntegratorChain::new(0, 2).is_err());
+    }
 
     #[test]
     fn cartesian_step_matches_the_closed_form_and_the_interior_points_split_equally() {

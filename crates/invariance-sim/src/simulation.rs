@@ -211,7 +211,16 @@ impl Simulation {
                 self.reference.dim(),
             ),
             ("constraint model state dimension", n, monitor.state_dim()),
-            ("plant state (mechanical layout x = (q, q'))", 2 * p, n),
+            (
+                "nominal controller axes (plant output)",
+                p,
+                self.nominal.dim(),
+            ),
+            (
+                "plant state (the nominal controller's layout, x = (q, q') for the robots)",
+                self.nominal.state_dim(),
+                n,
+            ),
         ];
         for (what, expected, got) in checks {
             if expected != got {

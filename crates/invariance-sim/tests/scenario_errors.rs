@@ -341,3 +341,33 @@ fn the_fuzz_dictionary_holds_every_kind_and_field_the_parser_knows() {
     let missing: Vec<&String> = names.iter().filter(|n| !in_dictionary(n)).collect();
     assert!(missing.is_empty(), "fuzz/scenario.dict lacks {missing:?}");
 }
+
+#[test]
+fn integrator_chains_take_orders_one_to_four_and_one_gain_per_state() {
+    let chain = VALID
+        .replace(
+            "kind = \"cartesian_robot\"\nmass = [15.0, 15.0]",
+            "kind = \"integrator_chain\"\naxes = 2\norder = 3",
+        )
+        .replace(
+            "kind = \"impedance\"\nstiffness = [600.0, 600.0]\ndamping = [80.0, 80.0]",
+            "kind = \"state_feedback\"\ngains = [27.0, 27.0, 9.0]",
+        );
+    let scenario = Scenario::from_toml(&chain, "chain.toml").unwrap();
+    // At rest at y_des(0): positions, then zeros for q' and q''.
+    assert_eq!(
+        scenario.simulation().unwrap().initial_state,
+        vec![0.8, 0.3, 0.0, 0.0, 0.0, 0.0]
+    );
+    let text = chain.replace("order = 3", "order = 5");
+    assert_mentions(&error_of(&text), &["`plant.order`", "5", "between 1 and 4"]);
+    let text = chain.replace("axes = 2", "axes = 0");
+    assert_mentions(&error_of(&text), &["`plant.axes`", "at least 1"]);
+    let text = chain.replace("gains = [27.0, 27.0, 9.0]", "gains = [27.0, 27.0]");
+    assert_mentions(&error_of(&text), &["`nominal.gains`", "3 finite entries"]);
+    let text = chain.replace(
+        "gamma = -18.0",
+        "gamma = -18.0\ninitial_state = [0.0, 0.0, 0.0, 0.0]",
+    );
+    assert_mentions(&error_of(&text), &["`initial_state`", "6 entries"]);
+}

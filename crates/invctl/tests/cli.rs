@@ -247,3 +247,54 @@ fn check_rejects_what_the_first_samples_of_a_run_would_reject() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The integrator-chain scenarios: relative degree `r` of the plane `x <= 1`.
+/// Every filter keeps the bound to within 5 mm (measured at most 2.7 mm, the
+/// standard law at r = 1) while the unfiltered loop crosses
+/// it by 1 (the nominal target is `x = 2`); at `r = 3` the novel law switches far
+/// more often than the standard law (measured 679 against 22).
+#[test]
+fn the_integrator_chain_scenarios_run_and_the_filters_hold_the_bound() {
+    let dir = scratch("chains");
+    for r in 1..=4 {
+        let file = format!(
+            "{}/../../scenarios/chain-r{r}.toml",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let out = dir.join(format!("r{r}"));
+        let status = invctl()
+            .args([
+                "run",
+                &file,
+                "--out",
+                out.to_str().unwrap(),
+                "--no-csv",
+                "--no-figures",
+                "-q",
+            ])
+            .output()
+            .unwrap();
+        assert!(
+            status.status.success(),
+            "{}",
+            String::from_utf8_lossy(&status.stderr)
+        );
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap())
+                .unwrap();
+        let runs = json.as_array().unwrap();
+        let get = |law: &str, key: &str| {
+            runs.iter().find(|run| run["law"] == law).unwrap()[key]
+                .as_f64()
+                .unwrap()
+        };
+        assert!(get("nominal", "max_violation") > 0.9, "r = {r}");
+        for law in ["standard", "euler", "novel", "cbf_qp"] {
+            assert!(get(law, "max_violation") < 5e-3, "r = {r}, {law}");
+        }
+        if r == 3 {
+            assert!(get("novel", "switches") > 10.0 * get("standard", "switches"));
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -12,9 +12,10 @@
 //! [`ReferenceSpec`], [`Shape`], [`LawSpec`]; the kinds are the variant names in
 //! snake case, listed in each type's `KINDS`):
 //!
-//! * `[plant]`: `cartesian_robot` (exact step) or `damped_robot` (RK4);
+//! * `[plant]`: `cartesian_robot` (exact step), `damped_robot` (RK4) or
+//!   `integrator_chain` (`axes`, `order` 1 to 4, exact step);
 //! * `[nominal]`: `impedance` (with `external_force` = `zero`, `constant`,
-//!   `piecewise_linear`) or `pd`;
+//!   `piecewise_linear`), `pd` or `state_feedback` (`gains`, for integrator chains);
 //! * `[reference]`: `circle`, `constant` or `piecewise_linear`;
 //! * `[[constraint]]` and `[[variant.constraint]]`: `plane`, `ball`, `obstacle`;
 //! * `[[law]]`: `nominal`, `standard`, `euler`, `novel`, `cbf_qp`.
@@ -68,12 +69,12 @@ pub use constraints::{
     Ball, Constraint, ConstraintKind, ConstraintSpec, Obstacle, Outline, Plane, Shape,
 };
 pub use laws::{LawSpec, UNFILTERED};
-pub use plants::{CartesianRobotSpec, DampedRobotSpec, PlantKind, PlantSpec};
+pub use plants::{CartesianRobotSpec, DampedRobotSpec, IntegratorChainSpec, PlantKind, PlantSpec};
 pub use schema::{ForceSpec, NominalSpec, ReferenceSpec, ScenarioFile, VariantSpec};
 
 use crate::error::{ScenarioError, SimError};
-use crate::monitor::{ConstraintMonitor, ModelMonitor, PlaneMonitor};
-use crate::nominal::{ExternalForce, Impedance, NominalController, Pd};
+use crate::monitor::ConstraintMonitor;
+use crate::nominal::{ExternalForce, Impedance, NominalController, Pd, StateFeedback};
 use crate::reference::{Circle, Constant, PiecewiseLinear, Reference};
 use crate::simulation::{Controller, Simulation, Trace, MIN_INTER_SAMPLE_POINTS};
 use invariance_control::{ConstraintModel, InvarianceFilter, LinearConstraint};
@@ -153,7 +154,7 @@ impl Scenario {
             .plant()
             .map_err(|e| check.constructor("plant", &file.plant, &e))?;
         let reference = reference(&file.reference).map_err(all)?;
-        nominal(&file.nominal).map_err(all)?;
+        nominal(&file.nominal, file.plant.axes()).map_err(all)?;
         let initial_state = match &file.initial_state {
             Some(x) => x.clone(),
             None => {
@@ -161,7 +162,10 @@ impl Scenario {
                 let mut position = vec![0.0; p];
                 let mut velocity = vec![0.0; p];
                 reference.sample(0.0, &mut position, &mut velocity);
-                position.extend(std::iter::repeat_n(0.0, p));
+                position.extend(std::iter::repeat_n(
+                    0.0,
+                    plant.state_dim().saturating_sub(p),
+                ));
                 position
             }
         };
@@ -265,7 +269,7 @@ impl Scenario {
         let f = &self.file;
         Ok(Simulation {
             plant: f.plant.kind().plant()?,
-            nominal: nominal(&f.nominal)?,
+            nominal: nominal(&f.nominal, f.plant.axes())?,
             reference: reference(&f.reference)?,
             sampling_interval: f.sampling_interval,
             end_time: f.end_time,
@@ -293,16 +297,7 @@ impl Scenario {
     /// # Errors
     /// [`SimError::DimensionMismatch`] for planes that do not fit the plant.
     pub fn monitor(&self, variant: &Variant) -> Result<Box<dyn ConstraintMonitor>, SimError> {
-        if variant.is_linear() {
-            Ok(Box::new(PlaneMonitor::new(
-                self.file.plant.axes(),
-                &variant.planes,
-            )?))
-        } else {
-            Ok(Box::new(ModelMonitor::new(
-                self.constraint_model(variant)?,
-            )?))
-        }
+        self.file.plant.kind().monitor(variant, &self.probe)
     }
 
     /// The controller for `law` on `variant`: no filter for the unfiltered run,
@@ -379,7 +374,7 @@ impl Scenario {
     }
 }
 
-fn nominal(spec: &NominalSpec) -> Result<Box<dyn NominalController>, SimError> {
+fn nominal(spec: &NominalSpec, axes: usize) -> Result<Box<dyn NominalController>, SimError> {
     Ok(match spec {
         NominalSpec::Impedance {
             stiffness,
@@ -402,6 +397,7 @@ fn nominal(spec: &NominalSpec) -> Result<Box<dyn NominalController>, SimError> {
             proportional,
             derivative,
         } => Box::new(Pd::new(proportional.clone(), derivative.clone())?),
+        NominalSpec::StateFeedback { gains } => Box::new(StateFeedback::new(axes, gains.clone())?),
     })
 }
 

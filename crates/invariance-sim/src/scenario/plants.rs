@@ -6,7 +6,8 @@ use super::constraints::PositionConstraints;
 use super::validate::Check;
 use super::Variant;
 use crate::error::{ScenarioError, SimError};
-use crate::plant::{CartesianRobot, ControlAffinePlant, DampedRobot, Plant};
+use crate::monitor::{ConstraintMonitor, ModelMonitor, PlaneMonitor};
+use crate::plant::{CartesianRobot, ControlAffinePlant, DampedRobot, IntegratorChain, Plant};
 use invariance_control::{
     AutoDiffConstraints, ConstraintModel, LinearConstraints, MechanicalSystem, RelativeDegreeSearch,
 };
@@ -17,6 +18,10 @@ use serde::Deserialize;
 pub trait PlantKind {
     /// Number of axes `p` (output dimension and input dimension).
     fn axes(&self) -> usize;
+    /// State dimension `n`; `2 p` for the mechanical state `(q, q')`.
+    fn state_dim(&self) -> usize {
+        2 * self.axes()
+    }
     /// Checks the fields of `[plant]`.
     ///
     /// # Errors
@@ -37,6 +42,24 @@ pub trait PlantKind {
         variant: &Variant,
         probe: &[f64],
     ) -> Result<Box<dyn ConstraintModel>, SimError>;
+    /// The monitor of the constraint values of `variant`: planes alone on a
+    /// mechanical state, else the constraint model.
+    ///
+    /// # Errors
+    /// As [`PlantKind::constraint_model`] and the monitors' constructors.
+    fn monitor(
+        &self,
+        variant: &Variant,
+        probe: &[f64],
+    ) -> Result<Box<dyn ConstraintMonitor>, SimError> {
+        if variant.is_linear() && self.state_dim() == 2 * self.axes() {
+            Ok(Box::new(PlaneMonitor::new(self.axes(), &variant.planes)?))
+        } else {
+            Ok(Box::new(ModelMonitor::new(
+                self.constraint_model(variant, probe)?,
+            )?))
+        }
+    }
 }
 
 /// The masses shared by the robots: at least one, finite, `> 0`, with a finite
@@ -169,6 +192,76 @@ impl PlantKind for DampedRobotSpec {
     }
 }
 
+/// Chains of integrators `q_j^(r) = u_j` on `axes` axes, exact zero-order-hold
+/// step; planes through the exact linear model, other constraints through
+/// automatic differentiation.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IntegratorChainSpec {
+    /// Number of axes `p`.
+    pub axes: usize,
+    /// Order `r` of every chain, 1 to 4: the state is `(q, q', ..., q^(r-1))`.
+    pub order: usize,
+}
+
+impl IntegratorChainSpec {
+    fn chain(&self) -> Result<IntegratorChain, SimError> {
+        IntegratorChain::new(self.axes, self.order)
+    }
+}
+
+impl PlantKind for IntegratorChainSpec {
+    fn axes(&self) -> usize {
+        self.axes
+    }
+
+    fn state_dim(&self) -> usize {
+        self.axes * self.order
+    }
+
+    fn check(&self, check: &Check<'_>) -> Result<(), ScenarioError> {
+        // The constructor is the validator; its parameter names are the fields.
+        self.chain().map(|_| ()).map_err(|e| match &e {
+            SimError::InvalidParameter { name: "axes", .. } => {
+                check.constructor("plant.axes", self.axes, &e)
+            }
+            _ => check.constructor("plant.order", self.order, &e),
+        })
+    }
+
+    fn plant(&self) -> Result<Box<dyn Plant>, SimError> {
+        Ok(Box::new(self.chain()?))
+    }
+
+    fn constraint_model(
+        &self,
+        variant: &Variant,
+        probe: &[f64],
+    ) -> Result<Box<dyn ConstraintModel>, SimError> {
+        let chain = self.chain()?;
+        if variant.is_linear() {
+            // Position planes lifted to the state: zeros on the derivatives.
+            let n = self.state_dim();
+            let lifted: Vec<_> = variant
+                .planes
+                .iter()
+                .map(|plane| {
+                    let mut normal = plane.normal.clone();
+                    normal.resize(n, 0.0);
+                    invariance_control::LinearConstraint::new(normal, plane.offset, plane.gamma)
+                })
+                .collect();
+            Ok(Box::new(LinearConstraints::new(
+                &chain.drift_matrix(),
+                &chain.input_matrix(),
+                &lifted,
+            )?))
+        } else {
+            autodiff_model(chain, self.axes, variant, probe)
+        }
+    }
+}
+
 /// The plant (SPEC 7); `kind = "..."` is the variant name in snake case.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -177,17 +270,21 @@ pub enum PlantSpec {
     CartesianRobot(CartesianRobotSpec),
     /// See [`DampedRobotSpec`].
     DampedRobot(DampedRobotSpec),
+    /// See [`IntegratorChainSpec`].
+    IntegratorChain(IntegratorChainSpec),
 }
 
 impl PlantSpec {
     /// The kinds, as written in `kind = "..."`.
-    pub const KINDS: &'static [&'static str] = &["cartesian_robot", "damped_robot"];
+    pub const KINDS: &'static [&'static str] =
+        &["cartesian_robot", "damped_robot", "integrator_chain"];
 
     /// The kind's behaviour.
     pub fn kind(&self) -> &dyn PlantKind {
         match self {
             PlantSpec::CartesianRobot(kind) => kind,
             PlantSpec::DampedRobot(kind) => kind,
+            PlantSpec::IntegratorChain(kind) => kind,
         }
     }
 

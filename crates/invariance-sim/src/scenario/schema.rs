@@ -23,7 +23,8 @@ pub struct ScenarioFile {
     pub gamma: Option<f64>,
     /// Inter-sample points per interval (default and minimum 10, SPEC 7).
     pub inter_sample_points: Option<usize>,
-    /// State at `t = 0`, `(q, q')`; default: at rest at `y_des(0)`.
+    /// State at `t = 0`, `(q, q')` (or `(q, ..., q^(r-1))` for integrator chains);
+    /// default: at rest at `y_des(0)`.
     pub initial_state: Option<Vec<f64>>,
     /// The plant.
     #[serde(deserialize_with = "tagged")]
@@ -70,11 +71,17 @@ pub enum NominalSpec {
         /// Diagonal of `K_d`.
         derivative: Vec<f64>,
     },
+    /// `u_no = -k_0 (q - y_des) - k_1 q' - ... - k_(r-1) q^(r-1)` on every axis,
+    /// for `integrator_chain` plants of order `r`.
+    StateFeedback {
+        /// `k_0 .. k_(r-1)`, one per entry of the state of an axis.
+        gains: Vec<f64>,
+    },
 }
 
 impl NominalSpec {
     /// The kinds, as written in `kind = "..."`.
-    pub const KINDS: &'static [&'static str] = &["impedance", "pd"];
+    pub const KINDS: &'static [&'static str] = &["impedance", "pd", "state_feedback"];
 }
 
 /// The external force of the impedance law.

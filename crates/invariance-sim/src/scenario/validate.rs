@@ -247,6 +247,16 @@ pub fn validate(check: &Check<'_>, f: &ScenarioFile) -> Result<(), ScenarioError
             check.vector("nominal.proportional", proportional, p, true)?;
             check.vector("nominal.derivative", derivative, p, true)?;
         }
+        NominalSpec::StateFeedback { gains } => {
+            let per_axis = f.plant.kind().state_dim() / p.max(1);
+            if gains.len() != per_axis || gains.iter().any(|g| !g.is_finite()) {
+                return Err(check.invalid(
+                    "nominal.gains",
+                    gains,
+                    format!("must have {per_axis} finite entries (one per state of an axis)"),
+                ));
+            }
+        }
     }
     match &f.reference {
         ReferenceSpec::Circle {
@@ -282,14 +292,20 @@ pub fn validate(check: &Check<'_>, f: &ScenarioFile) -> Result<(), ScenarioError
         }
     }
     if let Some(x) = &f.initial_state {
-        if x.len() != 2 * p {
+        let n = f.plant.kind().state_dim();
+        if x.len() != n {
+            let layout = if n == 2 * p {
+                "positions then velocities"
+            } else {
+                "positions then their derivatives"
+            };
             return Err(check.invalid(
                 "initial_state",
                 x,
-                format!("must have {} entries: positions then velocities", 2 * p),
+                format!("must have {n} entries: {layout}"),
             ));
         }
-        check.vector("initial_state", x, 2 * p, false)?;
+        check.vector("initial_state", x, n, false)?;
     }
     for (i, c) in f.constraints.iter().enumerate() {
         check.constraint(&format!("constraint[{i}]"), c, p, f.gamma)?;
