@@ -73,7 +73,12 @@ impl Workspace {
 
     /// `J'(q, q') q'` of `point` (in the coordinates of `frame`): `[linear; angular]` in
     /// base coordinates. Needs [`Workspace::update_kinematics`].
-    pub fn point_jdot_qdot(&self, model: &Model, frame: FrameId, point: &Vector3<f64>) -> Result<Vector6<f64>, RobotError> {
+    pub fn point_jdot_qdot(
+        &self,
+        model: &Model,
+        frame: FrameId,
+        point: &Vector3<f64>,
+    ) -> Result<Vector6<f64>, RobotError> {
         self.require(Stage::Kinematics)?;
         self.check_model(model)?;
         let f = model.frame(frame)?;
@@ -88,7 +93,12 @@ impl Workspace {
 
     /// The velocity `[ẋ; ω] = J q'` of `point` (in the coordinates of `frame`), base
     /// coordinates. Needs [`Workspace::update_kinematics`].
-    pub fn point_velocity(&self, model: &Model, frame: FrameId, point: &Vector3<f64>) -> Result<Vector6<f64>, RobotError> {
+    pub fn point_velocity(
+        &self,
+        model: &Model,
+        frame: FrameId,
+        point: &Vector3<f64>,
+    ) -> Result<Vector6<f64>, RobotError> {
         self.require(Stage::Kinematics)?;
         self.check_model(model)?;
         let f = model.frame(frame)?;

@@ -23,7 +23,12 @@ impl Workspace {
     /// Computes the poses, velocities and velocity-product accelerations of every body at
     /// `(q, q')`. [`Workspace::update`] includes this; call it alone when only kinematics
     /// (poses, Jacobians, `J' q'`) is needed.
-    pub fn update_kinematics(&mut self, model: &Model, q: &[f64], qd: &[f64]) -> Result<(), RobotError> {
+    pub fn update_kinematics(
+        &mut self,
+        model: &Model,
+        q: &[f64],
+        qd: &[f64],
+    ) -> Result<(), RobotError> {
         self.check_model(model)?;
         model.check_joint_vector("q", q)?;
         model.check_joint_vector("qd", qd)?;
@@ -66,7 +71,12 @@ impl Workspace {
     }
 
     /// The position in the base frame of `point`, given in the frame's coordinates.
-    pub fn point_position(&self, model: &Model, frame: FrameId, point: &Vector3<f64>) -> Result<Vector3<f64>, RobotError> {
+    pub fn point_position(
+        &self,
+        model: &Model,
+        frame: FrameId,
+        point: &Vector3<f64>,
+    ) -> Result<Vector3<f64>, RobotError> {
         Ok(self.frame_pose(model, frame)?.point_to_parent(point))
     }
 

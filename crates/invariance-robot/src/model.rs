@@ -105,8 +105,7 @@ impl Joint {
     /// the placement followed by the joint motion.
     pub fn child_pose(&self, q: f64) -> Transform {
         if self.kind.is_rotational() {
-            self.placement
-                .compose(&Transform::rotation(&self.axis, q))
+            self.placement.compose(&Transform::rotation(&self.axis, q))
         } else {
             self.placement
                 .compose(&Transform::translation(self.axis.into_inner() * q))
@@ -232,7 +231,11 @@ impl Model {
     }
 
     /// Checks that `v` has `n` finite entries.
-    pub(crate) fn check_joint_vector(&self, what: &'static str, v: &[f64]) -> Result<(), RobotError> {
+    pub(crate) fn check_joint_vector(
+        &self,
+        what: &'static str,
+        v: &[f64],
+    ) -> Result<(), RobotError> {
         if v.len() != self.dof() {
             return Err(RobotError::DimensionMismatch {
                 what,

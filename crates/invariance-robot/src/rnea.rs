@@ -21,7 +21,12 @@ use nalgebra::Vector3;
 impl Workspace {
     /// `τ = M(q) q'' + c(q, q') + g(q)` at the state of the last update, into `tau`.
     /// Needs [`Workspace::update_kinematics`].
-    pub fn inverse_dynamics(&mut self, model: &Model, qdd: &[f64], tau: &mut [f64]) -> Result<(), RobotError> {
+    pub fn inverse_dynamics(
+        &mut self,
+        model: &Model,
+        qdd: &[f64],
+        tau: &mut [f64],
+    ) -> Result<(), RobotError> {
         self.require(Stage::Kinematics)?;
         self.check_model(model)?;
         model.check_joint_vector("qdd", qdd)?;
@@ -73,7 +78,9 @@ impl Workspace {
             let f = if with_velocity {
                 let v = &self.velocity[b];
                 a = a.add(&v.cross_motion(&s.scale(self.qd[b - 1])));
-                inertia.mul_motion(&a).add(&v.cross_force(&inertia.mul_motion(v)))
+                inertia
+                    .mul_motion(&a)
+                    .add(&v.cross_force(&inertia.mul_motion(v)))
             } else {
                 inertia.mul_motion(&a)
             };

@@ -37,12 +37,18 @@ impl Model {
 
     /// Loads a URDF document from a string.
     pub fn from_urdf_str(text: &str) -> Result<Model, RobotError> {
-        let robot = urdf_rs::read_from_string(text).map_err(|e| RobotError::Parse(e.to_string()))?;
+        let robot =
+            urdf_rs::read_from_string(text).map_err(|e| RobotError::Parse(e.to_string()))?;
         build(&robot)
     }
 }
 
-fn finite(v: &[f64], element: &'static str, name: &str, field: &'static str) -> Result<(), RobotError> {
+fn finite(
+    v: &[f64],
+    element: &'static str,
+    name: &str,
+    field: &'static str,
+) -> Result<(), RobotError> {
     if v.iter().all(|x| x.is_finite()) {
         Ok(())
     } else {
@@ -75,9 +81,15 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<SpatialInertia, RobotError> {
             mass,
         });
     }
-    let tensor = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+    let tensor = Matrix3::new(
+        i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+    );
     let eigen = SymmetricEigen::new(tensor);
-    let mut moments = [eigen.eigenvalues[0], eigen.eigenvalues[1], eigen.eigenvalues[2]];
+    let mut moments = [
+        eigen.eigenvalues[0],
+        eigen.eigenvalues[1],
+        eigen.eigenvalues[2],
+    ];
     moments.sort_by(|a, b| a.total_cmp(b));
     if moments[0] <= 0.0 {
         return Err(RobotError::InvalidInertia {
@@ -104,7 +116,9 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<SpatialInertia, RobotError> {
 }
 
 /// A moving joint's kind, axis and limits, validated; `None` for a fixed joint.
-fn moving_joint(joint: &urdf_rs::Joint) -> Result<Option<(JointKind, Unit<Vector3<f64>>, JointLimits)>, RobotError> {
+fn moving_joint(
+    joint: &urdf_rs::Joint,
+) -> Result<Option<(JointKind, Unit<Vector3<f64>>, JointLimits)>, RobotError> {
     let name = &joint.name;
     let kind = match joint.joint_type {
         urdf_rs::JointType::Fixed => return Ok(None),
@@ -118,7 +132,9 @@ fn moving_joint(joint: &urdf_rs::Joint) -> Result<Option<(JointKind, Unit<Vector
     let a = Vector3::from(joint.axis.xyz.0);
     let norm = a.norm();
     if norm == 0.0 {
-        return Err(RobotError::ZeroAxis { joint: name.clone() });
+        return Err(RobotError::ZeroAxis {
+            joint: name.clone(),
+        });
     }
     let axis = Unit::new_unchecked(a / norm);
     let l = &joint.limit;
@@ -263,7 +279,10 @@ fn build(robot: &urdf_rs::Robot) -> Result<Model, RobotError> {
         for &j in &children[link] {
             let joint = &robot.joints[j];
             let child = ends[j].1;
-            let origin = placement.compose(&Transform::from_xyz_rpy(joint.origin.xyz.0, joint.origin.rpy.0));
+            let origin = placement.compose(&Transform::from_xyz_rpy(
+                joint.origin.xyz.0,
+                joint.origin.rpy.0,
+            ));
             match moving[j] {
                 None => link_body[child] = Some((body, origin)),
                 Some((kind, axis, limits)) => {

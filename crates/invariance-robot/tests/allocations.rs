@@ -44,7 +44,9 @@ fn evaluations_do_not_allocate() {
     let hand = model.frame_id("panda_hand").unwrap();
     let mut ws = Workspace::new(&model);
     let mut rng = common::Rng::new(9);
-    let states: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> = (0..50).map(|_| (rng.vector(n, 2.0), rng.vector(n, 2.0), rng.vector(n, 4.0))).collect();
+    let states: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> = (0..50)
+        .map(|_| (rng.vector(n, 2.0), rng.vector(n, 2.0), rng.vector(n, 4.0)))
+        .collect();
     let mut jacobian = Matrix6xX::zeros(n);
     let mut rows = DMatrix::zeros(n, 200);
     let mut tau = vec![0.0; n];
@@ -54,7 +56,8 @@ fn evaluations_do_not_allocate() {
     let mut checksum = 0.0;
     for (q, qd, a) in &states {
         ws.update(&model, q, qd).unwrap();
-        ws.point_jacobian(&model, tool, &point, &mut jacobian).unwrap();
+        ws.point_jacobian(&model, tool, &point, &mut jacobian)
+            .unwrap();
         checksum += ws.point_jdot_qdot(&model, hand, &point).unwrap()[0];
         checksum += ws.frame_pose(&model, tool).unwrap().pos.x;
         ws.inverse_dynamics(&model, a, &mut tau).unwrap();
@@ -72,7 +75,12 @@ fn evaluations_do_not_allocate() {
     }
     let after = allocations();
     assert!(checksum.is_finite());
-    assert_eq!(after - before, 0, "allocations during {} evaluations", states.len());
+    assert_eq!(
+        after - before,
+        0,
+        "allocations during {} evaluations",
+        states.len()
+    );
     // The counter does count: an allocation on this thread is seen.
     let v = std::hint::black_box(vec![1u8; 16]);
     assert!(allocations() > after && v.len() == 16);

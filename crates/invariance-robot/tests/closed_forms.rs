@@ -81,15 +81,30 @@ fn planar_arm(a: &Arm) -> Model {
 
 #[test]
 fn two_link_planar_arm_matches_its_closed_form() {
-    let a = Arm { m1: 2.0, m2: 1.3, l1: 0.6, lc1: 0.25, lc2: 0.2, i1: 0.05, i2: 0.02 };
+    let a = Arm {
+        m1: 2.0,
+        m2: 1.3,
+        l1: 0.6,
+        lc1: 0.25,
+        lc2: 0.2,
+        i1: 0.05,
+        i2: 0.02,
+    };
     let g = 9.81;
     let model = planar_arm(&a);
     let mut ws = Workspace::new(&model);
     let mut gravity_only = [0.0; 2];
-    for &(q1, q2, v1, v2) in &[(0.3, -0.8, 1.2, -0.7), (-1.9, 2.2, -2.0, 1.5), (0.0, 0.0, 0.4, 0.9)] {
+    for &(q1, q2, v1, v2) in &[
+        (0.3, -0.8, 1.2, -0.7),
+        (-1.9, 2.2, -2.0, 1.5),
+        (0.0, 0.0, 0.4, 0.9),
+    ] {
         ws.update(&model, &[q1, q2], &[v1, v2]).unwrap();
         // Spong, Hutchinson, Vidyasagar, "Robot Modeling and Control", §7.4.
-        let m11 = a.m1 * a.lc1 * a.lc1 + a.m2 * (a.l1 * a.l1 + a.lc2 * a.lc2 + 2.0 * a.l1 * a.lc2 * q2.cos()) + a.i1 + a.i2;
+        let m11 = a.m1 * a.lc1 * a.lc1
+            + a.m2 * (a.l1 * a.l1 + a.lc2 * a.lc2 + 2.0 * a.l1 * a.lc2 * q2.cos())
+            + a.i1
+            + a.i2;
         let m12 = a.m2 * (a.lc2 * a.lc2 + a.l1 * a.lc2 * q2.cos()) + a.i2;
         let m22 = a.m2 * a.lc2 * a.lc2 + a.i2;
         let h = -a.m2 * a.l1 * a.lc2 * q2.sin();
@@ -103,12 +118,23 @@ fn two_link_planar_arm_matches_its_closed_form() {
         ws.gravity_torques(&model, &mut gravity_only).unwrap();
         assert!((gravity_only[0] - g1).abs() < 1e-13 && (gravity_only[1] - g2).abs() < 1e-13);
         let bias = ws.bias().unwrap();
-        assert!((bias[0] - (c1 + g1)).abs() < 1e-13, "{} vs {}", bias[0], c1 + g1);
-        assert!((bias[1] - (c2 + g2)).abs() < 1e-13, "{} vs {}", bias[1], c2 + g2);
+        assert!(
+            (bias[0] - (c1 + g1)).abs() < 1e-13,
+            "{} vs {}",
+            bias[0],
+            c1 + g1
+        );
+        assert!(
+            (bias[1] - (c2 + g2)).abs() < 1e-13,
+            "{} vs {}",
+            bias[1],
+            c2 + g2
+        );
         // The tip at l1 + (fore link) 0.3: its Jacobian in closed form.
         let fore = model.frame_id("fore").unwrap();
         let mut j = nalgebra::Matrix6xX::zeros(2);
-        ws.point_jacobian(&model, fore, &Vector3::new(0.3, 0.0, 0.0), &mut j).unwrap();
+        ws.point_jacobian(&model, fore, &Vector3::new(0.3, 0.0, 0.0), &mut j)
+            .unwrap();
         let (s1, c1_, s12, c12) = (q1.sin(), q1.cos(), (q1 + q2).sin(), (q1 + q2).cos());
         let expected = [
             [-a.l1 * s1 - 0.3 * s12, -0.3 * s12],
@@ -143,8 +169,13 @@ fn prismatic_joint_lifts_the_whole_mass() {
     // The axis is z tilted by roll 0.3: gravity's component along it is 9.81 cos 0.3.
     assert!((ws.mass_matrix().unwrap()[(0, 0)] - 4.0).abs() < 1e-14);
     assert!((ws.bias().unwrap()[0] - 4.0 * 9.81 * 0.3f64.cos()).abs() < 1e-13);
-    let pose = ws.frame_pose(&model, model.frame_id("carriage").unwrap()).unwrap();
-    assert!((pose.pos - Vector3::new(0.0, -0.4 * 0.3f64.sin(), 0.5 + 0.4 * 0.3f64.cos())).norm() < 1e-14);
+    let pose = ws
+        .frame_pose(&model, model.frame_id("carriage").unwrap())
+        .unwrap();
+    assert!(
+        (pose.pos - Vector3::new(0.0, -0.4 * 0.3f64.sin(), 0.5 + 0.4 * 0.3f64.cos())).norm()
+            < 1e-14
+    );
 }
 
 fn inertia_xml(m: f64, xyz: [f64; 3], rpy: [f64; 3], diag: [f64; 3]) -> String {
@@ -178,7 +209,8 @@ fn merged_fixed_joints_equal_one_equivalent_body() {
     .unwrap();
 
     // The block's frame in the arm's frame, and the block's inertia in the arm's frame.
-    let r_fixed = Rotation3::from_euler_angles(fixed_rpy[0], fixed_rpy[1], fixed_rpy[2]).into_inner();
+    let r_fixed =
+        Rotation3::from_euler_angles(fixed_rpy[0], fixed_rpy[1], fixed_rpy[2]).into_inner();
     let p_fixed = Vector3::from(fixed_xyz);
     let r_inertia = r_fixed * Rotation3::from_euler_angles(rb[0], rb[1], rb[2]).into_inner();
     let cb_arm = p_fixed + r_fixed * Vector3::from(cb);
@@ -186,7 +218,8 @@ fn merged_fixed_joints_equal_one_equivalent_body() {
     let ia = Matrix3::from_diagonal(&Vector3::from(da));
     let m = ma + mb;
     let c = (Vector3::from(ca) * ma + cb_arm * mb) / m;
-    let shift = |mass: f64, d: Vector3<f64>| (Matrix3::identity() * d.dot(&d) - d * d.transpose()) * mass;
+    let shift =
+        |mass: f64, d: Vector3<f64>| (Matrix3::identity() * d.dot(&d) - d * d.transpose()) * mass;
     let i_c = ia + shift(ma, Vector3::from(ca) - c) + ib_arm + shift(mb, cb_arm - c);
     // j2's origin composed with the weld: a rotated joint frame, so write it with rpy.
     let j2_pos = p_fixed + r_fixed * Vector3::new(0.1, 0.2, 0.0);
@@ -221,8 +254,12 @@ fn merged_fixed_joints_equal_one_equivalent_body() {
         assert!(dm.amax() < 1e-13, "{dm}");
         let db: DVector<f64> = wm.bias().unwrap() - ws.bias().unwrap();
         assert!(db.amax() < 1e-12, "{db}");
-        let tip_m = wm.frame_pose(&merged, merged.frame_id("tip").unwrap()).unwrap();
-        let tip_s = ws.frame_pose(&single, single.frame_id("tip").unwrap()).unwrap();
+        let tip_m = wm
+            .frame_pose(&merged, merged.frame_id("tip").unwrap())
+            .unwrap();
+        let tip_s = ws
+            .frame_pose(&single, single.frame_id("tip").unwrap())
+            .unwrap();
         assert!((tip_m.pos - tip_s.pos).norm() < 1e-14 && (tip_m.rot - tip_s.rot).amax() < 1e-14);
     }
 }

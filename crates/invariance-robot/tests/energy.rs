@@ -33,7 +33,11 @@ fn free_motion_conserves_energy() {
         for stage in 0..4 {
             let c = [0.0, 0.5, 0.5, 1.0][stage] * dt;
             for i in 0..n {
-                let (dq, dv) = if stage == 0 { (0.0, 0.0) } else { (k[2 * stage - 2][i], k[2 * stage - 1][i]) };
+                let (dq, dv) = if stage == 0 {
+                    (0.0, 0.0)
+                } else {
+                    (k[2 * stage - 2][i], k[2 * stage - 1][i])
+                };
                 qs[i] = q[i] + c * dq;
                 vs[i] = qd[i] + c * dv;
             }

@@ -40,11 +40,17 @@ fn relative_error(ours: &[f64], reference: &[f64]) -> f64 {
 
 #[test]
 fn panda_agrees_with_pinocchio() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("reference/panda_pinocchio.json");
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("reference/panda_pinocchio.json");
     let doc: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let model = common::panda();
     let n = model.dof();
-    let names: Vec<&str> = doc["joint_names"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
+    let names: Vec<&str> = doc["joint_names"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
     let ours: Vec<&str> = model.joints().iter().map(|j| j.name.as_str()).collect();
     assert_eq!(names, ours);
     assert_eq!(numbers(&doc["gravity"]), model.gravity().as_slice());
@@ -67,20 +73,52 @@ fn panda_agrees_with_pinocchio() {
         for (name, pose) in state["frame_poses"].as_object().unwrap() {
             let frame = model.frame_id(name).unwrap();
             let p = ws.frame_pose(&model, frame).unwrap();
-            let rot_row_major: Vec<f64> = (0..3).flat_map(|r| (0..3).map(move |c| (r, c))).map(|(r, c)| p.rot[(r, c)]).collect();
-            check(&format!("{name} rotation"), s, &rot_row_major, &numbers(&pose["rotation"]));
-            check(&format!("{name} translation"), s, p.pos.as_slice(), &numbers(&pose["translation"]));
+            let rot_row_major: Vec<f64> = (0..3)
+                .flat_map(|r| (0..3).map(move |c| (r, c)))
+                .map(|(r, c)| p.rot[(r, c)])
+                .collect();
+            check(
+                &format!("{name} rotation"),
+                s,
+                &rot_row_major,
+                &numbers(&pose["rotation"]),
+            );
+            check(
+                &format!("{name} translation"),
+                s,
+                p.pos.as_slice(),
+                &numbers(&pose["translation"]),
+            );
         }
         let mut j = Matrix6xX::zeros(n);
-        ws.point_jacobian(&model, tool, &Vector3::zeros(), &mut j).unwrap();
-        let j_rows: Vec<f64> = (0..6).flat_map(|r| (0..n).map(move |c| (r, c))).map(|(r, c)| j[(r, c)]).collect();
-        check("tool Jacobian", s, &j_rows, &numbers(&state["tool_jacobian"]));
+        ws.point_jacobian(&model, tool, &Vector3::zeros(), &mut j)
+            .unwrap();
+        let j_rows: Vec<f64> = (0..6)
+            .flat_map(|r| (0..n).map(move |c| (r, c)))
+            .map(|(r, c)| j[(r, c)])
+            .collect();
+        check(
+            "tool Jacobian",
+            s,
+            &j_rows,
+            &numbers(&state["tool_jacobian"]),
+        );
         let a = ws.point_jdot_qdot(&model, tool, &Vector3::zeros()).unwrap();
-        check("tool J' q'", s, a.as_slice(), &numbers(&state["tool_jdot_qdot"]));
+        check(
+            "tool J' q'",
+            s,
+            a.as_slice(),
+            &numbers(&state["tool_jdot_qdot"]),
+        );
         let m: &DMatrix<f64> = ws.mass_matrix().unwrap();
         // M is symmetric, so row- and column-major agree.
         check("M", s, m.as_slice(), &numbers(&state["mass_matrix"]));
-        check("c + g", s, ws.bias().unwrap().as_slice(), &numbers(&state["bias"]));
+        check(
+            "c + g",
+            s,
+            ws.bias().unwrap().as_slice(),
+            &numbers(&state["bias"]),
+        );
         let mut out = vec![0.0; n];
         ws.gravity_torques(&model, &mut out).unwrap();
         check("g", s, &out, &numbers(&state["gravity_torques"]));

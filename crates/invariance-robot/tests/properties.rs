@@ -40,7 +40,8 @@ fn rnea_equals_m_qdd_plus_bias_and_forward_dynamics_inverts_it() {
         let qdd = rng.vector(n, 5.0);
         ws.update(&model, &q, &qd).unwrap();
         ws.inverse_dynamics(&model, &qdd, &mut tau).unwrap();
-        let expected = ws.mass_matrix().unwrap() * DVector::from_column_slice(&qdd) + ws.bias().unwrap();
+        let expected =
+            ws.mass_matrix().unwrap() * DVector::from_column_slice(&qdd) + ws.bias().unwrap();
         let err = (DVector::from_column_slice(&tau) - &expected).amax();
         assert!(err < 1e-11 * expected.amax().max(1.0), "{err}");
         ws.forward_dynamics(&tau, &mut qdd_back).unwrap();
@@ -132,10 +133,19 @@ fn jacobians_match_finite_differences_on_every_frame() {
         for (index, frame) in model.frames().iter().enumerate() {
             let id = model.frame_id(&frame.name).unwrap();
             assert_eq!(id.index(), index);
-            let point = Vector3::new(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
+            let point = Vector3::new(
+                rng.uniform(-0.1, 0.1),
+                rng.uniform(-0.1, 0.1),
+                rng.uniform(-0.1, 0.1),
+            );
             ws.point_jacobian(&model, id, &point, &mut j).unwrap();
             let fd = jacobian_by_differences(&model, &q, id, &point, 1e-6);
-            assert!((&j - &fd).amax() < 1e-8, "frame {}: {}", frame.name, (&j - fd).amax());
+            assert!(
+                (&j - &fd).amax() < 1e-8,
+                "frame {}: {}",
+                frame.name,
+                (&j - fd).amax()
+            );
         }
     }
 }
@@ -152,10 +162,19 @@ fn jdot_qdot_matches_finite_differences_on_every_frame() {
         ws.update_kinematics(&model, &q, &qd).unwrap();
         for frame in model.frames() {
             let id = model.frame_id(&frame.name).unwrap();
-            let point = Vector3::new(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
+            let point = Vector3::new(
+                rng.uniform(-0.1, 0.1),
+                rng.uniform(-0.1, 0.1),
+                rng.uniform(-0.1, 0.1),
+            );
             let a = ws.point_jdot_qdot(&model, id, &point).unwrap();
             let fd = jdot_qdot_by_differences(&model, &q, &qd, id, &point, 1e-6);
-            assert!((a - fd).amax() < 1e-7, "frame {}: {}", frame.name, (a - fd).amax());
+            assert!(
+                (a - fd).amax() < 1e-7,
+                "frame {}: {}",
+                frame.name,
+                (a - fd).amax()
+            );
             // And the velocity query is J q'.
             let mut j = Matrix6xX::zeros(n);
             ws.point_jacobian(&model, id, &point, &mut j).unwrap();
@@ -196,10 +215,13 @@ fn queries_reject_bad_arguments() {
     let mut q = vec![0.0; n];
     q[3] = f64::NAN;
     assert!(ws.update(&model, &q, &vec![0.0; n]).is_err());
-    ws.update_kinematics(&model, &vec![0.0; n], &vec![0.0; n]).unwrap();
+    ws.update_kinematics(&model, &vec![0.0; n], &vec![0.0; n])
+        .unwrap();
     assert!(ws.bias().is_err(), "kinematics alone computes no dynamics");
     let mut j = Matrix6xX::zeros(n - 1);
-    assert!(ws.point_jacobian(&model, model.default_tool(), &Vector3::zeros(), &mut j).is_err());
+    assert!(ws
+        .point_jacobian(&model, model.default_tool(), &Vector3::zeros(), &mut j)
+        .is_err());
     ws.update(&model, &vec![0.0; n], &vec![0.0; n]).unwrap();
     let mut qdd = vec![0.0; n];
     assert!(ws.forward_dynamics(&[f64::INFINITY; 7], &mut qdd).is_err());

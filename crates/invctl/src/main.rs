@@ -21,6 +21,8 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+mod robot;
+
 #[derive(Parser)]
 #[command(
     name = "invctl",
@@ -57,6 +59,8 @@ enum Command {
         #[arg(required = true)]
         scenarios: Vec<PathBuf>,
     },
+    /// Show a URDF robot's chain and, at one configuration, its frames, tool Jacobian, M, g and c + g.
+    Robot(robot::RobotArgs),
 }
 
 fn main() -> Result<()> {
@@ -69,6 +73,7 @@ fn main() -> Result<()> {
             quiet,
         } => run(&scenario, &out, !no_csv, !no_figures, quiet),
         Command::Check { scenarios } => check(&scenarios),
+        Command::Robot(args) => robot::run(&args),
     }
 }
 

@@ -40,15 +40,27 @@ impl Rng {
 }
 
 /// The pose (rotation, position) of `point` on `frame` at `q`.
-pub fn point_pose(model: &Model, q: &[f64], frame: FrameId, point: &Vector3<f64>) -> (Matrix3<f64>, Vector3<f64>) {
+pub fn point_pose(
+    model: &Model,
+    q: &[f64],
+    frame: FrameId,
+    point: &Vector3<f64>,
+) -> (Matrix3<f64>, Vector3<f64>) {
     let mut ws = Workspace::new(model);
-    ws.update_kinematics(model, q, &vec![0.0; model.dof()]).unwrap();
+    ws.update_kinematics(model, q, &vec![0.0; model.dof()])
+        .unwrap();
     let pose = ws.frame_pose(model, frame).unwrap();
     (pose.rot, pose.point_to_parent(point))
 }
 
 /// The `[linear; angular]` Jacobian by central differences of forward kinematics.
-pub fn jacobian_by_differences(model: &Model, q: &[f64], frame: FrameId, point: &Vector3<f64>, h: f64) -> Matrix6xX<f64> {
+pub fn jacobian_by_differences(
+    model: &Model,
+    q: &[f64],
+    frame: FrameId,
+    point: &Vector3<f64>,
+    h: f64,
+) -> Matrix6xX<f64> {
     let n = model.dof();
     let (r0, _) = point_pose(model, q, frame, point);
     let mut j = Matrix6xX::zeros(n);
@@ -62,7 +74,11 @@ pub fn jacobian_by_differences(model: &Model, q: &[f64], frame: FrameId, point: 
         let lin = (xp - xm) / (2.0 * h);
         // dR/dq R^T = omega x
         let w = (rp - rm) / (2.0 * h) * r0.transpose();
-        let ang = Vector3::new(w[(2, 1)] - w[(1, 2)], w[(0, 2)] - w[(2, 0)], w[(1, 0)] - w[(0, 1)]) * 0.5;
+        let ang = Vector3::new(
+            w[(2, 1)] - w[(1, 2)],
+            w[(0, 2)] - w[(2, 0)],
+            w[(1, 0)] - w[(0, 1)],
+        ) * 0.5;
         j.fixed_view_mut::<3, 1>(0, k).copy_from(&lin);
         j.fixed_view_mut::<3, 1>(3, k).copy_from(&ang);
     }
@@ -70,7 +86,14 @@ pub fn jacobian_by_differences(model: &Model, q: &[f64], frame: FrameId, point: 
 }
 
 /// `J' q'` by central differences of `J(q + t q') q'` in `t`.
-pub fn jdot_qdot_by_differences(model: &Model, q: &[f64], qd: &[f64], frame: FrameId, point: &Vector3<f64>, h: f64) -> Vector6<f64> {
+pub fn jdot_qdot_by_differences(
+    model: &Model,
+    q: &[f64],
+    qd: &[f64],
+    frame: FrameId,
+    point: &Vector3<f64>,
+    h: f64,
+) -> Vector6<f64> {
     let n = model.dof();
     let mut ws = Workspace::new(model);
     let mut jac = |t: f64| {
