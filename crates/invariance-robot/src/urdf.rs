@@ -115,10 +115,11 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<SpatialInertia, RobotError> {
     Ok(SpatialInertia::from_com(mass, origin.pos, i_c))
 }
 
+/// A moving joint's kind, unit axis and limits.
+type MovingJoint = (JointKind, Unit<Vector3<f64>>, JointLimits);
+
 /// A moving joint's kind, axis and limits, validated; `None` for a fixed joint.
-fn moving_joint(
-    joint: &urdf_rs::Joint,
-) -> Result<Option<(JointKind, Unit<Vector3<f64>>, JointLimits)>, RobotError> {
+fn moving_joint(joint: &urdf_rs::Joint) -> Result<Option<MovingJoint>, RobotError> {
     let name = &joint.name;
     let kind = match joint.joint_type {
         urdf_rs::JointType::Fixed => return Ok(None),
