@@ -1,7 +1,10 @@
 //! The unactuated, undamped Panda under gravity conserves `T + V`: RK4 at 1e-4 s over
 //! 10 s (1e5 steps, 4e5 forward-dynamics evaluations) must keep the relative energy drift
-//! `max_t |E(t) − E(0)| / |E(0)|` below 1e-6. A wrong Coriolis term, a wrong gravity
-//! term or an inconsistent mass matrix breaks this by orders of magnitude.
+//! `max_t |E(t) − E(0)| / |E(0)|` below 1e-6 (measured: about 1e-12). An error that does
+//! work breaks this by orders of magnitude (scaling the velocity-product acceleration
+//! `v ×m S q'` by 0.9 gives a drift of 0.84). Dropping the gyroscopic force `v ×* I v`
+//! does no work (`v · (v ×* I v) = 0`) and passes here; the closed-form and Pinocchio
+//! tests catch that one.
 
 mod common;
 
