@@ -23,6 +23,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
+mod robot;
+
 #[derive(Parser)]
 #[command(
     name = "invctl",
@@ -60,6 +62,8 @@ enum Command {
         #[arg(required = true)]
         scenarios: Vec<PathBuf>,
     },
+    /// Show a URDF robot's chain and, at one configuration, its frames, tool Jacobian, M, g and c + g.
+    Robot(robot::RobotArgs),
 }
 
 /// Prints a user error with its cause chain and no backtrace, whatever
@@ -88,6 +92,7 @@ fn dispatch(command: Command) -> Result<()> {
             quiet,
         } => run(&scenario, &out, !no_csv, !no_figures, quiet),
         Command::Check { scenarios } => check(&scenarios),
+        Command::Robot(args) => robot::run(&args),
     }
 }
 

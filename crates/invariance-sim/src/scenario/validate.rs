@@ -96,12 +96,20 @@ impl<'a> Check<'a> {
         Ok(())
     }
 
+    /// The library's rule for `gamma` ([`invariance_control::check_gamma`]), its
+    /// message under the field's name.
     fn gamma(&self, field: &str, gamma: f64) -> Result<(), ScenarioError> {
-        if gamma < 0.0 && gamma.is_finite() {
-            Ok(())
-        } else {
-            Err(self.invalid(field, gamma, "gamma must be finite and < 0"))
-        }
+        invariance_control::check_gamma(0, gamma).map_err(|_| {
+            self.invalid(
+                field,
+                gamma,
+                format!(
+                    "gamma must be finite and <= -{:e} (the braking the plant can always \
+                     give on the output, in units of its r-th derivative)",
+                    invariance_control::MIN_GAMMA_MAGNITUDE
+                ),
+            )
+        })
     }
 
     /// The one adapter from a constructor's error to the field it came from: the
