@@ -48,13 +48,14 @@ fn scientific(v: f64) -> String {
 pub fn summary_markdown(records: &[RunRecord]) -> String {
     let mut out = String::from(
         "| scenario | variant | law | max_violation | corrective_steps | switches | \
-         total_variation_u [N] | rms_tracking [m] | step_time_median [us] | step_time_p99 [us] |\n\
-         |---|---|---|---:|---:|---:|---:|---:|---:|---:|\n",
+         total_variation_u [N] | max_command_jump [N] | rms_tracking [m] | step_time_median [us] | \
+         step_time_p99 [us] |\n\
+         |---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in records {
         let m = &r.metrics;
         out.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} | {:.1} | {:.4e} | {:.2} | {:.2} |\n",
+            "| {} | {} | {} | {} | {} | {} | {:.1} | {:.1} | {:.4e} | {:.2} | {:.2} |\n",
             r.scenario,
             r.variant,
             r.law,
@@ -62,6 +63,7 @@ pub fn summary_markdown(records: &[RunRecord]) -> String {
             m.corrective_steps,
             m.switches,
             m.total_variation_u,
+            m.max_command_jump,
             m.rms_tracking,
             m.step_time_median_s * 1e6,
             m.step_time_p99_s * 1e6,
@@ -190,6 +192,7 @@ mod tests {
                 corrective_steps: 3,
                 switches: 2,
                 total_variation_u: 12.25,
+                max_command_jump: 4.5,
                 rms_tracking: 1.5e-3,
                 step_time_median_s: 2.5e-7,
                 step_time_p99_s: 1e-6,
@@ -205,7 +208,7 @@ mod tests {
         assert_eq!(rows.len(), 4);
         assert_eq!(
             rows[2],
-            "| s | v | standard | 6.300e-5 | 3 | 2 | 12.2 | 1.5000e-3 | 0.25 | 1.00 |"
+            "| s | v | standard | 6.300e-5 | 3 | 2 | 12.2 | 4.5 | 1.5000e-3 | 0.25 | 1.00 |"
         );
         assert!(rows[3].starts_with("| s | v | novel | 0 | 3 |"));
     }

@@ -18,6 +18,8 @@ pub struct Metrics {
     pub switches: usize,
     /// `sum_{k>=1} ||u_k - u_{k-1}||_1`.
     pub total_variation_u: f64,
+    /// The largest force jump, `max_{k>=1} ||u_k - u_{k-1}||_inf`.
+    pub max_command_jump: f64,
     /// Root mean square of `||y_out(t_{k+1}) - y_des(t_{k+1})||`.
     pub rms_tracking: f64,
     /// Median controller time per step, seconds.
@@ -71,6 +73,15 @@ pub fn total_variation(u: &[f64], m: usize) -> f64 {
         .zip(u.chunks_exact(m).skip(1))
         .map(|(a, b)| a.iter().zip(b).map(|(x, y)| (y - x).abs()).sum::<f64>())
         .sum()
+}
+
+/// `max_{k>=1} ||u_k - u_{k-1}||_inf` for `m` inputs per sample: the largest jump
+/// of any input between two samples; 0 for fewer than two samples.
+pub fn max_command_jump(u: &[f64], m: usize) -> f64 {
+    u.chunks_exact(m)
+        .zip(u.chunks_exact(m).skip(1))
+        .flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (y - x).abs()))
+        .fold(0.0, f64::max)
 }
 
 /// Root mean square of the Euclidean norms of the rows of `errors` (`p` entries
@@ -148,6 +159,14 @@ mod tests {
         // |1| + |-2| + |0| + |3|
         assert_eq!(total_variation(&u, 2), 6.0);
         assert_eq!(total_variation(&u[..2], 2), 0.0);
+    }
+
+    #[test]
+    fn max_command_jump_is_the_largest_increment_of_any_input() {
+        // Increments (2, -1) and (0, 3): the largest absolute entry is 3.
+        let u = [1.0, 1.0, 3.0, 0.0, 3.0, 3.0];
+        assert_eq!(max_command_jump(&u, 2), 3.0);
+        assert_eq!(max_command_jump(&u[..2], 2), 0.0);
     }
 
     #[test]

@@ -165,6 +165,7 @@ impl Trace {
             corrective_steps: metrics::corrective_steps(&flags),
             switches: metrics::switches(&flags),
             total_variation_u: metrics::total_variation(&self.u, self.input_dim),
+            max_command_jump: metrics::max_command_jump(&self.u, self.input_dim),
             rms_tracking: metrics::rms_of_squares(squared_errors, rows),
             step_time_median_s: median,
             step_time_p99_s: p99,

@@ -132,7 +132,10 @@ fn an_unknown_law_name_is_rejected() {
 #[test]
 fn gamma_must_be_negative() {
     let text = VALID.replace("gamma = -18.0", "gamma = 0.0");
-    assert_mentions(&error_of(&text), &["broken.toml", "`gamma`", "0.0", "<= -1e-12"]);
+    assert_mentions(
+        &error_of(&text),
+        &["broken.toml", "`gamma`", "0.0", "<= -1e-12"],
+    );
     // Below the magnitude the library supports (SPEC 6a): refused with the range.
     let text = VALID.replace("gamma = -18.0", "gamma = -1e-300");
     assert_mentions(&error_of(&text), &["`gamma`", "1e-300", "<= -1e-12"]);

@@ -95,6 +95,7 @@ fn run_writes_metrics_summary_csv_and_figures() {
         "corrective_steps",
         "switches",
         "total_variation_u",
+        "max_command_jump",
         "rms_tracking",
         "step_time_median_s",
         "step_time_p99_s",
