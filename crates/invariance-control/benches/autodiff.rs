@@ -12,10 +12,10 @@ mod common;
 use common::{criterion, paper_model, paper_samples, GAMMA, T_A};
 use criterion::{criterion_group, criterion_main, Criterion};
 use invariance_control::{
-    AnalyticConstraints, AutoDiffConstraints, ChatteringReductionLaw, ConstraintFunctions,
-    ConstraintModel, ConstraintOutputs, ControlAffineSystem, InvarianceFilter,
-    RelativeDegreeSearch, Scalar,
+    AutoDiffConstraints, ChatteringReductionLaw, ConstraintModel, ConstraintOutputs,
+    ControlAffineSystem, InvarianceFilter, RelativeDegreeSearch, Scalar,
 };
+use invariance_fixtures::paper::{analytic_model, PaperPlanes, START};
 use std::hint::black_box;
 
 /// `M q'' = u`, `M = 15 kg I3`, state `(q, q')`.
@@ -40,55 +40,15 @@ impl ControlAffineSystem for CartesianRobot {
     }
 }
 
-/// The paper's four planes `n^T q + c <= 0`.
-const PLANES: [([f64; 3], f64); 4] = [
-    ([-1.0, 0.0, 0.0], 0.57),
-    ([0.0, -1.0, 0.0], 0.13),
-    ([1.0, 0.0, 0.0], -0.70),
-    ([0.86, 1.0, 0.0], -1.0),
-];
-
-struct PaperPlanes;
-
-impl ConstraintFunctions for PaperPlanes {
-    fn count(&self) -> usize {
-        PLANES.len()
-    }
-    fn constraint<D: Scalar>(&self, i: usize, x: &[D]) -> D {
-        let (n, c) = PLANES[i];
-        x[0] * n[0] + x[1] * n[1] + x[2] * n[2] + c
-    }
-}
-
 fn autodiff_model() -> AutoDiffConstraints<CartesianRobot, PaperPlanes> {
     AutoDiffConstraints::new(
         CartesianRobot,
         PaperPlanes,
         &[GAMMA; 4],
-        &[0.6, 0.15, 0.0, 0.0, 0.0, 0.0],
+        &START,
         RelativeDegreeSearch::default(),
     )
     .expect("valid model")
-}
-
-/// By hand: `y = n^T q + c`, `y' = n^T q'`, `a = n / 15`, `b = 0`.
-fn analytic_model() -> AnalyticConstraints {
-    PLANES
-        .iter()
-        .try_fold(
-            AnalyticConstraints::new(6, 3).expect("valid dimensions"),
-            |model, &(n, c)| {
-                model.with_constraint(2, GAMMA, move |x, xi, a| {
-                    xi[0] = n[0] * x[0] + n[1] * x[1] + n[2] * x[2] + c;
-                    xi[1] = n[0] * x[3] + n[1] * x[4] + n[2] * x[5];
-                    for (ak, nk) in a.iter_mut().zip(n) {
-                        *ak = nk / 15.0;
-                    }
-                    0.0
-                })
-            },
-        )
-        .expect("valid constraints")
 }
 
 fn assert_same(a: &ConstraintOutputs, b: &ConstraintOutputs) {

@@ -7,27 +7,10 @@ use invariance_control::{
     ControlAffineSystem, Error, LinearConstraint, LinearConstraints, MechanicalSystem,
     RelativeDegreeSearch, Scalar,
 };
+use invariance_fixtures::paper::{
+    constraints, linear_model, mass_matrix, PaperPlanes, Variant, GAMMA, START,
+};
 use nalgebra::DMatrix;
-
-/// The paper's constraints with the tilted plane h1 (Table I).
-struct PaperPlanes;
-
-const PLANES: [([f64; 3], f64); 4] = [
-    ([-1.0, 0.0, 0.0], 0.57),
-    ([0.0, -1.0, 0.0], 0.13),
-    ([1.0, 0.0, 0.0], -0.70),
-    ([0.86, 1.0, 0.0], -1.0),
-];
-
-impl ConstraintFunctions for PaperPlanes {
-    fn count(&self) -> usize {
-        4
-    }
-    fn constraint<D: Scalar>(&self, i: usize, x: &[D]) -> D {
-        let (n, c) = PLANES[i];
-        x[0] * n[0] + x[1] * n[1] + x[2] * n[2] + c
-    }
-}
 
 fn assert_close(
     a: &invariance_control::ConstraintOutputs,
@@ -47,9 +30,9 @@ fn assert_close(
 
 #[test]
 fn paper_plant_matches_the_linear_model() {
-    let gammas = [-18.0; 4];
-    let probe = [0.6, 0.15, 0.0, 0.0, 0.0, 0.0];
-    let mass = DMatrix::from_diagonal_element(3, 3, 15.0);
+    let gammas = [GAMMA; 4];
+    let probe = START;
+    let mass = mass_matrix();
     let ad = AutoDiffConstraints::new(
         MechanicalSystem::new(&mass).unwrap(),
         PaperPlanes,
@@ -58,13 +41,7 @@ fn paper_plant_matches_the_linear_model() {
         RelativeDegreeSearch::default(),
     )
     .unwrap();
-    let planes: Vec<_> = PLANES
-        .iter()
-        .map(|(n, c)| LinearConstraint::new(n.to_vec(), *c, -18.0))
-        .collect();
-    let linear =
-        LinearConstraints::mechanical(&DMatrix::from_diagonal_element(3, 3, 15.0), &planes)
-            .unwrap();
+    let linear = linear_model(Variant::H1);
     assert_eq!(ad.relative_degrees(), &[2, 2, 2, 2]);
     let (mut a, mut b) = (ad.outputs().unwrap(), linear.outputs().unwrap());
     for x in [
@@ -208,11 +185,8 @@ fn coupled_mass_matrix_matches_the_linear_model() {
         RelativeDegreeSearch::default(),
     )
     .unwrap();
-    let planes: Vec<_> = PLANES
-        .iter()
-        .map(|(n, c)| LinearConstraint::new(n.to_vec(), *c, -18.0))
-        .collect();
-    let linear = LinearConstraints::mechanical(&mass, &planes).unwrap();
+    // The paper's planes on a coupled mass matrix: not the paper's plant.
+    let linear = LinearConstraints::mechanical(&mass, &constraints(Variant::H1)).unwrap();
     let (mut a, mut b) = (ad.outputs().unwrap(), linear.outputs().unwrap());
     let x = [0.69, 0.39, 0.01, 0.2, -0.1, 0.05];
     ad.evaluate(&x, &mut a).unwrap();

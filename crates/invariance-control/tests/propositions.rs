@@ -7,7 +7,8 @@
 //!
 //! Every run is simulated exactly (SPEC 7): the plants are linear, the command is
 //! held over each interval, and the flow is the matrix exponential of the augmented
-//! system (`common::ZeroOrderHold`) or, for `M q'' = u`, the closed-form parabola.
+//! system (`common::ZeroOrderHold`) or, for `M q'' = u`, the closed-form parabola
+//! (`common::MechanicalPlant`), in the one closed loop `common::run_closed_loop`.
 //! The continuous output is checked at `INTERIOR_POINTS = 50` points strictly inside
 //! every interval and at its end, for `STEPS = 2000` steps.
 //!
@@ -41,7 +42,8 @@
 mod common;
 
 use common::{
-    bilinear, check_points, config, dot, horner, mat_vec, random_spd, Rng, ZeroOrderHold,
+    bilinear, check_points, config, dot, horner, mat_vec, random_spd, run_closed_loop, Interval,
+    IntervalFlow, MechanicalFlow, MechanicalPlant, Rng, ZeroOrderHold,
 };
 use invariance_control::diagnostics::{invariance_condition, stability_condition, SIGN_TOLERANCE};
 use invariance_control::{
@@ -51,6 +53,7 @@ use invariance_control::{
 use nalgebra::DMatrix;
 use proptest::prelude::*;
 use std::collections::HashMap;
+use std::ops::ControlFlow;
 
 /// Where proptest stores failing seeds (relative to the crate, where cargo runs
 /// the tests); the shrunk cases are also copied into named regression tests below.
@@ -221,47 +224,56 @@ fn simulate_single(spec: &SingleSpec, law: Box<dyn CorrectiveLaw>, steps: usize)
     let z_scale = spec.gamma.abs();
     let a_norm2 = dot(&plant.a, &plant.a);
     let m = spec.inputs;
-    let mut x = plant.x0.clone();
     let mut walk = 0.0_f64;
     let mut outcome = SingleOutcome {
         worst_relative: f64::NEG_INFINITY,
         ..SingleOutcome::default()
     };
-    for step in 0..steps {
-        // A bounded random walk of the nominal pseudo input, on average outward.
-        walk = (walk + rng.uniform(-0.1, 0.1)).clamp(-1.0, 1.0);
-        let z_nominal = z_scale * (spec.push + walk);
-        let mut u_no: Vec<f64> = plant
-            .a
-            .iter()
-            .map(|a| a * (z_nominal - plant.b) / a_norm2)
-            .collect();
-        // A component that does not change z, so multi-input runs differ from
-        // single-input ones.
-        let noise: Vec<f64> = (0..m).map(|_| rng.uniform(-1.0, 1.0) * z_scale).collect();
-        let along = dot(&noise, &plant.a) / a_norm2;
-        for (uj, (nj, aj)) in u_no.iter_mut().zip(noise.iter().zip(&plant.a)) {
-            *uj += nj - along * aj;
-        }
-        let u = filter.step(&x, &u_no, t).expect("valid step").to_vec();
-        assert!(u.iter().all(|v| v.is_finite()), "non-finite command {u:?}");
-        let case = filter.report().cases()[0];
-        *outcome.cases.entry(case).or_default() += 1;
-        let flow = zoh.flow(&x, &u, t);
-        let (output, scale) = flow.output_polynomial(&plant.c, plant.d, t);
-        let tol = tolerance(scale);
-        for s in check_points(t) {
-            let y = horner(&output, s);
-            outcome.worst_relative = outcome.worst_relative.max(y / scale.max(1.0));
-            if y > tol && outcome.violation.is_none() {
-                outcome.violation = Some((step, s, y, tol, case));
+    let _ = run_closed_loop(
+        &mut filter,
+        &zoh,
+        &plant.x0,
+        t,
+        steps,
+        |_, _| {
+            // A bounded random walk of the nominal pseudo input, on average outward.
+            walk = (walk + rng.uniform(-0.1, 0.1)).clamp(-1.0, 1.0);
+            let z_nominal = z_scale * (spec.push + walk);
+            let mut u_no: Vec<f64> = plant
+                .a
+                .iter()
+                .map(|a| a * (z_nominal - plant.b) / a_norm2)
+                .collect();
+            // A component that does not change z, so multi-input runs differ from
+            // single-input ones.
+            let noise: Vec<f64> = (0..m).map(|_| rng.uniform(-1.0, 1.0) * z_scale).collect();
+            let along = dot(&noise, &plant.a) / a_norm2;
+            for (uj, (nj, aj)) in u_no.iter_mut().zip(noise.iter().zip(&plant.a)) {
+                *uj += nj - along * aj;
             }
-        }
-        if outcome.violation.is_some() {
-            break;
-        }
-        x = flow.state(t);
-    }
+            u_no
+        },
+        |interval| {
+            let u = interval.u;
+            assert!(u.iter().all(|v| v.is_finite()), "non-finite command {u:?}");
+            let case = interval.filter.report().cases()[0];
+            *outcome.cases.entry(case).or_default() += 1;
+            let (output, scale) = interval.flow.output_polynomial(&plant.c, plant.d, t);
+            let tol = tolerance(scale);
+            for s in check_points(t) {
+                let y = horner(&output, s);
+                outcome.worst_relative = outcome.worst_relative.max(y / scale.max(1.0));
+                if y > tol && outcome.violation.is_none() {
+                    outcome.violation = Some((interval.step, s, y, tol, case));
+                }
+            }
+            if outcome.violation.is_some() {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        },
+    );
     outcome
 }
 
@@ -402,20 +414,26 @@ fn assumption_6_is_needed_when_the_drift_varies() {
     .unwrap();
     let mut filter = InvarianceFilter::new(model, ChatteringReductionLaw::new()).unwrap();
     let zoh = ZeroOrderHold::new(&drift, &input);
-    let mut x = vec![0.0, 0.0, 0.01];
     let mut worst = f64::NEG_INFINITY;
-    for _ in 0..400 {
-        let u = filter.step(&x, &[2.0], t).unwrap().to_vec();
-        let flow = zoh.flow(&x, &u, t);
-        let (output, scale) = flow.output_polynomial(&[1.0, 0.0, 0.0], -1.0, t);
-        for s in check_points(t) {
-            worst = worst.max(horner(&output, s) - tolerance(scale));
-        }
-        x = flow.state(t);
-        if x.iter().any(|v| v.abs() > 1e6) {
-            break;
-        }
-    }
+    let _ = run_closed_loop(
+        &mut filter,
+        &zoh,
+        &[0.0, 0.0, 0.01],
+        t,
+        400,
+        |_, _| vec![2.0],
+        |interval| {
+            let (output, scale) = interval.flow.output_polynomial(&[1.0, 0.0, 0.0], -1.0, t);
+            for s in check_points(t) {
+                worst = worst.max(horner(&output, s) - tolerance(scale));
+            }
+            if interval.flow.state(t).iter().any(|v| v.abs() > 1e6) {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        },
+    );
     assert!(
         worst > 0.0,
         "expected a violation once b varies, worst {worst}"
@@ -516,22 +534,14 @@ fn corner(spec: &CornerSpec, rng: &mut Rng) -> Corner {
 /// points, reporting the largest excess over the tolerance.
 fn worst_inter_sample_excess(
     plane: &LinearConstraint,
-    q: &[f64],
-    v: &[f64],
-    acceleration: &[f64],
+    flow: &MechanicalFlow,
     t: f64,
 ) -> (f64, f64) {
-    let c0 = dot(&plane.normal, q) + plane.offset;
-    let c1 = dot(&plane.normal, v);
-    let c2 = 0.5 * dot(&plane.normal, acceleration);
-    let abs_dot =
-        |w: &[f64]| -> f64 { plane.normal.iter().zip(w).map(|(n, x)| (n * x).abs()).sum() };
-    let scale =
-        plane.offset.abs() + abs_dot(q) + t * abs_dot(v) + 0.5 * t * t * abs_dot(acceleration);
+    let (polynomial, scale) = flow.plane_polynomial(&plane.normal, plane.offset, t);
     let tol = tolerance(scale);
     let mut worst = (f64::NEG_INFINITY, 0.0);
     for s in check_points(t) {
-        let h = c0 + s * (c1 + s * c2);
+        let h = horner(&polynomial, s);
         if h - tol > worst.0 {
             worst = (h - tol, h);
         }
@@ -557,54 +567,62 @@ fn simulate_corner(spec: &CornerSpec, law: Box<dyn CorrectiveLaw>) -> CornerOutc
     let model = LinearConstraints::mechanical(&plant.mass, &plant.planes).expect("valid planes");
     let mut filter = InvarianceFilter::new(model, law).expect("valid filter");
     let t = spec.sampling_interval;
-    let (mut q, mut v) = (plant.q0.clone(), plant.v0.clone());
+    let x0: Vec<f64> = plant.q0.iter().chain(&plant.v0).copied().collect();
+    let mechanical = MechanicalPlant::new(plant.inverse_mass.clone());
     let mut walk = vec![0.0; p];
     let mut outcome = CornerOutcome::default();
     let mut condition_held_so_far = true;
     let omega = plant.omega;
-    for step in 0..STEPS {
-        for w in walk.iter_mut() {
-            *w = (*w + rng.uniform(-0.1, 0.1)).clamp(-1.0, 1.0);
-        }
-        let acceleration: Vec<f64> = (0..p)
-            .map(|j| {
-                omega * omega * (plant.target[j] - q[j] + 0.3 * walk[j])
-                    - 2.0 * plant.damping * omega * v[j]
-            })
-            .collect();
-        let u_no = mat_vec(&plant.mass, &acceleration);
-        let x: Vec<f64> = q.iter().chain(&v).copied().collect();
-        let u = filter.step(&x, &u_no, t).expect("valid step").to_vec();
-        assert!(u.iter().all(|c| c.is_finite()));
-        let report = filter.report();
-        if !report.active().is_empty() {
-            outcome.active_samples += 1;
-            let check =
-                invariance_condition(filter.model(), filter.outputs(), report).expect("same model");
-            if check.holds {
-                outcome.condition_37_holds += 1;
-            } else {
-                condition_held_so_far = false;
+    let _: ControlFlow<()> = run_closed_loop(
+        &mut filter,
+        &mechanical,
+        &x0,
+        t,
+        STEPS,
+        |_, x| {
+            let (q, v) = x.split_at(p);
+            for w in walk.iter_mut() {
+                *w = (*w + rng.uniform(-0.1, 0.1)).clamp(-1.0, 1.0);
             }
-        }
-        if report.command_source().is_fallback() {
-            outcome.fallback_samples += 1;
-        }
-        let a = mat_vec(&plant.inverse_mass, &u);
-        for (i, plane) in plant.planes.iter().enumerate() {
-            let (excess, h) = worst_inter_sample_excess(plane, &q, &v, &a, t);
-            if excess > 0.0 {
-                outcome.violation.get_or_insert((step, i, h));
-                if condition_held_so_far {
-                    outcome.violation_under_37.get_or_insert((step, i, h));
+            let acceleration: Vec<f64> = (0..p)
+                .map(|j| {
+                    omega * omega * (plant.target[j] - q[j] + 0.3 * walk[j])
+                        - 2.0 * plant.damping * omega * v[j]
+                })
+                .collect();
+            mat_vec(&plant.mass, &acceleration)
+        },
+        |interval| {
+            assert!(interval.u.iter().all(|c| c.is_finite()));
+            let filter = interval.filter;
+            let report = filter.report();
+            if !report.active().is_empty() {
+                outcome.active_samples += 1;
+                let check = invariance_condition(filter.model(), filter.outputs(), report)
+                    .expect("same model");
+                if check.holds {
+                    outcome.condition_37_holds += 1;
+                } else {
+                    condition_held_so_far = false;
                 }
             }
-        }
-        for j in 0..p {
-            q[j] += v[j] * t + 0.5 * a[j] * t * t;
-            v[j] += a[j] * t;
-        }
-    }
+            if report.command_source().is_fallback() {
+                outcome.fallback_samples += 1;
+            }
+            for (i, plane) in plant.planes.iter().enumerate() {
+                let (excess, h) = worst_inter_sample_excess(plane, interval.flow, t);
+                if excess > 0.0 {
+                    outcome.violation.get_or_insert((interval.step, i, h));
+                    if condition_held_so_far {
+                        outcome
+                            .violation_under_37
+                            .get_or_insert((interval.step, i, h));
+                    }
+                }
+            }
+            ControlFlow::Continue(())
+        },
+    );
     outcome
 }
 
@@ -711,91 +729,100 @@ fn simulate_impedance(spec: &CornerSpec, law: Box<dyn CorrectiveLaw>) -> Lyapuno
         .view_mut((p, 0), (p, p))
         .copy_from(&plant.inverse_mass);
     let t = spec.sampling_interval;
-    let (mut q, mut v) = (plant.q0.clone(), plant.v0.clone());
+    let x0: Vec<f64> = plant.q0.iter().chain(&plant.v0).copied().collect();
+    let mechanical = MechanicalPlant::new(plant.inverse_mass.clone());
     let reference = plant.target.clone();
     let lyapunov = |q: &[f64], v: &[f64]| {
         let e: Vec<f64> = (0..p).map(|j| q[j] - reference[j]).collect();
         0.5 * bilinear(v, &plant.mass, v) + 0.5 * bilinear(&e, &stiffness, &e)
     };
+    let error = |q: &[f64]| -> Vec<f64> { (0..p).map(|j| q[j] - reference[j]).collect() };
     let mut outcome = LyapunovOutcome::default();
-    for step in 0..STEPS {
-        let e: Vec<f64> = (0..p).map(|j| q[j] - reference[j]).collect();
-        // Impedance law (45) with a constant reference and f_ext = 0.
-        let ke = mat_vec(&stiffness, &e);
-        let dv = mat_vec(&damping, &v);
-        let u_no: Vec<f64> = (0..p).map(|j| -ke[j] - dv[j]).collect();
-        let x: Vec<f64> = q.iter().chain(&v).copied().collect();
-        let u = filter.step(&x, &u_no, t).expect("valid step").to_vec();
-        let report = filter.report();
-        // dV/dx = (K_p e, M e'); with G = [0; M^-1] the row of (29) is e'^T A_K^+.
-        let gradient: Vec<f64> = ke.iter().copied().chain(mat_vec(&plant.mass, &v)).collect();
-        let check = stability_condition(&gradient, &input_matrix, filter.outputs(), report)
-            .expect("consistent dimensions");
-        let active = !report.active().is_empty();
-        let v_dot = dot(&v, &u) + dot(&v, &ke);
-        let dissipation = bilinear(&v, &damping, &v);
-        let scale = dot(&v, &u).abs().max(dot(&v, &ke).abs()).max(dissipation);
-        let tol = tolerance(scale);
-        let a = mat_vec(&plant.inverse_mass, &u);
-        let mut q_next = q.clone();
-        let mut v_next = v.clone();
-        for j in 0..p {
-            q_next[j] += v[j] * t + 0.5 * a[j] * t * t;
-            v_next[j] += a[j] * t;
-        }
-        if active {
-            outcome.active_samples += 1;
-            let outputs = filter.outputs();
-            let below = report
-                .active()
-                .iter()
-                .all(|&i| report.targets()[i] <= outputs.pseudo_input(i, &u_no));
-            if check.holds {
-                outcome.condition_29_holds += 1;
-                if !below {
-                    outcome.targets_above_nominal += 1;
-                }
-            }
-            if check.holds && below && report.command_source() == CommandSource::PseudoInverse {
-                // Proposition 1 at the sample: V' = -e'^T D_p e' + e'^T A_K^+ (z_c - z_no).
-                // `holds` accepts entries of the row down to
-                // -SIGN_TOLERANCE max(1, max |row|), which can add that much times
-                // |z_c - z_no| to V' (it shows when the robot rests in a corner,
-                // e' ~ 1e-10, while |z_c - z_no| is large): part of the tolerance.
-                let row_scale = check.values.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
-                let correction: f64 = report
+    let _: ControlFlow<()> = run_closed_loop(
+        &mut filter,
+        &mechanical,
+        &x0,
+        t,
+        STEPS,
+        |_, x| {
+            let (q, v) = x.split_at(p);
+            // Impedance law (45) with a constant reference and f_ext = 0.
+            let ke = mat_vec(&stiffness, &error(q));
+            let dv = mat_vec(&damping, v);
+            (0..p).map(|j| -ke[j] - dv[j]).collect()
+        },
+        |interval: &Interval<'_, _, _, MechanicalFlow>| {
+            let (q, v) = interval.x.split_at(p);
+            let (u, u_no) = (interval.u, interval.u_no);
+            let e = error(q);
+            let ke = mat_vec(&stiffness, &e);
+            let filter = interval.filter;
+            let report = filter.report();
+            // dV/dx = (K_p e, M e'); with G = [0; M^-1] the row of (29) is e'^T A_K^+.
+            let gradient: Vec<f64> = ke.iter().copied().chain(mat_vec(&plant.mass, v)).collect();
+            let check = stability_condition(&gradient, &input_matrix, filter.outputs(), report)
+                .expect("consistent dimensions");
+            let active = !report.active().is_empty();
+            let v_dot = dot(v, u) + dot(v, &ke);
+            let dissipation = bilinear(v, &damping, v);
+            let scale = dot(v, u).abs().max(dot(v, &ke).abs()).max(dissipation);
+            let tol = tolerance(scale);
+            let a = interval.flow.acceleration();
+            let next = interval.flow.state(t);
+            let (q_next, v_next) = next.split_at(p);
+            if active {
+                outcome.active_samples += 1;
+                let outputs = filter.outputs();
+                let below = report
                     .active()
                     .iter()
-                    .map(|&i| (report.targets()[i] - outputs.pseudo_input(i, &u_no)).abs())
-                    .sum();
-                let tol = tol + SIGN_TOLERANCE * row_scale * correction;
-                if v_dot > -dissipation + tol && outcome.derivative_failure.is_none() {
-                    outcome.derivative_failure = Some((step, v_dot, tol));
+                    .all(|&i| report.targets()[i] <= outputs.pseudo_input(i, u_no));
+                if check.holds {
+                    outcome.condition_29_holds += 1;
+                    if !below {
+                        outcome.targets_above_nominal += 1;
+                    }
                 }
-                // Over the interval, Taylor: V_{k+1} - V_k <= T V'(t_k) + T^2/2 max V''.
-                // V''(s) = (M^-1 u)^T (u + K_p e(s)) + e'(s)^T K_p e'(s).
-                let mut second = 0.0_f64;
-                for s in std::iter::once(0.0).chain(check_points(t)) {
-                    let es: Vec<f64> = (0..p)
-                        .map(|j| e[j] + v[j] * s + 0.5 * a[j] * s * s)
-                        .collect();
-                    let vs: Vec<f64> = (0..p).map(|j| v[j] + a[j] * s).collect();
-                    let kes = mat_vec(&stiffness, &es);
-                    let value = dot(&a, &u) + dot(&a, &kes) + bilinear(&vs, &stiffness, &vs);
-                    second = second.max(value.abs());
-                }
-                let v_now = lyapunov(&q, &v);
-                let increase = lyapunov(&q_next, &v_next) - v_now;
-                // Second derivative sampled on 52 points of a quadratic: 1 % margin.
-                let allowed = 0.5 * t * t * second * 1.01 + tolerance(v_now);
-                if increase > allowed && outcome.increase_failure.is_none() {
-                    outcome.increase_failure = Some((step, increase, allowed));
+                if check.holds && below && report.command_source() == CommandSource::PseudoInverse {
+                    // Proposition 1 at the sample: V' = -e'^T D_p e' + e'^T A_K^+ (z_c - z_no).
+                    // `holds` accepts entries of the row down to
+                    // -SIGN_TOLERANCE max(1, max |row|), which can add that much times
+                    // |z_c - z_no| to V' (it shows when the robot rests in a corner,
+                    // e' ~ 1e-10, while |z_c - z_no| is large): part of the tolerance.
+                    let row_scale = check.values.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+                    let correction: f64 = report
+                        .active()
+                        .iter()
+                        .map(|&i| (report.targets()[i] - outputs.pseudo_input(i, u_no)).abs())
+                        .sum();
+                    let tol = tol + SIGN_TOLERANCE * row_scale * correction;
+                    if v_dot > -dissipation + tol && outcome.derivative_failure.is_none() {
+                        outcome.derivative_failure = Some((interval.step, v_dot, tol));
+                    }
+                    // Over the interval, Taylor: V_{k+1} - V_k <= T V'(t_k) + T^2/2 max V''.
+                    // V''(s) = (M^-1 u)^T (u + K_p e(s)) + e'(s)^T K_p e'(s).
+                    let mut second = 0.0_f64;
+                    for s in std::iter::once(0.0).chain(check_points(t)) {
+                        let es: Vec<f64> = (0..p)
+                            .map(|j| e[j] + v[j] * s + 0.5 * a[j] * s * s)
+                            .collect();
+                        let vs: Vec<f64> = (0..p).map(|j| v[j] + a[j] * s).collect();
+                        let kes = mat_vec(&stiffness, &es);
+                        let value = dot(a, u) + dot(a, &kes) + bilinear(&vs, &stiffness, &vs);
+                        second = second.max(value.abs());
+                    }
+                    let v_now = lyapunov(q, v);
+                    let increase = lyapunov(q_next, v_next) - v_now;
+                    // Second derivative sampled on 52 points of a quadratic: 1 % margin.
+                    let allowed = 0.5 * t * t * second * 1.01 + tolerance(v_now);
+                    if increase > allowed && outcome.increase_failure.is_none() {
+                        outcome.increase_failure = Some((interval.step, increase, allowed));
+                    }
                 }
             }
-        }
-        q = q_next;
-        v = v_next;
-    }
+            ControlFlow::Continue(())
+        },
+    );
     outcome
 }
 
@@ -959,27 +986,22 @@ fn fallback_run(extras: &[Extra], log_t: f64, seed: u64) -> Result<(), TestCaseE
     // Start just inside the corner, at rest; push into it.
     let mid = 0.5 * (angle0 + angle1);
     let direction = [mid.cos(), mid.sin()];
-    let mut q = [
+    let x0 = [
         corner[0] - 0.05 * direction[0],
         corner[1] - 0.05 * direction[1],
+        0.0,
+        0.0,
     ];
-    let mut v = [0.0, 0.0];
-    let inverse_mass = mass.clone().try_inverse().unwrap();
+    let mechanical = MechanicalPlant::new(mass.clone().try_inverse().unwrap());
     let mut fallbacks = 0;
-    for _ in 0..400 {
-        let push = [
-            direction[0] * gamma.abs() * 3.0 + rng.uniform(-1.0, 1.0),
-            direction[1] * gamma.abs() * 3.0 + rng.uniform(-1.0, 1.0),
-        ];
-        let u_no = mat_vec(&mass, &push);
-        let x = [q[0], q[1], v[0], v[1]];
-        let u = filter.step(&x, &u_no, t).expect("valid step").to_vec();
+    let mut check = |interval: &Interval<'_, _, _, MechanicalFlow>| -> Result<(), TestCaseError> {
+        let u = interval.u;
         prop_assert!(
             u.iter().all(|c| c.is_finite()),
             "non-finite command {:?}",
             u
         );
-        let report = filter.report();
+        let report = interval.filter.report();
         let active = report.active();
         let duplicate_active = duplicates
             .iter()
@@ -1000,16 +1022,11 @@ fn fallback_run(extras: &[Extra], log_t: f64, seed: u64) -> Result<(), TestCaseE
             // interior-point solver's accuracy. Clarabel's default feasibility
             // tolerance is 1e-8 relative to the data, and `AlmostSolved` is
             // accepted too, so allow 1e-6 of the size of the terms of z.
-            let outputs = filter.outputs();
+            let outputs = interval.filter.outputs();
             for &i in active {
-                let z = outputs.pseudo_input(i, &u);
+                let z = outputs.pseudo_input(i, u);
                 let target = report.targets()[i];
-                let terms: f64 = outputs
-                    .a(i)
-                    .iter()
-                    .zip(&u)
-                    .map(|(a, c)| (a * c).abs())
-                    .sum();
+                let terms: f64 = outputs.a(i).iter().zip(u).map(|(a, c)| (a * c).abs()).sum();
                 let slack = 1e-6 * (1.0 + target.abs() + terms + outputs.b(i).abs());
                 prop_assert!(
                     z <= target + slack,
@@ -1020,11 +1037,28 @@ fn fallback_run(extras: &[Extra], log_t: f64, seed: u64) -> Result<(), TestCaseE
                 );
             }
         }
-        let a = mat_vec(&inverse_mass, &u);
-        for j in 0..2 {
-            q[j] += v[j] * t + 0.5 * a[j] * t * t;
-            v[j] += a[j] * t;
-        }
+        Ok(())
+    };
+    let run = run_closed_loop(
+        &mut filter,
+        &mechanical,
+        &x0,
+        t,
+        400,
+        |_, _| {
+            let push = [
+                direction[0] * gamma.abs() * 3.0 + rng.uniform(-1.0, 1.0),
+                direction[1] * gamma.abs() * 3.0 + rng.uniform(-1.0, 1.0),
+            ];
+            mat_vec(&mass, &push)
+        },
+        |interval| match check(interval) {
+            Ok(()) => ControlFlow::Continue(()),
+            Err(failure) => ControlFlow::Break(failure),
+        },
+    );
+    if let ControlFlow::Break(failure) = run {
+        return Err(failure);
     }
     // Not an assertion on the count: a short run may never fill the corner.
     let _ = fallbacks;
