@@ -4,8 +4,7 @@
 
 use invariance_control::{
     AnalyticConstraints, AutoDiffConstraints, ConstraintFunctions, ConstraintModel,
-    ControlAffineSystem, Error, LinearConstraint, LinearConstraints, MechanicalSystem,
-    RelativeDegreeSearch, Scalar,
+    ControlAffineSystem, Error, LinearConstraints, MechanicalSystem, RelativeDegreeSearch, Scalar,
 };
 use invariance_fixtures::paper::{
     constraints, linear_model, mass_matrix, PaperPlanes, Variant, GAMMA, START,

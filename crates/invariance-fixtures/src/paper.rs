@@ -214,8 +214,8 @@ mod tests {
                 let dy = n[0] * x[3] + n[1] * x[4] + n[2] * x[5];
                 assert!((out.xi(i)[0] - y).abs() < 1e-15, "{variant:?} {i}");
                 assert!((out.xi(i)[1] - dy).abs() < 1e-15, "{variant:?} {i}");
-                for k in 0..3 {
-                    assert!((out.a(i)[k] - n[k] / 15.0).abs() < 1e-16);
+                for (ak, nk) in out.a(i).iter().zip(n) {
+                    assert!((ak - nk / 15.0).abs() < 1e-16);
                 }
                 assert_eq!(out.b(i), 0.0);
             }

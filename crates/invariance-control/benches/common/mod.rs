@@ -3,7 +3,7 @@
 //! re-exported under the names the benches use), random planes on chains of
 //! integrators and the criterion settings.
 
-#![allow(dead_code)] // each bench uses a part
+#![allow(dead_code, unused_imports)] // each bench uses a part
 
 use criterion::Criterion;
 use invariance_control::{
