@@ -1,0 +1,321 @@
+//! The filters: [`PyFilter`] evaluates a constraint model at the plant state;
+//! [`PyOutputFilter`] takes the output states and pseudo-input rows that the
+//! caller computed with their own dynamics.
+
+use crate::arrays::{vector, write_command, Real};
+use crate::errors;
+use crate::laws::{law_from_python, DynLaw};
+use crate::models::{DynModel, PyLinearConstraints};
+use crate::report::PyReport;
+use invariance_control::{ConstraintModel, ConstraintOutputs, InvarianceFilter, Workspace};
+use numpy::PyArray1;
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+
+/// The model of a filter from a Python model object.
+fn model_from_python(model: &Bound<'_, PyAny>) -> PyResult<DynModel> {
+    match model.cast::<PyLinearConstraints>() {
+        Ok(linear) => Ok(Box::new(linear.get().inner.clone())),
+        Err(_) => Err(PyTypeError::new_err(format!(
+            "model must be a constraint model (LinearConstraints from mechanical() or \
+             linear()), got {}",
+            model.get_type().name()?
+        ))),
+    }
+}
+
+/// The invariance filter: a constraint model and a corrective law with their
+/// buffers, one call per sample.
+///
+/// `law` is a law object (`ChatteringReductionLaw()`, `StandardLaw()`,
+/// `EulerLookAheadLaw(...)`, `CbfQpLaw(...)`) or a name with default parameters:
+/// "novel", "standard", "euler", "cbf_qp". The filter keeps its own copy of the
+/// model and the law.
+#[pyclass(name = "Filter", module = "invariance_control")]
+pub struct PyFilter {
+    inner: InvarianceFilter<DynModel, DynLaw>,
+}
+
+#[pymethods]
+impl PyFilter {
+    #[new]
+    fn new(model: &Bound<'_, PyAny>, law: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let inner = InvarianceFilter::new(model_from_python(model)?, law_from_python(law)?)
+            .map_err(errors::control)?;
+        Ok(Self { inner })
+    }
+
+    /// One sample: the measured state x (length n), the nominal command
+    /// u_nominal (length m) and the sampling interval dt > 0. Returns the command
+    /// to hold over the next interval, written into `out` (a float64 array of
+    /// length m) when given.
+    ///
+    /// Raises ValueError for wrong lengths, non-finite values or dt <= 0, and
+    /// InvarianceError if the corrective command overflows.
+    #[pyo3(signature = (x, u_nominal, dt, out = None))]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        u_nominal: &Bound<'py, PyAny>,
+        dt: f64,
+        out: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let x = vector(x, "x")?;
+        let u_nominal = vector(u_nominal, "u_nominal")?;
+        let command = self
+            .inner
+            .step(x.as_slice(), u_nominal.as_slice(), dt)
+            .map_err(errors::control)?;
+        // The inputs are read: `out` may now be written even if it aliases one.
+        drop((x, u_nominal));
+        write_command(py, command, out)
+    }
+
+    /// What the law did at the last sample.
+    fn report(&self) -> PyReport {
+        PyReport::from(self.inner.report())
+    }
+
+    /// The last command (zeros before the first step).
+    #[getter]
+    fn command<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.inner.command())
+    }
+
+    /// The law's name: "standard", "euler", "novel" or "cbf_qp".
+    #[getter]
+    fn law(&self) -> &'static str {
+        self.inner.law().name()
+    }
+
+    /// Dimension n of the plant state.
+    #[getter]
+    fn state_dim(&self) -> usize {
+        self.inner.model().state_dim()
+    }
+
+    /// Number m of plant inputs.
+    #[getter]
+    fn input_dim(&self) -> usize {
+        self.inner.model().input_dim()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Filter(law={:?}, state_dim={}, input_dim={}, relative_degrees={:?})",
+            self.inner.law().name(),
+            self.inner.model().state_dim(),
+            self.inner.model().input_dim(),
+            self.inner.model().relative_degrees()
+        )
+    }
+}
+
+/// The filter for your own dynamics: constraints declared by their relative
+/// degrees r_i and parameters gamma_i on a plant with `input_dim` inputs; at
+/// every sample you pass the output states xi_i = (y_i, ..., y_i^(r_i - 1)) and
+/// the pseudo input z_i = a_i^T u + b_i (8) by its rows a_i and drift terms b_i.
+#[pyclass(name = "OutputFilter", module = "invariance_control")]
+pub struct PyOutputFilter {
+    law: DynLaw,
+    outputs: ConstraintOutputs,
+    workspace: Workspace,
+    command: Vec<f64>,
+    uniform_degree: Option<usize>,
+}
+
+#[pymethods]
+impl PyOutputFilter {
+    #[new]
+    #[pyo3(signature = (relative_degrees, gammas, input_dim, law))]
+    fn new(
+        relative_degrees: Vec<i64>,
+        gammas: &Bound<'_, PyAny>,
+        input_dim: i64,
+        law: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
+        let degrees = relative_degrees
+            .iter()
+            .enumerate()
+            .map(|(i, &r)| {
+                usize::try_from(r).map_err(|_| {
+                    PyValueError::new_err(format!(
+                        "relative_degrees[{i}] must be a positive integer, got {r}"
+                    ))
+                })
+            })
+            .collect::<PyResult<Vec<usize>>>()?;
+        let input_dim = usize::try_from(input_dim).map_err(|_| {
+            PyValueError::new_err(format!("input_dim must be positive, got {input_dim}"))
+        })?;
+        let gammas = crate::arrays::per_constraint(gammas, "gammas", degrees.len())?;
+        let outputs =
+            ConstraintOutputs::new(input_dim, &degrees, &gammas).map_err(errors::control)?;
+        Ok(Self::with_outputs(law_from_python(law)?, outputs))
+    }
+
+    /// An output filter with the layout (relative degrees, gammas, inputs) of
+    /// `model`: `model.evaluate(x)` gives its arguments.
+    #[staticmethod]
+    fn for_model(model: &Bound<'_, PyAny>, law: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let outputs = model_from_python(model)?
+            .outputs()
+            .map_err(errors::control)?;
+        Ok(Self::with_outputs(law_from_python(law)?, outputs))
+    }
+
+    /// One sample from the constraints' outputs: xi, the output states
+    /// concatenated in constraint order (length sum r_i, or shape (l, r) when every
+    /// relative degree is r); a, the rows a_i^T, shape (l, m); b, the drift terms,
+    /// length l; the nominal command u_nominal (length m) and dt > 0. Returns the
+    /// command, written into `out` when given.
+    ///
+    /// Raises ValueError for wrong shapes, non-finite values or dt <= 0, and
+    /// InvarianceError if the corrective command overflows.
+    #[pyo3(signature = (xi, a, b, u_nominal, dt, out = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn step_outputs<'py>(
+        &mut self,
+        py: Python<'py>,
+        xi: &Bound<'py, PyAny>,
+        a: &Bound<'py, PyAny>,
+        b: &Bound<'py, PyAny>,
+        u_nominal: &Bound<'py, PyAny>,
+        dt: f64,
+        out: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.fill(xi, a, b)?;
+        let u_nominal = vector(u_nominal, "u_nominal")?;
+        self.law
+            .correct(
+                &self.outputs,
+                u_nominal.as_slice(),
+                dt,
+                &mut self.workspace,
+                &mut self.command,
+            )
+            .map_err(errors::control)?;
+        drop(u_nominal);
+        write_command(py, &self.command, out)
+    }
+
+    /// What the law did at the last sample.
+    fn report(&self) -> PyReport {
+        PyReport::from(self.workspace.report())
+    }
+
+    /// The last command (zeros before the first step).
+    #[getter]
+    fn command<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.command)
+    }
+
+    /// The law's name: "standard", "euler", "novel" or "cbf_qp".
+    #[getter]
+    fn law(&self) -> &'static str {
+        self.law.name()
+    }
+
+    /// Relative degree r_i of every constraint.
+    #[getter]
+    fn relative_degrees(&self) -> Vec<usize> {
+        self.outputs.relative_degrees().to_vec()
+    }
+
+    /// Number m of plant inputs.
+    #[getter]
+    fn input_dim(&self) -> usize {
+        self.outputs.input_dim()
+    }
+
+    fn __len__(&self) -> usize {
+        self.outputs.len()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "OutputFilter(law={:?}, relative_degrees={:?}, input_dim={})",
+            self.law.name(),
+            self.outputs.relative_degrees(),
+            self.outputs.input_dim()
+        )
+    }
+}
+
+impl PyOutputFilter {
+    fn with_outputs(law: DynLaw, outputs: ConstraintOutputs) -> Self {
+        let degrees = outputs.relative_degrees();
+        let uniform_degree = degrees
+            .first()
+            .copied()
+            .filter(|&r| degrees.iter().all(|&s| s == r));
+        Self {
+            law,
+            workspace: Workspace::new(&outputs),
+            command: vec![0.0; outputs.input_dim()],
+            outputs,
+            uniform_degree,
+        }
+    }
+
+    /// Copies the caller's xi, a, b into the output buffers after checking their
+    /// shapes; finiteness is the law's check.
+    fn fill(
+        &mut self,
+        xi: &Bound<'_, PyAny>,
+        a: &Bound<'_, PyAny>,
+        b: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        let (l, m) = (self.outputs.len(), self.outputs.input_dim());
+        let xi = crate::arrays::convert(xi, "xi")?;
+        let total: usize = self.outputs.relative_degrees().iter().sum();
+        let xi_fits = match (xi.shape(), self.uniform_degree) {
+            ([len], _) => *len == total,
+            ([rows, r], Some(uniform)) => *rows == l && *r == uniform,
+            _ => false,
+        };
+        if !xi_fits {
+            let uniform = match self.uniform_degree {
+                Some(r) => format!(" or ({l}, {r})"),
+                None => String::new(),
+            };
+            return Err(PyValueError::new_err(format!(
+                "xi: expected shape ({total},){uniform}, got {:?}",
+                xi.shape()
+            )));
+        }
+        let a = crate::arrays::convert(a, "a")?;
+        let a_fits = a.shape() == [l, m] || (l == 1 && a.shape() == [m]);
+        if !a_fits {
+            return Err(PyValueError::new_err(format!(
+                "a: expected shape ({l}, {m}), got {:?}",
+                a.shape()
+            )));
+        }
+        let b = vector(b, "b")?;
+        if b.as_slice().len() != l {
+            return Err(PyValueError::new_err(format!(
+                "b: expected length {l}, got {}",
+                b.as_slice().len()
+            )));
+        }
+        copy_rows(&mut self.outputs, &xi, &a, &b);
+        Ok(())
+    }
+}
+
+/// The one place the caller's flat arrays go into the output buffers.
+fn copy_rows(outputs: &mut ConstraintOutputs, xi: &Real<'_>, a: &Real<'_>, b: &Real<'_>) {
+    let m = outputs.input_dim();
+    let (xi, a, b) = (xi.as_slice(), a.as_slice(), b.as_slice());
+    let mut start = 0;
+    for i in 0..outputs.len() {
+        let (xi_i, a_i, b_i) = outputs.row_mut(i);
+        let r = xi_i.len();
+        xi_i.copy_from_slice(&xi[start..start + r]);
+        a_i.copy_from_slice(&a[i * m..(i + 1) * m]);
+        *b_i = b[i];
+        start += r;
+    }
+}

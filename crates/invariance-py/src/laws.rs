@@ -1,0 +1,197 @@
+//! The corrective laws as Python classes, each holding the library's law with its
+//! parameters; a filter takes one of them or a law's name.
+
+use crate::errors;
+use invariance_control::laws::cbf_qp::DEFAULT_POLE;
+use invariance_control::{
+    CbfQpLaw, ChatteringReductionLaw, CorrectiveLaw, EulerLookAheadLaw, StandardLaw,
+};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+
+/// The law type every filter runs.
+pub type DynLaw = Box<dyn CorrectiveLaw>;
+
+/// Standard invariance control (13)(17)(18) (SPEC 3): the baseline, which
+/// chatters at the boundaries.
+#[pyclass(name = "StandardLaw", module = "invariance_control", frozen)]
+#[derive(Clone)]
+pub struct PyStandardLaw(StandardLaw);
+
+#[pymethods]
+impl PyStandardLaw {
+    #[new]
+    fn new() -> Self {
+        Self(StandardLaw::new())
+    }
+
+    /// The law's name in scenario files and reports: "standard".
+    #[getter]
+    fn name(&self) -> &'static str {
+        self.0.name()
+    }
+
+    fn __repr__(&self) -> &'static str {
+        "StandardLaw()"
+    }
+}
+
+/// The reconstruction of the earlier chattering reduction [9] (SPEC 5): an
+/// Euler look-ahead with the adapted parameter gamma * (alpha_1 + alpha_2 *
+/// (1 - exp(-k d))). Defaults are the paper's (Table I).
+#[pyclass(name = "EulerLookAheadLaw", module = "invariance_control", frozen)]
+#[derive(Clone)]
+pub struct PyEulerLookAheadLaw(EulerLookAheadLaw);
+
+#[pymethods]
+impl PyEulerLookAheadLaw {
+    #[new]
+    #[pyo3(signature = (alpha_1 = 0.25, alpha_2 = 0.75, k = 50.0))]
+    fn new(alpha_1: f64, alpha_2: f64, k: f64) -> PyResult<Self> {
+        EulerLookAheadLaw::with_parameters(alpha_1, alpha_2, k)
+            .map(Self)
+            .map_err(errors::control)
+    }
+
+    /// The law's name in scenario files and reports: "euler".
+    #[getter]
+    fn name(&self) -> &'static str {
+        self.0.name()
+    }
+
+    /// (alpha_1, alpha_2, k).
+    #[getter]
+    fn parameters(&self) -> (f64, f64, f64) {
+        self.0.parameters()
+    }
+
+    fn __repr__(&self) -> String {
+        let (alpha_1, alpha_2, k) = self.0.parameters();
+        format!("EulerLookAheadLaw(alpha_1={alpha_1:?}, alpha_2={alpha_2:?}, k={k:?})")
+    }
+}
+
+/// The chattering-reduction law (26) with the iterative active set (28)
+/// (SPEC 4): keeps the continuous output non-positive between the samples
+/// (Proposition 2).
+#[pyclass(name = "ChatteringReductionLaw", module = "invariance_control", frozen)]
+#[derive(Clone)]
+pub struct PyChatteringReductionLaw(ChatteringReductionLaw);
+
+#[pymethods]
+impl PyChatteringReductionLaw {
+    #[new]
+    fn new() -> Self {
+        Self(ChatteringReductionLaw::new())
+    }
+
+    /// The law's name in scenario files and reports: "novel".
+    #[getter]
+    fn name(&self) -> &'static str {
+        self.0.name()
+    }
+
+    fn __repr__(&self) -> &'static str {
+        "ChatteringReductionLaw()"
+    }
+}
+
+/// The control-barrier-function QP baseline: min ||u - u_no||^2 subject to the
+/// exponential barrier condition of every constraint with its pole at -lam
+/// (rad/s), solved by Clarabel at every sample. `lam` is one number or one per
+/// constraint; `reuse_solver` keeps one solver between samples.
+#[pyclass(name = "CbfQpLaw", module = "invariance_control", frozen)]
+pub struct PyCbfQpLaw {
+    law: CbfQpLaw,
+    poles: Vec<f64>,
+}
+
+#[pymethods]
+impl PyCbfQpLaw {
+    #[new]
+    #[pyo3(signature = (lam = None, *, reuse_solver = false))]
+    fn new(lam: Option<&Bound<'_, PyAny>>, reuse_solver: bool) -> PyResult<Self> {
+        let lam_value = match lam {
+            None => Ok(DEFAULT_POLE),
+            Some(lam) => lam.extract::<f64>().map_err(|_| lam),
+        };
+        let (law, poles) = match lam_value {
+            Ok(lambda) => (CbfQpLaw::new(lambda), vec![lambda]),
+            Err(lam) => {
+                let poles = crate::arrays::vector(lam, "lam")?.as_slice().to_vec();
+                (CbfQpLaw::with_poles(&poles), poles)
+            }
+        };
+        let law = law.map_err(errors::control)?;
+        Ok(Self {
+            law: if reuse_solver {
+                law.reusing_solver()
+            } else {
+                law
+            },
+            poles,
+        })
+    }
+
+    /// The law's name in scenario files and reports: "cbf_qp".
+    #[getter]
+    fn name(&self) -> &'static str {
+        self.law.name()
+    }
+
+    /// Whether one QP solver is kept between samples.
+    #[getter]
+    fn reuse_solver(&self) -> bool {
+        self.law.reuses_solver()
+    }
+
+    fn __repr__(&self) -> String {
+        let lam = match self.poles.as_slice() {
+            [one] => format!("{one:?}"),
+            many => format!("{many:?}"),
+        };
+        format!(
+            "CbfQpLaw(lam={lam}, reuse_solver={})",
+            if self.law.reuses_solver() {
+                "True"
+            } else {
+                "False"
+            }
+        )
+    }
+}
+
+/// The law of a filter from a law object or a name with default parameters.
+///
+/// # Errors
+/// `ValueError` for an unknown name, `TypeError` for anything else.
+pub fn law_from_python(law: &Bound<'_, PyAny>) -> PyResult<DynLaw> {
+    if let Ok(name) = law.extract::<String>() {
+        return match name.as_str() {
+            "standard" => Ok(Box::new(StandardLaw::new())),
+            "euler" => Ok(Box::new(EulerLookAheadLaw::new())),
+            "novel" => Ok(Box::new(ChatteringReductionLaw::new())),
+            "cbf_qp" => Ok(Box::new(CbfQpLaw::default())),
+            other => Err(PyValueError::new_err(format!(
+                "unknown law {other:?}: expected \"standard\", \"euler\", \"novel\" or \"cbf_qp\""
+            ))),
+        };
+    }
+    if let Ok(l) = law.cast::<PyStandardLaw>() {
+        return Ok(Box::new(l.get().0));
+    }
+    if let Ok(l) = law.cast::<PyEulerLookAheadLaw>() {
+        return Ok(Box::new(l.get().0));
+    }
+    if let Ok(l) = law.cast::<PyChatteringReductionLaw>() {
+        return Ok(Box::new(l.get().0));
+    }
+    if let Ok(l) = law.cast::<PyCbfQpLaw>() {
+        return Ok(Box::new(l.get().law.clone()));
+    }
+    Err(PyTypeError::new_err(format!(
+        "law must be a law name or one of StandardLaw, EulerLookAheadLaw, \
+         ChatteringReductionLaw, CbfQpLaw; got {}",
+        law.get_type().name()?
+    )))
+}

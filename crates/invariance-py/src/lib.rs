@@ -1,0 +1,38 @@
+//! # invariance_control._core
+//!
+//! The native module of the Python package `invariance_control`: the filter, its
+//! laws and constraint models, and scenario runs, over the Rust crates
+//! `invariance-control`, `invariance-sim` and `invariance-report`. Arrays go in and
+//! out as `float64` NumPy arrays (read in place when C-contiguous); every library
+//! error becomes a Python exception with the library's message ([`errors`]).
+
+mod arrays;
+mod errors;
+mod filter;
+mod laws;
+mod models;
+mod report;
+mod scenarios;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("InvarianceError", py.get_type::<errors::InvarianceError>())?;
+    m.add("ScenarioError", py.get_type::<errors::ScenarioError>())?;
+    m.add_class::<models::PyLinearConstraints>()?;
+    m.add_function(wrap_pyfunction!(models::mechanical, m)?)?;
+    m.add_function(wrap_pyfunction!(models::linear, m)?)?;
+    m.add_class::<laws::PyStandardLaw>()?;
+    m.add_class::<laws::PyEulerLookAheadLaw>()?;
+    m.add_class::<laws::PyChatteringReductionLaw>()?;
+    m.add_class::<laws::PyCbfQpLaw>()?;
+    m.add_class::<filter::PyFilter>()?;
+    m.add_class::<filter::PyOutputFilter>()?;
+    m.add_class::<report::PyReport>()?;
+    m.add_function(wrap_pyfunction!(scenarios::run_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(scenarios::check_scenario, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,82 @@
+//! The one place where the library's per-sample [`Report`] becomes a Python
+//! object: a snapshot taken on request, so that a step pays nothing for it.
+
+use invariance_control::Report;
+use numpy::PyArray1;
+use pyo3::prelude::*;
+
+/// What the law did at the last sample.
+#[pyclass(name = "Report", module = "invariance_control", frozen)]
+pub struct PyReport {
+    active: Vec<usize>,
+    cases: Vec<&'static str>,
+    targets: Vec<f64>,
+    command_source: &'static str,
+    is_fallback: bool,
+    rounds: usize,
+}
+
+impl From<&Report> for PyReport {
+    fn from(report: &Report) -> Self {
+        Self {
+            active: report.active().to_vec(),
+            cases: report.cases().iter().map(|case| case.label()).collect(),
+            targets: report.targets().to_vec(),
+            command_source: report.solution().label(),
+            is_fallback: report.solution().is_fallback(),
+            rounds: report.rounds(),
+        }
+    }
+}
+
+#[pymethods]
+impl PyReport {
+    /// The active set K: indices of the corrected constraints, in the order the
+    /// law added them.
+    #[getter]
+    fn active(&self) -> Vec<usize> {
+        self.active.clone()
+    }
+
+    /// The case of every constraint: "none", "1", "2a", "2b", "3a", "3b" (the
+    /// cases of (26)), "boundary" (standard law), "lookahead" (Euler law) or
+    /// "barrier" (CBF-QP).
+    #[getter]
+    fn cases(&self) -> Vec<&'static str> {
+        self.cases.clone()
+    }
+
+    /// The target pseudo input z_c of every constraint: the corrective value for
+    /// active constraints, the pseudo input under the final command otherwise.
+    #[getter]
+    fn targets<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.targets)
+    }
+
+    /// How the command was computed: "nominal" (no correction), "pinv"
+    /// (corrective control (17)), "qp" (the QP (16) fallback) or "lsq" (its
+    /// least-squares fallback).
+    #[getter]
+    fn command_source(&self) -> &'static str {
+        self.command_source
+    }
+
+    /// True when Assumption 5 or 7 failed and a fallback computed the command.
+    #[getter]
+    fn is_fallback(&self) -> bool {
+        self.is_fallback
+    }
+
+    /// Rounds of the active-set iteration (28) that added constraints.
+    #[getter]
+    fn rounds(&self) -> usize {
+        self.rounds
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Report(active={:?}, cases={:?}, targets={:?}, command_source={:?}, rounds={})",
+            self.active, self.cases, self.targets, self.command_source, self.rounds
+        )
+    }
+}

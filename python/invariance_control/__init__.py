@@ -1,0 +1,91 @@
+"""Invariance control with chattering reduction, from Python at Rust speed.
+
+A real-time safety filter between a nominal controller and a plant: it passes the
+nominal command through while no constraint ``h_i(x) <= 0`` is threatened and
+otherwise emits the corrective command closest to it, so that the constraints
+hold at the samples and between them. The numbers are computed by the Rust crate
+``invariance-control``; arrays go in and out as float64 NumPy arrays.
+
+>>> import numpy as np
+>>> import invariance_control as ic
+>>> model = ic.mechanical(mass=[15.0, 15.0, 15.0], normals=[[1.0, 0.0, 0.0]],
+...                       offsets=[-0.70], gammas=-18.0)
+>>> f = ic.Filter(model, "novel")
+>>> u = f.step([0.6974, 0.3, 0.0, 0.3, 0.0, 0.0], [100.0, 0.0, 0.0], 1e-3)
+>>> bool(u[0] < 0.0), f.report().active, f.report().cases
+(True, [0], ['2b'])
+
+Contents:
+
+* constraint models: ``mechanical`` (planes on ``M q'' = u``, the paper's
+  case), ``linear`` (linear constraints on ``x' = F x + B u``);
+* laws: ``ChatteringReductionLaw`` ("novel"), ``StandardLaw`` ("standard"),
+  ``EulerLookAheadLaw`` ("euler"), ``CbfQpLaw`` ("cbf_qp"); ``law(name, **p)``;
+* ``Filter(model, law)`` with ``step(x, u_nominal, dt)`` and ``report()``;
+  ``OutputFilter(relative_degrees, gammas, input_dim, law)`` with
+  ``step_outputs(xi, a, b, u_nominal, dt)`` for your own dynamics;
+* scenario files: ``run_scenario(path, out=None)``, ``check_scenario(path)``;
+* exceptions: ``ValueError`` for bad arguments, ``ScenarioError`` (a
+  ``ValueError``) for invalid scenario files, ``InvarianceError`` for the rest.
+"""
+
+from ._core import (
+    CbfQpLaw,
+    ChatteringReductionLaw,
+    EulerLookAheadLaw,
+    Filter,
+    InvarianceError,
+    LinearConstraints,
+    OutputFilter,
+    Report,
+    ScenarioError,
+    StandardLaw,
+    __version__,
+    check_scenario,
+    linear,
+    mechanical,
+    run_scenario,
+)
+
+_LAWS = {
+    "standard": StandardLaw,
+    "euler": EulerLookAheadLaw,
+    "novel": ChatteringReductionLaw,
+    "cbf_qp": CbfQpLaw,
+}
+
+
+def law(name, **parameters):
+    """The law called ``name`` in scenario files ("standard", "euler", "novel",
+    "cbf_qp") with its parameters: ``law("euler", alpha_1=0.3)``,
+    ``law("cbf_qp", lam=20.0)``.
+
+    Raises ValueError for an unknown name and the law's own errors for bad
+    parameters."""
+    try:
+        cls = _LAWS[name]
+    except (KeyError, TypeError):
+        raise ValueError(
+            f"unknown law {name!r}: expected one of {', '.join(map(repr, _LAWS))}"
+        ) from None
+    return cls(**parameters)
+
+
+__all__ = [
+    "CbfQpLaw",
+    "ChatteringReductionLaw",
+    "EulerLookAheadLaw",
+    "Filter",
+    "InvarianceError",
+    "LinearConstraints",
+    "OutputFilter",
+    "Report",
+    "ScenarioError",
+    "StandardLaw",
+    "__version__",
+    "check_scenario",
+    "law",
+    "linear",
+    "mechanical",
+    "run_scenario",
+]

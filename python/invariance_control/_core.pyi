@@ -1,0 +1,173 @@
+"""Type stubs of the native module ``invariance_control._core``."""
+
+from __future__ import annotations
+
+from os import PathLike
+from typing import Any, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+ArrayLike = npt.ArrayLike
+Vector = npt.NDArray[np.float64]
+Law = Union[
+    "StandardLaw", "EulerLookAheadLaw", "ChatteringReductionLaw", "CbfQpLaw", str
+]
+
+__version__: str
+
+class InvarianceError(Exception):
+    """A failure that is not a bad argument: an overflowing corrective command,
+    a plant state that becomes non-finite."""
+
+class ScenarioError(ValueError):
+    """A scenario file that cannot be parsed or used."""
+
+class LinearConstraints:
+    """Linear constraints c_i^T x + d_i <= 0 on a linear plant x' = F x + B u."""
+
+    @property
+    def state_dim(self) -> int: ...
+    @property
+    def input_dim(self) -> int: ...
+    @property
+    def relative_degrees(self) -> list[int]: ...
+    @property
+    def gammas(self) -> Vector: ...
+    def __len__(self) -> int: ...
+    def evaluate(self, x: ArrayLike) -> tuple[Vector, Vector, Vector]:
+        """(xi, a, b) at state x: output states (length sum r_i), rows a_i^T
+        (shape (l, m)), drift terms b_i (length l)."""
+
+def mechanical(
+    mass: ArrayLike, normals: ArrayLike, offsets: ArrayLike, gammas: ArrayLike | float
+) -> LinearConstraints:
+    """Planes normals[i] . q + offsets[i] <= 0 on M q'' = u, state x = (q, q')."""
+
+def linear(
+    drift: ArrayLike,
+    input: ArrayLike,
+    normals: ArrayLike,
+    offsets: ArrayLike,
+    gammas: ArrayLike | float,
+) -> LinearConstraints:
+    """Constraints normals[i] . x + offsets[i] <= 0 on x' = drift @ x + input @ u."""
+
+class StandardLaw:
+    """Standard invariance control (13)(17)(18)."""
+
+    def __init__(self) -> None: ...
+    @property
+    def name(self) -> str: ...
+
+class EulerLookAheadLaw:
+    """The Euler look-ahead reconstruction of [9] (SPEC 5)."""
+
+    def __init__(
+        self, alpha_1: float = 0.25, alpha_2: float = 0.75, k: float = 50.0
+    ) -> None: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def parameters(self) -> tuple[float, float, float]: ...
+
+class ChatteringReductionLaw:
+    """The chattering-reduction law (26)-(28)."""
+
+    def __init__(self) -> None: ...
+    @property
+    def name(self) -> str: ...
+
+class CbfQpLaw:
+    """The CBF-QP baseline with poles at -lam (rad/s)."""
+
+    def __init__(
+        self, lam: float | Sequence[float] = 20.0, *, reuse_solver: bool = False
+    ) -> None: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def reuse_solver(self) -> bool: ...
+
+class Report:
+    """What the law did at one sample."""
+
+    @property
+    def active(self) -> list[int]: ...
+    @property
+    def cases(self) -> list[str]: ...
+    @property
+    def targets(self) -> Vector: ...
+    @property
+    def command_source(self) -> str: ...
+    @property
+    def is_fallback(self) -> bool: ...
+    @property
+    def rounds(self) -> int: ...
+
+class Filter:
+    """The invariance filter: a constraint model and a law, one call per sample."""
+
+    def __init__(self, model: LinearConstraints, law: Law) -> None: ...
+    def step(
+        self,
+        x: ArrayLike,
+        u_nominal: ArrayLike,
+        dt: float,
+        out: Vector | None = None,
+    ) -> Vector:
+        """The command for state x and nominal command u_nominal over dt."""
+    def report(self) -> Report: ...
+    @property
+    def command(self) -> Vector: ...
+    @property
+    def law(self) -> str: ...
+    @property
+    def state_dim(self) -> int: ...
+    @property
+    def input_dim(self) -> int: ...
+
+class OutputFilter:
+    """The filter for your own dynamics: you pass xi, a, b at every sample."""
+
+    def __init__(
+        self,
+        relative_degrees: Sequence[int],
+        gammas: ArrayLike | float,
+        input_dim: int,
+        law: Law,
+    ) -> None: ...
+    @staticmethod
+    def for_model(model: LinearConstraints, law: Law) -> OutputFilter: ...
+    def step_outputs(
+        self,
+        xi: ArrayLike,
+        a: ArrayLike,
+        b: ArrayLike,
+        u_nominal: ArrayLike,
+        dt: float,
+        out: Vector | None = None,
+    ) -> Vector:
+        """The command from the constraints' outputs xi, a, b."""
+    def report(self) -> Report: ...
+    @property
+    def command(self) -> Vector: ...
+    @property
+    def law(self) -> str: ...
+    @property
+    def relative_degrees(self) -> list[int]: ...
+    @property
+    def input_dim(self) -> int: ...
+    def __len__(self) -> int: ...
+
+def run_scenario(
+    path: str | PathLike[str],
+    out: str | PathLike[str] | None = None,
+    *,
+    csv: bool = True,
+    figures: bool = True,
+) -> list[dict[str, Any]]:
+    """Every variant with every law of a scenario file, as `invctl run`."""
+
+def check_scenario(path: str | PathLike[str]) -> dict[str, Any]:
+    """Validates a scenario file, as `invctl check`."""
