@@ -1,0 +1,173 @@
+"""The filter from Python: closed forms, the report, arguments in every accepted
+form, and the low-level entry against the model-based one."""
+
+import numpy as np
+import pytest
+
+import invariance_control as ic
+from conftest import states_near_the_corner
+
+WALL_X = [0.6974, 0.3, 0.0, 0.3, 0.0, 0.0]
+PUSH = [100.0, 0.0, 0.0]
+
+
+def wall():
+    # x1 <= 0.70 on M = 15 kg I3, gamma = -18.
+    return ic.mechanical([15.0, 15.0, 15.0], [[1.0, 0.0, 0.0]], [-0.70], -18.0)
+
+
+def test_the_library_example_brakes_in_case_2b():
+    f = ic.Filter(wall(), ic.ChatteringReductionLaw())
+    u = f.step(np.array(WALL_X), np.array(PUSH), 1e-3)
+    assert isinstance(u, np.ndarray) and u.dtype == np.float64 and u.shape == (3,)
+    assert u[0] < 0.0 and u[1] == 0.0 and u[2] == 0.0
+    report = f.report()
+    assert report.active == [0]
+    assert report.cases == ["2b"]
+    assert report.command_source == "pinv"
+    assert not report.is_fallback
+    assert report.rounds == 1
+    # One active row a = M^-1 n = (1/15, 0, 0), b = 0: corrective control (17)
+    # gives the target exactly, z_c = a . u.
+    assert report.targets[0] == pytest.approx(u[0] / 15.0, rel=1e-15)
+    np.testing.assert_array_equal(f.command, u)
+
+
+def test_far_from_every_constraint_the_nominal_command_passes_unchanged(paper_model):
+    f = ic.Filter(paper_model, "novel")
+    u_no = np.array([3.0, -2.0, 1.0])
+    u = f.step(np.array([0.62, 0.25, 0.0, 0.0, 0.0, 0.0]), u_no, 1e-3)
+    np.testing.assert_array_equal(u, u_no)
+    r = f.report()
+    assert r.active == [] and r.cases == ["none"] * 4 and r.command_source == "nominal"
+    # Without correction the targets are the pseudo inputs a_i . u.
+    _, a, b = paper_model.evaluate([0.62, 0.25, 0.0, 0.0, 0.0, 0.0])
+    np.testing.assert_allclose(r.targets, a @ u_no + b, rtol=1e-15)
+
+
+def test_the_standard_law_corrects_to_gamma_on_the_boundary():
+    f = ic.Filter(wall(), ic.StandardLaw())
+    # On the boundary y = 0 at rest: Phi(gamma) = 0, z_no = 100/15 > gamma: (13).
+    u = f.step([0.70, 0.3, 0.0, 0.0, 0.0, 0.0], PUSH, 1e-3)
+    assert f.report().cases == ["boundary"]
+    assert u[0] == pytest.approx(15.0 * -18.0, rel=1e-14)
+
+
+@pytest.mark.parametrize(
+    "law,name",
+    [
+        (ic.StandardLaw(), "standard"),
+        (ic.EulerLookAheadLaw(), "euler"),
+        (ic.ChatteringReductionLaw(), "novel"),
+        (ic.CbfQpLaw(20.0), "cbf_qp"),
+    ],
+)
+def test_a_law_by_name_and_by_class_give_the_same_commands(paper_model, law, name):
+    assert law.name == name
+    by_class, by_name = ic.Filter(paper_model, law), ic.Filter(paper_model, name)
+    helper = ic.Filter(paper_model, ic.law(name))
+    assert by_class.law == name
+    for x in states_near_the_corner(50):
+        u = by_class.step(x, PUSH, 1e-3)
+        np.testing.assert_array_equal(u, by_name.step(x, PUSH, 1e-3))
+        np.testing.assert_array_equal(u, helper.step(x, PUSH, 1e-3))
+
+
+def test_law_parameters_change_the_command():
+    f_default = ic.Filter(wall(), ic.EulerLookAheadLaw())
+    f_other = ic.Filter(wall(), ic.law("euler", alpha_1=0.5, alpha_2=0.5, k=10.0))
+    assert ic.EulerLookAheadLaw(0.5, 0.5, 10.0).parameters == (0.5, 0.5, 10.0)
+    x = [0.6995, 0.3, 0.0, 0.3, 0.0, 0.0]
+    assert f_default.step(x, PUSH, 1e-3)[0] != f_other.step(x, PUSH, 1e-3)[0]
+    assert ic.CbfQpLaw([10.0]).name == "cbf_qp"
+    assert ic.CbfQpLaw(5.0, reuse_solver=True).reuse_solver
+
+
+def test_lists_integers_and_strided_views_give_the_same_command(paper_model):
+    f = ic.Filter(paper_model, "novel")
+    x = states_near_the_corner(1)[0]
+    expected = f.step(x, PUSH, 1e-3).copy()
+    np.testing.assert_array_equal(f.step(list(x), PUSH, 1e-3), expected)
+    np.testing.assert_array_equal(f.step(tuple(x), (100, 0, 0), 1e-3), expected)
+    np.testing.assert_array_equal(f.step(x, np.array([100, 0, 0]), 1e-3), expected)
+    strided = np.zeros(12)
+    strided[::2] = x
+    np.testing.assert_array_equal(f.step(strided[::2], PUSH, 1e-3), expected)
+    np.testing.assert_array_equal(
+        f.step(x.astype(np.float32).astype(np.float64), PUSH, 1e-3),
+        f.step(x.astype(np.float32), PUSH, 1e-3),
+    )
+
+
+def test_out_receives_the_command_and_is_returned(paper_model):
+    f = ic.Filter(paper_model, "novel")
+    x = states_near_the_corner(1)[0]
+    expected = f.step(x, PUSH, 1e-3).copy()
+    out = np.full(3, np.nan)
+    returned = f.step(x, PUSH, 1e-3, out=out)
+    assert returned is out
+    np.testing.assert_array_equal(out, expected)
+    # out may be the nominal command itself.
+    u = np.array(PUSH)
+    f.step(x, u, 1e-3, out=u)
+    np.testing.assert_array_equal(u, expected)
+
+
+def test_output_filter_gives_the_filter_commands_bit_for_bit(paper_model):
+    for name in ["standard", "euler", "novel", "cbf_qp"]:
+        f = ic.Filter(paper_model, name)
+        low = ic.OutputFilter.for_model(paper_model, name)
+        by_hand = ic.OutputFilter([2, 2, 2, 2], -18.0, 3, name)
+        assert low.relative_degrees == [2, 2, 2, 2] and len(low) == 4
+        for x in states_near_the_corner(100, seed=3):
+            u = f.step(x, PUSH, 1e-3)
+            xi, a, b = paper_model.evaluate(x)
+            np.testing.assert_array_equal(low.step_outputs(xi, a, b, PUSH, 1e-3), u)
+            # xi as (l, r) and a as nested lists.
+            np.testing.assert_array_equal(
+                by_hand.step_outputs(xi.reshape(4, 2), a.tolist(), b, PUSH, 1e-3), u
+            )
+            assert low.report().cases == f.report().cases
+            assert low.report().active == f.report().active
+            np.testing.assert_array_equal(low.report().targets, f.report().targets)
+
+
+def test_output_filter_with_mixed_relative_degrees():
+    # y1 = x1 - 1 with x1' = u1 (r = 1); y2 = x2 - 1 with x2'' = u2 (r = 2).
+    low = ic.OutputFilter([1, 2], [-1.0, -2.0], 2, "novel")
+    xi = np.array([-1e-4, -0.01, 0.5])
+    a = np.eye(2)
+    u = low.step_outputs(xi, a, np.zeros(2), [1.0, 0.0], 1e-2)
+    # r = 1 (SPEC 4): one step of z must not cross zero: z <= -y / T_A.
+    assert u[0] <= 1e-4 / 1e-2 + 1e-12
+    assert 0 in low.report().active
+
+
+def test_general_linear_model_matches_the_mechanical_one():
+    # M q'' = u with M = 2: x' = [[0, 1], [0, 0]] x + [[0], [0.5]] u.
+    mech = ic.mechanical([2.0], [[1.0]], [-1.0], -3.0)
+    lin = ic.linear([[0.0, 1.0], [0.0, 0.0]], [[0.0], [0.5]], [[1.0, 0.0]], [-1.0], -3.0)
+    assert lin.relative_degrees == [2] and lin.state_dim == 2 and lin.input_dim == 1
+    # Equal up to the rounding of M^-1 through a Cholesky factor.
+    for x in ([0.99, 0.2], [0.5, 1.0], [1.01, 0.0]):
+        np.testing.assert_allclose(
+            ic.Filter(mech, "novel").step(x, [4.0], 1e-3),
+            ic.Filter(lin, "novel").step(x, [4.0], 1e-3),
+            rtol=1e-14,
+        )
+    # A first-order plant x' = -x + u: relative degree 1, b = -x.
+    first = ic.linear([[-1.0]], [[1.0]], [[1.0]], [-2.0], -1.0)
+    xi, a, b = first.evaluate([1.5])
+    assert first.relative_degrees == [1]
+    np.testing.assert_array_equal(xi, [-0.5])
+    np.testing.assert_array_equal(a, [[1.0]])
+    np.testing.assert_array_equal(b, [-1.5])
+
+
+def test_reprs_and_help_name_the_contents(paper_model):
+    assert "relative_degrees=[2, 2, 2, 2]" in repr(paper_model)
+    assert "novel" in repr(ic.Filter(paper_model, "novel"))
+    assert repr(ic.EulerLookAheadLaw()) == "EulerLookAheadLaw(alpha_1=0.25, alpha_2=0.75, k=50.0)"
+    assert "sampling interval" in ic.Filter.step.__doc__
+    assert "pseudo input" in ic.OutputFilter.__doc__
+    assert ic.__version__.count(".") == 2
