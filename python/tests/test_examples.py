@@ -1,0 +1,25 @@
+"""The example with the plant in Python runs and keeps its limits."""
+
+import importlib.util
+import pathlib
+
+EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
+
+
+def load(name):
+    spec = importlib.util.spec_from_file_location(name, EXAMPLES / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_pendulum_keeps_its_joint_limits_between_the_samples():
+    pendulum = load("pendulum")
+    *_, nominal_worst = pendulum.simulate(duration=4.0, law="nominal")
+    t, theta, u, novel_worst = pendulum.simulate(duration=4.0, law="novel")
+    assert nominal_worst > 0.1  # the reference leaves the limits
+    # The pseudo input drifts inside an interval (b depends on the state), so
+    # allow rounding-level excursions only.
+    assert novel_worst <= 1e-9, novel_worst
+    assert len(t) == len(theta) == len(u) == 4000
+    assert theta.min() < pendulum.THETA_MIN + 1e-3  # it slides along the lower limit
