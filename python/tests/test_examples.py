@@ -23,3 +23,15 @@ def test_the_pendulum_keeps_its_joint_limits_between_the_samples():
     assert novel_worst <= 1e-9, novel_worst
     assert len(t) == len(theta) == len(u) == 4000
     assert theta.min() < pendulum.THETA_MIN + 1e-3  # it slides along the lower limit
+
+
+def test_the_readme_example_runs_and_brakes(capsys):
+    import re
+
+    text = (EXAMPLES.parent / "README.md").read_text()
+    code = re.search(r"## Ten lines\n\n```python\n(.*?)```", text, re.S).group(1)
+    assert len(code.strip().splitlines()) <= 10
+    namespace = {}
+    exec(code, namespace)
+    assert namespace["u"][0] < 0.0
+    assert "[0] ['2b']" in capsys.readouterr().out

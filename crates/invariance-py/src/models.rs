@@ -12,6 +12,13 @@ use pyo3::prelude::*;
 /// The model type a filter holds.
 pub type DynModel = Box<dyn ConstraintModel + Send + Sync>;
 
+/// `(xi, a, b)` as NumPy arrays.
+type Outputs<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyAny>,
+    Bound<'py, PyArray1<f64>>,
+);
+
 /// Linear constraints c_i^T x + d_i <= 0 on a linear plant x' = F x + B u, with
 /// exact Lie derivatives (relative degree, a_i, b_i). Build it with
 /// `mechanical(...)` or `linear(...)`.
@@ -54,15 +61,7 @@ impl PyLinearConstraints {
     /// concatenated in constraint order (length sum r_i), a the rows a_i^T of the
     /// pseudo input z_i = a_i^T u + b_i (shape (l, m)) and b the drift terms
     /// (length l): exactly what `OutputFilter.step_outputs` takes.
-    fn evaluate<'py>(
-        &self,
-        py: Python<'py>,
-        x: &Bound<'py, PyAny>,
-    ) -> PyResult<(
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyAny>,
-        Bound<'py, PyArray1<f64>>,
-    )> {
+    fn evaluate<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Outputs<'py>> {
         let x = vector(x, "x")?;
         let mut outputs = self.inner.outputs().map_err(errors::control)?;
         self.inner
