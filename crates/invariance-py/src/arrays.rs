@@ -159,8 +159,12 @@ fn convert_copy<'a>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Real<'a>> {
 /// # Errors
 /// As [`vector`]; `ValueError` for another length.
 pub fn per_constraint(obj: &Bound<'_, PyAny>, name: &str, count: usize) -> PyResult<Vec<f64>> {
-    if let Ok(value) = obj.extract::<f64>() {
-        return Ok(vec![value; count]);
+    // A number (not an array, which NumPy would also turn into one float when it
+    // has a single entry).
+    if obj.cast::<PyUntypedArray>().is_err() {
+        if let Ok(value) = obj.extract::<f64>() {
+            return Ok(vec![value; count]);
+        }
     }
     let values = vector(obj, name)?;
     if values.as_slice().len() != count {
