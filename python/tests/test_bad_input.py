@@ -155,3 +155,15 @@ def test_an_overflowing_command_raises_the_project_exception():
             low.step_outputs(np.zeros(3), a, b, [1e300, 0.0], 1e-3)
     assert issubclass(ic.ScenarioError, ValueError)
     assert not issubclass(ic.InvarianceError, ValueError)
+
+
+def test_sizes_that_would_exhaust_the_memory_are_refused():
+    with pytest.raises(ValueError, match="at most 256 plant inputs"):
+        ic.OutputFilter([1], -1.0, 10**12, "novel")
+    with pytest.raises(ValueError, match="at most 100000 are supported"):
+        ic.OutputFilter([1] * 100_001, -1.0, 1, "novel")
+    big = ic.mechanical(np.ones(300), np.eye(300)[:1], [-1.0], -1.0)
+    with pytest.raises(ValueError, match="input_dim = 300"):
+        ic.Filter(big, "novel")
+    with pytest.raises(ValueError, match="input_dim = 300"):
+        ic.OutputFilter.for_model(big, "novel")

@@ -12,10 +12,38 @@ use numpy::PyArray1;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
-/// The model of a filter from a Python model object.
+/// Most plant inputs a filter accepts from Python. The library's workspace holds
+/// one Gram matrix per active-set size `1..=m`, about `m^3 / 3` numbers, so an
+/// unbounded `m` would let an argument exhaust the memory and abort the
+/// interpreter; 256 inputs take 45 MB.
+pub const MAX_INPUTS: usize = 256;
+
+/// Most constraints a filter accepts from Python (the buffers hold `l * m` rows).
+pub const MAX_CONSTRAINTS: usize = 100_000;
+
+/// Checks the size of a filter before its buffers are allocated.
+fn check_size(input_dim: usize, constraints: usize) -> PyResult<()> {
+    if input_dim > MAX_INPUTS {
+        return Err(PyValueError::new_err(format!(
+            "input_dim = {input_dim}: at most {MAX_INPUTS} plant inputs are supported"
+        )));
+    }
+    if constraints > MAX_CONSTRAINTS {
+        return Err(PyValueError::new_err(format!(
+            "{constraints} constraints: at most {MAX_CONSTRAINTS} are supported"
+        )));
+    }
+    Ok(())
+}
+
+/// The model of a filter from a Python model object, checked for its size.
 fn model_from_python(model: &Bound<'_, PyAny>) -> PyResult<DynModel> {
     match model.cast::<PyLinearConstraints>() {
-        Ok(linear) => Ok(Box::new(linear.get().inner.clone())),
+        Ok(linear) => {
+            let inner = &linear.get().inner;
+            check_size(inner.input_dim(), inner.len())?;
+            Ok(Box::new(inner.clone()))
+        }
         Err(_) => Err(PyTypeError::new_err(format!(
             "model must be a constraint model (LinearConstraints from mechanical() or \
              linear()), got {}",
@@ -149,6 +177,7 @@ impl PyOutputFilter {
         let input_dim = usize::try_from(input_dim).map_err(|_| {
             PyValueError::new_err(format!("input_dim must be positive, got {input_dim}"))
         })?;
+        check_size(input_dim, degrees.len())?;
         let gammas = crate::arrays::per_constraint(gammas, "gammas", degrees.len())?;
         let outputs =
             ConstraintOutputs::new(input_dim, &degrees, &gammas).map_err(errors::control)?;
