@@ -42,7 +42,9 @@ pub fn control(error: Error) -> PyErr {
         | Error::InvalidModel { .. }
         | Error::EmptyAdmissibleSet
         | Error::NonFiniteModel { .. } => PyValueError::new_err(message),
-        Error::CommandOverflow { .. } => InvarianceError::new_err(message),
+        Error::CommandOverflow { .. } | Error::TargetNotMet { .. } => {
+            InvarianceError::new_err(message)
+        }
     }
 }
 
@@ -50,9 +52,8 @@ pub fn control(error: Error) -> PyErr {
 pub fn simulation(context: &str, error: SimError) -> PyErr {
     let message = format!("{context}: {error}");
     match error {
-        SimError::Control(Error::CommandOverflow { .. }) | SimError::NonFiniteState { .. } => {
-            InvarianceError::new_err(message)
-        }
+        SimError::Control(Error::CommandOverflow { .. } | Error::TargetNotMet { .. })
+        | SimError::NonFiniteState { .. } => InvarianceError::new_err(message),
         SimError::Control(_)
         | SimError::DimensionMismatch { .. }
         | SimError::InvalidParameter { .. } => ScenarioError::new_err(message),
@@ -67,9 +68,10 @@ pub fn scenario(error: FileError) -> PyErr {
             PyFileNotFoundError::new_err(message)
         }
         FileError::Read { .. } => PyOSError::new_err(message),
-        FileError::Parse { .. } | FileError::Invalid { .. } | FileError::Build { .. } => {
-            ScenarioError::new_err(message)
-        }
+        FileError::Parse { .. }
+        | FileError::Invalid { .. }
+        | FileError::Build { .. }
+        | FileError::DryRun { .. } => ScenarioError::new_err(message),
     }
 }
 

@@ -2,7 +2,6 @@
 //! parameters; a filter takes one of them or a law's name.
 
 use crate::errors;
-use invariance_control::laws::cbf_qp::DEFAULT_POLE;
 use invariance_control::{
     CbfQpLaw, ChatteringReductionLaw, CorrectiveLaw, EulerLookAheadLaw, StandardLaw,
 };
@@ -10,7 +9,7 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
 /// The law type every filter runs.
-pub type DynLaw = Box<dyn CorrectiveLaw>;
+pub type DynLaw = Box<dyn CorrectiveLaw + Send + Sync>;
 
 /// Standard invariance control (13)(17)(18) (SPEC 3): the baseline, which
 /// chatters at the boundaries.
@@ -111,8 +110,9 @@ impl PyCbfQpLaw {
     #[new]
     #[pyo3(signature = (lam = None, *, reuse_solver = false))]
     fn new(lam: Option<&Bound<'_, PyAny>>, reuse_solver: bool) -> PyResult<Self> {
+        let default = CbfQpLaw::default();
         let lam_value = match lam {
-            None => Ok(DEFAULT_POLE),
+            None => Ok(default.pole(0).unwrap_or(f64::NAN)),
             Some(lam) => lam.extract::<f64>().map_err(|_| lam),
         };
         let (law, poles) = match lam_value {

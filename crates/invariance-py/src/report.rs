@@ -22,8 +22,8 @@ impl From<&Report> for PyReport {
             active: report.active().to_vec(),
             cases: report.cases().iter().map(|case| case.label()).collect(),
             targets: report.targets().to_vec(),
-            command_source: report.solution().label(),
-            is_fallback: report.solution().is_fallback(),
+            command_source: report.command_source().label(),
+            is_fallback: report.command_source().is_fallback(),
             rounds: report.rounds(),
         }
     }

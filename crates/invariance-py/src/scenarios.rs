@@ -6,7 +6,7 @@ use invariance_report::{
     draw_fig3, draw_variant_figures, write_metrics_json, write_run_csv, write_summary, FigureRun,
     RunRecord,
 };
-use invariance_sim::{ConstraintMonitor, LawSpec, Scenario, SimError, Simulation, Trace, Variant};
+use invariance_sim::{LawSpec, Scenario, SimError, Trace, Variant};
 use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -41,17 +41,10 @@ impl From<invariance_report::ReportError> for RunError {
     }
 }
 
-/// One (variant, law) run end to end: the single place to switch to the
-/// simulation layer's own function for it.
-fn run_one(
-    scenario: &Scenario,
-    simulation: &Simulation,
-    variant: &Variant,
-    law: &LawSpec,
-    monitor: &mut dyn ConstraintMonitor,
-) -> Result<Trace, SimError> {
-    let mut controller = scenario.controller(variant, law)?;
-    simulation.run(&mut controller, monitor, &mut |_| {})
+/// One (variant, law) run end to end: the simulation layer's own function, so
+/// that it runs what `invctl run` runs.
+fn run_one(scenario: &Scenario, variant: &Variant, law: &LawSpec) -> Result<Trace, SimError> {
+    scenario.run(variant, law, &mut |_| {})
 }
 
 /// What to write besides the metrics.
@@ -64,9 +57,6 @@ struct Outputs<'a> {
 /// Every variant with every law; with `out`, the files of `invctl run`.
 fn run(path: &Path, out: Option<Outputs<'_>>) -> Result<Vec<RunRecord>, RunError> {
     let scenario = Scenario::from_path(path).map_err(RunError::Scenario)?;
-    let simulation = scenario
-        .simulation()
-        .map_err(|e| RunError::Simulation(scenario.name().to_string(), e))?;
     if let Some(out) = &out {
         std::fs::create_dir_all(out.dir)
             .map_err(|e| RunError::Directory(out.dir.to_path_buf(), e))?;
@@ -76,17 +66,11 @@ fn run(path: &Path, out: Option<Outputs<'_>>) -> Result<Vec<RunRecord>, RunError
     let mut figure_runs = Vec::new();
     let variants = scenario.variants();
     for variant in &variants {
-        let context = |law: Option<&LawSpec>| match law {
-            Some(law) => format!("variant {}, law {}", variant.name, law.name()),
-            None => format!("variant {}", variant.name),
-        };
-        let mut monitor = scenario
-            .monitor(variant)
-            .map_err(|e| RunError::Simulation(context(None), e))?;
+        let context = |law: &LawSpec| format!("variant {}, law {}", variant.name, law.name());
         let mut runs = Vec::new();
         for law in scenario.laws() {
-            let trace = run_one(&scenario, &simulation, variant, law, monitor.as_mut())
-                .map_err(|e| RunError::Simulation(context(Some(law)), e))?;
+            let trace = run_one(&scenario, variant, law)
+                .map_err(|e| RunError::Simulation(context(law), e))?;
             records.push(RunRecord {
                 scenario: scenario.name().to_string(),
                 variant: variant.name.clone(),

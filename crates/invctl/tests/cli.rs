@@ -163,3 +163,138 @@ fn check_accepts_the_paper_scenario_and_names_the_mistake_in_a_bad_file() {
     assert!(stderr.contains("bad.toml") && stderr.contains("end_time") && stderr.contains("-1.0"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_user_error_prints_its_message_and_no_backtrace_even_with_rust_backtrace_set() {
+    let dir = scratch("trace-env");
+    let bad = write(
+        &dir,
+        "bad.toml",
+        &SCENARIO.replace("end_time = 1.0", "end_time = -1.0"),
+    );
+    let missing = dir.join("missing.toml");
+    for args in [
+        vec!["check", bad.to_str().unwrap()],
+        vec![
+            "run",
+            missing.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+        ],
+    ] {
+        let out = invctl()
+            .args(&args)
+            .env("RUST_BACKTRACE", "1")
+            .env("RUST_LIB_BACKTRACE", "1")
+            .output()
+            .unwrap();
+        assert!(!out.status.success());
+        assert_eq!(out.status.code(), Some(1));
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.starts_with("error: "), "{stderr}");
+        assert!(
+            !stderr.to_lowercase().contains("backtrace"),
+            "{args:?} printed a backtrace:\n{stderr}"
+        );
+    }
+    // The cause chain is kept.
+    let out = invctl()
+        .args([
+            "run",
+            missing.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("missing.toml") && stderr.contains("cannot read"),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn check_rejects_what_the_first_samples_of_a_run_would_reject() {
+    let dir = scratch("dry-run");
+    for (name, text, expected) in [
+        (
+            "overflow.toml",
+            SCENARIO.replace("normal = [1.0, 0.0, 0.0]", "normal = [1e308, 0.0, 0.0]"),
+            "law `standard`",
+        ),
+        (
+            "stiff.toml",
+            SCENARIO.replace(
+                "stiffness = [600.0, 600.0, 600.0]",
+                "stiffness = [1e300, 1e300, 1e300]",
+            ),
+            "not finite",
+        ),
+    ] {
+        let file = write(&dir, name, &text);
+        let out = invctl()
+            .args(["check", file.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{name} accepted");
+        assert!(
+            stderr.contains(name) && stderr.contains("variant `flat`") && stderr.contains(expected),
+            "{stderr}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The integrator-chain scenarios: relative degree `r` of the plane `x <= 1`.
+/// Every filter keeps the bound to within 5 mm (measured at most 2.7 mm, the
+/// standard law at r = 1) while the unfiltered loop crosses
+/// it by 1 (the nominal target is `x = 2`); at `r = 3` the novel law switches far
+/// more often than the standard law (measured 679 against 22).
+#[test]
+fn the_integrator_chain_scenarios_run_and_the_filters_hold_the_bound() {
+    let dir = scratch("chains");
+    for r in 1..=4 {
+        let file = format!(
+            "{}/../../scenarios/chain-r{r}.toml",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let out = dir.join(format!("r{r}"));
+        let status = invctl()
+            .args([
+                "run",
+                &file,
+                "--out",
+                out.to_str().unwrap(),
+                "--no-csv",
+                "--no-figures",
+                "-q",
+            ])
+            .output()
+            .unwrap();
+        assert!(
+            status.status.success(),
+            "{}",
+            String::from_utf8_lossy(&status.stderr)
+        );
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap())
+                .unwrap();
+        let runs = json.as_array().unwrap();
+        let get = |law: &str, key: &str| {
+            runs.iter().find(|run| run["law"] == law).unwrap()[key]
+                .as_f64()
+                .unwrap()
+        };
+        assert!(get("nominal", "max_violation") > 0.9, "r = {r}");
+        for law in ["standard", "euler", "novel", "cbf_qp"] {
+            assert!(get(law, "max_violation") < 5e-3, "r = {r}, {law}");
+        }
+        if r == 3 {
+            assert!(get("novel", "switches") > 10.0 * get("standard", "switches"));
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
