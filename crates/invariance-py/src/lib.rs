@@ -4,7 +4,7 @@
 //! laws and constraint models, and scenario runs, over the Rust crates
 //! `invariance-control`, `invariance-sim` and `invariance-report`. Arrays go in and
 //! out as `float64` NumPy arrays (read in place when C-contiguous); every library
-//! error becomes a Python exception with the library's message ([`errors`]).
+//! error becomes a Python exception with the library's message (module `errors`).
 
 mod arrays;
 mod errors;
