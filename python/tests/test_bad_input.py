@@ -66,7 +66,7 @@ def test_bad_nominal_commands_and_out(f):
 
 
 def test_bad_models():
-    with pytest.raises(ValueError, match="gamma must be finite and < 0"):
+    with pytest.raises(ValueError, match="gamma must be finite and <="):
         ic.mechanical(MASS, NORMALS, OFFSETS, 1.0)
     with pytest.raises(ValueError, match="gammas must be a number or have one entry"):
         ic.mechanical(MASS, NORMALS, OFFSETS, [-1.0, -1.0])
@@ -144,15 +144,21 @@ def test_bad_outputs():
 
 
 def test_an_overflowing_command_raises_the_project_exception():
-    # The library's fuzz finding F2: more active constraints than inputs, two
-    # vanishing rows whose targets no command meets, and one row with b = f64 max;
-    # u_no + the least-squares correction overflows.
+    # The library's fuzz finding F2 (tests/bad_input.rs): more active constraints
+    # than inputs, two vanishing rows, one half-size row with b = f64 max and a
+    # nominal command of 1e305: the correction overflows.
     for law in ["standard", "euler", "novel"]:
         low = ic.OutputFilter([1, 1, 1], -1.0, 2, law)
-        a = [[0.0, 0.0], [0.0, 0.0], [-1.0, 0.0]]
+        a = [[0.0, 0.0], [0.0, 0.0], [-0.5, 0.0]]
         b = [1.0, 1.0, np.finfo(np.float64).max]
         with pytest.raises(ic.InvarianceError, match="not finite \\(overflow\\)"):
-            low.step_outputs(np.zeros(3), a, b, [1e300, 0.0], 1e-3)
+            low.step_outputs(np.zeros(3), a, b, [1e305, 0.0], 1e-3)
+    # A correction finer than the spacing of a huge nominal command
+    # (tests/hardening.rs): the target cannot be met by any float command.
+    wall = ic.mechanical([15.0] * 3, [[1.0, 1.0, 1.0]], [-0.70], -18.0)
+    f = ic.Filter(wall, "novel")
+    with pytest.raises(ic.InvarianceError, match="misses its target pseudo input"):
+        f.step([0.6974, 0.0, 0.0, 0.3, 0.0, 0.0], [1e18, -1e18, 3e17], 1e-3)
     assert issubclass(ic.ScenarioError, ValueError)
     assert not issubclass(ic.InvarianceError, ValueError)
 

@@ -9,6 +9,7 @@ use pyo3::prelude::*;
 #[pyclass(name = "Report", module = "invariance_control", frozen)]
 pub struct PyReport {
     active: Vec<usize>,
+    unenforced: Vec<usize>,
     cases: Vec<&'static str>,
     targets: Vec<f64>,
     command_source: &'static str,
@@ -20,6 +21,7 @@ impl From<&Report> for PyReport {
     fn from(report: &Report) -> Self {
         Self {
             active: report.active().to_vec(),
+            unenforced: report.unenforced().to_vec(),
             cases: report.cases().iter().map(|case| case.label()).collect(),
             targets: report.targets().to_vec(),
             command_source: report.command_source().label(),
@@ -36,6 +38,14 @@ impl PyReport {
     #[getter]
     fn active(&self) -> Vec<usize> {
         self.active.clone()
+    }
+
+    /// Constraints that needed a correction the command does not enforce (a
+    /// near-zero row whose correction would be enormous), as the library reports
+    /// them.
+    #[getter]
+    fn unenforced(&self) -> Vec<usize> {
+        self.unenforced.clone()
     }
 
     /// The case of every constraint: "none", "1", "2a", "2b", "3a", "3b" (the
