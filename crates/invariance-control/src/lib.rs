@@ -15,7 +15,7 @@
 //! invariance function is `Phi(xi, gamma) = max_{s>=0} p(s; xi, gamma)` (9), and the
 //! invariant set is `{x : Phi_i <= 0 for all i}` (7). See [`invariance_function()`] and the module [`mod@invariance_function`].
 //!
-//! Four laws implement [`CorrectiveLaw`]:
+//! Five laws implement [`CorrectiveLaw`]:
 //! * [`StandardLaw`]: standard invariance control (13)(17)(18), the baseline;
 //! * [`EulerLookAheadLaw`]: a reconstruction of the earlier chattering reduction \[9\];
 //! * [`ChatteringReductionLaw`]: the novel law (26) with the iterative active set
@@ -23,7 +23,11 @@
 //!   (Proposition 2);
 //! * [`CbfQpLaw`]: for comparison, a control barrier function QP filter with the
 //!   exponential (high-order) barrier condition on the pseudo input, solved by
-//!   Clarabel at every sample: the optimisation-based baseline.
+//!   Clarabel at every sample: the optimisation-based baseline;
+//! * [`SmoothBrakingLaw`]: the project's law beyond the paper (SPEC 9): per
+//!   constraint the smaller of the novel law's target and the barrier bound,
+//!   combined by the exact inequality projection, so it keeps Proposition 2 and
+//!   approaches a boundary as smoothly as the barrier filter.
 //!
 //! Active constraints are combined by corrective control (17),
 //! `u = u_no + A_K^+ (z_c,K - z_no,K)`; where more constraints are active than
@@ -81,6 +85,7 @@ pub mod laws;
 pub mod models;
 pub mod outputs;
 mod polynomial;
+mod projection;
 mod qp;
 
 /// The automatic-differentiation crate whose dual numbers implement [`Scalar`].
@@ -101,6 +106,7 @@ pub use invariance_function::{
 pub use laws::cbf_qp::CbfQpLaw;
 pub use laws::euler::EulerLookAheadLaw;
 pub use laws::novel::{corrective_pseudo_input, ChatteringReductionLaw};
+pub use laws::smooth::SmoothBrakingLaw;
 pub use laws::standard::StandardLaw;
 pub use laws::{
     run_active_set, ActiveSetRounds, Case, CorrectiveLaw, Report, TargetRule, Workspace,

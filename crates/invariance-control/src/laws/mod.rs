@@ -3,8 +3,10 @@
 //! fills it, and the active-set construction of SPEC 4.1 ([`run_active_set`]).
 //!
 //! One file per law: [`standard`] (SPEC 3), [`euler`] (SPEC 5, a reconstruction),
-//! [`novel`] (SPEC 4, the chattering-reduction law), and [`cbf_qp`], a control
-//! barrier function QP filter as the optimisation-based baseline.
+//! [`novel`] (SPEC 4, the chattering-reduction law), [`cbf_qp`], a control
+//! barrier function QP filter as the optimisation-based baseline, and [`smooth`]
+//! (SPEC 9, the project's law beyond the paper): the novel law's targets capped
+//! by the barrier bound, combined by the inequality projection.
 //!
 //! ## Writing a law
 //!
@@ -29,6 +31,7 @@ pub mod cbf_qp;
 pub mod euler;
 pub mod novel;
 mod report;
+pub mod smooth;
 pub mod standard;
 
 pub use active_set::{run_active_set, ActiveSetRounds, TargetRule};
@@ -48,6 +51,21 @@ use crate::outputs::{check_sampling_interval, check_vector, ConstraintOutputs};
 /// command no actuator can give (a row of `1e-16` with a correction of 10 would ask
 /// for `1e17`).
 pub const MAX_CORRECTION_RATIO: f64 = 1e8;
+
+/// Whether constraint `i`, at pseudo input `z`, may be moved to `target` under
+/// [`MAX_CORRECTION_RATIO`]; [`Workspace::activate`] applies this test.
+pub(crate) fn correctable(
+    outputs: &ConstraintOutputs,
+    i: usize,
+    target: f64,
+    z: f64,
+    u_no: &[f64],
+) -> bool {
+    let row = outputs.a(i).iter().map(|a| a * a).sum::<f64>().sqrt();
+    let nominal = u_no.iter().fold(0.0_f64, |m, u| m.max(u.abs()));
+    // Written so that a zero row (0 / 0 or x / 0) fails as well.
+    (target - z).abs() <= MAX_CORRECTION_RATIO * (1.0 + nominal) * row
+}
 
 /// Buffers a law needs per sample, sized once for a constraint set, and the
 /// sanctioned way to fill the [`Report`].
@@ -143,10 +161,7 @@ impl Workspace {
         }
         report.cases[i] = case;
         report.targets[i] = target;
-        let row = outputs.a(i).iter().map(|a| a * a).sum::<f64>().sqrt();
-        let nominal = u_no.iter().fold(0.0_f64, |m, u| m.max(u.abs()));
-        // Written so that a zero row (0 / 0 or x / 0) fails as well.
-        let correctable = (target - z).abs() <= MAX_CORRECTION_RATIO * (1.0 + nominal) * row;
+        let correctable = correctable(outputs, i, target, z, u_no);
         if correctable {
             report.is_active[i] = true;
             report.active.push(i);

@@ -7,7 +7,8 @@ use crate::corrective::CommandSource;
 ///
 /// `Case1` .. `Case3b` are the cases of (26) (SPEC 4); `Boundary` is the activation
 /// of standard invariance control (13)(18); `LookAhead` the Euler look-ahead of
-/// SPEC 5; `Barrier` a binding condition of the CBF-QP baseline.
+/// SPEC 5; `Barrier` a binding condition of the CBF-QP baseline, or a binding
+/// barrier bound of the smooth-braking law (SPEC 9).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Hash)]
 pub enum Case {
     /// No correction: the pseudo input passes through.
@@ -27,7 +28,8 @@ pub enum Case {
     Boundary,
     /// Euler look-ahead law: current or predicted invariance function non-negative.
     LookAhead,
-    /// CBF-QP baseline: the barrier condition binds at the QP solution.
+    /// CBF-QP baseline: the barrier condition binds at the QP solution; smooth
+    /// braking: the barrier bound is below the novel law's target and binds.
     Barrier,
 }
 
