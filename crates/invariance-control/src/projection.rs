@@ -234,6 +234,10 @@ fn most_violated(
 mod tests {
     use super::*;
 
+    fn close(u: &[f64], want: &[f64]) -> bool {
+        u.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-14)
+    }
+
     fn planes<const M: usize>(rows: &[([f64; M], f64)]) -> ConstraintOutputs {
         let mut outputs = ConstraintOutputs::new(M, &vec![1; rows.len()], &vec![-1.0; rows.len()])
             .expect("valid layout");
@@ -252,7 +256,7 @@ mod tests {
         let mut p = HalfspaceProjection::new(2);
         let mut u = [0.0; 2];
         assert!(p.solve(&outputs, &[2.0, 2.0], &[0], &[1.0], &mut u));
-        assert_eq!(u, [0.5, 0.5]);
+        assert!(close(&u, &[0.5, 0.5]), "{u:?}");
         assert_eq!(p.binding(), &[0]);
     }
 
@@ -268,7 +272,7 @@ mod tests {
         let mut p = HalfspaceProjection::new(2);
         let mut u = [0.0; 2];
         assert!(p.solve(&outputs, &[2.0, 0.0], &[0, 1], &[0.0, -3.0], &mut u));
-        assert_eq!(u, [-0.5, -2.5]);
+        assert!(close(&u, &[-0.5, -2.5]), "{u:?}");
         assert_eq!(p.binding(), &[1]);
     }
 
