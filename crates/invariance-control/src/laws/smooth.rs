@@ -33,8 +33,100 @@ use crate::corrective::{least_squares, CommandSource, ACTIVE_TOLERANCE};
 use crate::error::Error;
 use crate::laws::novel::corrective_pseudo_input;
 use crate::outputs::ConstraintOutputs;
+use crate::polynomial::MAX_RELATIVE_DEGREE;
 use crate::projection::HalfspaceProjection;
 use crate::qp::project_onto_halfspaces;
+
+/// Peak braking of the barrier's closed loop from rest, per unit distance and
+/// unit `lambda^r` (SPEC 9.5): the trajectory of `(d/dt + lambda)^r y = 0` from
+/// `y = -d` at rest has `y^(r)(t) = d lambda^r e^(-x) L_(r-1)(x)` with
+/// `x = lambda t` and the Laguerre polynomial `L_(r-1)`; this returns
+/// `c_r = max_(x >= 0) -e^(-x) L_(r-1)(x)` (`0` for `r = 1`, `e^-2` for `r = 2`).
+pub fn barrier_peak_braking(relative_degree: usize) -> f64 {
+    let n = relative_degree.saturating_sub(1);
+    if n == 0 {
+        return 0.0;
+    }
+    let laguerre = |x: f64| {
+        // L_n(x) = sum_k C(n, k) (-x)^k / k!, term by term.
+        let (mut term, mut sum) = (1.0, 1.0);
+        for k in 1..=n {
+            term *= -x * (n + 1 - k) as f64 / (k * k) as f64;
+            sum += term;
+        }
+        sum
+    };
+    let braking = |x: f64| -(-x).exp() * laguerre(x);
+    // The extremum lies below x = 4n + 4 (the largest root of L_n is below
+    // 4n + 2); a grid, then a ternary search on the unimodal bracket.
+    let end = 4.0 * n as f64 + 4.0;
+    let points = 2000;
+    let step = end / points as f64;
+    let best = (0..=points)
+        .map(|j| j as f64 * step)
+        .fold(0.0_f64, |best, x| if braking(x) > braking(best) { x } else { best });
+    let (mut lo, mut hi) = ((best - step).max(0.0), best + step);
+    for _ in 0..100 {
+        let (a, b) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
+        if braking(a) < braking(b) {
+            lo = a;
+        } else {
+            hi = b;
+        }
+    }
+    braking(0.5 * (lo + hi)).max(0.0)
+}
+
+/// The barrier pole fitted to `gamma` (SPEC 9.5): the largest `lambda` whose
+/// closed loop from rest at distance `distance` from the boundary never brakes
+/// harder than `|gamma|`, `lambda = (|gamma| / (c_r distance))^(1/r)`
+/// ([`barrier_peak_braking`]), and at most `0.5 / T_A`, where the sampled barrier
+/// condition stops tracking the continuous one (`lambda T_A <= 0.5`, measured in
+/// `tests/cbf_qp.rs`). For `r = 1` only the sampling bound applies.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] unless `gamma < 0`, `distance > 0`,
+/// `sampling_interval > 0` (all finite) and `1 <= relative_degree <=
+/// MAX_RELATIVE_DEGREE`.
+pub fn fitted_pole(
+    gamma: f64,
+    relative_degree: usize,
+    distance: f64,
+    sampling_interval: f64,
+) -> Result<f64, Error> {
+    let invalid = |name, value, reason| Error::InvalidParameter {
+        name,
+        value,
+        reason,
+    };
+    if !(gamma < 0.0 && gamma.is_finite()) {
+        return Err(invalid("gamma", gamma, "must be finite and < 0"));
+    }
+    if !(distance > 0.0 && distance.is_finite()) {
+        return Err(invalid("distance", distance, "must be finite and > 0"));
+    }
+    if !(sampling_interval > 0.0 && sampling_interval.is_finite()) {
+        return Err(invalid(
+            "sampling_interval",
+            sampling_interval,
+            "must be finite and > 0",
+        ));
+    }
+    if !(1..=MAX_RELATIVE_DEGREE).contains(&relative_degree) {
+        return Err(invalid(
+            "relative_degree",
+            relative_degree as f64,
+            "must be between 1 and MAX_RELATIVE_DEGREE",
+        ));
+    }
+    let sampling = 0.5 / sampling_interval;
+    let c = barrier_peak_braking(relative_degree);
+    if c <= 0.0 {
+        return Ok(sampling);
+    }
+    let lambda = (-gamma / (c * distance)).powf(1.0 / relative_degree as f64);
+    Ok(lambda.min(sampling))
+}
 
 /// The poles of the barrier bounds.
 #[derive(Clone, Debug, PartialEq)]
@@ -329,5 +421,23 @@ mod tests {
             Err(Error::Empty { what: "poles" })
         ));
         assert_eq!(SmoothBrakingLaw::default().pole(3), Some(DEFAULT_POLE));
+    }
+
+    #[test]
+    fn peak_braking_matches_closed_forms() {
+        assert_eq!(barrier_peak_braking(1), 0.0);
+        // r = 2: -(1 - x) e^-x peaks at x = 2.
+        assert!((barrier_peak_braking(2) - (-2.0_f64).exp()).abs() < 1e-12);
+        // r = 3: -(1 - 2x + x^2/2) e^-x peaks where x^2 - 6x + 6 = 0, x = 3 - sqrt 3.
+        let x = 3.0 - 3.0_f64.sqrt();
+        let want = -(1.0 - 2.0 * x + 0.5 * x * x) * (-x).exp();
+        assert!((barrier_peak_braking(3) - want).abs() < 1e-12);
+        // r = 2, gamma = -18, 9 cm: lambda = sqrt(18 e^2 / 0.09).
+        let lambda = fitted_pole(-18.0, 2, 0.09, 1e-3).unwrap();
+        assert!((lambda - (18.0 / (0.09 * (-2.0_f64).exp())).sqrt()).abs() < 1e-9);
+        assert_eq!(fitted_pole(-18.0, 1, 0.09, 1e-3).unwrap(), 500.0);
+        assert!(fitted_pole(0.0, 2, 1.0, 1e-3).is_err());
+        assert!(fitted_pole(-1.0, 0, 1.0, 1e-3).is_err());
+        assert!(fitted_pole(-1.0, 2, -1.0, 1e-3).is_err());
     }
 }
