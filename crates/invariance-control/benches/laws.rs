@@ -13,7 +13,8 @@ use common::{
 };
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use invariance_control::{
-    Case, CbfQpLaw, ChatteringReductionLaw, CorrectiveLaw, EulerLookAheadLaw, StandardLaw,
+    Case, CbfQpLaw, ChatteringReductionLaw, CorrectiveLaw, EulerLookAheadLaw, InvarianceFilter,
+    LinearConstraints, SmoothBrakingLaw, StandardLaw,
 };
 use std::hint::black_box;
 
@@ -23,8 +24,20 @@ static ALLOCATOR: CountingAllocator = CountingAllocator;
 /// Measures one law at one sample, after checking its active count and counting
 /// its allocations per step (zero required for the invariance-control laws).
 fn bench_law<L: CorrectiveLaw + 'static>(c: &mut Criterion, group: &str, law: L, sample: &Sample) {
-    let name = label(&law);
-    let mut filter = checked_filter(paper_model(), law, sample);
+    let filter = checked_filter(paper_model(), law, sample);
+    bench_filter(c, group, filter, sample);
+}
+
+/// [`bench_law`] without the check of the active count, for the smooth-braking
+/// law: its barrier bound may bind at states where the sample's count (that of
+/// the invariance laws) does not.
+fn bench_filter<L: CorrectiveLaw + 'static>(
+    c: &mut Criterion,
+    group: &str,
+    mut filter: InvarianceFilter<LinearConstraints, L>,
+    sample: &Sample,
+) {
+    let name = label(filter.law());
     let before = allocations();
     for _ in 0..100 {
         black_box(
@@ -75,6 +88,7 @@ fn paper_plant(c: &mut Criterion) {
         bench_law(c, "paper_plant", StandardLaw::new(), &sample);
         bench_law(c, "paper_plant", EulerLookAheadLaw::new(), &sample);
         bench_law(c, "paper_plant", ChatteringReductionLaw::new(), &sample);
+        bench_smooth(c, &sample);
         bench_law(c, "paper_plant", CbfQpLaw::default(), &sample);
         bench_law(
             c,
@@ -97,8 +111,25 @@ fn paper_plant(c: &mut Criterion) {
             );
         }
         bench_law(c, "paper_plant", ChatteringReductionLaw::new(), &sample);
+        bench_smooth(c, &sample);
         bench_law(c, "paper_plant", CbfQpLaw::default(), &sample);
     }
+}
+
+/// The smooth-braking law with the default pole, the CBF-QP's, at one sample.
+fn bench_smooth(c: &mut Criterion, sample: &Sample) {
+    let mut filter =
+        InvarianceFilter::new(paper_model(), SmoothBrakingLaw::default()).expect("valid filter");
+    filter
+        .step(&sample.x, &sample.u_no, T_A)
+        .expect("valid step");
+    eprintln!(
+        "smooth at {}: active {:?}, cases {:?}",
+        sample.label,
+        filter.report().active(),
+        filter.report().cases()
+    );
+    bench_filter(c, "paper_plant", filter, sample);
 }
 
 criterion_group! {

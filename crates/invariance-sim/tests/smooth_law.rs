@@ -193,3 +193,42 @@ fn chains_with_the_fitted_pole_are_safe_and_smoother_than_the_standard_law() {
         );
     }
 }
+
+/// Where the barrier filter fails: `lambda = 2000 rad/s` at 1 ms (`lambda T_A = 2`)
+/// on the paper's `h1` variant. The CBF-QP imposes its condition at the samples
+/// only and crosses the boundary between them; the smooth law keeps the novel
+/// law's targets under the barrier bound and does not.
+#[test]
+fn large_lambda_t_a_breaks_the_barrier_filter_but_not_the_smooth_law() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/paper-fig3.toml"
+    );
+    let scenario = Scenario::from_path(path).unwrap();
+    let mut simulation = scenario.simulation().unwrap();
+    simulation.end_time = 20.0;
+    let variant = &scenario.variants()[0];
+    let mut monitor = scenario.monitor(variant).unwrap();
+    let mut run = |law: Box<dyn CorrectiveLaw>| {
+        let filter =
+            InvarianceFilter::new(scenario.constraint_model(variant).unwrap(), law).unwrap();
+        let mut controller = Controller::Filter(Box::new(filter));
+        simulation
+            .run(&mut controller, monitor.as_mut(), &mut |_| {})
+            .unwrap()
+            .metrics()
+    };
+    let cbf = run(Box::new(CbfQpLaw::new(2000.0).unwrap()));
+    let smooth = run(Box::new(SmoothBrakingLaw::new(2000.0).unwrap()));
+    eprintln!(
+        "lambda 2000, h1, 20 s: cbf_qp max_violation {:.3e} switches {} TV {:.1}; smooth {:.3e} {} {:.1}",
+        cbf.max_violation,
+        cbf.switches,
+        cbf.total_variation_u,
+        smooth.max_violation,
+        smooth.switches,
+        smooth.total_variation_u
+    );
+    assert!(cbf.max_violation > 1e-6, "{}", cbf.max_violation);
+    assert!(smooth.max_violation <= 1e-12, "{}", smooth.max_violation);
+}

@@ -1,0 +1,284 @@
+//! The smooth-braking law (SPEC 9): hand-computed commands on constructed states,
+//! and Propositions 2 and 3 as property tests on chains of integrators and linear
+//! corners, simulated exactly under zero-order hold.
+
+mod common;
+
+use common::{check_points, config, Rng};
+use invariance_control::diagnostics::invariance_condition;
+use invariance_control::{
+    barrier_bound, Case, ChatteringReductionLaw, CorrectiveLaw, InvarianceFilter,
+    LinearConstraint, LinearConstraints, SmoothBrakingLaw,
+};
+use nalgebra::DMatrix;
+use proptest::prelude::*;
+
+const REGRESSIONS: &str = "tests/smooth_law.proptest-regressions";
+
+/// `M q'' = u` with one position, mass 1, and the wall `q <= 1`, `gamma = -18`.
+fn wall() -> LinearConstraints {
+    let mass = DMatrix::from_element(1, 1, 1.0);
+    LinearConstraints::mechanical(&mass, &[LinearConstraint::new(vec![1.0], -1.0, -18.0)]).unwrap()
+}
+
+#[test]
+fn the_barrier_bound_binds_where_it_is_below_the_novel_target() {
+    // y = -0.1, y' = 0.5, lambda = 10: z_b = -(100 (-0.1) + 20 (0.5)) = 0. The
+    // novel law sees no case at z = 5 (Phi_k(gamma) = -0.1 + 0.25/36 < 0, no
+    // crossing within 1 ms), so the target is min(5, 0) = 0 and u = 0.
+    let x = [0.9, 0.5];
+    let mut filter = InvarianceFilter::new(wall(), SmoothBrakingLaw::new(10.0).unwrap()).unwrap();
+    let u = filter.step(&x, &[5.0], 1e-3).unwrap()[0];
+    assert!(u.abs() < 1e-12, "{u}");
+    assert_eq!(filter.report().cases()[0], Case::Barrier);
+    assert_eq!(filter.report().active(), &[0]);
+    let mut novel = InvarianceFilter::new(wall(), ChatteringReductionLaw::new()).unwrap();
+    assert_eq!(novel.step(&x, &[5.0], 1e-3).unwrap()[0], 5.0);
+}
+
+#[test]
+fn the_novel_target_binds_where_it_is_below_the_barrier_bound() {
+    // y = -0.0026, y' = 0.3, z = 100: case 2b, z_c1 = 0.09 / (-0.0052) = -17.3,
+    // z_c2 = min(-0.3 / 1e-3, -2 (-0.0026 + 0.0003) / 1e-6) = -300, so z_c = -300;
+    // with lambda = 1 the barrier bound -(y + 2 y') = -0.5974 is above it.
+    let x = [0.9974, 0.3];
+    let mut filter = InvarianceFilter::new(wall(), SmoothBrakingLaw::new(1.0).unwrap()).unwrap();
+    let u = filter.step(&x, &[100.0], 1e-3).unwrap()[0];
+    assert!((u + 300.0).abs() < 1e-9, "{u}");
+    assert_eq!(filter.report().cases()[0], Case::Case2b);
+    assert!((barrier_bound(&[-0.0026, 0.3], 1.0) + 0.5974).abs() < 1e-12);
+}
+
+#[test]
+fn equal_to_the_novel_law_where_the_barrier_never_binds() {
+    // lambda = 1e-3 puts the barrier bound near -2e-3 y': above every novel target
+    // and every nominal pseudo input below it on this grid of states.
+    let mut rng = Rng::new(7);
+    let mut compared = 0;
+    for _ in 0..2000 {
+        let y = -rng.log_uniform(-4.0, 0.0);
+        let dy = rng.uniform(-1.0, 1.0);
+        let z = rng.uniform(-50.0, 50.0);
+        let x = [1.0 + y, dy];
+        let bound = barrier_bound(&[y, dy], 1e-3);
+        let mut novel = InvarianceFilter::new(wall(), ChatteringReductionLaw::new()).unwrap();
+        let want = novel.step(&x, &[z], 1e-3).unwrap()[0];
+        if want > bound {
+            continue;
+        }
+        let mut smooth =
+            InvarianceFilter::new(wall(), SmoothBrakingLaw::new(1e-3).unwrap()).unwrap();
+        let got = smooth.step(&x, &[z], 1e-3).unwrap()[0];
+        assert!((got - want).abs() <= 1e-9 * (1.0 + want.abs()), "{x:?} {z}: {got} vs {want}");
+        compared += 1;
+    }
+    assert!(compared > 1000, "{compared}");
+}
+
+#[test]
+fn the_projection_drops_a_row_whose_multiplier_turns_negative() {
+    // x' = u in the plane; h_0 = x_1 - 1 (at 0: case 2a, target 0),
+    // h_1 = x_1 + x_2 - 1 (at +0.001: case 1, target gamma = -3), u_no = (2, 0).
+    // The iteration (28) with the equality (17) keeps both: u = (0, -3). The
+    // inequality projection adds row 0 (the more violated), then row 1, finds the
+    // multiplier of row 0 negative (u_no - (0, -3) = -1 (1, 0) + 3 (1, 1)) and drops
+    // it: u = u_no - 2.5 (1, 1) = (-0.5, -2.5), which keeps x_1' <= 0.
+    let f = DMatrix::zeros(2, 2);
+    let b = DMatrix::identity(2, 2);
+    let planes = [
+        LinearConstraint::new(vec![1.0, 0.0], -1.0, -3.0),
+        LinearConstraint::new(vec![1.0, 1.0], -1.0, -3.0),
+    ];
+    let x = [1.0, 0.001];
+    let mut smooth = InvarianceFilter::new(
+        LinearConstraints::new(&f, &b, &planes).unwrap(),
+        SmoothBrakingLaw::new(1.0).unwrap(),
+    )
+    .unwrap();
+    let u = smooth.step(&x, &[2.0, 0.0], 1e-3).unwrap().to_vec();
+    assert!((u[0] + 0.5).abs() < 1e-12 && (u[1] + 2.5).abs() < 1e-12, "{u:?}");
+    assert_eq!(smooth.report().active(), &[1]);
+    let mut novel = InvarianceFilter::new(
+        LinearConstraints::new(&f, &b, &planes).unwrap(),
+        ChatteringReductionLaw::new(),
+    )
+    .unwrap();
+    let u = novel.step(&x, &[2.0, 0.0], 1e-3).unwrap().to_vec();
+    assert!(u[0].abs() < 1e-12 && (u[1] + 3.0).abs() < 1e-12, "{u:?}");
+}
+
+// ---------------------------------------------------------------------------
+// Proposition 2 on chains of integrators of order 1 to 4.
+// ---------------------------------------------------------------------------
+
+fn factorial(j: usize) -> f64 {
+    (1..=j).map(|k| k as f64).product()
+}
+
+/// The chain `x^(r) = u` after `s` seconds of constant `u`, exactly.
+fn chain_flow(x: &[f64], u: f64, s: f64) -> Vec<f64> {
+    let r = x.len();
+    (0..r)
+        .map(|j| {
+            (j..r)
+                .map(|m| x[m] * s.powi((m - j) as i32) / factorial(m - j))
+                .sum::<f64>()
+                + u * s.powi((r - j) as i32) / factorial(r - j)
+        })
+        .collect()
+}
+
+#[derive(Clone, Debug)]
+struct ChainSpec {
+    r: usize,
+    lambda: f64,
+    sampling_interval: f64,
+    gamma: f64,
+    seed: u64,
+}
+
+fn chain_spec() -> impl Strategy<Value = ChainSpec> {
+    (1usize..=4, -1.0f64..3.0, -4.0f64..-1.5, 0.0f64..2.0, any::<u64>()).prop_map(
+        |(r, log_lambda, log_t, log_gamma, seed)| ChainSpec {
+            r,
+            lambda: 10f64.powf(log_lambda),
+            sampling_interval: 10f64.powf(log_t),
+            gamma: -(10f64.powf(log_gamma)),
+            seed,
+        },
+    )
+}
+
+/// Runs the law on the chain with `x_1 <= 1`, started at rest at 0 (inside the
+/// invariant set), pushed outward by a random nominal command; returns the
+/// largest output over the samples and the interior points, and the samples the
+/// law corrected.
+fn chain_run(spec: &ChainSpec, law: impl CorrectiveLaw) -> (f64, usize) {
+    let r = spec.r;
+    let mut f = DMatrix::zeros(r, r);
+    for j in 0..r - 1 {
+        f[(j, j + 1)] = 1.0;
+    }
+    let mut b = DMatrix::zeros(r, 1);
+    b[(r - 1, 0)] = 1.0;
+    let mut normal = vec![0.0; r];
+    normal[0] = 1.0;
+    let model =
+        LinearConstraints::new(&f, &b, &[LinearConstraint::new(normal, -1.0, spec.gamma)]).unwrap();
+    let mut filter = InvarianceFilter::new(model, law).unwrap();
+    let mut rng = Rng::new(spec.seed);
+    let t = spec.sampling_interval;
+    let scale = spec.gamma.abs() * 5.0;
+    let mut x = vec![0.0; r];
+    let (mut worst, mut corrected) = (f64::NEG_INFINITY, 0);
+    for _ in 0..1500 {
+        let u_no = rng.uniform(-0.5, 1.0) * scale;
+        let u = filter.step(&x, &[u_no], t).unwrap()[0];
+        assert!(u.is_finite());
+        corrected += usize::from(filter.report().guarantee_holds() && u != u_no);
+        assert!(filter.report().guarantee_holds(), "{:?}", filter.report());
+        for s in check_points(t) {
+            worst = worst.max(chain_flow(&x, u, s)[0] - 1.0);
+        }
+        x = chain_flow(&x, u, t);
+    }
+    (worst, corrected)
+}
+
+proptest! {
+    #![proptest_config(config(96, REGRESSIONS))]
+
+    /// Proposition 2 for the smooth law: the continuous output stays non-positive
+    /// between the samples too, for every pole, sampling interval and gamma.
+    #[test]
+    fn proposition_2_chain_of_integrators(spec in chain_spec()) {
+        let law = SmoothBrakingLaw::new(spec.lambda).unwrap();
+        let (worst, _) = chain_run(&spec, law);
+        prop_assert!(worst <= 1e-9, "{spec:?}: {worst:e}");
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Proposition 3: linear constraints in a corner of M q'' = u.
+// ---------------------------------------------------------------------------
+
+/// 2 or 3 positions, diagonal mass, `planes` unit planes through a corner near
+/// the origin, an impedance-like nominal law pushing beyond the corner. Returns
+/// the first inter-sample violation while condition (37) held so far, if any.
+fn corner_run(positions: usize, planes: usize, t: f64, lambda: f64, seed: u64) -> Option<f64> {
+    let mut rng = Rng::new(seed);
+    let mass = rng.log_uniform(-1.0, 1.0);
+    let normals = loop {
+        let n = DMatrix::from_fn(planes, positions, |_, _| rng.uniform(-1.0, 1.0));
+        let n = DMatrix::from_fn(planes, positions, |i, j| n[(i, j)] / n.row(i).norm());
+        if n.singular_values().min() > 0.3 {
+            break n;
+        }
+    };
+    let constraints: Vec<LinearConstraint> = (0..planes)
+        .map(|i| {
+            let row: Vec<f64> = normals.row(i).iter().copied().collect();
+            LinearConstraint::new(row, -0.1, -rng.log_uniform(0.0, 1.5))
+        })
+        .collect();
+    let m = DMatrix::identity(positions, positions) * mass;
+    let model = LinearConstraints::mechanical(&m, &constraints).unwrap();
+    let mut filter = InvarianceFilter::new(model, SmoothBrakingLaw::new(lambda).unwrap()).unwrap();
+    // Beyond the corner: along the sum of the normals.
+    let target: Vec<f64> = (0..positions)
+        .map(|j| (0..planes).map(|i| normals[(i, j)]).sum::<f64>())
+        .collect();
+    let (mut q, mut v) = (vec![0.0; positions], vec![0.0; positions]);
+    let omega = 6.0;
+    for _ in 0..1500 {
+        let u_no: Vec<f64> = (0..positions)
+            .map(|j| mass * (omega * omega * (target[j] - q[j]) - 2.0 * omega * v[j]))
+            .collect();
+        let x: Vec<f64> = q.iter().chain(&v).copied().collect();
+        let u = filter.step(&x, &u_no, t).unwrap().to_vec();
+        let report = filter.report();
+        if !report.active().is_empty()
+            && !invariance_condition(filter.model(), filter.outputs(), report)
+                .unwrap()
+                .holds
+        {
+            return None;
+        }
+        let a: Vec<f64> = u.iter().map(|u| u / mass).collect();
+        for s in check_points(t) {
+            for c in &constraints {
+                let h: f64 = (0..positions)
+                    .map(|j| c.normal[j] * (q[j] + v[j] * s + 0.5 * a[j] * s * s))
+                    .sum::<f64>()
+                    + c.offset;
+                if h > 1e-9 {
+                    return Some(h);
+                }
+            }
+        }
+        for j in 0..positions {
+            q[j] += v[j] * t + 0.5 * a[j] * t * t;
+            v[j] += a[j] * t;
+        }
+    }
+    None
+}
+
+proptest! {
+    #![proptest_config(config(96, REGRESSIONS))]
+
+    /// Proposition 3 for the smooth law: no violation at or between the samples
+    /// while condition (37) holds, with 2..m planes in a corner.
+    #[test]
+    fn proposition_3_linear_constraints_in_a_corner(
+        positions in 2usize..=3,
+        extra in 0usize..=1,
+        log_t in -4.0f64..-2.0,
+        log_lambda in 0.0f64..2.5,
+        seed in any::<u64>(),
+    ) {
+        let planes = (2 + extra).min(positions);
+        let violation = corner_run(positions, planes, 10f64.powf(log_t), 10f64.powf(log_lambda), seed);
+        prop_assert!(violation.is_none(), "{violation:?}");
+    }
+}
