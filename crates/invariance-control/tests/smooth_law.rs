@@ -7,8 +7,8 @@ mod common;
 use common::{check_points, config, Rng};
 use invariance_control::diagnostics::invariance_condition;
 use invariance_control::{
-    barrier_bound, Case, ChatteringReductionLaw, CorrectiveLaw, InvarianceFilter,
-    LinearConstraint, LinearConstraints, SmoothBrakingLaw,
+    barrier_bound, Case, ChatteringReductionLaw, CorrectiveLaw, InvarianceFilter, LinearConstraint,
+    LinearConstraints, SmoothBrakingLaw,
 };
 use nalgebra::DMatrix;
 use proptest::prelude::*;
@@ -69,7 +69,10 @@ fn equal_to_the_novel_law_where_the_barrier_never_binds() {
         let mut smooth =
             InvarianceFilter::new(wall(), SmoothBrakingLaw::new(1e-3).unwrap()).unwrap();
         let got = smooth.step(&x, &[z], 1e-3).unwrap()[0];
-        assert!((got - want).abs() <= 1e-9 * (1.0 + want.abs()), "{x:?} {z}: {got} vs {want}");
+        assert!(
+            (got - want).abs() <= 1e-9 * (1.0 + want.abs()),
+            "{x:?} {z}: {got} vs {want}"
+        );
         compared += 1;
     }
     assert!(compared > 1000, "{compared}");
@@ -96,7 +99,10 @@ fn the_projection_drops_a_row_whose_multiplier_turns_negative() {
     )
     .unwrap();
     let u = smooth.step(&x, &[2.0, 0.0], 1e-3).unwrap().to_vec();
-    assert!((u[0] + 0.5).abs() < 1e-12 && (u[1] + 2.5).abs() < 1e-12, "{u:?}");
+    assert!(
+        (u[0] + 0.5).abs() < 1e-12 && (u[1] + 2.5).abs() < 1e-12,
+        "{u:?}"
+    );
     assert_eq!(smooth.report().active(), &[1]);
     let mut novel = InvarianceFilter::new(
         LinearConstraints::new(&f, &b, &planes).unwrap(),
@@ -138,15 +144,20 @@ struct ChainSpec {
 }
 
 fn chain_spec() -> impl Strategy<Value = ChainSpec> {
-    (1usize..=4, -1.0f64..3.0, -4.0f64..-1.5, 0.0f64..2.0, any::<u64>()).prop_map(
-        |(r, log_lambda, log_t, log_gamma, seed)| ChainSpec {
+    (
+        1usize..=4,
+        -1.0f64..3.0,
+        -4.0f64..-1.5,
+        0.0f64..2.0,
+        any::<u64>(),
+    )
+        .prop_map(|(r, log_lambda, log_t, log_gamma, seed)| ChainSpec {
             r,
             lambda: 10f64.powf(log_lambda),
             sampling_interval: 10f64.powf(log_t),
             gamma: -(10f64.powf(log_gamma)),
             seed,
-        },
-    )
+        })
 }
 
 /// Runs the law on the chain with `x_1 <= 1`, started at rest at 0 (inside the

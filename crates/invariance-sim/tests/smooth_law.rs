@@ -4,8 +4,8 @@
 //! metrics are printed (`--nocapture`) as the table of the report.
 
 use invariance_control::{
-    CbfQpLaw, ChatteringReductionLaw, CorrectiveLaw, InvarianceFilter, LinearConstraint,
-    LinearConstraints, SmoothBrakingLaw, StandardLaw, fitted_pole,
+    fitted_pole, CbfQpLaw, ChatteringReductionLaw, CorrectiveLaw, InvarianceFilter,
+    LinearConstraint, LinearConstraints, SmoothBrakingLaw, StandardLaw,
 };
 use invariance_sim::metrics::{self, Metrics};
 use invariance_sim::{Controller, Scenario};
@@ -69,7 +69,11 @@ fn paper_example_smooth_law_is_safe_and_as_smooth_as_the_barrier_filter() {
     for v in ["h1", "h2", "h3"] {
         let smooth = &runs[&(v.to_string(), "smooth".to_string())];
         let cbf = &runs[&(v.to_string(), "cbf_qp".to_string())];
-        assert!(smooth.max_violation <= 1e-12, "{v}: {}", smooth.max_violation);
+        assert!(
+            smooth.max_violation <= 1e-12,
+            "{v}: {}",
+            smooth.max_violation
+        );
         let ratio = smooth.total_variation_u / cbf.total_variation_u;
         assert!(ratio <= 1.5, "{v}: total variation ratio {ratio}");
         let rms = (smooth.rms_tracking / cbf.rms_tracking - 1.0).abs();
@@ -126,7 +130,9 @@ fn run_chain(r: usize, law: Box<dyn CorrectiveLaw>) -> Metrics {
     let mut squares = 0.0;
     for _ in 0..CHAIN_STEPS {
         let u_no: f64 = -(0..r)
-            .map(|j| binomial(r, j) * 3f64.powi((r - j) as i32) * (x[j] - if j == 0 { 2.0 } else { 0.0 }))
+            .map(|j| {
+                binomial(r, j) * 3f64.powi((r - j) as i32) * (x[j] - if j == 0 { 2.0 } else { 0.0 })
+            })
             .sum::<f64>();
         let u = filter.step(&x, &[u_no], CHAIN_T_A).unwrap()[0];
         assert!(u.is_finite());
@@ -182,9 +188,22 @@ fn chains_with_the_fitted_pole_are_safe_and_smoother_than_the_standard_law() {
             "chain r={r} cbf_qp  : max_violation {:.3e} switches {} TV {:.4e} rms {:.6}",
             cbf.max_violation, cbf.switches, cbf.total_variation_u, cbf.rms_tracking
         );
-        assert!(novel.max_violation <= 1e-12, "r={r}: novel {}", novel.max_violation);
-        assert!(smooth.max_violation <= 1e-12, "r={r}: {}", smooth.max_violation);
-        assert!(smooth.switches <= standard.switches, "r={r}: {} > {}", smooth.switches, standard.switches);
+        assert!(
+            novel.max_violation <= 1e-12,
+            "r={r}: novel {}",
+            novel.max_violation
+        );
+        assert!(
+            smooth.max_violation <= 1e-12,
+            "r={r}: {}",
+            smooth.max_violation
+        );
+        assert!(
+            smooth.switches <= standard.switches,
+            "r={r}: {} > {}",
+            smooth.switches,
+            standard.switches
+        );
         assert!(
             smooth.total_variation_u <= standard.total_variation_u,
             "r={r}: {} > {}",

@@ -64,7 +64,10 @@ pub fn barrier_peak_braking(relative_degree: usize) -> f64 {
     let step = end / points as f64;
     let best = (0..=points)
         .map(|j| j as f64 * step)
-        .fold(0.0_f64, |best, x| if braking(x) > braking(best) { x } else { best });
+        .fold(
+            0.0_f64,
+            |best, x| if braking(x) > braking(best) { x } else { best },
+        );
     let (mut lo, mut hi) = ((best - step).max(0.0), best + step);
     for _ in 0..100 {
         let (a, b) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
