@@ -85,6 +85,7 @@ fn known_law_colour(law: &str) -> Option<RGBColor> {
         "euler" => RGBColor(255, 127, 14),
         "novel" => RGBColor(31, 119, 180),
         "cbf_qp" => RGBColor(148, 103, 189),
+        "smooth" => RGBColor(44, 160, 44),
         _ => return None,
     })
 }

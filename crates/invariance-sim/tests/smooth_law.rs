@@ -152,6 +152,7 @@ fn run_chain(r: usize, law: Box<dyn CorrectiveLaw>) -> Metrics {
         corrective_steps: metrics::corrective_steps(&flags),
         switches: metrics::switches(&flags),
         total_variation_u: metrics::total_variation(&us, 1),
+        max_command_jump: metrics::max_command_jump(&us, 1),
         rms_tracking: metrics::rms_of_squares(squares, CHAIN_STEPS),
         step_time_median_s: 0.0,
         step_time_p99_s: 0.0,

@@ -4,7 +4,8 @@
 
 use crate::error::SimError;
 use invariance_control::{
-    CbfQpLaw, ChatteringReductionLaw, CorrectiveLaw, EulerLookAheadLaw, StandardLaw,
+    CbfQpLaw, ChatteringReductionLaw, CorrectiveLaw, EulerLookAheadLaw, SmoothBrakingLaw,
+    StandardLaw,
 };
 use serde::Deserialize;
 
@@ -44,6 +45,14 @@ pub enum LawSpec {
         #[serde(default)]
         reuse_solver: bool,
     },
+    /// The project's smooth-braking law (SPEC 9): the smaller of the novel law's
+    /// target and the barrier bound, combined by the inequality projection.
+    Smooth {
+        /// Pole location `lambda > 0` of the barrier bound, rad/s; default 20
+        /// (the library's `DEFAULT_POLE`). `fitted_pole` in the library gives the
+        /// pole that fits `gamma` and the relative degree (SPEC 9).
+        lambda: Option<f64>,
+    },
 }
 
 fn default_alpha_1() -> f64 {
@@ -59,7 +68,7 @@ fn default_k() -> f64 {
 impl LawSpec {
     /// The kinds, as written in `kind = "..."`.
     pub const KINDS: &'static [&'static str] =
-        &[UNFILTERED, "standard", "euler", "novel", "cbf_qp"];
+        &[UNFILTERED, "standard", "euler", "novel", "cbf_qp", "smooth"];
 
     /// One law of every kind with valid parameters, in the order of [`Self::KINDS`].
     pub fn examples() -> Vec<LawSpec> {
@@ -76,6 +85,7 @@ impl LawSpec {
                 lambda: 20.0,
                 reuse_solver: false,
             },
+            LawSpec::Smooth { lambda: None },
         ]
     }
 
@@ -88,6 +98,7 @@ impl LawSpec {
             LawSpec::Euler { .. } => "euler",
             LawSpec::Novel {} => "novel",
             LawSpec::CbfQp { .. } => "cbf_qp",
+            LawSpec::Smooth { .. } => "smooth",
         }
     }
 
@@ -118,6 +129,10 @@ impl LawSpec {
                     law
                 }))
             }
+            LawSpec::Smooth { lambda: None } => Some(Box::new(SmoothBrakingLaw::default())),
+            LawSpec::Smooth {
+                lambda: Some(lambda),
+            } => Some(Box::new(SmoothBrakingLaw::new(lambda)?)),
         })
     }
 }

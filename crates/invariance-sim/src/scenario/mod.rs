@@ -18,7 +18,7 @@
 //!   `piecewise_linear`), `pd` or `state_feedback` (`gains`, for integrator chains);
 //! * `[reference]`: `circle`, `constant` or `piecewise_linear`;
 //! * `[[constraint]]` and `[[variant.constraint]]`: `plane`, `ball`, `obstacle`;
-//! * `[[law]]`: `nominal`, `standard`, `euler`, `novel`, `cbf_qp`.
+//! * `[[law]]`: `nominal`, `standard`, `euler`, `novel`, `cbf_qp`, `smooth`.
 //!
 //! Planes on the Cartesian robot use the exact linear model; every other
 //! combination goes through the library's automatic differentiation.
