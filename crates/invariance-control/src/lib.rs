@@ -114,5 +114,6 @@ pub use models::autodiff::{
     RelativeDegreeSearch, Scalar,
 };
 pub use models::linear::{LinearConstraint, LinearConstraints};
+pub use models::mechanical::{MechanicalConstraint, RigidBodyDynamics, RobotConstraints};
 pub use outputs::{check_gamma, ConstraintModel, ConstraintOutputs, MIN_GAMMA_MAGNITUDE};
 pub use polynomial::MAX_RELATIVE_DEGREE;

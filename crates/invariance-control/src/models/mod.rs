@@ -6,11 +6,14 @@
 //!   derivatives come from forward automatic differentiation (`num-dual`) and the
 //!   relative degree is found at construction;
 //! * [`linear`]: linear output constraints `h = c^T x + d` on linear plants, with
-//!   the ready-made case of second-order mechanical systems `M q'' = u`.
+//!   the ready-made case of second-order mechanical systems `M q'' = u`;
+//! * [`mechanical`]: constraints on a rigid-body plant `M(q) q'' + c + g = tau`
+//!   whose dynamics a [`mechanical::RigidBodyDynamics`] implementation provides.
 
 pub mod analytic;
 pub mod autodiff;
 pub mod linear;
+pub mod mechanical;
 
 /// Default threshold on `max_k |a_ik|` below which a candidate relative degree is
 /// rejected: `a_i = L_G L_f^(r-1) h_i` counts as zero.

@@ -1,0 +1,628 @@
+//! Constraints on a rigid-body mechanical plant `M(q) q'' + c(q, q') + g(q) = tau`,
+//! state `x = (q, q')` (length `2n`), input `tau` (length `n`).
+//!
+//! For a configuration constraint `h(q) <= 0` with gradient row `J_h = dh/dq`, the
+//! output is `y = h`, `y' = J_h q'` and (SPEC 1, eq. (8))
+//!
+//! ```text
+//! y'' = J_h q'' + q'^T H_h q' = J_h M^-1 tau + (q'^T H_h q' - J_h M^-1 (c + g)),
+//! a   = M^-1 J_h^T,            b = q'^T H_h q' + J_h q''_0,   q''_0 = -M^-1 (c + g),
+//! ```
+//!
+//! with the curvature term `q'^T H_h q' = (d/dt J_h) q'` obtained from the point's
+//! `J' q'` (never a Hessian). A joint velocity limit `h = +-q'_j - v <= 0` has relative
+//! degree 1: `y' = +-q''_j`, `a = +-M^-1 e_j`, `b = +-(q''_0)_j`.
+//!
+//! [`RobotConstraints`] evaluates the dynamics (factor of `M`, bias, free acceleration
+//! `q''_0`) **once per sample** through [`RigidBodyDynamics::update`]; each constraint
+//! then costs a gradient, a curvature term and one solve with the cached factor.
+
+use std::cell::RefCell;
+
+use crate::error::Error;
+use crate::outputs::{check_gamma, check_vector, dot, ConstraintModel, ConstraintOutputs};
+
+/// What the constraints of [`RobotConstraints`] need from a rigid-body dynamics
+/// implementation at one state. `update` computes everything for `(q, q')`; the other
+/// methods read that state. A link is an index `0..link_count()` of the
+/// implementation's frames; points and axes are given in that link's coordinates,
+/// results are in base coordinates.
+pub trait RigidBodyDynamics {
+    /// Number `n` of joints.
+    fn dof(&self) -> usize;
+    /// Number of link frames a constraint can be attached to.
+    fn link_count(&self) -> usize;
+    /// Kinematics, `M(q)`, its factorisation and the bias `c(q, q') + g(q)` at the
+    /// state. Must not allocate.
+    ///
+    /// # Errors
+    /// Any failure of the dynamics (for example a mass matrix that is not positive
+    /// definite), as a library error.
+    fn update(&mut self, q: &[f64], qd: &[f64]) -> Result<(), Error>;
+    /// Overwrites `rhs` (length `n`) with `M^-1 rhs`, using the cached factor.
+    ///
+    /// # Errors
+    /// Wrong length, or no state computed.
+    fn solve_mass(&self, rhs: &mut [f64]) -> Result<(), Error>;
+    /// The bias `c(q, q') + g(q)` (length `n`).
+    ///
+    /// # Errors
+    /// No state computed.
+    fn bias(&self) -> Result<&[f64], Error>;
+    /// Base-frame position of `point` on `link`.
+    ///
+    /// # Errors
+    /// Link out of range, or no state computed.
+    fn point_position(&self, link: usize, point: &[f64; 3]) -> Result<[f64; 3], Error>;
+    /// The `6 x n` geometric Jacobian `[linear; angular]` of `point` on `link`, written
+    /// column-major into `out` (length `6 n`): entry (row `r`, joint `j`) is
+    /// `out[6 j + r]`.
+    ///
+    /// # Errors
+    /// Link out of range, wrong length, or no state computed.
+    fn point_jacobian(&self, link: usize, point: &[f64; 3], out: &mut [f64]) -> Result<(), Error>;
+    /// `J'(q, q') q'` of `point` on `link`, `[linear; angular]`: the point's
+    /// acceleration and the link's angular acceleration at `q'' = 0`.
+    ///
+    /// # Errors
+    /// Link out of range, or no state computed.
+    fn point_bias_acceleration(&self, link: usize, point: &[f64; 3]) -> Result<[f64; 6], Error>;
+    /// The base-frame direction of `axis`, given in `link`'s coordinates.
+    ///
+    /// # Errors
+    /// Link out of range, or no state computed.
+    fn frame_axis(&self, link: usize, axis: &[f64; 3]) -> Result<[f64; 3], Error>;
+}
+
+/// One constraint kind of [`RobotConstraints`]; the maths of each is on its variant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MechanicalConstraint {
+    /// A point `p(q)` on a link on the inner side of a plane: `h = n^T p - d`, `n` unit.
+    /// `J_h = n^T J_p`, curvature `n^T (J_p' q')`.
+    Plane {
+        /// Link index.
+        link: usize,
+        /// The point in link coordinates.
+        point: [f64; 3],
+        /// Unit outward normal `n` in base coordinates.
+        normal: [f64; 3],
+        /// Offset `d`.
+        offset: f64,
+    },
+    /// A sphere of radius `rho` centred at `p(q)` on a link, outside an obstacle sphere
+    /// `(o, R)`: `h = rho + R - |p - o|`. With `u = (p - o) / |p - o|`:
+    /// `J_h = -u^T J_p`, curvature `-u^T (J_p' q') - (|p'|^2 - (u^T p')^2) / |p - o|`.
+    KeepOutSphere {
+        /// Link index.
+        link: usize,
+        /// Sphere centre in link coordinates.
+        center: [f64; 3],
+        /// Sphere radius `rho`.
+        radius: f64,
+        /// Obstacle centre `o` in base coordinates.
+        obstacle_center: [f64; 3],
+        /// Obstacle radius `R`.
+        obstacle_radius: f64,
+    },
+    /// `h = sign (q_j - limit)`: `sign = +1` for an upper limit, `-1` for a lower one.
+    /// `J_h = sign e_j^T`, no curvature.
+    JointPosition {
+        /// Joint index.
+        joint: usize,
+        /// The position limit.
+        limit: f64,
+        /// `+1` upper, `-1` lower.
+        sign: f64,
+    },
+    /// Relative degree 1: `h = sign q'_j - limit`, `a = sign M^-1 e_j`,
+    /// `b = sign (q''_0)_j`.
+    JointVelocity {
+        /// Joint index.
+        joint: usize,
+        /// The speed limit `> 0`.
+        limit: f64,
+        /// `+1` bounds `q'_j` above, `-1` below.
+        sign: f64,
+    },
+    /// A link axis `w(q)` within the angle `alpha` of the direction `d`:
+    /// `h = cos(alpha) - d^T w`. With `w' = omega x w`, `omega = J_w q'`:
+    /// `J_h = -(w x d)^T J_w`, curvature
+    /// `-(w x d)^T (J_w' q') - d^T (omega x (omega x w))`.
+    OrientationCone {
+        /// Link index.
+        link: usize,
+        /// Unit axis in link coordinates.
+        axis: [f64; 3],
+        /// Unit direction `d` in base coordinates.
+        direction: [f64; 3],
+        /// `cos(alpha)`.
+        cos_angle: f64,
+    },
+}
+
+impl MechanicalConstraint {
+    fn relative_degree(&self) -> usize {
+        match self {
+            MechanicalConstraint::JointVelocity { .. } => 1,
+            _ => 2,
+        }
+    }
+}
+
+/// The dynamics and the per-sample buffers, mutated in [`ConstraintModel::evaluate`].
+#[derive(Debug)]
+struct Evaluation<D> {
+    dynamics: D,
+    /// Free acceleration `q''_0 = -M^-1 (c + g)`.
+    free_acceleration: Vec<f64>,
+    /// `6 x n` point Jacobian, column-major.
+    jacobian: Vec<f64>,
+}
+
+/// Constraints on a rigid-body plant (module docs): planes and box faces on link
+/// points, keep-out spheres, joint position and velocity limits, orientation cones.
+///
+/// [`ConstraintModel::evaluate`] takes `&self`, and [`crate::InvarianceFilter`] calls it
+/// so; updating the dynamics needs `&mut`. The dynamics and buffers therefore sit in
+/// one `RefCell`: a borrow flag, no allocation and no lock. The model is `Send`, not
+/// `Sync`.
+#[derive(Debug)]
+pub struct RobotConstraints<D> {
+    dof: usize,
+    links: usize,
+    constraints: Vec<MechanicalConstraint>,
+    relative_degrees: Vec<usize>,
+    gammas: Vec<f64>,
+    evaluation: RefCell<Evaluation<D>>,
+}
+
+fn check_point(what: &'static str, v: &[f64; 3]) -> Result<(), Error> {
+    check_vector(what, v, 3)
+}
+
+fn normalized(what: &'static str, v: &[f64; 3]) -> Result<[f64; 3], Error> {
+    check_point(what, v)?;
+    let norm = dot(v, v).sqrt();
+    if !(norm > 0.0 && norm.is_finite()) {
+        return Err(Error::InvalidModel {
+            what,
+            reason: "the vector must be non-zero",
+        });
+    }
+    Ok([v[0] / norm, v[1] / norm, v[2] / norm])
+}
+
+fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+impl<D: RigidBodyDynamics> RobotConstraints<D> {
+    /// An empty constraint set on `dynamics`.
+    ///
+    /// # Errors
+    /// [`Error::Empty`] for a plant without joints.
+    pub fn new(dynamics: D) -> Result<Self, Error> {
+        let dof = dynamics.dof();
+        if dof == 0 {
+            return Err(Error::Empty { what: "joints" });
+        }
+        Ok(Self {
+            dof,
+            links: dynamics.link_count(),
+            constraints: Vec::new(),
+            relative_degrees: Vec::new(),
+            gammas: Vec::new(),
+            evaluation: RefCell::new(Evaluation {
+                dynamics,
+                free_acceleration: vec![0.0; dof],
+                jacobian: vec![0.0; 6 * dof],
+            }),
+        })
+    }
+
+    /// The constraints, in output order.
+    pub fn constraints(&self) -> &[MechanicalConstraint] {
+        &self.constraints
+    }
+
+    /// Gives the dynamics back.
+    pub fn into_dynamics(self) -> D {
+        self.evaluation.into_inner().dynamics
+    }
+
+    fn push(mut self, constraint: MechanicalConstraint, gamma: f64) -> Result<Self, Error> {
+        check_gamma(self.constraints.len(), gamma)?;
+        self.relative_degrees.push(constraint.relative_degree());
+        self.gammas.push(gamma);
+        self.constraints.push(constraint);
+        Ok(self)
+    }
+
+    fn check_link(&self, link: usize) -> Result<(), Error> {
+        if link < self.links {
+            Ok(())
+        } else {
+            Err(Error::DimensionMismatch {
+                what: "link index (expected below the link count)",
+                expected: self.links,
+                got: link,
+            })
+        }
+    }
+
+    fn check_joint(&self, joint: usize) -> Result<(), Error> {
+        if joint < self.dof {
+            Ok(())
+        } else {
+            Err(Error::DimensionMismatch {
+                what: "joint index (expected below the joint count)",
+                expected: self.dof,
+                got: joint,
+            })
+        }
+    }
+
+    /// `normal^T p <= offset` for `point` on `link` (the normal is normalised, the
+    /// offset scaled with it).
+    ///
+    /// # Errors
+    /// Link out of range, non-finite or zero normal, non-finite point or offset, gamma.
+    pub fn with_plane(
+        self,
+        link: usize,
+        point: [f64; 3],
+        normal: [f64; 3],
+        offset: f64,
+        gamma: f64,
+    ) -> Result<Self, Error> {
+        self.check_link(link)?;
+        check_point("plane point", &point)?;
+        check_vector("plane offset", &[offset], 1)?;
+        let unit = normalized("plane normal", &normal)?;
+        let scale = dot(&normal, &normal).sqrt();
+        self.push(
+            MechanicalConstraint::Plane {
+                link,
+                point,
+                normal: unit,
+                offset: offset / scale,
+            },
+            gamma,
+        )
+    }
+
+    /// `lower <= p <= upper` componentwise for `point` on `link`: the six faces of an
+    /// axis-aligned box as planes, in the order `x+, x-, y+, y-, z+, z-`.
+    ///
+    /// # Errors
+    /// As [`RobotConstraints::with_plane`], and [`Error::InvalidModel`] unless
+    /// `lower < upper` in every axis.
+    pub fn with_box(
+        mut self,
+        link: usize,
+        point: [f64; 3],
+        lower: [f64; 3],
+        upper: [f64; 3],
+        gamma: f64,
+    ) -> Result<Self, Error> {
+        check_point("box lower corner", &lower)?;
+        check_point("box upper corner", &upper)?;
+        if lower.iter().zip(&upper).any(|(l, u)| l >= u) {
+            return Err(Error::InvalidModel {
+                what: "box",
+                reason: "lower corner must be below the upper corner in every axis",
+            });
+        }
+        for axis in 0..3 {
+            let mut normal = [0.0; 3];
+            normal[axis] = 1.0;
+            self = self.with_plane(link, point, normal, upper[axis], gamma)?;
+            normal[axis] = -1.0;
+            self = self.with_plane(link, point, normal, -lower[axis], gamma)?;
+        }
+        Ok(self)
+    }
+
+    /// A sphere of `radius` centred at `center` on `link` outside the obstacle sphere
+    /// `(obstacle_center, obstacle_radius)`.
+    ///
+    /// # Errors
+    /// Link out of range, non-finite values, `radius <= 0`, `obstacle_radius < 0`.
+    pub fn with_keep_out_sphere(
+        self,
+        link: usize,
+        center: [f64; 3],
+        radius: f64,
+        obstacle_center: [f64; 3],
+        obstacle_radius: f64,
+        gamma: f64,
+    ) -> Result<Self, Error> {
+        self.check_link(link)?;
+        check_point("sphere centre", &center)?;
+        check_point("obstacle centre", &obstacle_center)?;
+        if !(radius > 0.0 && radius.is_finite()) {
+            return Err(Error::InvalidParameter {
+                name: "sphere radius",
+                value: radius,
+                reason: "must be finite and > 0",
+            });
+        }
+        if !(obstacle_radius >= 0.0 && obstacle_radius.is_finite()) {
+            return Err(Error::InvalidParameter {
+                name: "obstacle radius",
+                value: obstacle_radius,
+                reason: "must be finite and >= 0",
+            });
+        }
+        self.push(
+            MechanicalConstraint::KeepOutSphere {
+                link,
+                center,
+                radius,
+                obstacle_center,
+                obstacle_radius,
+            },
+            gamma,
+        )
+    }
+
+    /// `lower <= q_j <= upper` as two constraints (upper first). Infinite bounds (a
+    /// continuous joint) add nothing on that side.
+    ///
+    /// # Errors
+    /// Joint out of range, NaN bounds, `lower >= upper`, gamma.
+    pub fn with_joint_position_limits(
+        mut self,
+        joint: usize,
+        lower: f64,
+        upper: f64,
+        gamma: f64,
+    ) -> Result<Self, Error> {
+        self.check_joint(joint)?;
+        if lower.is_nan() || upper.is_nan() || lower >= upper {
+            return Err(Error::InvalidModel {
+                what: "joint position limits",
+                reason: "need lower < upper (not NaN)",
+            });
+        }
+        check_gamma(self.constraints.len(), gamma)?;
+        if upper.is_finite() {
+            self = self.push(
+                MechanicalConstraint::JointPosition {
+                    joint,
+                    limit: upper,
+                    sign: 1.0,
+                },
+                gamma,
+            )?;
+        }
+        if lower.is_finite() {
+            self = self.push(
+                MechanicalConstraint::JointPosition {
+                    joint,
+                    limit: lower,
+                    sign: -1.0,
+                },
+                gamma,
+            )?;
+        }
+        Ok(self)
+    }
+
+    /// `|q'_j| <= limit` as two constraints of relative degree 1 (`q'_j <= limit` first).
+    ///
+    /// # Errors
+    /// Joint out of range, `limit` not finite and `> 0`, gamma.
+    pub fn with_joint_velocity_limit(
+        self,
+        joint: usize,
+        limit: f64,
+        gamma: f64,
+    ) -> Result<Self, Error> {
+        self.check_joint(joint)?;
+        if !(limit > 0.0 && limit.is_finite()) {
+            return Err(Error::InvalidParameter {
+                name: "joint velocity limit",
+                value: limit,
+                reason: "must be finite and > 0",
+            });
+        }
+        self.push(
+            MechanicalConstraint::JointVelocity {
+                joint,
+                limit,
+                sign: 1.0,
+            },
+            gamma,
+        )?
+        .push(
+            MechanicalConstraint::JointVelocity {
+                joint,
+                limit,
+                sign: -1.0,
+            },
+            gamma,
+        )
+    }
+
+    /// The axis `axis` of `link` within `angle` (rad, in `(0, pi)`) of `direction`.
+    ///
+    /// # Errors
+    /// Link out of range, zero or non-finite vectors, angle outside `(0, pi)`, gamma.
+    pub fn with_orientation_cone(
+        self,
+        link: usize,
+        axis: [f64; 3],
+        direction: [f64; 3],
+        angle: f64,
+        gamma: f64,
+    ) -> Result<Self, Error> {
+        self.check_link(link)?;
+        let axis = normalized("cone axis", &axis)?;
+        let direction = normalized("cone direction", &direction)?;
+        if !(angle > 0.0 && angle < std::f64::consts::PI) {
+            return Err(Error::InvalidParameter {
+                name: "cone angle",
+                value: angle,
+                reason: "must lie in (0, pi)",
+            });
+        }
+        self.push(
+            MechanicalConstraint::OrientationCone {
+                link,
+                axis,
+                direction,
+                cos_angle: angle.cos(),
+            },
+            gamma,
+        )
+    }
+}
+
+/// `J_h = (row^T J)` for a 3-vector `row` and rows `offset..offset+3` of the
+/// column-major `6 x n` Jacobian, written into `out`.
+fn project_jacobian(jacobian: &[f64], offset: usize, row: &[f64; 3], out: &mut [f64]) {
+    for (o, column) in out.iter_mut().zip(jacobian.chunks_exact(6)) {
+        *o = row[0] * column[offset] + row[1] * column[offset + 1] + row[2] * column[offset + 2];
+    }
+}
+
+/// `J v` for rows `offset..offset+3` of the column-major Jacobian.
+fn jacobian_times(jacobian: &[f64], offset: usize, v: &[f64]) -> [f64; 3] {
+    let mut out = [0.0; 3];
+    for (column, vj) in jacobian.chunks_exact(6).zip(v) {
+        for (k, o) in out.iter_mut().enumerate() {
+            *o += column[offset + k] * vj;
+        }
+    }
+    out
+}
+
+impl<D: RigidBodyDynamics> ConstraintModel for RobotConstraints<D> {
+    fn state_dim(&self) -> usize {
+        2 * self.dof
+    }
+
+    fn input_dim(&self) -> usize {
+        self.dof
+    }
+
+    fn relative_degrees(&self) -> &[usize] {
+        &self.relative_degrees
+    }
+
+    fn gammas(&self) -> &[f64] {
+        &self.gammas
+    }
+
+    fn evaluate(&self, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
+        check_vector("state", x, 2 * self.dof)?;
+        out.check_layout(&self.relative_degrees, self.dof)?;
+        let mut guard = self.evaluation.try_borrow_mut().map_err(|_| Error::InvalidModel {
+            what: "robot constraints",
+            reason: "evaluated re-entrantly",
+        })?;
+        let evaluation = &mut *guard;
+        let (q, qd) = x.split_at(self.dof);
+        let dynamics = &mut evaluation.dynamics;
+        dynamics.update(q, qd)?;
+        // q''_0 = -M^-1 (c + g): once per sample, so that b_i = curvature + J_h q''_0.
+        let free = &mut evaluation.free_acceleration;
+        for (f, b) in free.iter_mut().zip(dynamics.bias()?) {
+            *f = -b;
+        }
+        dynamics.solve_mass(free)?;
+        let jacobian = &mut evaluation.jacobian;
+        for (i, constraint) in self.constraints.iter().enumerate() {
+            let (xi, a, b) = out.row_mut(i);
+            // `a` first holds the gradient J_h^T, then M^-1 J_h^T.
+            let curvature = match *constraint {
+                MechanicalConstraint::Plane {
+                    link,
+                    point,
+                    normal,
+                    offset,
+                } => {
+                    let p = dynamics.point_position(link, &point)?;
+                    dynamics.point_jacobian(link, &point, jacobian)?;
+                    let jdqd = dynamics.point_bias_acceleration(link, &point)?;
+                    project_jacobian(jacobian, 0, &normal, a);
+                    xi[0] = dot(&normal, &p) - offset;
+                    dot(&normal, &jdqd[..3])
+                }
+                MechanicalConstraint::KeepOutSphere {
+                    link,
+                    center,
+                    radius,
+                    obstacle_center,
+                    obstacle_radius,
+                } => {
+                    let p = dynamics.point_position(link, &center)?;
+                    let d = [
+                        p[0] - obstacle_center[0],
+                        p[1] - obstacle_center[1],
+                        p[2] - obstacle_center[2],
+                    ];
+                    let distance = dot(&d, &d).sqrt();
+                    if !(distance > 0.0) {
+                        return Err(Error::InvalidModel {
+                            what: "keep-out sphere",
+                            reason: "the sphere centre is at the obstacle centre: no gradient",
+                        });
+                    }
+                    let u = [d[0] / distance, d[1] / distance, d[2] / distance];
+                    let minus_u = [-u[0], -u[1], -u[2]];
+                    dynamics.point_jacobian(link, &center, jacobian)?;
+                    let jdqd = dynamics.point_bias_acceleration(link, &center)?;
+                    let velocity = jacobian_times(jacobian, 0, qd);
+                    let along = dot(&u, &velocity);
+                    project_jacobian(jacobian, 0, &minus_u, a);
+                    xi[0] = radius + obstacle_radius - distance;
+                    -dot(&u, &jdqd[..3]) - (dot(&velocity, &velocity) - along * along) / distance
+                }
+                MechanicalConstraint::JointPosition { joint, limit, sign } => {
+                    a.fill(0.0);
+                    a[joint] = sign;
+                    xi[0] = sign * (q[joint] - limit);
+                    0.0
+                }
+                MechanicalConstraint::JointVelocity { joint, limit, sign } => {
+                    a.fill(0.0);
+                    a[joint] = sign;
+                    xi[0] = sign * qd[joint] - limit;
+                    // Relative degree 1: b = sign (q''_0)_j, set below; xi has no y'.
+                    dynamics.solve_mass(a)?;
+                    *b = sign * free[joint];
+                    continue;
+                }
+                MechanicalConstraint::OrientationCone {
+                    link,
+                    axis,
+                    direction,
+                    cos_angle,
+                } => {
+                    let w = dynamics.frame_axis(link, &axis)?;
+                    dynamics.point_jacobian(link, &[0.0; 3], jacobian)?;
+                    let jdqd = dynamics.point_bias_acceleration(link, &[0.0; 3])?;
+                    let omega = jacobian_times(jacobian, 3, qd);
+                    let w_x_d = cross(&w, &direction);
+                    let minus = [-w_x_d[0], -w_x_d[1], -w_x_d[2]];
+                    project_jacobian(jacobian, 3, &minus, a);
+                    xi[0] = cos_angle - dot(&direction, &w);
+                    let omega_x_w = cross(&omega, &w);
+                    let jdqd_ang = [jdqd[3], jdqd[4], jdqd[5]];
+                    -dot(&w_x_d, &jdqd_ang) - dot(&direction, &cross(&omega, &omega_x_w))
+                }
+            };
+            // Relative degree 2: xi = (h, J_h q'), b = q'^T H_h q' + J_h q''_0 (8).
+            xi[1] = dot(a, qd);
+            *b = curvature + dot(a, free);
+            dynamics.solve_mass(a)?;
+        }
+        out.validate()
+    }
+}
