@@ -23,12 +23,15 @@
 //! * [`workspace`] is the per-state cache; [`kinematics`], [`jacobian`], [`crba`], [`rnea`]
 //!   and [`forward_dynamics`] are the algorithms, one per module.
 //!
+//! [`dynamics`] provides the robot to the control library's `RobotConstraints`.
+//!
 //! Nothing allocates after [`Workspace::new`]. Joint damping and friction are read from
 //! the URDF and exposed, but the dynamics are those of the frictionless chain.
 
 #![deny(missing_docs)]
 
 pub mod crba;
+pub mod dynamics;
 pub mod error;
 pub mod forward_dynamics;
 pub mod jacobian;
@@ -39,6 +42,7 @@ pub mod spatial;
 pub mod urdf;
 pub mod workspace;
 
+pub use dynamics::RobotDynamics;
 pub use error::RobotError;
 pub use model::{Body, Frame, FrameId, Joint, JointKind, JointLimits, Model, DEFAULT_GRAVITY};
 pub use spatial::{ForceVector, MotionVector, SpatialInertia, Transform};
