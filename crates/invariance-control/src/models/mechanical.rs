@@ -14,8 +14,12 @@
 //! degree 1: `y' = +-q''_j`, `a = +-M^-1 e_j`, `b = +-(q''_0)_j`.
 //!
 //! [`RobotConstraints`] evaluates the dynamics (factor of `M`, bias, free acceleration
-//! `q''_0`) **once per sample** through [`RigidBodyDynamics::update`]; each constraint
-//! then costs a gradient, a curvature term and one solve with the cached factor.
+//! `q''_0`) **once per sample** through [`RigidBodyDynamics::update`], then, once per
+//! distinct link point, its Jacobian `J_k`, `J_k' q'` and the mobility `M^-1 J_k^T`
+//! (six solves with the cached factor), and `M^-1` itself (n solves) if there are joint
+//! constraints. Each constraint then costs a gradient, a curvature term and a
+//! combination of three precomputed columns: many constraints on one point (keep-out
+//! spheres against many obstacles) share its solves.
 
 use std::cell::RefCell;
 
@@ -150,13 +154,25 @@ impl MechanicalConstraint {
 }
 
 /// The dynamics and the per-sample buffers, mutated in [`ConstraintModel::evaluate`].
+/// Per distinct link point `k` (shared by every constraint on it): its position, its
+/// `6 x n` Jacobian `J_k`, `J_k q'`, `J_k' q'`, `J_k q''_0` and the mobility
+/// `M^-1 J_k^T`, so that a constraint's row is a combination of six precomputed
+/// columns and costs no solve of its own.
 #[derive(Debug)]
 struct Evaluation<D> {
     dynamics: D,
     /// Free acceleration `q''_0 = -M^-1 (c + g)`.
     free_acceleration: Vec<f64>,
-    /// `6 x n` point Jacobian, column-major.
+    /// `M^-1`, column `j` at `j n..(j + 1) n`; filled only with joint constraints.
+    inverse_mass: Vec<f64>,
+    position: Vec<[f64; 3]>,
+    /// `6 x n` per point, column-major.
     jacobian: Vec<f64>,
+    velocity: Vec<[f64; 6]>,
+    bias_acceleration: Vec<[f64; 6]>,
+    free_point_acceleration: Vec<[f64; 6]>,
+    /// `M^-1 J_k^T` per point: row `r` of `J_k` solved, at `(6 k + r) n..`.
+    mobility: Vec<f64>,
 }
 
 /// Constraints on a rigid-body plant (module docs): planes and box faces on link
@@ -173,6 +189,11 @@ pub struct RobotConstraints<D> {
     constraints: Vec<MechanicalConstraint>,
     relative_degrees: Vec<usize>,
     gammas: Vec<f64>,
+    /// Distinct `(link, point)` pairs the constraints are attached to.
+    points: Vec<(usize, [f64; 3])>,
+    /// Per constraint, its index into `points` (unused for joint constraints).
+    point_of: Vec<usize>,
+    has_joint_constraints: bool,
     evaluation: RefCell<Evaluation<D>>,
 }
 
@@ -216,10 +237,19 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
             constraints: Vec::new(),
             relative_degrees: Vec::new(),
             gammas: Vec::new(),
+            points: Vec::new(),
+            point_of: Vec::new(),
+            has_joint_constraints: false,
             evaluation: RefCell::new(Evaluation {
                 dynamics,
                 free_acceleration: vec![0.0; dof],
-                jacobian: vec![0.0; 6 * dof],
+                inverse_mass: Vec::new(),
+                position: Vec::new(),
+                jacobian: Vec::new(),
+                velocity: Vec::new(),
+                bias_acceleration: Vec::new(),
+                free_point_acceleration: Vec::new(),
+                mobility: Vec::new(),
             }),
         })
     }
@@ -236,6 +266,37 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
 
     fn push(mut self, constraint: MechanicalConstraint, gamma: f64) -> Result<Self, Error> {
         check_gamma(self.constraints.len(), gamma)?;
+        let attached = match constraint {
+            MechanicalConstraint::Plane { link, point, .. } => Some((link, point)),
+            MechanicalConstraint::KeepOutSphere { link, center, .. } => Some((link, center)),
+            MechanicalConstraint::OrientationCone { link, .. } => Some((link, [0.0; 3])),
+            _ => None,
+        };
+        let n = self.dof;
+        let evaluation = self.evaluation.get_mut();
+        match attached {
+            Some(key) => {
+                let k = match self.points.iter().position(|p| *p == key) {
+                    Some(k) => k,
+                    None => {
+                        self.points.push(key);
+                        evaluation.position.push([0.0; 3]);
+                        evaluation.jacobian.resize(6 * n * self.points.len(), 0.0);
+                        evaluation.mobility.resize(6 * n * self.points.len(), 0.0);
+                        evaluation.velocity.push([0.0; 6]);
+                        evaluation.bias_acceleration.push([0.0; 6]);
+                        evaluation.free_point_acceleration.push([0.0; 6]);
+                        self.points.len() - 1
+                    }
+                };
+                self.point_of.push(k);
+            }
+            None => {
+                self.has_joint_constraints = true;
+                evaluation.inverse_mass.resize(n * n, 0.0);
+                self.point_of.push(0);
+            }
+        }
         self.relative_degrees.push(constraint.relative_degree());
         self.gammas.push(gamma);
         self.constraints.push(constraint);
@@ -483,20 +544,17 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
     }
 }
 
-/// `J_h = (row^T J)` for a 3-vector `row` and rows `offset..offset+3` of the
-/// column-major `6 x n` Jacobian, written into `out`.
-fn project_jacobian(jacobian: &[f64], offset: usize, row: &[f64; 3], out: &mut [f64]) {
-    for (o, column) in out.iter_mut().zip(jacobian.chunks_exact(6)) {
-        *o = row[0] * column[offset] + row[1] * column[offset + 1] + row[2] * column[offset + 2];
-    }
+/// `row^T v[offset..offset + 3]`.
+fn dot3(row: &[f64; 3], v: &[f64; 6], offset: usize) -> f64 {
+    row[0] * v[offset] + row[1] * v[offset + 1] + row[2] * v[offset + 2]
 }
 
-/// `J v` for rows `offset..offset+3` of the column-major Jacobian.
-fn jacobian_times(jacobian: &[f64], offset: usize, v: &[f64]) -> [f64; 3] {
-    let mut out = [0.0; 3];
+/// `J v` for the column-major `6 x n` Jacobian.
+fn jacobian_times(jacobian: &[f64], v: &[f64]) -> [f64; 6] {
+    let mut out = [0.0; 6];
     for (column, vj) in jacobian.chunks_exact(6).zip(v) {
-        for (k, o) in out.iter_mut().enumerate() {
-            *o += column[offset + k] * vj;
+        for (o, c) in out.iter_mut().zip(column) {
+            *o += c * vj;
         }
     }
     out
@@ -526,42 +584,58 @@ impl<D: RigidBodyDynamics> ConstraintModel for RobotConstraints<D> {
             what: "robot constraints",
             reason: "evaluated re-entrantly",
         })?;
-        let evaluation = &mut *guard;
-        let (q, qd) = x.split_at(self.dof);
-        let dynamics = &mut evaluation.dynamics;
+        let ev = &mut *guard;
+        let n = self.dof;
+        let (q, qd) = x.split_at(n);
+        let dynamics = &mut ev.dynamics;
         dynamics.update(q, qd)?;
-        // q''_0 = -M^-1 (c + g): once per sample, so that b_i = curvature + J_h q''_0.
-        let free = &mut evaluation.free_acceleration;
+        // Once per sample: q''_0 = -M^-1 (c + g), then per distinct point its
+        // kinematics and M^-1 J^T, so that b_i = curvature + J_h q''_0 and
+        // a_i = M^-1 J_h^T need no solve per constraint.
+        let free = &mut ev.free_acceleration;
         for (f, b) in free.iter_mut().zip(dynamics.bias()?) {
             *f = -b;
         }
         dynamics.solve_mass(free)?;
-        let jacobian = &mut evaluation.jacobian;
-        for (i, constraint) in self.constraints.iter().enumerate() {
+        if self.has_joint_constraints {
+            for (j, column) in ev.inverse_mass.chunks_exact_mut(n).enumerate() {
+                column.fill(0.0);
+                column[j] = 1.0;
+                dynamics.solve_mass(column)?;
+            }
+        }
+        for (k, &(link, point)) in self.points.iter().enumerate() {
+            let jacobian = &mut ev.jacobian[6 * n * k..6 * n * (k + 1)];
+            dynamics.point_jacobian(link, &point, jacobian)?;
+            ev.position[k] = dynamics.point_position(link, &point)?;
+            ev.bias_acceleration[k] = dynamics.point_bias_acceleration(link, &point)?;
+            ev.velocity[k] = jacobian_times(jacobian, qd);
+            ev.free_point_acceleration[k] = jacobian_times(jacobian, free);
+            let mobility = &mut ev.mobility[6 * n * k..6 * n * (k + 1)];
+            for (r, row) in mobility.chunks_exact_mut(n).enumerate() {
+                for (m, column) in row.iter_mut().zip(jacobian.chunks_exact(6)) {
+                    *m = column[r];
+                }
+                dynamics.solve_mass(row)?;
+            }
+        }
+        for (i, (constraint, &k)) in self.constraints.iter().zip(&self.point_of).enumerate() {
             let (xi, a, b) = out.row_mut(i);
-            // `a` first holds the gradient J_h^T, then M^-1 J_h^T.
-            let curvature = match *constraint {
-                MechanicalConstraint::Plane {
-                    link,
-                    point,
-                    normal,
-                    offset,
-                } => {
-                    let p = dynamics.point_position(link, &point)?;
-                    dynamics.point_jacobian(link, &point, jacobian)?;
-                    let jdqd = dynamics.point_bias_acceleration(link, &point)?;
-                    project_jacobian(jacobian, 0, &normal, a);
-                    xi[0] = dot(&normal, &p) - offset;
-                    dot(&normal, &jdqd[..3])
+            // Point constraints: J_h = row^T J_k[offset..offset + 3], so
+            // a = M^-1 J_h^T = sum_r row_r (M^-1 J_k^T)_r.
+            let (row, offset, h, curvature) = match *constraint {
+                MechanicalConstraint::Plane { normal, offset, .. } => {
+                    let p = &ev.position[k];
+                    let h = dot(&normal, p) - offset;
+                    (normal, 0, h, dot3(&normal, &ev.bias_acceleration[k], 0))
                 }
                 MechanicalConstraint::KeepOutSphere {
-                    link,
-                    center,
                     radius,
                     obstacle_center,
                     obstacle_radius,
+                    ..
                 } => {
-                    let p = dynamics.point_position(link, &center)?;
+                    let p = &ev.position[k];
                     let d = [
                         p[0] - obstacle_center[0],
                         p[1] - obstacle_center[1],
@@ -575,29 +649,17 @@ impl<D: RigidBodyDynamics> ConstraintModel for RobotConstraints<D> {
                         });
                     }
                     let u = [d[0] / distance, d[1] / distance, d[2] / distance];
-                    let minus_u = [-u[0], -u[1], -u[2]];
-                    dynamics.point_jacobian(link, &center, jacobian)?;
-                    let jdqd = dynamics.point_bias_acceleration(link, &center)?;
-                    let velocity = jacobian_times(jacobian, 0, qd);
-                    let along = dot(&u, &velocity);
-                    project_jacobian(jacobian, 0, &minus_u, a);
-                    xi[0] = radius + obstacle_radius - distance;
-                    -dot(&u, &jdqd[..3]) - (dot(&velocity, &velocity) - along * along) / distance
-                }
-                MechanicalConstraint::JointPosition { joint, limit, sign } => {
-                    a.fill(0.0);
-                    a[joint] = sign;
-                    xi[0] = sign * (q[joint] - limit);
-                    0.0
-                }
-                MechanicalConstraint::JointVelocity { joint, limit, sign } => {
-                    a.fill(0.0);
-                    a[joint] = sign;
-                    xi[0] = sign * qd[joint] - limit;
-                    // Relative degree 1: b = sign (q''_0)_j, set below; xi has no y'.
-                    dynamics.solve_mass(a)?;
-                    *b = sign * free[joint];
-                    continue;
+                    let v = &ev.velocity[k];
+                    let along = dot3(&u, v, 0);
+                    let speed2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+                    let curvature = -dot3(&u, &ev.bias_acceleration[k], 0)
+                        - (speed2 - along * along) / distance;
+                    (
+                        [-u[0], -u[1], -u[2]],
+                        0,
+                        radius + obstacle_radius - distance,
+                        curvature,
+                    )
                 }
                 MechanicalConstraint::OrientationCone {
                     link,
@@ -606,22 +668,47 @@ impl<D: RigidBodyDynamics> ConstraintModel for RobotConstraints<D> {
                     cos_angle,
                 } => {
                     let w = dynamics.frame_axis(link, &axis)?;
-                    dynamics.point_jacobian(link, &[0.0; 3], jacobian)?;
-                    let jdqd = dynamics.point_bias_acceleration(link, &[0.0; 3])?;
-                    let omega = jacobian_times(jacobian, 3, qd);
+                    let v = &ev.velocity[k];
+                    let omega = [v[3], v[4], v[5]];
                     let w_x_d = cross(&w, &direction);
-                    let minus = [-w_x_d[0], -w_x_d[1], -w_x_d[2]];
-                    project_jacobian(jacobian, 3, &minus, a);
-                    xi[0] = cos_angle - dot(&direction, &w);
                     let omega_x_w = cross(&omega, &w);
-                    let jdqd_ang = [jdqd[3], jdqd[4], jdqd[5]];
-                    -dot(&w_x_d, &jdqd_ang) - dot(&direction, &cross(&omega, &omega_x_w))
+                    let curvature = -dot3(&w_x_d, &ev.bias_acceleration[k], 3)
+                        - dot(&direction, &cross(&omega, &omega_x_w));
+                    (
+                        [-w_x_d[0], -w_x_d[1], -w_x_d[2]],
+                        3,
+                        cos_angle - dot(&direction, &w),
+                        curvature,
+                    )
+                }
+                MechanicalConstraint::JointPosition { joint, limit, sign } => {
+                    for (a, m) in a.iter_mut().zip(&ev.inverse_mass[joint * n..(joint + 1) * n]) {
+                        *a = sign * m;
+                    }
+                    xi[0] = sign * (q[joint] - limit);
+                    xi[1] = sign * qd[joint];
+                    *b = sign * free[joint];
+                    continue;
+                }
+                MechanicalConstraint::JointVelocity { joint, limit, sign } => {
+                    // Relative degree 1: y' = sign q''_j.
+                    for (a, m) in a.iter_mut().zip(&ev.inverse_mass[joint * n..(joint + 1) * n]) {
+                        *a = sign * m;
+                    }
+                    xi[0] = sign * qd[joint] - limit;
+                    *b = sign * free[joint];
+                    continue;
                 }
             };
             // Relative degree 2: xi = (h, J_h q'), b = q'^T H_h q' + J_h q''_0 (8).
-            xi[1] = dot(a, qd);
-            *b = curvature + dot(a, free);
-            dynamics.solve_mass(a)?;
+            let mobility = &ev.mobility[6 * n * k..6 * n * (k + 1)];
+            let rows = |r: usize| &mobility[(offset + r) * n..(offset + r + 1) * n];
+            for (j, a) in a.iter_mut().enumerate() {
+                *a = row[0] * rows(0)[j] + row[1] * rows(1)[j] + row[2] * rows(2)[j];
+            }
+            xi[0] = h;
+            xi[1] = dot3(&row, &ev.velocity[k], offset);
+            *b = curvature + dot3(&row, &ev.free_point_acceleration[k], offset);
         }
         out.validate()
     }
