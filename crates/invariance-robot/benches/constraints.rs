@@ -5,8 +5,8 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use invariance_control::{
-    CbfQpLaw, ChatteringReductionLaw, ConstraintModel, CorrectiveLaw, RobotConstraints,
-    Workspace, DEFAULT_POLE,
+    CbfQpLaw, ChatteringReductionLaw, ConstraintModel, CorrectiveLaw, RobotConstraints, Workspace,
+    DEFAULT_POLE,
 };
 use invariance_robot::{Model, RobotDynamics};
 use std::hint::black_box;
@@ -45,7 +45,11 @@ fn constraints(model: &Model, x: &[f64]) -> RobotConstraints<RobotDynamics> {
     let dynamics = RobotDynamics::new(model.clone());
     let links: Vec<usize> = LINKS
         .iter()
-        .map(|name| dynamics.link(name).unwrap_or_else(|e| panic!("{name}: {e}")))
+        .map(|name| {
+            dynamics
+                .link(name)
+                .unwrap_or_else(|e| panic!("{name}: {e}"))
+        })
         .collect();
     let mut set = dynamics
         .constraints_with_joint_limits(-5.0, -20.0)

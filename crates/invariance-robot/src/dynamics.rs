@@ -91,8 +91,12 @@ impl RobotDynamics {
         let mut constraints = RobotConstraints::new(self)?;
         for (joint, l) in limits.iter().enumerate() {
             if l.lower.is_finite() || l.upper.is_finite() {
-                constraints =
-                    constraints.with_joint_position_limits(joint, l.lower, l.upper, position_gamma)?;
+                constraints = constraints.with_joint_position_limits(
+                    joint,
+                    l.lower,
+                    l.upper,
+                    position_gamma,
+                )?;
             }
         }
         for (joint, l) in limits.iter().enumerate() {

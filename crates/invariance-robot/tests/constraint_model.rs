@@ -214,7 +214,10 @@ fn outputs_match_finite_differences_along_the_exact_motion() {
             }
         }
     }
-    println!("worst errors: y {:.1e}, y' {:.1e}, y^(r) {:.1e}", worst[0], worst[1], worst[2]);
+    println!(
+        "worst errors: y {:.1e}, y' {:.1e}, y^(r) {:.1e}",
+        worst[0], worst[1], worst[2]
+    );
 }
 
 #[test]
@@ -223,18 +226,36 @@ fn invalid_constraints_are_typed_errors() {
     let c = || RobotConstraints::new(RobotDynamics::new(model.clone())).unwrap();
     let tool = model.default_tool().index();
     let links = model.frames().len();
-    assert!(c().with_plane(links, [0.0; 3], [1.0, 0.0, 0.0], 0.0, -1.0).is_err());
+    assert!(c()
+        .with_plane(links, [0.0; 3], [1.0, 0.0, 0.0], 0.0, -1.0)
+        .is_err());
     assert!(c().with_plane(tool, [0.0; 3], [0.0; 3], 0.0, -1.0).is_err());
-    assert!(c().with_plane(tool, [f64::NAN, 0.0, 0.0], [1.0, 0.0, 0.0], 0.0, -1.0).is_err());
-    assert!(c().with_plane(tool, [0.0; 3], [1.0, 0.0, 0.0], 0.0, 1.0).is_err());
-    assert!(c().with_keep_out_sphere(tool, [0.0; 3], 0.0, [1.0; 3], 0.1, -1.0).is_err());
-    assert!(c().with_keep_out_sphere(tool, [0.0; 3], 0.1, [1.0; 3], -0.1, -1.0).is_err());
+    assert!(c()
+        .with_plane(tool, [f64::NAN, 0.0, 0.0], [1.0, 0.0, 0.0], 0.0, -1.0)
+        .is_err());
+    assert!(c()
+        .with_plane(tool, [0.0; 3], [1.0, 0.0, 0.0], 0.0, 1.0)
+        .is_err());
+    assert!(c()
+        .with_keep_out_sphere(tool, [0.0; 3], 0.0, [1.0; 3], 0.1, -1.0)
+        .is_err());
+    assert!(c()
+        .with_keep_out_sphere(tool, [0.0; 3], 0.1, [1.0; 3], -0.1, -1.0)
+        .is_err());
     assert!(c().with_joint_position_limits(7, -1.0, 1.0, -1.0).is_err());
     assert!(c().with_joint_position_limits(0, 1.0, 1.0, -1.0).is_err());
     assert!(c().with_joint_velocity_limit(0, 0.0, -1.0).is_err());
-    assert!(c().with_orientation_cone(tool, [0.0, 0.0, 1.0], [0.0, 0.0, 1.0], 0.0, -1.0).is_err());
     assert!(c()
-        .with_orientation_cone(tool, [0.0, 0.0, 1.0], [0.0, 0.0, 1.0], std::f64::consts::PI, -1.0)
+        .with_orientation_cone(tool, [0.0, 0.0, 1.0], [0.0, 0.0, 1.0], 0.0, -1.0)
+        .is_err());
+    assert!(c()
+        .with_orientation_cone(
+            tool,
+            [0.0, 0.0, 1.0],
+            [0.0, 0.0, 1.0],
+            std::f64::consts::PI,
+            -1.0
+        )
         .is_err());
     assert!(c()
         .with_box(tool, [0.0; 3], [0.0, 0.0, 1.0], [1.0, 1.0, 1.0], -1.0)
@@ -276,7 +297,9 @@ fn closed_loop(filtered: bool) -> (f64, f64, usize, usize) {
     let q0 = [0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8];
     let mut ws = Workspace::new(&model);
     ws.update(&model, &q0, &[0.0; 7]).unwrap();
-    let p0 = ws.point_position(&model, tool_id, &Vector3::zeros()).unwrap();
+    let p0 = ws
+        .point_position(&model, tool_id, &Vector3::zeros())
+        .unwrap();
     let wall = p0.x + 0.05;
     let target = p0 + Vector3::new(0.3, 0.0, 0.0);
     let constraints = RobotConstraints::new(RobotDynamics::new(model.clone()))
@@ -293,7 +316,9 @@ fn closed_loop(filtered: bool) -> (f64, f64, usize, usize) {
     let (mut active, mut allocations) = (0, 0);
     for _ in 0..samples {
         ws.update(&model, &x[..n], &x[n..]).unwrap();
-        let p = ws.point_position(&model, tool_id, &Vector3::zeros()).unwrap();
+        let p = ws
+            .point_position(&model, tool_id, &Vector3::zeros())
+            .unwrap();
         at_samples = at_samples.max(p.x - wall);
         ws.point_jacobian(&model, tool_id, &Vector3::zeros(), &mut jacobian)
             .unwrap();
@@ -321,7 +346,9 @@ fn closed_loop(filtered: bool) -> (f64, f64, usize, usize) {
             x[..n].copy_from_slice(&q);
             x[n..].copy_from_slice(&qd);
             ws.update_kinematics(&model, &x[..n], &x[n..]).unwrap();
-            let p = ws.point_position(&model, tool_id, &Vector3::zeros()).unwrap();
+            let p = ws
+                .point_position(&model, tool_id, &Vector3::zeros())
+                .unwrap();
             between = between.max(p.x - wall);
         }
     }
@@ -331,7 +358,10 @@ fn closed_loop(filtered: bool) -> (f64, f64, usize, usize) {
 #[test]
 fn novel_law_keeps_a_tool_point_plane_in_closed_loop() {
     let (nominal, _, _, _) = closed_loop(false);
-    assert!(nominal > 0.05, "the nominal must cross the plane: {nominal}");
+    assert!(
+        nominal > 0.05,
+        "the nominal must cross the plane: {nominal}"
+    );
     let (at_samples, between, active, allocations) = closed_loop(true);
     println!(
         "plane: nominal overshoot {nominal:.3e} m; filtered max h at samples {at_samples:.3e} m, \

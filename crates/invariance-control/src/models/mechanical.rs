@@ -580,10 +580,13 @@ impl<D: RigidBodyDynamics> ConstraintModel for RobotConstraints<D> {
     fn evaluate(&self, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
         check_vector("state", x, 2 * self.dof)?;
         out.check_layout(&self.relative_degrees, self.dof)?;
-        let mut guard = self.evaluation.try_borrow_mut().map_err(|_| Error::InvalidModel {
-            what: "robot constraints",
-            reason: "evaluated re-entrantly",
-        })?;
+        let mut guard = self
+            .evaluation
+            .try_borrow_mut()
+            .map_err(|_| Error::InvalidModel {
+                what: "robot constraints",
+                reason: "evaluated re-entrantly",
+            })?;
         let ev = &mut *guard;
         let n = self.dof;
         let (q, qd) = x.split_at(n);
@@ -642,10 +645,10 @@ impl<D: RigidBodyDynamics> ConstraintModel for RobotConstraints<D> {
                         p[2] - obstacle_center[2],
                     ];
                     let distance = dot(&d, &d).sqrt();
-                    if !(distance > 0.0) {
+                    if distance <= 0.0 || !distance.is_finite() {
                         return Err(Error::InvalidModel {
                             what: "keep-out sphere",
-                            reason: "the sphere centre is at the obstacle centre: no gradient",
+                            reason: "the sphere centre is at the obstacle centre (no gradient) or not finite",
                         });
                     }
                     let u = [d[0] / distance, d[1] / distance, d[2] / distance];
@@ -682,7 +685,10 @@ impl<D: RigidBodyDynamics> ConstraintModel for RobotConstraints<D> {
                     )
                 }
                 MechanicalConstraint::JointPosition { joint, limit, sign } => {
-                    for (a, m) in a.iter_mut().zip(&ev.inverse_mass[joint * n..(joint + 1) * n]) {
+                    for (a, m) in a
+                        .iter_mut()
+                        .zip(&ev.inverse_mass[joint * n..(joint + 1) * n])
+                    {
                         *a = sign * m;
                     }
                     xi[0] = sign * (q[joint] - limit);
@@ -692,7 +698,10 @@ impl<D: RigidBodyDynamics> ConstraintModel for RobotConstraints<D> {
                 }
                 MechanicalConstraint::JointVelocity { joint, limit, sign } => {
                     // Relative degree 1: y' = sign q''_j.
-                    for (a, m) in a.iter_mut().zip(&ev.inverse_mass[joint * n..(joint + 1) * n]) {
+                    for (a, m) in a
+                        .iter_mut()
+                        .zip(&ev.inverse_mass[joint * n..(joint + 1) * n])
+                    {
                         *a = sign * m;
                     }
                     xi[0] = sign * qd[joint] - limit;
