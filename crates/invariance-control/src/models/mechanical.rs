@@ -722,3 +722,84 @@ impl<D: RigidBodyDynamics> ConstraintModel for RobotConstraints<D> {
         out.validate()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A point mass on the x axis under a constant load: `M = mass`, `c + g = g0`
+    /// (a force), the point at `(q, 0, 0)`.
+    struct Slider {
+        mass: f64,
+        g0: f64,
+        q: f64,
+    }
+
+    impl RigidBodyDynamics for Slider {
+        fn dof(&self) -> usize {
+            1
+        }
+        fn link_count(&self) -> usize {
+            1
+        }
+        fn update(&mut self, q: &[f64], _qd: &[f64]) -> Result<(), Error> {
+            self.q = q[0];
+            Ok(())
+        }
+        fn solve_mass(&self, rhs: &mut [f64]) -> Result<(), Error> {
+            rhs[0] /= self.mass;
+            Ok(())
+        }
+        fn bias(&self) -> Result<&[f64], Error> {
+            Ok(std::slice::from_ref(&self.g0))
+        }
+        fn point_position(&self, _link: usize, p: &[f64; 3]) -> Result<[f64; 3], Error> {
+            Ok([self.q + p[0], p[1], p[2]])
+        }
+        fn point_jacobian(&self, _: usize, _: &[f64; 3], out: &mut [f64]) -> Result<(), Error> {
+            out.copy_from_slice(&[1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+            Ok(())
+        }
+        fn point_bias_acceleration(&self, _: usize, _: &[f64; 3]) -> Result<[f64; 6], Error> {
+            Ok([0.0; 6])
+        }
+        fn frame_axis(&self, _: usize, axis: &[f64; 3]) -> Result<[f64; 3], Error> {
+            Ok(*axis)
+        }
+    }
+
+    #[test]
+    fn slider_closed_forms() {
+        // M = 2, c + g = 6: q'' = (tau - 6) / 2.
+        let slider = Slider {
+            mass: 2.0,
+            g0: 6.0,
+            q: 0.0,
+        };
+        let model = RobotConstraints::new(slider)
+            .unwrap()
+            .with_plane(0, [0.0; 3], [2.0, 0.0, 0.0], 1.0, -1.0)
+            .unwrap()
+            .with_joint_velocity_limit(0, 0.5, -1.0)
+            .unwrap()
+            .with_keep_out_sphere(0, [0.0; 3], 0.1, [-1.0, 0.0, 0.0], 0.2, -1.0)
+            .unwrap();
+        let mut out = model.outputs().unwrap();
+        model.evaluate(&[0.3, 0.4], &mut out).unwrap();
+        // Plane 2 x <= 1 normalised: x - 0.5 <= 0; y'' = q''.
+        assert!((out.xi(0)[0] + 0.2).abs() < 1e-15 && (out.xi(0)[1] - 0.4).abs() < 1e-15);
+        assert_eq!((out.a(0)[0], out.b(0)), (0.5, -3.0));
+        // q' <= 0.5 and -q' <= 0.5, relative degree 1.
+        assert_eq!(
+            (out.xi(1)[0], out.a(1)[0], out.b(1)),
+            (0.4 - 0.5, 0.5, -3.0)
+        );
+        assert_eq!(
+            (out.xi(2)[0], out.a(2)[0], out.b(2)),
+            (-0.4 - 0.5, -0.5, 3.0)
+        );
+        // Sphere: h = 0.3 - (q + 1), moving straight away, no curvature.
+        assert!((out.xi(3)[0] + 1.0).abs() < 1e-15);
+        assert_eq!((out.xi(3)[1], out.a(3)[0], out.b(3)), (-0.4, -0.5, 3.0));
+    }
+}
