@@ -99,7 +99,7 @@ pub use num_dual;
 pub struct ReadmeExample;
 
 pub use barrier::{barrier_bound, barrier_gains, DEFAULT_POLE};
-pub use corrective::{CommandSource, RANK_TOLERANCE, TARGET_TOLERANCE};
+pub use corrective::{CommandSource, QP_TARGET_TOLERANCE, RANK_TOLERANCE, TARGET_TOLERANCE};
 pub use error::Error;
 pub use filter::InvarianceFilter;
 pub use invariance_function::{

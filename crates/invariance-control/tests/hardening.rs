@@ -7,7 +7,7 @@ mod common;
 use invariance_control::{
     AnalyticConstraints, CbfQpLaw, ChatteringReductionLaw, CommandSource, ConstraintModel,
     ConstraintOutputs, CorrectiveLaw, Error, EulerLookAheadLaw, InvarianceFilter, LinearConstraint,
-    LinearConstraints, StandardLaw, MIN_GAMMA_MAGNITUDE, TARGET_TOLERANCE,
+    LinearConstraints, StandardLaw, MIN_GAMMA_MAGNITUDE, QP_TARGET_TOLERANCE, TARGET_TOLERANCE,
 };
 use nalgebra::DMatrix;
 use proptest::prelude::*;
@@ -134,10 +134,18 @@ fn check_huge_command(law_index: usize, sign: f64, exponent: i32, seed: u64) {
             for &i in report.active() {
                 let target = report.targets()[i];
                 let r = exact_residual(outputs.a(i), &u, outputs.b(i), target);
-                let tolerance = TARGET_TOLERANCE * (1.0 + target.abs() + outputs.b(i).abs());
-                // The invariance laws give the target exactly (17); the CBF-QP's
-                // rows are inequalities, so only the unsafe side counts there.
-                let excess = if law.name() == "cbf_qp" { r } else { r.abs() };
+                let relative = if report.command_source() == CommandSource::QuadraticProgram {
+                    QP_TARGET_TOLERANCE
+                } else {
+                    TARGET_TOLERANCE
+                };
+                let tolerance = relative * (1.0 + target.abs() + outputs.b(i).abs());
+                // Corrective control (17) gives the target exactly; the QP (16) and
+                // the CBF-QP treat their rows as inequalities, so only the unsafe side
+                // counts there.
+                let equality = report.command_source() == CommandSource::PseudoInverse
+                    && law.name() != "cbf_qp";
+                let excess = if equality { r.abs() } else { r };
                 // The library's own check uses a compensated sum as well; allow
                 // a factor of two for the difference of the two summations.
                 assert!(
