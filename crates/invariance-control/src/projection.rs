@@ -63,6 +63,24 @@ impl HalfspaceProjection {
         &self.set
     }
 
+    /// Whether `u` gives every row of `S` its bound within the two-sided target
+    /// check of corrective control (17), `|a_i^T u + b_i - c_i| <=
+    /// TARGET_TOLERANCE (1 + |c_i| + |b_i|)` with the compensated residual: then
+    /// `u` is the command (17) on the binding rows would give, and it need not be
+    /// recomputed (SPEC 9.4).
+    pub(crate) fn meets_targets(
+        &self,
+        outputs: &ConstraintOutputs,
+        bounds: &[f64],
+        u: &[f64],
+    ) -> bool {
+        self.set.iter().all(|&i| {
+            let tolerance =
+                crate::corrective::TARGET_TOLERANCE * (1.0 + bounds[i].abs() + outputs.b(i).abs());
+            residual(outputs, i, u, bounds[i]).abs() <= tolerance
+        })
+    }
+
     /// Writes the projection of `u_no` onto the half-spaces `rows` (bounds
     /// `bounds`, indexed by constraint) into `u`; `false` (with `u = u_no`) when
     /// the dense method gives up (module docs).

@@ -23,9 +23,9 @@
 //! the constraints are checked again under the projected command until none is
 //! added. The projection is a dense active-set method on at most `m` rows; where
 //! it gives up (dependent rows, more than `m` rows binding at once) Clarabel
-//! solves the same QP. The final command is recomputed by corrective control (17)
-//! on the binding rows, which gives the same command and applies the library's
-//! target checks ([`crate::TARGET_TOLERANCE`]).
+//! solves the same QP. The projection's command is the command of corrective
+//! control (17) on the binding rows; it is kept where it passes the target check
+//! of (17) ([`crate::TARGET_TOLERANCE`]), and recomputed by (17) otherwise.
 
 use super::{correctable, Case, CorrectiveLaw, Workspace};
 use crate::barrier::{barrier_bound, check_pole, DEFAULT_POLE};
@@ -323,7 +323,12 @@ impl SmoothBrakingLaw {
                 if b.in_rows[i] || workspace.report().unenforced().contains(&i) {
                     continue;
                 }
-                let z = outputs.pseudo_input(i, u);
+                // The first round runs at u = u_no, whose pseudo inputs `begin` has.
+                let nominal = workspace.report().nominal_pseudo_inputs().get(i).copied();
+                let z = match nominal {
+                    Some(z) if rounds == 0 => z,
+                    _ => outputs.pseudo_input(i, u),
+                };
                 let Some((case, target)) = self.target(outputs, i, z, sampling_interval) else {
                     continue;
                 };
@@ -388,12 +393,26 @@ impl SmoothBrakingLaw {
                 })
             }
         } else {
-            // The projection's binding rows, as equalities through (17): the same
-            // command, with the target checks of corrective control.
+            // The projection's binding rows are the active set. Its command is the
+            // projection onto them as equalities, the command of (17); where it
+            // passes the target check of (17) it is kept, otherwise (17) recomputes
+            // it with its refinement step.
             for &i in projection.binding() {
                 workspace.activate(outputs, i, b.cases[i], b.bounds[i], b.entry[i], u_no);
             }
-            workspace.correct_active(outputs, u_no, u)
+            let source = if workspace.report().active().is_empty() {
+                CommandSource::PassThrough
+            } else {
+                CommandSource::PseudoInverse
+            };
+            if workspace.report().active().len() == projection.binding().len()
+                && projection.meets_targets(outputs, &b.bounds, u)
+            {
+                workspace.set_command_source(source);
+                Ok(())
+            } else {
+                workspace.correct_active(outputs, u_no, u)
+            }
         };
         b.projection = Some(projection);
         outcome?;
