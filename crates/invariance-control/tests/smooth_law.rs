@@ -7,8 +7,8 @@ mod common;
 use common::{check_points, config, Rng};
 use invariance_control::diagnostics::invariance_condition;
 use invariance_control::{
-    barrier_bound, Case, ChatteringReductionLaw, CorrectiveLaw, InvarianceFilter, LinearConstraint,
-    LinearConstraints, SmoothBrakingLaw,
+    barrier_bound, barrier_gains, fitted_pole, Case, ChatteringReductionLaw, CorrectiveLaw,
+    InvarianceFilter, LinearConstraint, LinearConstraints, SmoothBrakingLaw,
 };
 use nalgebra::DMatrix;
 use proptest::prelude::*;
@@ -205,6 +205,118 @@ proptest! {
     fn proposition_2_chain_of_integrators(spec in chain_spec()) {
         let law = SmoothBrakingLaw::new(spec.lambda).unwrap();
         let (worst, _) = chain_run(&spec, law);
+        prop_assert!(worst <= 1e-9, "{spec:?}: {worst:e}");
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Switching on chains pushed through the bound, with the fitted pole (SPEC 9.5).
+// ---------------------------------------------------------------------------
+
+/// The poles of the `smooth` laws in `scenarios/chain-r1.toml` .. `chain-r4.toml`,
+/// which state that they are `fitted_pole(-20, r, 1.0, 1e-3)`.
+#[test]
+fn the_chain_scenarios_poles_are_the_fitted_poles() {
+    let written = [
+        500.0,
+        12.156525900873696,
+        4.59604250432323,
+        2.9988620089578215,
+    ];
+    for (r, want) in (1..=4).zip(written) {
+        let got = fitted_pole(-20.0, r, 1.0, 1e-3).unwrap();
+        assert!(
+            (got - want).abs() <= 1e-12 * want,
+            "r = {r}: {got} vs {want}"
+        );
+    }
+}
+
+#[derive(Clone, Debug)]
+struct PushSpec {
+    r: usize,
+    /// Start at rest at `x_1 = 1 - distance`.
+    distance: f64,
+    gamma: f64,
+    /// Nominal state feedback with every pole at `-pole`, towards `x_1 = goal`.
+    pole: f64,
+    goal: f64,
+}
+
+fn push_spec() -> impl Strategy<Value = PushSpec> {
+    (
+        1usize..=4,
+        0.2f64..1.0,
+        0.5f64..2.0,
+        1.0f64..6.0,
+        1.2f64..3.0,
+    )
+        .prop_map(|(r, distance, log_gamma, pole, goal)| PushSpec {
+            r,
+            distance,
+            gamma: -(10f64.powf(log_gamma)),
+            pole,
+            goal,
+        })
+}
+
+/// 5 s of the chain `x^(r) = u` with `x_1 <= 1`, `T_A = 1 ms`, under `law` and
+/// the nominal feedback of `spec`; returns the switches per second (changes of
+/// "a constraint is active" between consecutive samples, as the simulator's
+/// metric) and the largest output at and between the samples.
+fn push_run(spec: &PushSpec, law: impl CorrectiveLaw) -> (f64, f64) {
+    let (r, t, end) = (spec.r, 1e-3, 5.0);
+    let mut f = DMatrix::zeros(r, r);
+    for j in 0..r - 1 {
+        f[(j, j + 1)] = 1.0;
+    }
+    let mut b = DMatrix::zeros(r, 1);
+    b[(r - 1, 0)] = 1.0;
+    let mut normal = vec![0.0; r];
+    normal[0] = 1.0;
+    let model =
+        LinearConstraints::new(&f, &b, &[LinearConstraint::new(normal, -1.0, spec.gamma)]).unwrap();
+    let mut filter = InvarianceFilter::new(model, law).unwrap();
+    // u_no = -sum_j k_j (x^(j) - goal [j = 0]), the gains of (s + pole)^r.
+    let mut gains = vec![0.0; r];
+    barrier_gains(spec.pole, &mut gains);
+    let mut x = vec![0.0; r];
+    x[0] = 1.0 - spec.distance;
+    let (mut switches, mut was_active, mut worst) = (0usize, false, f64::NEG_INFINITY);
+    let samples = (end / t) as usize;
+    for _ in 0..samples {
+        let u_no = -(0..r)
+            .map(|j| gains[j] * (x[j] - if j == 0 { spec.goal } else { 0.0 }))
+            .sum::<f64>();
+        let u = filter.step(&x, &[u_no], t).unwrap()[0];
+        let active = !filter.report().active().is_empty();
+        switches += usize::from(active != was_active);
+        was_active = active;
+        for s in check_points(t) {
+            worst = worst.max(chain_flow(&x, u, s)[0] - 1.0);
+        }
+        x = chain_flow(&x, u, t);
+    }
+    (switches as f64 / end, worst)
+}
+
+/// The bound on the smooth law's switches per second in [`push_run`]: the law
+/// engages once as the barrier bound falls below the nominal pseudo input and
+/// holds the output at the boundary from then on, so a run is expected to have
+/// one switch (0.2 per second over 5 s); the bound leaves room for one release
+/// and one re-engagement.
+const SMOOTH_SWITCHES_PER_SECOND: f64 = 0.6;
+
+proptest! {
+    #![proptest_config(config(48, REGRESSIONS))]
+
+    /// With the fitted pole the smooth law engages and stays engaged: at most
+    /// [`SMOOTH_SWITCHES_PER_SECOND`], with Proposition 2 holding throughout.
+    #[test]
+    fn few_switches_with_the_fitted_pole(spec in push_spec()) {
+        let lambda = fitted_pole(spec.gamma, spec.r, spec.distance, 1e-3).unwrap();
+        let (rate, worst) = push_run(&spec, SmoothBrakingLaw::new(lambda).unwrap());
+        prop_assert!(rate <= SMOOTH_SWITCHES_PER_SECOND, "{spec:?}: {rate} per s");
         prop_assert!(worst <= 1e-9, "{spec:?}: {worst:e}");
     }
 }
