@@ -24,6 +24,9 @@ Contents:
 * ``Filter(model, law)`` with ``step(x, u_nominal, dt)`` and ``report()``;
   ``OutputFilter(relative_degrees, gammas, input_dim, law)`` with
   ``step_outputs(xi, a, b, u_nominal, dt)`` for your own dynamics;
+* robot arms: ``Robot.from_urdf(path)`` with ``frame_pose``, ``jacobian``,
+  ``jacobian_dot_times_qd``, ``mass_matrix``, ``bias``, ``gravity``,
+  ``inverse_dynamics`` and ``forward_dynamics``;
 * scenario files: ``run_scenario(path, out=None)``, ``check_scenario(path)``;
 * exceptions: ``ValueError`` for bad arguments, ``ScenarioError`` (a
   ``ValueError``) for invalid scenario files, ``InvarianceError`` for the rest.
@@ -38,6 +41,7 @@ from ._core import (
     LinearConstraints,
     OutputFilter,
     Report,
+    Robot,
     ScenarioError,
     StandardLaw,
     __version__,
@@ -80,6 +84,7 @@ __all__ = [
     "LinearConstraints",
     "OutputFilter",
     "Report",
+    "Robot",
     "ScenarioError",
     "StandardLaw",
     "__version__",

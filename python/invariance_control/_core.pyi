@@ -10,6 +10,7 @@ import numpy.typing as npt
 
 ArrayLike = npt.ArrayLike
 Vector = npt.NDArray[np.float64]
+Matrix = npt.NDArray[np.float64]
 Law = Union[
     "StandardLaw", "EulerLookAheadLaw", "ChatteringReductionLaw", "CbfQpLaw", str
 ]
@@ -173,3 +174,48 @@ def run_scenario(
 
 def check_scenario(path: str | PathLike[str]) -> dict[str, Any]:
     """Validates a scenario file, as `invctl check`."""
+
+class Robot:
+    """A serial arm from URDF: kinematics, Jacobians and dynamics in the base frame."""
+
+    @staticmethod
+    def from_urdf(path: str | PathLike[str]) -> Robot:
+        """Loads a URDF file (FileNotFoundError, or ValueError naming the element)."""
+    @property
+    def dof(self) -> int: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def link_names(self) -> list[str]: ...
+    @property
+    def tool(self) -> str: ...
+    @property
+    def lower(self) -> Vector: ...
+    @property
+    def upper(self) -> Vector: ...
+    @property
+    def velocity_limits(self) -> Vector: ...
+    @property
+    def effort_limits(self) -> Vector: ...
+    def frame_pose(self, q: ArrayLike, link: str) -> tuple[Vector, Matrix]:
+        """The link's origin, shape (3,), and rotation, shape (3, 3), in the base frame."""
+    def jacobian(
+        self, q: ArrayLike, link: str, point: ArrayLike | None = None
+    ) -> Matrix:
+        """The (6, n) Jacobian [linear; angular] of a point on the link, base frame."""
+    def jacobian_dot_times_qd(
+        self, q: ArrayLike, qd: ArrayLike, link: str, point: ArrayLike | None = None
+    ) -> Vector:
+        """J'(q, q') q', shape (6,), [linear; angular], base frame."""
+    def mass_matrix(self, q: ArrayLike) -> Matrix:
+        """M(q), shape (n, n)."""
+    def bias(self, q: ArrayLike, qd: ArrayLike) -> Vector:
+        """c(q, q') + g(q), shape (n,)."""
+    def gravity(self, q: ArrayLike) -> Vector:
+        """g(q), shape (n,)."""
+    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> Vector:
+        """tau = M(q) q'' + c(q, q') + g(q) (RNEA)."""
+    def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> Vector:
+        """q'' = M(q)^-1 (tau - c - g)."""

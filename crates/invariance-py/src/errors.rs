@@ -5,6 +5,7 @@
 
 use invariance_control::Error;
 use invariance_report::ReportError;
+use invariance_robot::RobotError;
 use invariance_sim::{ScenarioError as FileError, SimError};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyException, PyFileNotFoundError, PyOSError, PyValueError};
@@ -81,5 +82,17 @@ pub fn report(error: ReportError) -> PyErr {
     match error {
         ReportError::Io { .. } | ReportError::Csv { .. } => PyOSError::new_err(message),
         ReportError::Json { .. } | ReportError::Plot { .. } => InvarianceError::new_err(message),
+    }
+}
+
+/// A robot-model error: `OSError` for an unreadable file, `InvarianceError` for a
+/// query before its state was computed (the bindings always compute it first),
+/// `ValueError` with the crate's message, which names the element, for the rest.
+pub fn robot(error: RobotError) -> PyErr {
+    let message = error.to_string();
+    match error {
+        RobotError::Io { .. } => PyOSError::new_err(message),
+        RobotError::StateNotComputed { .. } => InvarianceError::new_err(message),
+        _ => PyValueError::new_err(message),
     }
 }

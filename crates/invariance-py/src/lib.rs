@@ -1,10 +1,11 @@
 //! # invariance_control._core
 //!
 //! The native module of the Python package `invariance_control`: the filter, its
-//! laws and constraint models, and scenario runs, over the Rust crates
-//! `invariance-control`, `invariance-sim` and `invariance-report`. Arrays go in and
-//! out as `float64` NumPy arrays (read in place when C-contiguous); every library
-//! error becomes a Python exception with the library's message (module `errors`).
+//! laws and constraint models, scenario runs and the robot model, over the Rust
+//! crates `invariance-control`, `invariance-sim`, `invariance-report` and
+//! `invariance-robot`. Arrays go in and out as `float64` NumPy arrays (read in
+//! place when C-contiguous); every library error becomes a Python exception with
+//! the library's message (module `errors`).
 
 mod arrays;
 mod errors;
@@ -12,6 +13,7 @@ mod filter;
 mod laws;
 mod models;
 mod report;
+mod robot;
 mod scenarios;
 
 use pyo3::prelude::*;
@@ -32,6 +34,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<filter::PyFilter>()?;
     m.add_class::<filter::PyOutputFilter>()?;
     m.add_class::<report::PyReport>()?;
+    m.add_class::<robot::PyRobot>()?;
     m.add_function(wrap_pyfunction!(scenarios::run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenarios::check_scenario, m)?)?;
     Ok(())
