@@ -93,6 +93,18 @@ def test_lists_integers_and_strided_views_give_the_same_command(paper_model):
     strided = np.zeros(12)
     strided[::2] = x
     np.testing.assert_array_equal(f.step(strided[::2], PUSH, 1e-3), expected)
+    # Arrays the descriptor-pointer fast path does not take (arrays.rs): another
+    # byte order, a Fortran-ordered matrix, an unaligned buffer, and `out` in
+    # another byte order.
+    np.testing.assert_array_equal(f.step(x.astype(">f8"), PUSH, 1e-3), expected)
+    unaligned = np.frombuffer(b"\0" + np.asarray(x, "<f8").tobytes(), "<f8", offset=1)
+    assert not unaligned.flags.aligned
+    np.testing.assert_array_equal(f.step(unaligned, PUSH, 1e-3), expected)
+    with pytest.raises(TypeError, match="out must be"):
+        f.step(x, PUSH, 1e-3, out=np.zeros(3, ">f8"))
+    out = np.zeros(3)
+    assert f.step(x, PUSH, 1e-3, out=out) is out
+    np.testing.assert_array_equal(out, expected)
     np.testing.assert_array_equal(
         f.step(x.astype(np.float32).astype(np.float64), PUSH, 1e-3),
         f.step(x.astype(np.float32), PUSH, 1e-3),

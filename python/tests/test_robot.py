@@ -145,6 +145,7 @@ def test_jacobian_dot_times_qd_is_the_derivative_of_the_jacobian(panda):
 def test_lists_and_other_dtypes_are_accepted(panda):
     q = STATES[0]["q"]
     np.testing.assert_array_equal(panda.gravity(q), panda.gravity(np.array(q)))
+    np.testing.assert_array_equal(panda.gravity(np.asarray(q, ">f8")), panda.gravity(q))
     integers = np.zeros(7, dtype=np.int64)
     np.testing.assert_array_equal(panda.gravity(integers), panda.gravity(np.zeros(7)))
     p = np.array([0.0, 0.0, 0.1])

@@ -3,11 +3,15 @@
 //! without loss (lists, tuples, integer, boolean and narrower float arrays), and a
 //! `TypeError` or `ValueError` naming the argument otherwise.
 
-use numpy::npyffi::{_PyArray_GET_ITEM_DATA, NPY_ARRAY_WRITEABLE};
+use numpy::npyffi::{
+    _PyArray_GET_ITEM_DATA, PyArray_Check, PyArray_Descr, NPY_ARRAY_ALIGNED,
+    NPY_ARRAY_C_CONTIGUOUS, NPY_ARRAY_WRITEABLE, NPY_TYPES, PY_ARRAY_API,
+};
 use numpy::prelude::*;
 use numpy::{PyArray1, PyArray2, PyArrayDyn, PyUntypedArray};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
+use std::sync::OnceLock;
 
 /// A borrowed or converted array of `f64`, row-major, with its shape.
 pub enum Real<'a> {
@@ -49,6 +53,9 @@ impl Real<'_> {
 /// input).
 #[inline]
 fn borrow<'a>(obj: &'a Bound<'_, PyAny>) -> Option<Real<'a>> {
+    if let Some(real) = borrow_fast(obj) {
+        return Some(real);
+    }
     if let Ok(array) = obj.cast::<PyArray1<f64>>() {
         if array.is_c_contiguous() {
             // SAFETY: see above; `as_slice` itself checks contiguity.
@@ -64,6 +71,76 @@ fn borrow<'a>(obj: &'a Bound<'_, PyAny>) -> Option<Real<'a>> {
         }
     }
     None
+}
+
+/// NumPy's `float64` descriptor in native byte order, the one `np.array` and
+/// `np.zeros` give every float64 array (`PyArray_DescrFromType` returns a shared
+/// builtin descriptor; the reference taken here is kept for the process).
+fn native_double(py: Python<'_>) -> *mut PyArray_Descr {
+    static DESCR: OnceLock<usize> = OnceLock::new();
+    *DESCR.get_or_init(|| {
+        // SAFETY: the GIL is held; the NumPy C API is loaded by `PY_ARRAY_API`.
+        unsafe { PY_ARRAY_API.PyArray_DescrFromType(py, NPY_TYPES::NPY_DOUBLE as _) as usize }
+    }) as *mut PyArray_Descr
+}
+
+/// The fields of `obj` if it is a NumPy array whose descriptor is
+/// [`native_double`] and whose `flags` include `required`, with one or two
+/// dimensions: its entries pointer, length and `(dims, ndim)`.
+///
+/// The numpy crate's typed cast asks NumPy for the `float64` descriptor and
+/// compares it at every call (about a tenth of a `Filter.step`); comparing the
+/// descriptor pointer answers the same for the arrays NumPy makes, and every
+/// other array takes the checked path.
+#[inline]
+fn native_fields(
+    obj: &Bound<'_, PyAny>,
+    required: i32,
+) -> Option<(*mut f64, usize, [usize; 2], usize)> {
+    let py = obj.py();
+    let ptr = obj.as_ptr();
+    // SAFETY: `ptr` is a live object; after `PyArray_Check` it is a NumPy array,
+    // whose fields `_PyArray_GET_ITEM_DATA` reads; `dimensions` holds `nd`
+    // entries.
+    unsafe {
+        if PyArray_Check(py, ptr) == 0 {
+            return None;
+        }
+        let fields = &*_PyArray_GET_ITEM_DATA(ptr.cast());
+        let required = required | NPY_ARRAY_C_CONTIGUOUS | NPY_ARRAY_ALIGNED;
+        if fields.descr != native_double(py) || fields.flags & required != required {
+            return None;
+        }
+        let ndim = usize::try_from(fields.nd).ok()?;
+        if !(1..=2).contains(&ndim) {
+            return None;
+        }
+        let mut dims = [0usize; 2];
+        for (i, dim) in dims.iter_mut().enumerate().take(ndim) {
+            *dim = usize::try_from(*fields.dimensions.add(i)).ok()?;
+        }
+        let len = if ndim == 1 {
+            dims[0]
+        } else {
+            dims[0].checked_mul(dims[1])?
+        };
+        Some((fields.data.cast::<f64>(), len, dims, ndim))
+    }
+}
+
+/// [`borrow`] for the arrays [`native_fields`] accepts.
+#[inline]
+fn borrow_fast<'a>(obj: &'a Bound<'_, PyAny>) -> Option<Real<'a>> {
+    let (data, len, dims, ndim) = native_fields(obj, 0)?;
+    let values: &'a [f64] = if len == 0 {
+        &[]
+    } else {
+        // SAFETY: a C-contiguous, aligned float64 array of `len` entries at `data`,
+        // alive while `obj` is; read under the GIL as in `borrow`.
+        unsafe { std::slice::from_raw_parts(data, len) }
+    };
+    let dims = if ndim == 1 { [len, 0] } else { dims };
+    Some(Real::Borrowed(values, dims, ndim))
 }
 
 /// A one-dimensional argument `name`.
@@ -143,12 +220,12 @@ fn convert_copy<'a>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Real<'a>> {
         )));
     }
     let shape = array.shape().to_vec();
-    // Another dtype, a strided view or another dimension: NumPy copies it into a
-    // fresh C-ordered float64 array.
+    // Another dtype or byte order, a strided view, an unaligned buffer or another
+    // dimension: NumPy copies it into a fresh C-ordered, aligned float64 array.
     let numpy = py.import("numpy")?;
     let copied = numpy
-        .getattr("ascontiguousarray")?
-        .call1((&array, numpy.getattr("float64")?))?
+        .getattr("require")?
+        .call1((&array, numpy.getattr("float64")?, ["C", "A"]))?
         .cast_into::<PyArrayDyn<f64>>()?;
     let values = copied.readonly().as_slice().map(<[f64]>::to_vec)?;
     Ok(Real::Owned(values, shape))
@@ -189,6 +266,17 @@ pub fn write_command<'py>(
     let Some(out) = out else {
         return Ok(PyArray1::from_slice(py, command));
     };
+    if let Some((data, len, _, 1)) = native_fields(&out, NPY_ARRAY_WRITEABLE) {
+        if len == command.len() && len > 0 {
+            // SAFETY: a writable, C-contiguous, aligned float64 vector of `len`
+            // entries, distinct from the filter's `command` buffer; the callers
+            // hold no input slice any more (as below).
+            unsafe { std::ptr::copy_nonoverlapping(command.as_ptr(), data, len) };
+            // SAFETY: `native_fields` checked that `out` is a one-dimensional
+            // float64 NumPy array.
+            return Ok(unsafe { out.cast_into_unchecked::<PyArray1<f64>>() });
+        }
+    }
     let array = out.cast_into::<PyArray1<f64>>().map_err(|_| {
         PyTypeError::new_err("out must be a one-dimensional numpy array of dtype float64")
     })?;
