@@ -123,6 +123,9 @@ fn finite(values: &[f64], name: &str) -> PyResult<()> {
     }
 }
 
+/// A link's position and rotation matrix.
+type Pose<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
+
 /// A `rows x cols` NumPy array from an element function.
 fn matrix<'py>(
     py: Python<'py>,
@@ -233,7 +236,7 @@ impl PyRobot {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         link: &str,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+    ) -> PyResult<Pose<'py>> {
         let frame = self.frame(link)?;
         self.kinematics(q, None)?;
         let pose = self
