@@ -18,6 +18,7 @@
 //! class-K functions), written in this crate's sign convention (`h <= 0` holds).
 
 use crate::error::Error;
+use crate::outputs::ConstraintOutputs;
 use crate::polynomial::MAX_RELATIVE_DEGREE;
 
 /// Default pole `lambda = 20 rad/s`: a time constant of 50 ms, 50 samples at the
@@ -65,6 +66,66 @@ pub(crate) fn check_pole(name: &'static str, lambda: f64) -> Result<(), Error> {
             value: lambda,
             reason: "the pole location must be finite and > 0 (pole at -lambda)",
         })
+    }
+}
+
+/// The poles of a law's barrier conditions: one for every constraint, or one per
+/// constraint (whose number must then match the constraint set at every call).
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum BarrierPoles {
+    Uniform(f64),
+    PerConstraint(Vec<f64>),
+}
+
+impl BarrierPoles {
+    /// One pole `-lambda` for every constraint.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] unless `lambda > 0` and finite.
+    pub(crate) fn uniform(lambda: f64) -> Result<Self, Error> {
+        check_pole("lambda", lambda)?;
+        Ok(Self::Uniform(lambda))
+    }
+
+    /// The pole `-lambdas[i]` for constraint `i`.
+    ///
+    /// # Errors
+    /// [`Error::Empty`] without poles, [`Error::InvalidParameter`] unless every
+    /// `lambda_i > 0` and finite.
+    pub(crate) fn per_constraint(lambdas: &[f64]) -> Result<Self, Error> {
+        if lambdas.is_empty() {
+            return Err(Error::Empty { what: "poles" });
+        }
+        for &lambda in lambdas {
+            check_pole("lambdas[i]", lambda)?;
+        }
+        Ok(Self::PerConstraint(lambdas.to_vec()))
+    }
+
+    /// The pole location `lambda_i` of constraint `i`; `None` when the poles were
+    /// given per constraint and `i` is out of range.
+    pub(crate) fn pole(&self, i: usize) -> Option<f64> {
+        match self {
+            Self::Uniform(lambda) => Some(*lambda),
+            Self::PerConstraint(lambdas) => lambdas.get(i).copied(),
+        }
+    }
+
+    /// Checks that per-constraint poles match the constraint set.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`].
+    pub(crate) fn check(&self, outputs: &ConstraintOutputs) -> Result<(), Error> {
+        match self {
+            Self::PerConstraint(lambdas) if lambdas.len() != outputs.len() => {
+                Err(Error::DimensionMismatch {
+                    what: "poles",
+                    expected: outputs.len(),
+                    got: lambdas.len(),
+                })
+            }
+            _ => Ok(()),
+        }
     }
 }
 

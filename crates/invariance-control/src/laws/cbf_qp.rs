@@ -51,7 +51,7 @@
 //! solver or its problem data, and the solution).
 
 use super::{Case, CorrectiveLaw, Workspace};
-use crate::barrier::{barrier_bound, check_pole, DEFAULT_POLE};
+use crate::barrier::{barrier_bound, BarrierPoles, DEFAULT_POLE};
 use crate::corrective::{least_squares, CommandSource};
 use crate::error::Error;
 use crate::outputs::ConstraintOutputs;
@@ -62,18 +62,11 @@ use crate::qp::{project_onto_halfspaces, ReusedProjection};
 /// control's fallback).
 pub use crate::corrective::ACTIVE_TOLERANCE;
 
-/// The poles of the barrier conditions.
-#[derive(Clone, Debug, PartialEq)]
-enum Poles {
-    Uniform(f64),
-    PerConstraint(Vec<f64>),
-}
-
 /// The CBF-QP filter with exponential (high-order) barrier conditions (module
 /// docs): `min ||u - u_no||^2` subject to `a_i^T u + b_i <= -sum_j k_ij xi_i[j]`
 /// for every constraint, with `k_ij` from the pole `-lambda_i`.
 pub struct CbfQpLaw {
-    poles: Poles,
+    poles: BarrierPoles,
     /// `Some` when one solver is reused between calls.
     reused: Option<ReusedProjection>,
 }
@@ -82,7 +75,7 @@ impl Default for CbfQpLaw {
     /// One pole [`DEFAULT_POLE`] for all constraints, a new solver per call.
     fn default() -> Self {
         Self {
-            poles: Poles::Uniform(DEFAULT_POLE),
+            poles: BarrierPoles::Uniform(DEFAULT_POLE),
             reused: None,
         }
     }
@@ -113,9 +106,8 @@ impl CbfQpLaw {
     /// # Errors
     /// [`Error::InvalidParameter`] unless `lambda > 0` and finite.
     pub fn new(lambda: f64) -> Result<Self, Error> {
-        check_pole("lambda", lambda)?;
         Ok(Self {
-            poles: Poles::Uniform(lambda),
+            poles: BarrierPoles::uniform(lambda)?,
             reused: None,
         })
     }
@@ -127,14 +119,8 @@ impl CbfQpLaw {
     /// [`Error::Empty`] without poles, [`Error::InvalidParameter`] unless every
     /// `lambda_i > 0` and finite.
     pub fn with_poles(lambdas: &[f64]) -> Result<Self, Error> {
-        if lambdas.is_empty() {
-            return Err(Error::Empty { what: "poles" });
-        }
-        for &lambda in lambdas {
-            check_pole("lambdas[i]", lambda)?;
-        }
         Ok(Self {
-            poles: Poles::PerConstraint(lambdas.to_vec()),
+            poles: BarrierPoles::per_constraint(lambdas)?,
             reused: None,
         })
     }
@@ -155,23 +141,7 @@ impl CbfQpLaw {
     /// The pole location `lambda_i` of constraint `i` (the pole is at `-lambda_i`).
     /// `None` when the poles were given per constraint and `i` is out of range.
     pub fn pole(&self, i: usize) -> Option<f64> {
-        match &self.poles {
-            Poles::Uniform(lambda) => Some(*lambda),
-            Poles::PerConstraint(lambdas) => lambdas.get(i).copied(),
-        }
-    }
-
-    fn check_poles(&self, outputs: &ConstraintOutputs) -> Result<(), Error> {
-        match &self.poles {
-            Poles::PerConstraint(lambdas) if lambdas.len() != outputs.len() => {
-                Err(Error::DimensionMismatch {
-                    what: "poles",
-                    expected: outputs.len(),
-                    got: lambdas.len(),
-                })
-            }
-            _ => Ok(()),
-        }
+        self.poles.pole(i)
     }
 }
 
@@ -192,7 +162,7 @@ impl CorrectiveLaw for CbfQpLaw {
         u: &mut [f64],
     ) -> Result<(), Error> {
         workspace.begin(outputs, u_no, sampling_interval, u)?;
-        self.check_poles(outputs)?;
+        self.poles.check(outputs)?;
         let l = outputs.len();
         let bounds: Vec<f64> = (0..l)
             .map(|i| barrier_bound(outputs.xi(i), self.pole(i).unwrap_or(DEFAULT_POLE)))

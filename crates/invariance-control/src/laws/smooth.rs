@@ -28,7 +28,7 @@
 //! of (17) ([`crate::TARGET_TOLERANCE`]), and recomputed by (17) otherwise.
 
 use super::{correctable, Case, CorrectiveLaw, Workspace};
-use crate::barrier::{barrier_bound, check_pole, DEFAULT_POLE};
+use crate::barrier::{barrier_bound, BarrierPoles, DEFAULT_POLE};
 use crate::corrective::{least_squares, CommandSource, ACTIVE_TOLERANCE};
 use crate::error::Error;
 use crate::laws::novel::corrective_pseudo_input;
@@ -131,13 +131,6 @@ pub fn fitted_pole(
     Ok(lambda.min(sampling))
 }
 
-/// The poles of the barrier bounds.
-#[derive(Clone, Debug, PartialEq)]
-enum Poles {
-    Uniform(f64),
-    PerConstraint(Vec<f64>),
-}
-
 /// Buffers sized for one constraint set, kept between calls.
 #[derive(Clone, Debug, Default)]
 struct Buffers {
@@ -176,7 +169,7 @@ impl Buffers {
 /// set; later calls allocate nothing unless Clarabel's fallback runs.
 #[derive(Clone, Debug)]
 pub struct SmoothBrakingLaw {
-    poles: Poles,
+    poles: BarrierPoles,
     buffers: Buffers,
 }
 
@@ -184,7 +177,7 @@ impl Default for SmoothBrakingLaw {
     /// One pole [`DEFAULT_POLE`] for every constraint, as the CBF-QP baseline.
     fn default() -> Self {
         Self {
-            poles: Poles::Uniform(DEFAULT_POLE),
+            poles: BarrierPoles::Uniform(DEFAULT_POLE),
             buffers: Buffers::default(),
         }
     }
@@ -196,9 +189,8 @@ impl SmoothBrakingLaw {
     /// # Errors
     /// [`Error::InvalidParameter`] unless `lambda > 0` and finite.
     pub fn new(lambda: f64) -> Result<Self, Error> {
-        check_pole("lambda", lambda)?;
         Ok(Self {
-            poles: Poles::Uniform(lambda),
+            poles: BarrierPoles::uniform(lambda)?,
             buffers: Buffers::default(),
         })
     }
@@ -210,14 +202,8 @@ impl SmoothBrakingLaw {
     /// [`Error::Empty`] without poles, [`Error::InvalidParameter`] unless every
     /// `lambda_i > 0` and finite.
     pub fn with_poles(lambdas: &[f64]) -> Result<Self, Error> {
-        if lambdas.is_empty() {
-            return Err(Error::Empty { what: "poles" });
-        }
-        for &lambda in lambdas {
-            check_pole("lambdas[i]", lambda)?;
-        }
         Ok(Self {
-            poles: Poles::PerConstraint(lambdas.to_vec()),
+            poles: BarrierPoles::per_constraint(lambdas)?,
             buffers: Buffers::default(),
         })
     }
@@ -225,10 +211,7 @@ impl SmoothBrakingLaw {
     /// The pole location `lambda_i` of constraint `i`; `None` when the poles were
     /// given per constraint and `i` is out of range.
     pub fn pole(&self, i: usize) -> Option<f64> {
-        match &self.poles {
-            Poles::Uniform(lambda) => Some(*lambda),
-            Poles::PerConstraint(lambdas) => lambdas.get(i).copied(),
-        }
+        self.poles.pole(i)
     }
 
     /// The case and target of constraint `i` at pseudo input `z` (module docs):
@@ -254,19 +237,6 @@ impl SmoothBrakingLaw {
             }
         })
     }
-
-    fn check_poles(&self, outputs: &ConstraintOutputs) -> Result<(), Error> {
-        match &self.poles {
-            Poles::PerConstraint(lambdas) if lambdas.len() != outputs.len() => {
-                Err(Error::DimensionMismatch {
-                    what: "poles",
-                    expected: outputs.len(),
-                    got: lambdas.len(),
-                })
-            }
-            _ => Ok(()),
-        }
-    }
 }
 
 impl CorrectiveLaw for SmoothBrakingLaw {
@@ -286,7 +256,7 @@ impl CorrectiveLaw for SmoothBrakingLaw {
         u: &mut [f64],
     ) -> Result<(), Error> {
         workspace.begin(outputs, u_no, sampling_interval, u)?;
-        self.check_poles(outputs)?;
+        self.poles.check(outputs)?;
         let l = outputs.len();
         let mut buffers = std::mem::take(&mut self.buffers);
         buffers.fit(l, outputs.input_dim());
