@@ -22,8 +22,9 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
     ///
     /// # Errors
     /// As [`ConstraintOutputs::new`] for an inconsistent model.
-    pub fn new(model: M, law: L) -> Result<Self, Error> {
+    pub fn new(model: M, mut law: L) -> Result<Self, Error> {
         let outputs = model.outputs()?;
+        law.prepare(&outputs);
         let workspace = Workspace::new(&outputs);
         let command = vec![0.0; model.input_dim()];
         Ok(Self {

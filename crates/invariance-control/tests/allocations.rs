@@ -5,7 +5,7 @@
 
 use invariance_control::{
     AutoDiffConstraints, ChatteringReductionLaw, ConstraintModel, CorrectiveLaw, EulerLookAheadLaw,
-    InvarianceFilter, MechanicalSystem, RelativeDegreeSearch, StandardLaw,
+    InvarianceFilter, MechanicalSystem, RelativeDegreeSearch, SmoothBrakingLaw, StandardLaw,
 };
 use invariance_fixtures::allocations;
 use invariance_fixtures::paper::{
@@ -78,6 +78,10 @@ fn control_steps_do_not_allocate() {
         (
             "linear/euler",
             Box::new(|| count_allocations(linear_model(Variant::H1), EulerLookAheadLaw::new())),
+        ),
+        (
+            "linear/smooth",
+            Box::new(|| count_allocations(linear_model(Variant::H1), SmoothBrakingLaw::default())),
         ),
         (
             "analytic/novel",

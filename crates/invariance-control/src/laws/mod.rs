@@ -237,6 +237,15 @@ pub trait CorrectiveLaw: Send {
     /// Short name used in scenario files and reports.
     fn name(&self) -> &'static str;
 
+    /// Sizes the law's own buffers for the constraint set behind `outputs`, so that
+    /// [`CorrectiveLaw::correct`] allocates nothing from the first sample on;
+    /// [`crate::InvarianceFilter::new`] calls it. Laws without buffers keep the
+    /// default, which does nothing; a law that is not prepared sizes its buffers at
+    /// its first call.
+    fn prepare(&mut self, outputs: &ConstraintOutputs) {
+        let _ = outputs;
+    }
+
     /// Computes the command `u` for this sample from the constraints' outputs, the
     /// nominal command `u_no` and the sampling interval `T_A`. Allocates nothing
     /// unless the QP fallback runs. Never writes a non-finite command.
@@ -262,6 +271,10 @@ pub trait CorrectiveLaw: Send {
 impl<L: CorrectiveLaw + ?Sized> CorrectiveLaw for Box<L> {
     fn name(&self) -> &'static str {
         (**self).name()
+    }
+
+    fn prepare(&mut self, outputs: &ConstraintOutputs) {
+        (**self).prepare(outputs);
     }
 
     fn correct(

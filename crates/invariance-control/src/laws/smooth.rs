@@ -165,8 +165,9 @@ impl Buffers {
 
 /// The smooth-braking law (module docs): the novel law's targets (26) capped by
 /// the barrier bound of `(s + lambda)^r`, the binding constraints combined by the
-/// inequality projection. Buffers are sized at the first call for a constraint
-/// set; later calls allocate nothing unless Clarabel's fallback runs.
+/// inequality projection. Buffers are sized by [`CorrectiveLaw::prepare`] (which
+/// [`crate::InvarianceFilter::new`] calls) or else at the first call for a
+/// constraint set; after that no call allocates unless Clarabel's fallback runs.
 #[derive(Clone, Debug)]
 pub struct SmoothBrakingLaw {
     poles: BarrierPoles,
@@ -242,6 +243,10 @@ impl SmoothBrakingLaw {
 impl CorrectiveLaw for SmoothBrakingLaw {
     fn name(&self) -> &'static str {
         "smooth"
+    }
+
+    fn prepare(&mut self, outputs: &ConstraintOutputs) {
+        self.buffers.fit(outputs.len(), outputs.input_dim());
     }
 
     /// # Errors
