@@ -143,10 +143,7 @@ impl CorrectiveControl {
             return Ok(CommandSource::PassThrough);
         }
         if k <= self.gram.len() && self.factor(outputs, active) {
-            for (p, &i) in active.iter().enumerate() {
-                self.rhs[k - 1][p] = targets[i] - outputs.pseudo_input(i, u_no);
-            }
-            self.correct_along_rows(outputs, active, u);
+            self.correct_from_nominal(outputs, u_no, active, targets, u);
             if u.iter().all(|x| x.is_finite()) {
                 if worst_residual(outputs, active, targets, u, true, TARGET_TOLERANCE).is_some() {
                     // One step of iterative refinement on the same factor.
@@ -207,13 +204,10 @@ impl CorrectiveControl {
                 subset.pop();
             }
         }
-        if !subset.is_empty() && self.factor(outputs, &subset) {
-            let k = subset.len();
-            for (p, &i) in subset.iter().enumerate() {
-                self.rhs[k - 1][p] = targets[i] - outputs.pseudo_input(i, u_no);
-            }
-            u.copy_from_slice(u_no);
-            self.correct_along_rows(outputs, &subset, u);
+        // The factor of every size is kept in its own buffer, so the one of the
+        // final subset is still there after a larger candidate failed.
+        if !subset.is_empty() {
+            self.correct_from_nominal(outputs, u_no, &subset, targets, u);
             let exact = u.iter().all(|x| x.is_finite())
                 && worst_residual(outputs, rows, targets, u, false, TARGET_TOLERANCE).is_none();
             if exact {
@@ -254,6 +248,24 @@ impl CorrectiveControl {
         });
         self.gram[k - 1] = factor;
         full_rank
+    }
+
+    /// Corrective control (17) from the nominal command, `u = u_no + A_K^+ (z_c,K -
+    /// z_no,K)` over `rows`, with the factor [`Self::factor`] left for them.
+    fn correct_from_nominal(
+        &mut self,
+        outputs: &ConstraintOutputs,
+        u_no: &[f64],
+        rows: &[usize],
+        targets: &[f64],
+        u: &mut [f64],
+    ) {
+        let rhs = &mut self.rhs[rows.len() - 1];
+        for (p, &i) in rows.iter().enumerate() {
+            rhs[p] = targets[i] - outputs.pseudo_input(i, u_no);
+        }
+        u.copy_from_slice(u_no);
+        self.correct_along_rows(outputs, rows, u);
     }
 
     /// `u += A_K^T (A_K A_K^T)^-1 rhs` with the factor of [`Self::factor`]; the
