@@ -24,13 +24,14 @@ per_step() { # case steps
 echo "| case | samples | instructions per sample |"
 echo "|---|---|---|"
 for state in none one two; do
-  for law in standard euler novel cbf_qp cbf_qp_reused; do
+  for law in standard euler novel smooth cbf_qp cbf_qp_reused; do
     n=1000; [[ $law == cbf_qp* ]] && n=50
     per_step "paper/$law/$state" $n
   done
 done
 for state in one_case_b two_case_b; do
   per_step "paper/novel/$state" 1000
+  per_step "paper/smooth/$state" 1000
   per_step "paper/cbf_qp/$state" 50
 done
 for m in 3 7; do

@@ -7,8 +7,8 @@
 //! every case. Run without a case (as `cargo bench` does), it takes one sample of
 //! every case as a smoke test.
 //!
-//! Cases: `paper/LAW/STATE` with LAW in `standard`, `euler`, `novel`, `cbf_qp`,
-//! `cbf_qp_reused` and STATE in `none`, `one`, `two`, `one_case_b`, `two_case_b`;
+//! Cases: `paper/LAW/STATE` with LAW in `standard`, `euler`, `novel`, `smooth`,
+//! `cbf_qp`, `cbf_qp_reused` and STATE in `none`, `one`, `two`, `one_case_b`, `two_case_b`;
 //! `chains/LAW/R/M/L` (relative degree R, M inputs, L planes, three active) with
 //! LAW in `novel`, `cbf_qp`, `cbf_qp_reused`.
 
@@ -20,7 +20,7 @@ use common::{
 };
 use invariance_control::{
     CbfQpLaw, ChatteringReductionLaw, ConstraintModel, CorrectiveLaw, EulerLookAheadLaw,
-    StandardLaw,
+    InvarianceFilter, SmoothBrakingLaw, StandardLaw,
 };
 use std::hint::black_box;
 
@@ -35,8 +35,23 @@ fn run<M: ConstraintModel, L: CorrectiveLaw>(model: M, law: L, sample: &Sample, 
     }
 }
 
+/// The smooth-braking law without the check of the active count: its barrier
+/// bound may bind where the sample's count (that of the invariance laws) does not.
+fn run_smooth<M: ConstraintModel>(model: M, sample: &Sample, steps: usize) {
+    let mut filter =
+        InvarianceFilter::new(model, SmoothBrakingLaw::default()).expect("valid filter");
+    for _ in 0..steps {
+        black_box(
+            filter
+                .step(black_box(&sample.x), black_box(&sample.u_no), T_A)
+                .expect("valid step")[0],
+        );
+    }
+}
+
 fn run_law<M: ConstraintModel>(law: &str, model: M, sample: &Sample, steps: usize) {
     match law {
+        "smooth" => run_smooth(model, sample, steps),
         "standard" => run(model, StandardLaw::new(), sample, steps),
         "euler" => run(model, EulerLookAheadLaw::new(), sample, steps),
         "novel" => run(model, ChatteringReductionLaw::new(), sample, steps),
@@ -74,8 +89,20 @@ fn main() {
         }
         _ => {
             // Smoke test under `cargo bench`: every case once.
-            for law in ["standard", "euler", "novel", "cbf_qp", "cbf_qp_reused"] {
+            for law in [
+                "standard",
+                "euler",
+                "novel",
+                "smooth",
+                "cbf_qp",
+                "cbf_qp_reused",
+            ] {
                 for state in ["none", "one", "two"] {
+                    run_case(&format!("paper/{law}/{state}"), 1);
+                }
+            }
+            for law in ["novel", "smooth"] {
+                for state in ["one_case_b", "two_case_b"] {
                     run_case(&format!("paper/{law}/{state}"), 1);
                 }
             }

@@ -309,6 +309,41 @@ pub(crate) fn residual(outputs: &ConstraintOutputs, i: usize, u: &[f64], target:
     sum + error
 }
 
+/// The compensated [`residual`] of constraint `i` where it may exceed
+/// `tolerance` (in absolute value if `two_sided`), `None` where it cannot. The
+/// plain dot product `r~` is screened first with the a-priori bound of recursive
+/// summation over the `n = m + 2` terms, `|r~ - r| <= gamma_n sum |terms|` with
+/// `gamma_n ~ n u` (Higham, Accuracy and Stability, 3.1), taken twice over for
+/// the rounding of the bound itself: far from the tolerance the screen decides
+/// as the exact residual would, and only rows near it pay for Dot2 (whose
+/// fused multiply-add is a library call on targets without FMA). A NaN or an
+/// overflow fails the screen and is passed on to the compensated residual.
+pub(crate) fn residual_beyond(
+    outputs: &ConstraintOutputs,
+    i: usize,
+    u: &[f64],
+    target: f64,
+    tolerance: f64,
+    two_sided: bool,
+) -> Option<f64> {
+    let a = outputs.a(i);
+    let b = outputs.b(i);
+    let mut sum = b - target;
+    let mut magnitude = b.abs() + target.abs();
+    for (&aj, &uj) in a.iter().zip(u) {
+        let product = aj * uj;
+        sum += product;
+        magnitude += product.abs();
+    }
+    let bound = 2.0 * (a.len() + 2) as f64 * f64::EPSILON * magnitude;
+    let plain = if two_sided { sum.abs() } else { sum };
+    if plain + bound < tolerance {
+        None
+    } else {
+        Some(residual(outputs, i, u, target))
+    }
+}
+
 /// `s = fl(a + b)` and the exact rounding error `e` with `a + b = s + e` (Knuth).
 fn two_sum(a: f64, b: f64) -> (f64, f64) {
     let s = a + b;
@@ -336,9 +371,13 @@ fn worst_residual(
     let mut worst = None;
     let mut worst_ratio = 1.0;
     for &i in active {
-        let r = residual(outputs, i, u, targets[i]);
+        let tolerance = tolerance(outputs, i, targets[i], relative);
+        // A row the screen clears has ratio < 1 and cannot be the worst.
+        let Some(r) = residual_beyond(outputs, i, u, targets[i], tolerance, two_sided) else {
+            continue;
+        };
         let excess = if two_sided { r.abs() } else { r };
-        let ratio = excess / tolerance(outputs, i, targets[i], relative);
+        let ratio = excess / tolerance;
         if ratio > worst_ratio || ratio.is_nan() {
             worst = Some(i);
             worst_ratio = if ratio.is_nan() { f64::INFINITY } else { ratio };

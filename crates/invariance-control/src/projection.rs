@@ -13,20 +13,37 @@
 //! conditions of the convex QP, so it is its unique minimiser. With at most `m`
 //! rows in `S` this is a handful of Cholesky factorisations of size `<= m`.
 //!
-//! It gives up (returns `false`) where Clarabel should take over: more than `m`
+//! Where a violated row is a non-positive combination of the rows of `S` whose
+//! bound it cannot meet, no command meets them all, and it says so
+//! ([`ProjectionOutcome::Infeasible`], a Farkas certificate): the smooth-braking
+//! law then relaxes its barrier bounds (SPEC 9.3) without a call to Clarabel.
+//! It gives up ([`ProjectionOutcome::GaveUp`]) where Clarabel should take over: more than `m`
 //! rows would be needed at once, the rows of `S` fail the rank test of
 //! [`crate::RANK_TOLERANCE`] (Assumption 7), or the add/drop sequence does not
 //! settle within its iteration budget (it may cycle on degenerate data). All
 //! buffers are sized by the input dimension at construction; nothing allocates
 //! afterwards.
 
-use crate::corrective::{residual, RANK_TOLERANCE};
+use crate::corrective::{residual_beyond, RANK_TOLERANCE};
 use crate::outputs::{dot, ConstraintOutputs};
 
 /// Relative size, against the tolerance of corrective control, of a residual
 /// that counts as a violated row: `a_i^T u + b_i - c_i >
 /// VIOLATION_SHARE * TARGET_TOLERANCE (1 + |c_i| + |b_i|)`.
 const VIOLATION_SHARE: f64 = 1e-3;
+
+/// How [`HalfspaceProjection::solve`] ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum ProjectionOutcome {
+    /// The command is the projection; [`HalfspaceProjection::binding`] its rows.
+    Solved,
+    /// The bounds contradict: an entering row is a non-positive combination of
+    /// the rows of `S` whose bound it cannot meet (a Farkas certificate, module
+    /// docs). No command meets every bound.
+    Infeasible,
+    /// The dense method stopped without a certificate either way; Clarabel decides.
+    GaveUp,
+}
 
 /// Buffers of the dense active-set projection for an input dimension `m`.
 #[derive(Clone, Debug)]
@@ -39,6 +56,8 @@ pub(crate) struct HalfspaceProjection {
     /// Right-hand side `c_S - z_no,S`, then the solution `w` of
     /// `A_S A_S^T w = c_S - z_no,S` (the multipliers are `-w`).
     w: Vec<f64>,
+    /// Coefficients `v` of an entering row in the rows of `S`.
+    v: Vec<f64>,
 }
 
 impl HalfspaceProjection {
@@ -49,6 +68,7 @@ impl HalfspaceProjection {
             set: Vec::with_capacity(m),
             factor: vec![0.0; m * m],
             w: vec![0.0; m],
+            v: vec![0.0; m],
         }
     }
 
@@ -77,13 +97,14 @@ impl HalfspaceProjection {
         self.set.iter().all(|&i| {
             let tolerance =
                 crate::corrective::TARGET_TOLERANCE * (1.0 + bounds[i].abs() + outputs.b(i).abs());
-            residual(outputs, i, u, bounds[i]).abs() <= tolerance
+            residual_beyond(outputs, i, u, bounds[i], tolerance, true)
+                .is_none_or(|r| r.abs() <= tolerance)
         })
     }
 
     /// Writes the projection of `u_no` onto the half-spaces `rows` (bounds
-    /// `bounds`, indexed by constraint) into `u`; `false` (with `u = u_no`) when
-    /// the dense method gives up (module docs).
+    /// `bounds`, indexed by constraint) into `u`; anything but
+    /// [`ProjectionOutcome::Solved`] leaves `u = u_no` (module docs).
     pub(crate) fn solve(
         &mut self,
         outputs: &ConstraintOutputs,
@@ -91,11 +112,27 @@ impl HalfspaceProjection {
         rows: &[usize],
         bounds: &[f64],
         u: &mut [f64],
-    ) -> bool {
+    ) -> ProjectionOutcome {
+        let outcome = self.iterate(outputs, u_no, rows, bounds, u);
+        if outcome != ProjectionOutcome::Solved {
+            self.set.clear();
+            u.copy_from_slice(u_no);
+        }
+        outcome
+    }
+
+    fn iterate(
+        &mut self,
+        outputs: &ConstraintOutputs,
+        u_no: &[f64],
+        rows: &[usize],
+        bounds: &[f64],
+        u: &mut [f64],
+    ) -> ProjectionOutcome {
         self.set.clear();
         u.copy_from_slice(u_no);
         if u_no.len() != self.m {
-            return false;
+            return ProjectionOutcome::GaveUp;
         }
         let nominal = u_no.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
         // Each row enters at most a few times before the method settles on
@@ -103,18 +140,24 @@ impl HalfspaceProjection {
         let budget = 4 * (rows.len() + self.m) + 4;
         for _ in 0..budget {
             let Some(entering) = most_violated(outputs, rows, &self.set, bounds, u) else {
-                return true;
+                return ProjectionOutcome::Solved;
             };
+            // An entering row can contradict `S` only if it depends on it: when
+            // `S` is full, or when the rank test fails with it. The factor of `S`
+            // is then at hand (the last `project` ran on `S`, and Cholesky's first
+            // rows do not change when a row is appended).
             if self.set.len() == self.m {
-                break;
+                return self.dependent_outcome(outputs, bounds, entering);
             }
             self.set.push(entering);
             let mut settled = false;
-            for _ in 0..=self.m {
+            for round in 0..=self.m {
                 if !self.project(outputs, u_no, bounds, u) {
-                    self.set.clear();
-                    u.copy_from_slice(u_no);
-                    return false;
+                    if round == 0 {
+                        self.set.pop();
+                        return self.dependent_outcome(outputs, bounds, entering);
+                    }
+                    return ProjectionOutcome::GaveUp;
                 }
                 // The command is u_no + A_S^T w; the multiplier of row p is -w_p.
                 // Drop the row with the most negative multiplier, if any is
@@ -148,9 +191,79 @@ impl HalfspaceProjection {
                 break;
             }
         }
-        self.set.clear();
-        u.copy_from_slice(u_no);
-        false
+        ProjectionOutcome::GaveUp
+    }
+
+    /// [`ProjectionOutcome::Infeasible`] where the entering row `j` contradicts
+    /// `S`, [`ProjectionOutcome::GaveUp`] otherwise.
+    fn dependent_outcome(
+        &mut self,
+        outputs: &ConstraintOutputs,
+        bounds: &[f64],
+        j: usize,
+    ) -> ProjectionOutcome {
+        if self.contradicts(outputs, bounds, j) {
+            ProjectionOutcome::Infeasible
+        } else {
+            ProjectionOutcome::GaveUp
+        }
+    }
+
+    /// Whether row `j`, violated at the projection onto `S`, contradicts the rows
+    /// of `S`: `a_j = sum_p v_p a_p` over `S` (within the rank test of (17)) with
+    /// every `v_p <= 0` and `d_j < sum_p v_p d_p`, `d = c - b`. Then every command
+    /// meeting the rows of `S` has `a_j^T u = sum_p v_p a_p^T u >= sum_p v_p d_p
+    /// > d_j` (Farkas' lemma with the certificate `(1, -v)`), so no command
+    /// meets them all. `v` is the least-squares fit, `(A_S A_S^T)^-1 A_S a_j`,
+    /// through the cached factor; `|a_j|^2 - |L^-1 A_S a_j|^2` is the squared
+    /// distance of `a_j` from the span of `S`.
+    fn contradicts(&mut self, outputs: &ConstraintOutputs, bounds: &[f64], j: usize) -> bool {
+        let k = self.set.len();
+        let m = self.m;
+        let f = &self.factor;
+        let aj = outputs.a(j);
+        let norm = dot(aj, aj);
+        if !(norm > 0.0 && norm.is_finite()) {
+            return false;
+        }
+        let mut fitted = 0.0;
+        for p in 0..k {
+            let mut t = dot(outputs.a(self.set[p]), aj);
+            for s in 0..p {
+                t -= f[p * m + s] * self.v[s];
+            }
+            self.v[p] = t / f[p * m + p];
+            fitted += self.v[p] * self.v[p];
+        }
+        if norm - fitted > RANK_TOLERANCE * norm {
+            return false;
+        }
+        for p in (0..k).rev() {
+            let mut t = self.v[p];
+            for s in p + 1..k {
+                t -= f[s * m + p] * self.v[s];
+            }
+            self.v[p] = t / f[p * m + p];
+        }
+        let scale = norm.sqrt();
+        let mut combined = 0.0;
+        let mut magnitude = 0.0;
+        for p in 0..k {
+            let i = self.set[p];
+            let coefficient = self.v[p] * dot(outputs.a(i), outputs.a(i)).sqrt() / scale;
+            if coefficient > 1e-9 {
+                return false;
+            }
+            let d = bounds[i] - outputs.b(i);
+            combined += self.v[p] * d;
+            magnitude += (self.v[p] * d).abs();
+        }
+        let dj = bounds[j] - outputs.b(j);
+        // Beyond the targets' own tolerance, so that bounds meeting at one point
+        // (a feasible set of a single command) are not called contradictory.
+        let tolerance =
+            crate::corrective::TARGET_TOLERANCE * (1.0 + dj.abs() + magnitude + bounds[j].abs());
+        dj - combined < -tolerance
     }
 
     /// The equality projection onto the rows of `S`: `u = u_no + A_S^T w` with
@@ -239,7 +352,11 @@ fn most_violated(
         let tolerance = VIOLATION_SHARE
             * crate::corrective::TARGET_TOLERANCE
             * (1.0 + bounds[i].abs() + outputs.b(i).abs());
-        let ratio = residual(outputs, i, u, bounds[i]) / tolerance;
+        // A row the screen clears has ratio < 1 and cannot be the most violated.
+        let Some(r) = residual_beyond(outputs, i, u, bounds[i], tolerance, false) else {
+            continue;
+        };
+        let ratio = r / tolerance;
         if ratio > worst_ratio || ratio.is_nan() {
             worst = Some(i);
             worst_ratio = if ratio.is_nan() { f64::INFINITY } else { ratio };
@@ -273,7 +390,8 @@ mod tests {
         let outputs = planes(&[([1.0, 1.0], 0.0)]);
         let mut p = HalfspaceProjection::new(2);
         let mut u = [0.0; 2];
-        assert!(p.solve(&outputs, &[2.0, 2.0], &[0], &[1.0], &mut u));
+        let outcome = p.solve(&outputs, &[2.0, 2.0], &[0], &[1.0], &mut u);
+        assert_eq!(outcome, ProjectionOutcome::Solved);
         assert!(close(&u, &[0.5, 0.5]), "{u:?}");
         assert_eq!(p.binding(), &[0]);
     }
@@ -289,19 +407,52 @@ mod tests {
         let outputs = planes(&[([1.0, 0.0], 0.0), ([1.0, 1.0], 0.0)]);
         let mut p = HalfspaceProjection::new(2);
         let mut u = [0.0; 2];
-        assert!(p.solve(&outputs, &[2.0, 0.0], &[0, 1], &[0.0, -3.0], &mut u));
+        let outcome = p.solve(&outputs, &[2.0, 0.0], &[0, 1], &[0.0, -3.0], &mut u);
+        assert_eq!(outcome, ProjectionOutcome::Solved);
         assert!(close(&u, &[-0.5, -2.5]), "{u:?}");
         assert_eq!(p.binding(), &[1]);
     }
 
     #[test]
-    fn more_rows_than_inputs_give_up() {
+    fn opposite_rows_that_leave_no_command_are_infeasible() {
         // One input, u <= 0 and -u <= -1: no command meets both.
         let outputs = planes(&[([1.0], 0.0), ([-1.0], 0.0)]);
         let mut p = HalfspaceProjection::new(1);
         let mut u = [7.0];
-        assert!(!p.solve(&outputs, &[0.5], &[0, 1], &[0.0, -1.0], &mut u));
+        let outcome = p.solve(&outputs, &[0.5], &[0, 1], &[0.0, -1.0], &mut u);
+        assert_eq!(outcome, ProjectionOutcome::Infeasible);
         assert_eq!(u, [0.5]);
         assert!(p.binding().is_empty());
+        // u <= 0 and -u <= 0 leave exactly u = 0: feasible, and the dense method
+        // hands the degenerate pair to Clarabel rather than calling it infeasible.
+        let outcome = p.solve(&outputs, &[0.5], &[0, 1], &[0.0, 0.0], &mut u);
+        assert_eq!(outcome, ProjectionOutcome::Solved);
+        assert_eq!(u, [0.0]);
+    }
+
+    #[test]
+    fn a_non_positive_combination_in_the_plane_is_a_certificate() {
+        // u1 <= 0, u2 <= 0 and -u1 - u2 <= -1 (u1 + u2 >= 1): row 2 = -(row 0 +
+        // row 1), and d_2 = -1 < -(0 + 0): infeasible. With bound +1 on row 2
+        // instead (u1 + u2 >= -1), the projection of (1, 1) is (0, 0).
+        let outputs = planes(&[([1.0, 0.0], 0.0), ([0.0, 1.0], 0.0), ([-1.0, -1.0], 0.0)]);
+        let mut p = HalfspaceProjection::new(2);
+        let mut u = [0.0; 2];
+        let outcome = p.solve(&outputs, &[1.0, 1.0], &[0, 1, 2], &[0.0, 0.0, -1.0], &mut u);
+        assert_eq!(outcome, ProjectionOutcome::Infeasible);
+        let outcome = p.solve(&outputs, &[1.0, 1.0], &[0, 1, 2], &[0.0, 0.0, 1.0], &mut u);
+        assert_eq!(outcome, ProjectionOutcome::Solved);
+        assert!(close(&u, &[0.0, 0.0]), "{u:?}");
+    }
+
+    #[test]
+    fn a_positive_combination_is_no_certificate() {
+        // One input, u <= 0 then 2u <= -1 (u <= -0.5): row 1 = 2 row 0, feasible;
+        // the full set leaves the decision to Clarabel.
+        let outputs = planes(&[([1.0], 0.0), ([2.0], 0.0)]);
+        let mut p = HalfspaceProjection::new(1);
+        let mut u = [0.0];
+        let outcome = p.solve(&outputs, &[3.0], &[0, 1], &[0.0, -1.0], &mut u);
+        assert_ne!(outcome, ProjectionOutcome::Infeasible);
     }
 }

@@ -7,8 +7,8 @@ mod common;
 use common::{check_points, config, Rng};
 use invariance_control::diagnostics::invariance_condition;
 use invariance_control::{
-    barrier_bound, barrier_gains, fitted_pole, Case, ChatteringReductionLaw, CorrectiveLaw,
-    InvarianceFilter, LinearConstraint, LinearConstraints, SmoothBrakingLaw,
+    barrier_bound, barrier_gains, fitted_pole, Case, ChatteringReductionLaw, CommandSource,
+    CorrectiveLaw, InvarianceFilter, LinearConstraint, LinearConstraints, SmoothBrakingLaw,
 };
 use nalgebra::DMatrix;
 use proptest::prelude::*;
@@ -47,6 +47,40 @@ fn the_novel_target_binds_where_it_is_below_the_barrier_bound() {
     assert!((u + 300.0).abs() < 1e-9, "{u}");
     assert_eq!(filter.report().cases()[0], Case::Case2b);
     assert!((barrier_bound(&[-0.0026, 0.3], 1.0) + 0.5974).abs() < 1e-12);
+}
+
+#[test]
+fn barrier_bounds_give_way_to_the_novel_targets_they_contradict() {
+    // A slot 0.5726 <= q <= 1 (mass 1, gamma = -18), q = 0.9974, q' = 0.3: the
+    // wall q <= 1 needs the one-step brake z_c2 = -300 (case 2b, as above), so
+    // u <= -300. The far wall, y = 0.5726 - q = -0.4248, y' = -0.3, has with
+    // lambda = 20 the barrier bound -(400 y + 40 y') = 181.92 on -u, so u >=
+    // -181.92. The two contradict; the barrier is a device for smoothness, so it
+    // gives way (SPEC 9.3): the command is the novel law's, -300, and the
+    // guarantee holds, with no least-squares compromise between the two.
+    let mass = DMatrix::from_element(1, 1, 1.0);
+    let slot = LinearConstraints::mechanical(
+        &mass,
+        &[
+            LinearConstraint::new(vec![1.0], -1.0, -18.0),
+            LinearConstraint::new(vec![-1.0], 0.5726, -18.0),
+        ],
+    )
+    .unwrap();
+    let x = [0.9974, 0.3];
+    let law = SmoothBrakingLaw::new(20.0).unwrap();
+    let far = barrier_bound(&[0.5726 - x[0], -x[1]], 20.0);
+    assert!((far - 181.92).abs() < 1e-9, "{far}");
+    let mut filter = InvarianceFilter::new(slot.clone(), law).unwrap();
+    let u = filter.step(&x, &[100.0], 1e-3).unwrap()[0];
+    assert!((u + 300.0).abs() < 1e-9, "{u}");
+    let report = filter.report();
+    assert_eq!(report.active(), &[0]);
+    assert_eq!(report.cases()[0], Case::Case2b);
+    assert!(report.guarantee_holds());
+    assert_eq!(report.command_source(), CommandSource::PseudoInverse);
+    let mut novel = InvarianceFilter::new(slot, ChatteringReductionLaw::new()).unwrap();
+    assert!((novel.step(&x, &[100.0], 1e-3).unwrap()[0] - u).abs() < 1e-9);
 }
 
 #[test]

@@ -34,7 +34,7 @@ use crate::error::Error;
 use crate::laws::novel::corrective_pseudo_input;
 use crate::outputs::ConstraintOutputs;
 use crate::polynomial::MAX_RELATIVE_DEGREE;
-use crate::projection::HalfspaceProjection;
+use crate::projection::{HalfspaceProjection, ProjectionOutcome};
 use crate::qp::project_onto_halfspaces;
 
 /// Peak braking of the barrier's closed loop from rest, per unit distance and
@@ -143,6 +143,10 @@ struct Buffers {
     cases: Vec<Case>,
     /// Pseudo input each constraint in `rows` entered with.
     entry: Vec<f64>,
+    /// Largest pseudo input at which each constraint outside `rows` was checked
+    /// and found not binding (`-inf` before its first check). Binding is monotone
+    /// in `z` (SPEC 9.2), so a later round need not check it again at or below.
+    cleared: Vec<f64>,
     projection: Option<HalfspaceProjection>,
 }
 
@@ -154,13 +158,27 @@ impl Buffers {
             self.bounds = vec![0.0; l];
             self.cases = vec![Case::None; l];
             self.entry = vec![0.0; l];
+            self.cleared = vec![f64::NEG_INFINITY; l];
         }
         if self.projection.as_ref().map(|p| p.input_dim()) != Some(m) {
             self.projection = Some(HalfspaceProjection::new(m));
         }
+        self.reset();
+    }
+
+    fn reset(&mut self) {
         self.rows.clear();
         self.in_rows.fill(false);
+        self.cleared.fill(f64::NEG_INFINITY);
     }
+}
+
+/// How one pass of the iteration ended.
+enum Pass {
+    Done,
+    /// The bounds contradict and some came from the barrier: the pass is to be
+    /// repeated with the targets of (26) alone (SPEC 9.3).
+    Relax,
 }
 
 /// The smooth-braking law (module docs): the novel law's targets (26) capped by
@@ -225,9 +243,25 @@ impl SmoothBrakingLaw {
         z: f64,
         sampling_interval: f64,
     ) -> Option<(Case, f64)> {
+        self.shaped_target(outputs, i, z, sampling_interval, true)
+    }
+
+    /// [`Self::target`], or with `barrier = false` the target of (26) alone.
+    fn shaped_target(
+        &self,
+        outputs: &ConstraintOutputs,
+        i: usize,
+        z: f64,
+        sampling_interval: f64,
+        barrier: bool,
+    ) -> Option<(Case, f64)> {
         let xi = outputs.xi(i);
         let (case, novel) = corrective_pseudo_input(xi, outputs.gamma(i), z, sampling_interval);
-        let barrier = barrier_bound(xi, self.pole(i).unwrap_or(DEFAULT_POLE));
+        let barrier = if barrier {
+            barrier_bound(xi, self.pole(i).unwrap_or(DEFAULT_POLE))
+        } else {
+            f64::INFINITY
+        };
         let target = novel.min(barrier);
         // NaN never binds here; validated outputs keep both finite or -inf.
         (z > target).then(|| {
@@ -287,11 +321,55 @@ impl SmoothBrakingLaw {
         let Some(mut projection) = b.projection.take() else {
             return Ok(());
         };
+        let mut outcome = self.pass(
+            outputs,
+            u_no,
+            sampling_interval,
+            workspace,
+            b,
+            &mut projection,
+            u,
+            true,
+        );
+        if let Ok(Pass::Relax) = outcome {
+            // Safety before smoothness (SPEC 9.3): the barrier bounds are a
+            // device for a gentle approach, the targets of (26) the guarantee.
+            workspace.begin(outputs, u_no, sampling_interval, u)?;
+            b.reset();
+            outcome = self.pass(
+                outputs,
+                u_no,
+                sampling_interval,
+                workspace,
+                b,
+                &mut projection,
+                u,
+                false,
+            );
+        }
+        b.projection = Some(projection);
+        outcome.map(|_| ())
+    }
+
+    /// The iteration (28) with the inequality projection, on the targets of
+    /// [`Self::shaped_target`]; [`Pass::Relax`] (with nothing reported yet) where
+    /// the bounds contradict and one of them is the barrier's.
+    #[allow(clippy::too_many_arguments)]
+    fn pass(
+        &self,
+        outputs: &ConstraintOutputs,
+        u_no: &[f64],
+        sampling_interval: f64,
+        workspace: &mut Workspace,
+        b: &mut Buffers,
+        projection: &mut HalfspaceProjection,
+        u: &mut [f64],
+        barrier: bool,
+    ) -> Result<Pass, Error> {
         let mut qp = None;
         let mut gave_up = false;
         let mut rounds = 0;
-        // The iteration (28) with the inequality projection: each round adds at
-        // least one constraint, so at most l + 1 rounds.
+        // Each round adds at least one constraint, so at most l + 1 rounds.
         loop {
             let mut added = false;
             for i in 0..outputs.len() {
@@ -304,7 +382,13 @@ impl SmoothBrakingLaw {
                     Some(z) if rounds == 0 => z,
                     _ => outputs.pseudo_input(i, u),
                 };
-                let Some((case, target)) = self.target(outputs, i, z, sampling_interval) else {
+                if z <= b.cleared[i] {
+                    continue;
+                }
+                let Some((case, target)) =
+                    self.shaped_target(outputs, i, z, sampling_interval, barrier)
+                else {
+                    b.cleared[i] = z;
                     continue;
                 };
                 if !correctable(outputs, i, target, z, u_no) {
@@ -322,19 +406,31 @@ impl SmoothBrakingLaw {
                 break;
             }
             rounds += 1;
-            if !gave_up && projection.solve(outputs, u_no, &b.rows, &b.bounds, u) {
-                continue;
+            if !gave_up {
+                match projection.solve(outputs, u_no, &b.rows, &b.bounds, u) {
+                    ProjectionOutcome::Solved => continue,
+                    ProjectionOutcome::Infeasible => {
+                        if barrier && self.shaped_by_barrier(b) {
+                            return Ok(Pass::Relax);
+                        }
+                        gave_up = true;
+                        qp = None;
+                        break;
+                    }
+                    ProjectionOutcome::GaveUp => {}
+                }
             }
             // The dense method gave up (SPEC 9.4): Clarabel from here on.
             gave_up = true;
             qp = project_onto_halfspaces(outputs, u_no, &b.rows, &b.bounds);
             match &qp {
                 Some(solution) => u.copy_from_slice(&solution.x),
+                None if barrier && self.shaped_by_barrier(b) => return Ok(Pass::Relax),
                 None => break,
             }
         }
-        let outcome = if rounds == 0 {
-            Ok(())
+        if rounds == 0 {
+            // Nothing binds: the command is u_no.
         } else if let Some(solution) = &qp {
             for (p, &i) in b.rows.iter().enumerate() {
                 let rhs = b.bounds[i] - outputs.b(i);
@@ -344,12 +440,11 @@ impl SmoothBrakingLaw {
                     workspace.activate(outputs, i, b.cases[i], b.bounds[i], b.entry[i], u_no);
                 }
             }
-            workspace
-                .polish(outputs, u_no, &b.rows, &b.bounds, solution, u)
-                .map(|()| workspace.set_command_source(CommandSource::QuadraticProgram))
+            workspace.polish(outputs, u_no, &b.rows, &b.bounds, solution, u)?;
+            workspace.set_command_source(CommandSource::QuadraticProgram);
         } else if gave_up {
-            // Clarabel failed too (contradictory bounds): the least-squares last
-            // resort over the rows the nominal command violates, as the CBF-QP.
+            // The bounds contradict: the least-squares last resort over the rows
+            // the nominal command violates, as the CBF-QP.
             for &i in &b.rows {
                 if outputs.pseudo_input(i, u_no) > b.bounds[i] {
                     workspace.activate(outputs, i, b.cases[i], b.bounds[i], b.entry[i], u_no);
@@ -360,12 +455,10 @@ impl SmoothBrakingLaw {
                 least_squares(outputs, u_no, report.active(), report.targets(), u);
             }
             workspace.set_command_source(CommandSource::LeastSquares);
-            if u.iter().all(|v| v.is_finite()) {
-                Ok(())
-            } else {
-                Err(Error::CommandOverflow {
+            if !u.iter().all(|v| v.is_finite()) {
+                return Err(Error::CommandOverflow {
                     active: workspace.report().active().len(),
-                })
+                });
             }
         } else {
             // The projection's binding rows are the active set. Its command is the
@@ -384,16 +477,19 @@ impl SmoothBrakingLaw {
                 && projection.meets_targets(outputs, &b.bounds, u)
             {
                 workspace.set_command_source(source);
-                Ok(())
             } else {
-                workspace.correct_active(outputs, u_no, u)
+                workspace.correct_active(outputs, u_no, u)?;
             }
-        };
-        b.projection = Some(projection);
-        outcome?;
+        }
         workspace.report.rounds = rounds;
         workspace.finish(outputs, u);
-        Ok(())
+        Ok(Pass::Done)
+    }
+
+    /// Whether a bound in the projection is the barrier's (relaxing it can
+    /// change the outcome).
+    fn shaped_by_barrier(&self, b: &Buffers) -> bool {
+        b.rows.iter().any(|&i| b.cases[i] == Case::Barrier)
     }
 }
 
