@@ -18,9 +18,12 @@ hold at the samples and between them. The numbers are computed by the Rust crate
 Contents:
 
 * constraint models: ``mechanical`` (planes on ``M q'' = u``, the paper's
-  case), ``linear`` (linear constraints on ``x' = F x + B u``);
+  case), ``linear`` (linear constraints on ``x' = F x + B u``),
+  ``RobotConstraints(robot)`` (planes, boxes, keep-out spheres, joint limits
+  and orientation cones on a URDF arm);
 * laws: ``ChatteringReductionLaw`` ("novel"), ``StandardLaw`` ("standard"),
-  ``EulerLookAheadLaw`` ("euler"), ``CbfQpLaw`` ("cbf_qp"); ``law(name, **p)``;
+  ``EulerLookAheadLaw`` ("euler"), ``CbfQpLaw`` ("cbf_qp"),
+  ``SmoothBrakingLaw`` ("smooth", with ``fitted_pole``); ``law(name, **p)``;
 * ``Filter(model, law)`` with ``step(x, u_nominal, dt)`` and ``report()``;
   ``OutputFilter(relative_degrees, gammas, input_dim, law)`` with
   ``step_outputs(xi, a, b, u_nominal, dt)`` for your own dynamics;
@@ -42,10 +45,13 @@ from ._core import (
     OutputFilter,
     Report,
     Robot,
+    RobotConstraints,
     ScenarioError,
+    SmoothBrakingLaw,
     StandardLaw,
     __version__,
     check_scenario,
+    fitted_pole,
     linear,
     mechanical,
     run_scenario,
@@ -56,12 +62,13 @@ _LAWS = {
     "euler": EulerLookAheadLaw,
     "novel": ChatteringReductionLaw,
     "cbf_qp": CbfQpLaw,
+    "smooth": SmoothBrakingLaw,
 }
 
 
 def law(name, **parameters):
     """The law called ``name`` in scenario files ("standard", "euler", "novel",
-    "cbf_qp") with its parameters: ``law("euler", alpha_1=0.3)``,
+    "cbf_qp", "smooth") with its parameters: ``law("euler", alpha_1=0.3)``,
     ``law("cbf_qp", lam=20.0)``.
 
     Raises ValueError for an unknown name and the law's own errors for bad
@@ -85,10 +92,13 @@ __all__ = [
     "OutputFilter",
     "Report",
     "Robot",
+    "RobotConstraints",
     "ScenarioError",
+    "SmoothBrakingLaw",
     "StandardLaw",
     "__version__",
     "check_scenario",
+    "fitted_pole",
     "law",
     "linear",
     "mechanical",

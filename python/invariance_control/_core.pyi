@@ -12,8 +12,14 @@ ArrayLike = npt.ArrayLike
 Vector = npt.NDArray[np.float64]
 Matrix = npt.NDArray[np.float64]
 Law = Union[
-    "StandardLaw", "EulerLookAheadLaw", "ChatteringReductionLaw", "CbfQpLaw", str
+    "StandardLaw",
+    "EulerLookAheadLaw",
+    "ChatteringReductionLaw",
+    "CbfQpLaw",
+    "SmoothBrakingLaw",
+    str,
 ]
+Model = Union["LinearConstraints", "RobotConstraints"]
 
 __version__: str
 
@@ -90,6 +96,19 @@ class CbfQpLaw:
     @property
     def reuse_solver(self) -> bool: ...
 
+class SmoothBrakingLaw:
+    """Smooth braking (SPEC 9): the novel law's targets capped by the barrier
+    bound of (s + lam)^r, combined by the inequality projection."""
+
+    def __init__(self, lam: float | Sequence[float] = 20.0) -> None: ...
+    @property
+    def name(self) -> str: ...
+
+def fitted_pole(
+    gamma: float, relative_degree: int, distance: float, sampling_interval: float
+) -> float:
+    """The barrier pole that fits gamma (SPEC 9.5)."""
+
 class Report:
     """What the law did at one sample."""
 
@@ -111,7 +130,7 @@ class Report:
 class Filter:
     """The invariance filter: a constraint model and a law, one call per sample."""
 
-    def __init__(self, model: LinearConstraints, law: Law) -> None: ...
+    def __init__(self, model: Model, law: Law) -> None: ...
     def step(
         self,
         x: ArrayLike,
@@ -141,7 +160,7 @@ class OutputFilter:
         law: Law,
     ) -> None: ...
     @staticmethod
-    def for_model(model: LinearConstraints, law: Law) -> OutputFilter: ...
+    def for_model(model: Model, law: Law) -> OutputFilter: ...
     def step_outputs(
         self,
         xi: ArrayLike,
@@ -219,3 +238,63 @@ class Robot:
         """tau = M(q) q'' + c(q, q') + g(q) (RNEA)."""
     def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> Vector:
         """q'' = M(q)^-1 (tau - c - g)."""
+
+class RobotConstraints:
+    """Constraints on a robot arm M(q) q'' + c + g = tau, state x = (q, q')."""
+
+    def __init__(self, robot: Robot) -> None: ...
+    def joint_limits(
+        self, position_gamma: float, velocity_gamma: float
+    ) -> RobotConstraints: ...
+    def joint_position_limit(
+        self, joint: int | str, lower: float, upper: float, gamma: float
+    ) -> RobotConstraints: ...
+    def joint_velocity_limit(
+        self, joint: int | str, limit: float, gamma: float
+    ) -> RobotConstraints: ...
+    def plane(
+        self,
+        link: str,
+        normal: ArrayLike,
+        offset: float,
+        gamma: float,
+        point: ArrayLike | None = None,
+    ) -> RobotConstraints: ...
+    def box(
+        self,
+        link: str,
+        lower: ArrayLike,
+        upper: ArrayLike,
+        gamma: float,
+        point: ArrayLike | None = None,
+    ) -> RobotConstraints: ...
+    def keep_out_sphere(
+        self,
+        link: str,
+        radius: float,
+        obstacle_center: ArrayLike,
+        obstacle_radius: float,
+        gamma: float,
+        center: ArrayLike | None = None,
+    ) -> RobotConstraints: ...
+    def orientation_cone(
+        self,
+        link: str,
+        axis: ArrayLike,
+        direction: ArrayLike,
+        angle: float,
+        gamma: float,
+    ) -> RobotConstraints: ...
+    @property
+    def state_dim(self) -> int: ...
+    @property
+    def input_dim(self) -> int: ...
+    @property
+    def relative_degrees(self) -> list[int]: ...
+    @property
+    def gammas(self) -> Vector: ...
+    @property
+    def kinds(self) -> list[str]: ...
+    def __len__(self) -> int: ...
+    def evaluate(self, x: ArrayLike) -> tuple[Vector, Matrix, Vector]:
+        """(xi, a, b) at state x, the layout of OutputFilter.step_outputs."""

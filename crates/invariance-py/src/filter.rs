@@ -7,6 +7,7 @@ use crate::errors;
 use crate::laws::{law_from_python, DynLaw};
 use crate::models::{DynModel, PyLinearConstraints};
 use crate::report::PyReport;
+use crate::robot_constraints::PyRobotConstraints;
 use invariance_control::{ConstraintModel, ConstraintOutputs, InvarianceFilter, Workspace};
 use numpy::PyArray1;
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -38,18 +39,22 @@ fn check_size(input_dim: usize, constraints: usize) -> PyResult<()> {
 
 /// The model of a filter from a Python model object, checked for its size.
 fn model_from_python(model: &Bound<'_, PyAny>) -> PyResult<DynModel> {
-    match model.cast::<PyLinearConstraints>() {
-        Ok(linear) => {
-            let inner = &linear.get().inner;
-            check_size(inner.input_dim(), inner.len())?;
-            Ok(Box::new(inner.clone()))
-        }
-        Err(_) => Err(PyTypeError::new_err(format!(
-            "model must be a constraint model (LinearConstraints from mechanical() or \
-             linear()), got {}",
-            model.get_type().name()?
-        ))),
+    if let Ok(linear) = model.cast::<PyLinearConstraints>() {
+        let inner = &linear.get().inner;
+        check_size(inner.input_dim(), inner.len())?;
+        return Ok(Box::new(inner.clone()));
     }
+    if let Ok(robot) = model.cast::<PyRobotConstraints>() {
+        let robot = robot.try_borrow()?;
+        let inner = robot.model()?;
+        check_size(inner.input_dim(), inner.constraints().len())?;
+        return Ok(Box::new(inner.clone()));
+    }
+    Err(PyTypeError::new_err(format!(
+        "model must be a constraint model (LinearConstraints from mechanical() or \
+         linear(), or RobotConstraints), got {}",
+        model.get_type().name()?
+    )))
 }
 
 /// The invariance filter: a constraint model and a corrective law with their

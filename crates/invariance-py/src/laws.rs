@@ -3,7 +3,8 @@
 
 use crate::errors;
 use invariance_control::{
-    CbfQpLaw, ChatteringReductionLaw, CorrectiveLaw, EulerLookAheadLaw, StandardLaw,
+    fitted_pole as library_fitted_pole, CbfQpLaw, ChatteringReductionLaw, CorrectiveLaw,
+    EulerLookAheadLaw, SmoothBrakingLaw, StandardLaw,
 };
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -102,7 +103,7 @@ impl PyChatteringReductionLaw {
 #[pyclass(name = "CbfQpLaw", module = "invariance_control", frozen)]
 pub struct PyCbfQpLaw {
     law: CbfQpLaw,
-    poles: Vec<f64>,
+    poles: Poles,
 }
 
 #[pymethods]
@@ -110,19 +111,13 @@ impl PyCbfQpLaw {
     #[new]
     #[pyo3(signature = (lam = None, *, reuse_solver = false))]
     fn new(lam: Option<&Bound<'_, PyAny>>, reuse_solver: bool) -> PyResult<Self> {
-        let default = CbfQpLaw::default();
-        let lam_value = match lam {
-            None => Ok(default.pole(0).unwrap_or(f64::NAN)),
-            Some(lam) => lam.extract::<f64>().map_err(|_| lam),
-        };
-        let (law, poles) = match lam_value {
-            Ok(lambda) => (CbfQpLaw::new(lambda), vec![lambda]),
-            Err(lam) => {
-                let poles = crate::arrays::vector(lam, "lam")?.as_slice().to_vec();
-                (CbfQpLaw::with_poles(&poles), poles)
-            }
-        };
-        let law = law.map_err(errors::control)?;
+        let default = CbfQpLaw::default().pole(0).unwrap_or(f64::NAN);
+        let poles = Poles::from_python(lam, default)?;
+        let law = match &poles {
+            Poles::Uniform(one) => CbfQpLaw::new(*one),
+            Poles::PerConstraint(many) => CbfQpLaw::with_poles(many),
+        }
+        .map_err(errors::control)?;
         Ok(Self {
             law: if reuse_solver {
                 law.reusing_solver()
@@ -146,12 +141,9 @@ impl PyCbfQpLaw {
     }
 
     fn __repr__(&self) -> String {
-        let lam = match self.poles.as_slice() {
-            [one] => format!("{one:?}"),
-            many => format!("{many:?}"),
-        };
         format!(
-            "CbfQpLaw(lam={lam}, reuse_solver={})",
+            "CbfQpLaw(lam={}, reuse_solver={})",
+            self.poles.repr(),
             if self.law.reuses_solver() {
                 "True"
             } else {
@@ -159,6 +151,91 @@ impl PyCbfQpLaw {
             }
         )
     }
+}
+
+/// The barrier poles of a law: one number for every constraint or a sequence
+/// with one per constraint (its length checked against the constraints at
+/// every sample).
+enum Poles {
+    Uniform(f64),
+    PerConstraint(Vec<f64>),
+}
+
+impl Poles {
+    /// `lam` as a number or a sequence, `default` when absent.
+    fn from_python(lam: Option<&Bound<'_, PyAny>>, default: f64) -> PyResult<Self> {
+        match lam {
+            None => Ok(Self::Uniform(default)),
+            Some(lam) => match lam.extract::<f64>() {
+                Ok(lambda) => Ok(Self::Uniform(lambda)),
+                Err(_) => Ok(Self::PerConstraint(
+                    crate::arrays::vector(lam, "lam")?.as_slice().to_vec(),
+                )),
+            },
+        }
+    }
+
+    fn repr(&self) -> String {
+        match self {
+            Self::Uniform(one) => format!("{one:?}"),
+            Self::PerConstraint(many) => format!("{many:?}"),
+        }
+    }
+}
+
+/// Smooth braking (SPEC 9, the project's law beyond the paper): per
+/// constraint the smaller of the chattering-reduction target (26) and the
+/// barrier bound of (s + lam)^r, the binding constraints combined by the
+/// inequality projection min ||u - u_no||^2. Keeps the guarantee of (26) and
+/// approaches a boundary like a barrier filter. `lam` (rad/s) is one number or
+/// one per constraint; `fitted_pole` gives the one that fits gamma.
+#[pyclass(name = "SmoothBrakingLaw", module = "invariance_control", frozen)]
+pub struct PySmoothBrakingLaw {
+    law: SmoothBrakingLaw,
+    poles: Poles,
+}
+
+#[pymethods]
+impl PySmoothBrakingLaw {
+    #[new]
+    #[pyo3(signature = (lam = None))]
+    fn new(lam: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let default = SmoothBrakingLaw::default().pole(0).unwrap_or(f64::NAN);
+        let poles = Poles::from_python(lam, default)?;
+        let law = match &poles {
+            Poles::Uniform(one) => SmoothBrakingLaw::new(*one),
+            Poles::PerConstraint(many) => SmoothBrakingLaw::with_poles(many),
+        }
+        .map_err(errors::control)?;
+        Ok(Self { law, poles })
+    }
+
+    /// The law's name in scenario files and reports: "smooth".
+    #[getter]
+    fn name(&self) -> &'static str {
+        self.law.name()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("SmoothBrakingLaw(lam={})", self.poles.repr())
+    }
+}
+
+/// The barrier pole that fits gamma (SPEC 9.5): the largest lam whose barrier
+/// closed loop, from rest at `distance` from the boundary, never brakes harder
+/// than |gamma|, and at most 0.5 / sampling_interval.
+///
+/// Raises ValueError unless gamma < 0, distance > 0, sampling_interval > 0 and
+/// 1 <= relative_degree <= 4.
+#[pyfunction]
+pub fn fitted_pole(
+    gamma: f64,
+    relative_degree: usize,
+    distance: f64,
+    sampling_interval: f64,
+) -> PyResult<f64> {
+    library_fitted_pole(gamma, relative_degree, distance, sampling_interval)
+        .map_err(errors::control)
 }
 
 /// The law of a filter from a law object or a name with default parameters.
@@ -172,8 +249,10 @@ pub fn law_from_python(law: &Bound<'_, PyAny>) -> PyResult<DynLaw> {
             "euler" => Ok(Box::new(EulerLookAheadLaw::new())),
             "novel" => Ok(Box::new(ChatteringReductionLaw::new())),
             "cbf_qp" => Ok(Box::new(CbfQpLaw::default())),
+            "smooth" => Ok(Box::new(SmoothBrakingLaw::default())),
             other => Err(PyValueError::new_err(format!(
-                "unknown law {other:?}: expected \"standard\", \"euler\", \"novel\" or \"cbf_qp\""
+                "unknown law {other:?}: expected \"standard\", \"euler\", \"novel\", \"cbf_qp\" \
+                 or \"smooth\""
             ))),
         };
     }
@@ -189,9 +268,12 @@ pub fn law_from_python(law: &Bound<'_, PyAny>) -> PyResult<DynLaw> {
     if let Ok(l) = law.cast::<PyCbfQpLaw>() {
         return Ok(Box::new(l.get().law.clone()));
     }
+    if let Ok(l) = law.cast::<PySmoothBrakingLaw>() {
+        return Ok(Box::new(l.get().law.clone()));
+    }
     Err(PyTypeError::new_err(format!(
         "law must be a law name or one of StandardLaw, EulerLookAheadLaw, \
-         ChatteringReductionLaw, CbfQpLaw; got {}",
+         ChatteringReductionLaw, CbfQpLaw, SmoothBrakingLaw; got {}",
         law.get_type().name()?
     )))
 }

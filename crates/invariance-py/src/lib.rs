@@ -14,6 +14,7 @@ mod laws;
 mod models;
 mod report;
 mod robot;
+mod robot_constraints;
 mod scenarios;
 
 use pyo3::prelude::*;
@@ -31,10 +32,13 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<laws::PyEulerLookAheadLaw>()?;
     m.add_class::<laws::PyChatteringReductionLaw>()?;
     m.add_class::<laws::PyCbfQpLaw>()?;
+    m.add_class::<laws::PySmoothBrakingLaw>()?;
+    m.add_function(wrap_pyfunction!(laws::fitted_pole, m)?)?;
     m.add_class::<filter::PyFilter>()?;
     m.add_class::<filter::PyOutputFilter>()?;
     m.add_class::<report::PyReport>()?;
     m.add_class::<robot::PyRobot>()?;
+    m.add_class::<robot_constraints::PyRobotConstraints>()?;
     m.add_function(wrap_pyfunction!(scenarios::run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenarios::check_scenario, m)?)?;
     Ok(())

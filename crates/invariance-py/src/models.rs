@@ -13,7 +13,7 @@ use pyo3::prelude::*;
 pub type DynModel = Box<dyn ConstraintModel + Send + Sync>;
 
 /// `(xi, a, b)` as NumPy arrays.
-type Outputs<'py> = (
+pub(crate) type Outputs<'py> = (
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyAny>,
     Bound<'py, PyArray1<f64>>,
@@ -62,17 +62,7 @@ impl PyLinearConstraints {
     /// pseudo input z_i = a_i^T u + b_i (shape (l, m)) and b the drift terms
     /// (length l): exactly what `OutputFilter.step_outputs` takes.
     fn evaluate<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Outputs<'py>> {
-        let x = vector(x, "x")?;
-        let mut outputs = self.inner.outputs().map_err(errors::control)?;
-        self.inner
-            .evaluate(x.as_slice(), &mut outputs)
-            .map_err(errors::control)?;
-        let (l, m) = (outputs.len(), outputs.input_dim());
-        let xi: Vec<f64> = (0..l).flat_map(|i| outputs.xi(i).to_vec()).collect();
-        let a: Vec<f64> = (0..l).flat_map(|i| outputs.a(i).to_vec()).collect();
-        let b: Vec<f64> = (0..l).map(|i| outputs.b(i)).collect();
-        let a = PyArray1::from_vec(py, a).reshape([l, m])?.into_any();
-        Ok((PyArray1::from_vec(py, xi), a, PyArray1::from_vec(py, b)))
+        evaluate_model(py, &self.inner, x)
     }
 
     fn __repr__(&self) -> String {
@@ -83,6 +73,26 @@ impl PyLinearConstraints {
             self.inner.relative_degrees()
         )
     }
+}
+
+/// A model's outputs at state `x` as `(xi, a, b)` NumPy arrays, the layout of
+/// `OutputFilter.step_outputs`.
+pub(crate) fn evaluate_model<'py>(
+    py: Python<'py>,
+    model: &dyn ConstraintModel,
+    x: &Bound<'py, PyAny>,
+) -> PyResult<Outputs<'py>> {
+    let x = vector(x, "x")?;
+    let mut outputs = model.outputs().map_err(errors::control)?;
+    model
+        .evaluate(x.as_slice(), &mut outputs)
+        .map_err(errors::control)?;
+    let (l, m) = (outputs.len(), outputs.input_dim());
+    let xi: Vec<f64> = (0..l).flat_map(|i| outputs.xi(i).to_vec()).collect();
+    let a: Vec<f64> = (0..l).flat_map(|i| outputs.a(i).to_vec()).collect();
+    let b: Vec<f64> = (0..l).map(|i| outputs.b(i)).collect();
+    let a = PyArray1::from_vec(py, a).reshape([l, m])?.into_any();
+    Ok((PyArray1::from_vec(py, xi), a, PyArray1::from_vec(py, b)))
 }
 
 /// A row-major `rows x cols` matrix into nalgebra's column-major one.

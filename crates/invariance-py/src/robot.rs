@@ -25,7 +25,7 @@ use std::path::PathBuf;
 ///     tau = robot.inverse_dynamics(q, qd, qdd)
 #[pyclass(name = "Robot", module = "invariance_control")]
 pub struct PyRobot {
-    model: Model,
+    pub(crate) model: Model,
     workspace: Workspace,
     zeros: Vec<f64>,
 }

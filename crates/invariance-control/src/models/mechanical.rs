@@ -21,7 +21,7 @@
 //! combination of three precomputed columns: many constraints on one point (keep-out
 //! spheres against many obstacles) share its solves.
 
-use std::cell::RefCell;
+use std::sync::{Mutex, PoisonError, TryLockError};
 
 use crate::error::Error;
 use crate::outputs::{check_gamma, check_vector, dot, ConstraintModel, ConstraintOutputs};
@@ -158,7 +158,7 @@ impl MechanicalConstraint {
 /// `6 x n` Jacobian `J_k`, `J_k q'`, `J_k' q'`, `J_k q''_0` and the mobility
 /// `M^-1 J_k^T`, so that a constraint's row is a combination of six precomputed
 /// columns and costs no solve of its own.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 struct Evaluation<D> {
     dynamics: D,
     /// Free acceleration `q''_0 = -M^-1 (c + g)`.
@@ -180,8 +180,11 @@ struct Evaluation<D> {
 ///
 /// [`ConstraintModel::evaluate`] takes `&self`, and [`crate::InvarianceFilter`] calls it
 /// so; updating the dynamics needs `&mut`. The dynamics and buffers therefore sit in
-/// one `RefCell`: a borrow flag, no allocation and no lock. The model is `Send`, not
-/// `Sync`.
+/// one `Mutex`, taken with `try_lock` once per sample (two uncontended atomic
+/// operations, no allocation, beside tens of microseconds of dynamics): the model is
+/// `Send` and `Sync` for any `Send` dynamics, so it can sit in a Python object or be
+/// shared by threads, and a second evaluation while one runs (from another thread,
+/// or re-entrantly from the dynamics) is an error, never a deadlock.
 #[derive(Debug)]
 pub struct RobotConstraints<D> {
     dof: usize,
@@ -194,7 +197,30 @@ pub struct RobotConstraints<D> {
     /// Per constraint, its index into `points` (unused for joint constraints).
     point_of: Vec<usize>,
     has_joint_constraints: bool,
-    evaluation: RefCell<Evaluation<D>>,
+    evaluation: Mutex<Evaluation<D>>,
+}
+
+impl<D: Clone> Clone for RobotConstraints<D> {
+    /// A copy with its own dynamics and buffers (waits for an evaluation that
+    /// runs on another thread).
+    fn clone(&self) -> Self {
+        let evaluation = self
+            .evaluation
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .clone();
+        Self {
+            dof: self.dof,
+            links: self.links,
+            constraints: self.constraints.clone(),
+            relative_degrees: self.relative_degrees.clone(),
+            gammas: self.gammas.clone(),
+            points: self.points.clone(),
+            point_of: self.point_of.clone(),
+            has_joint_constraints: self.has_joint_constraints,
+            evaluation: Mutex::new(evaluation),
+        }
+    }
 }
 
 fn check_point(what: &'static str, v: &[f64; 3]) -> Result<(), Error> {
@@ -240,7 +266,7 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
             points: Vec::new(),
             point_of: Vec::new(),
             has_joint_constraints: false,
-            evaluation: RefCell::new(Evaluation {
+            evaluation: Mutex::new(Evaluation {
                 dynamics,
                 free_acceleration: vec![0.0; dof],
                 inverse_mass: Vec::new(),
@@ -261,7 +287,12 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
 
     /// Gives the dynamics back.
     pub fn into_dynamics(self) -> D {
-        self.evaluation.into_inner().dynamics
+        // The buffers are rewritten at every evaluation, so a poisoned lock
+        // (a panic inside a user's dynamics) leaves nothing to repair.
+        self.evaluation
+            .into_inner()
+            .unwrap_or_else(PoisonError::into_inner)
+            .dynamics
     }
 
     fn push(mut self, constraint: MechanicalConstraint, gamma: f64) -> Result<Self, Error> {
@@ -273,7 +304,10 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
             _ => None,
         };
         let n = self.dof;
-        let evaluation = self.evaluation.get_mut();
+        let evaluation = self
+            .evaluation
+            .get_mut()
+            .unwrap_or_else(PoisonError::into_inner);
         match attached {
             Some(key) => {
                 let k = match self.points.iter().position(|p| *p == key) {
@@ -580,13 +614,17 @@ impl<D: RigidBodyDynamics> ConstraintModel for RobotConstraints<D> {
     fn evaluate(&self, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
         check_vector("state", x, 2 * self.dof)?;
         out.check_layout(&self.relative_degrees, self.dof)?;
-        let mut guard = self
-            .evaluation
-            .try_borrow_mut()
-            .map_err(|_| Error::InvalidModel {
-                what: "robot constraints",
-                reason: "evaluated re-entrantly",
-            })?;
+        let mut guard = match self.evaluation.try_lock() {
+            Ok(guard) => guard,
+            Err(TryLockError::Poisoned(poisoned)) => poisoned.into_inner(),
+            Err(TryLockError::WouldBlock) => {
+                return Err(Error::InvalidModel {
+                    what: "robot constraints",
+                    reason:
+                        "evaluated while another evaluation runs (concurrently or re-entrantly)",
+                })
+            }
+        };
         let ev = &mut *guard;
         let n = self.dof;
         let (q, qd) = x.split_at(n);
@@ -729,6 +767,7 @@ mod tests {
 
     /// A point mass on the x axis under a constant load: `M = mass`, `c + g = g0`
     /// (a force), the point at `(q, 0, 0)`.
+    #[derive(Clone)]
     struct Slider {
         mass: f64,
         g0: f64,
@@ -801,5 +840,35 @@ mod tests {
         // Sphere: h = 0.3 - (q + 1), moving straight away, no curvature.
         assert!((out.xi(3)[0] + 1.0).abs() < 1e-15);
         assert_eq!((out.xi(3)[1], out.a(3)[0], out.b(3)), (-0.4, -0.5, 3.0));
+    }
+
+    #[test]
+    fn shared_by_threads_and_cloned_with_its_own_buffers() {
+        fn send_and_sync<T: Send + Sync>(_: &T) {}
+        let slider = Slider {
+            mass: 2.0,
+            g0: 6.0,
+            q: 0.0,
+        };
+        let model = RobotConstraints::new(slider)
+            .unwrap()
+            .with_plane(0, [0.0; 3], [1.0, 0.0, 0.0], 0.5, -1.0)
+            .unwrap();
+        send_and_sync(&model);
+        let copy = model.clone();
+        let rows: Vec<(f64, f64)> = std::thread::scope(|scope| {
+            let handles: Vec<_> = [(&model, 0.1), (&copy, 0.2)]
+                .into_iter()
+                .map(|(m, q)| {
+                    scope.spawn(move || {
+                        let mut out = m.outputs().unwrap();
+                        m.evaluate(&[q, 0.0], &mut out).unwrap();
+                        (out.xi(0)[0], out.a(0)[0])
+                    })
+                })
+                .collect();
+            handles.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        assert_eq!(rows, vec![(0.1 - 0.5, 0.5), (0.2 - 0.5, 0.5)]);
     }
 }
