@@ -4,7 +4,7 @@ and draws Fig. 3 a-c (the trajectories in the plane with the boundaries) with
 matplotlib.
 
     pip install matplotlib
-    python python/examples/paper_fig3.py [--out DIR] [--show]
+    python python/examples/paper_fig3.py [--out DIR] [--scenario FILE] [--show]
 
 Writes DIR/fig3-matplotlib.png (default DIR: results-python) next to the files
 that `invctl run` writes (metrics.json, summary.md, one CSV per run).
@@ -36,13 +36,15 @@ def boundary(ax, normal, offset, box):
         ax.plot(-(offset + n2 * ys) / n1, ys, "k-", lw=0.8)
 
 
-def main():
+def main(argv=None):
     parser = argparse.ArgumentParser(description="Fig. 3 of the paper with matplotlib")
     parser.add_argument("--out", type=pathlib.Path, default=pathlib.Path("results-python"))
+    parser.add_argument("--scenario", type=pathlib.Path, default=SCENARIO,
+                        help="a scenario with the variants h1-h3 (default: the paper's)")
     parser.add_argument("--show", action="store_true", help="open a window as well")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
 
-    records = ic.run_scenario(SCENARIO, args.out, figures=False)
+    records = ic.run_scenario(args.scenario, args.out, figures=False)
     print("| variant | law | max_violation | corrective_steps | switches |")
     print("|---|---|---:|---:|---:|")
     for r in records:
@@ -80,6 +82,7 @@ def main():
     print(f"wrote {figure}")
     if args.show:
         plt.show()
+    return records, figure
 
 
 if __name__ == "__main__":

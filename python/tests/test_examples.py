@@ -3,6 +3,8 @@
 import importlib.util
 import pathlib
 
+import pytest
+
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 
 
@@ -35,3 +37,18 @@ def test_the_readme_example_runs_and_brakes(capsys):
     exec(code, namespace)
     assert namespace["u"][0] < 0.0
     assert "[0] ['2b']" in capsys.readouterr().out
+
+
+def test_the_paper_example_writes_its_figure_and_table(fast_paper_scenario, tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    example = load("paper_fig3")
+    out = tmp_path / "out"
+    records, figure = example.main(["--out", str(out), "--scenario", str(fast_paper_scenario)])
+    assert len(records) == 12  # 3 variants x 4 laws
+    table = [line for line in capsys.readouterr().out.splitlines() if line.startswith("| h")]
+    assert len(table) == 12
+    # A PNG of the three panels, and the CSV files it was drawn from.
+    assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and figure.stat().st_size > 20_000
+    assert (out / "h3-novel.csv").is_file() and (out / "metrics.json").is_file()
+    novel = [r for r in records if r["law"] == "novel"]
+    assert all(r["max_violation"] <= 0.0 for r in novel)
