@@ -6,6 +6,9 @@
 //!   where the tilted plane meets its neighbour (Fig. 3 d-f);
 //! * `VARIANT-force`: the control force `u1`, `u2` of every filter over the
 //!   window where the standard law switches most often (its chattering);
+//! * `VARIANT-braking`: where a run of the smooth-braking law is present, `u1` and
+//!   `u2` of the novel law, the CBF-QP and the smooth law around the novel law's
+//!   largest command jump (its one-step braking);
 //!
 //! and `fig3` with all variants, trajectories above and corners below, as in the
 //! paper. Text is drawn with the DejaVu Sans font embedded in the binary (the
@@ -416,10 +419,48 @@ fn chattering_window(runs: &[FigureRun]) -> Option<(usize, usize)> {
     Some((start, (start + width).min(samples)))
 }
 
+/// The laws of the braking figure (SPEC 9): the paper's law, which brakes in one
+/// sample (C2), against the two that shape the approach.
+const BRAKING_LAWS: [&str; 3] = ["novel", "cbf_qp", "smooth"];
+
+/// The [`FORCE_WINDOW`] around the novel law's largest command jump
+/// `max_i |u_i(k) - u_i(k-1)|` (its one-step braking, case 2b/3b), two thirds of
+/// it before the jump so that the other laws' earlier, gentler braking shows;
+/// only for runs that hold the smooth-braking law to compare with.
+fn braking_window(runs: &[FigureRun]) -> Option<(usize, usize)> {
+    runs.iter().find(|r| r.law == "smooth")?;
+    let run = runs.iter().find(|r| r.law == "novel")?;
+    let m = run.input_dim;
+    let samples = run.u.len() / m.max(1);
+    if samples < 2 || run.time.len() < 2 {
+        return None;
+    }
+    let jump = |k: usize| {
+        (0..m)
+            .map(|i| (run.u[k * m + i] - run.u[(k - 1) * m + i]).abs())
+            .filter(|v| v.is_finite())
+            .fold(0.0_f64, f64::max)
+    };
+    // The first of equal jumps: a one-sample brake jumps up and back down.
+    let (peak, _) = (1..samples).fold((1, f64::NEG_INFINITY), |(best, size), k| {
+        let j = jump(k);
+        if j > size {
+            (k, j)
+        } else {
+            (best, size)
+        }
+    });
+    let dt = run.time[1] - run.time[0];
+    let width = ((FORCE_WINDOW / dt).round() as usize).clamp(1, samples);
+    let start = peak.saturating_sub(2 * width / 3).min(samples - width);
+    Some((start, start + width))
+}
+
 fn force_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
     runs: &[FigureRun],
+    laws: &[&str],
     component: usize,
     (start, end): (usize, usize),
 ) -> Result<(), String> {
@@ -427,7 +468,14 @@ fn force_panel<DB: DrawingBackend>(
     let filters: Vec<(usize, &FigureRun)> = runs
         .iter()
         .enumerate()
-        .filter(|(_, r)| r.law != "nominal" && component < r.input_dim)
+        .filter(|(_, r)| {
+            let shown = if laws.is_empty() {
+                r.law != "nominal"
+            } else {
+                laws.contains(&r.law.as_str())
+            };
+            shown && component < r.input_dim
+        })
         .collect();
     let Some((_, first)) = filters.first() else {
         return Ok(());
@@ -511,11 +559,14 @@ enum Picture<'a> {
         window: Window,
         legend: SeriesLabelPosition,
     },
-    /// `u1` above `u2` over a sample range.
+    /// `u1` above `u2` over a sample range, for the laws `laws` (every filter
+    /// when empty).
     Force {
         variant: &'a str,
         runs: &'a [FigureRun],
         range: (usize, usize),
+        laws: &'a [&'a str],
+        caption: &'a str,
     },
     /// Trajectories above, corners below, one column per variant.
     Fig3 { variants: &'a [FigureVariant<'a>] },
@@ -543,14 +594,13 @@ impl Picture<'_> {
                 variant,
                 runs,
                 range,
+                laws,
+                caption,
             } => {
                 let panels = area.split_evenly((2, 1));
                 for (component, panel) in panels.iter().enumerate() {
-                    let title = format!(
-                        "{variant}: control force u{} where the standard law chatters",
-                        component + 1
-                    );
-                    force_panel(panel, &title, runs, component, *range)?;
+                    let title = format!("{variant}: control force u{} {caption}", component + 1);
+                    force_panel(panel, &title, runs, laws, component, *range)?;
                 }
                 Ok(())
             }
@@ -655,8 +705,20 @@ pub fn draw_variant_figures(
             variant,
             runs,
             range,
+            laws: &[],
+            caption: "where the standard law chatters",
         };
         written.extend(force.write(&dir.join(format!("{variant}-force")), (1000, 800))?);
+    }
+    if let Some(range) = braking_window(runs) {
+        let braking = Picture::Force {
+            variant,
+            runs,
+            range,
+            laws: &BRAKING_LAWS,
+            caption: "where the novel law brakes hardest",
+        };
+        written.extend(braking.write(&dir.join(format!("{variant}-braking")), (1000, 800))?);
     }
     Ok(written)
 }
@@ -784,5 +846,38 @@ mod tests {
         let segments = visible_segments(&points, w, 0.0);
         assert_eq!(segments.len(), 2);
         assert_eq!(segments[1], vec![(0.5, 0.5), (0.6, 0.6)]);
+    }
+
+    #[test]
+    fn the_braking_window_holds_the_novel_laws_largest_jump_with_the_approach_before() {
+        // 1 kHz for 2 s: the novel law jumps by 400 at sample 1500 (and by 50 at
+        // sample 100); the window of 300 samples starts 200 samples before it.
+        let run = |law: &str, jump_at: Option<usize>| {
+            let mut u = vec![0.0; 2000];
+            if let Some(k) = jump_at {
+                u[100] = 50.0;
+                u[k] = 400.0;
+            }
+            FigureRun {
+                law: law.into(),
+                time: (0..=2000).map(|k| k as f64 * 1e-3).collect(),
+                position: vec![(0.0, 0.0); 2000],
+                reference: vec![(0.0, 0.0); 2000],
+                u,
+                input_dim: 1,
+                corrective: vec![false; 2000],
+            }
+        };
+        let runs = [
+            run("novel", Some(1500)),
+            run("cbf_qp", None),
+            run("smooth", None),
+        ];
+        assert_eq!(braking_window(&runs), Some((1300, 1600)));
+        // Near the end the window is shifted to fit.
+        let late = [run("novel", Some(1999)), run("smooth", None)];
+        assert_eq!(braking_window(&late), Some((1700, 2000)));
+        // Without a smooth-braking run there is nothing to compare.
+        assert_eq!(braking_window(&runs[..2]), None);
     }
 }
