@@ -56,9 +56,11 @@ pub mod plant;
 pub mod reference;
 pub mod scenario;
 pub mod simulation;
+pub mod sweep;
 
 pub use error::{ScenarioError, SimError};
 pub use metrics::Metrics;
 pub use monitor::{ConstraintMonitor, ModelMonitor, PlaneMonitor};
 pub use scenario::{Constraint, LawSpec, Outline, Scenario, Variant};
 pub use simulation::{Controller, Simulation, Trace};
+pub use sweep::{Axis, Sweep, SweepError, SweepRow};

@@ -48,6 +48,9 @@ pub struct ScenarioFile {
     /// The laws to compare.
     #[serde(default, rename = "law", deserialize_with = "tagged_laws")]
     pub laws: Vec<LawSpec>,
+    /// The axes of `invctl sweep` (`KEY = [V1, V2, ...]`, see [`crate::sweep`]);
+    /// a single run ignores them.
+    pub sweep: Option<toml::Table>,
 }
 
 /// The nominal controller.
