@@ -66,9 +66,9 @@ impl FigureRun {
     }
 }
 
-const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 
-fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // The bytes are a valid TrueType font shipped by the `dejavu` crate; should
@@ -91,7 +91,7 @@ fn known_law_colour(law: &str) -> Option<RGBColor> {
 }
 
 /// Colour of a law's curves; unknown laws cycle through a palette.
-fn law_colour(law: &str, index: usize) -> RGBColor {
+pub(crate) fn law_colour(law: &str, index: usize) -> RGBColor {
     known_law_colour(law).unwrap_or_else(|| {
         let (r, g, b) = Palette99::pick(index).to_rgba().rgb();
         RGBColor(r, g, b)
@@ -217,7 +217,7 @@ fn visible_segments(points: &[(f64, f64)], window: Window, spacing: f64) -> Vec<
     segments
 }
 
-fn plot_error(path: &Path) -> impl Fn(String) -> ReportError + '_ {
+pub(crate) fn plot_error(path: &Path) -> impl Fn(String) -> ReportError + '_ {
     move |message| ReportError::Plot {
         path: path.to_path_buf(),
         message,

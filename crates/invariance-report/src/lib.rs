@@ -8,6 +8,7 @@
 #![deny(missing_docs)]
 
 pub mod figures;
+pub mod sweep;
 pub mod tables;
 
 pub use figures::{draw_fig3, draw_variant_figures, FigureRun, FigureVariant};
