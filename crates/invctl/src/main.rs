@@ -24,6 +24,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 mod robot;
+mod sweep;
 
 #[derive(Parser)]
 #[command(
@@ -64,6 +65,9 @@ enum Command {
     },
     /// Show a URDF robot's chain and, at one configuration, its frames, tool Jacobian, M, g and c + g.
     Robot(robot::RobotArgs),
+    /// Run a scenario over the cross product of values of its numeric fields
+    /// (`--set KEY=V1,V2,...`) and write sweep.csv, sweep.json, sweep.md and figures.
+    Sweep(sweep::SweepArgs),
 }
 
 /// Prints a user error with its cause chain and no backtrace, whatever
@@ -93,6 +97,7 @@ fn dispatch(command: Command) -> Result<()> {
         } => run(&scenario, &out, !no_csv, !no_figures, quiet),
         Command::Check { scenarios } => check(&scenarios),
         Command::Robot(args) => robot::run(&args),
+        Command::Sweep(args) => sweep::run(&args),
     }
 }
 
