@@ -28,6 +28,9 @@ Contents:
   ``jacobian_dot_times_qd``, ``mass_matrix``, ``bias``, ``gravity``,
   ``inverse_dynamics`` and ``forward_dynamics``;
 * scenario files: ``run_scenario(path, out=None)``, ``check_scenario(path)``;
+* sweeps: ``sweep(path, sets, client=None)`` over the cross product of values
+  of numeric fields, locally or on a Dask cluster; ``sweep_runs``,
+  ``as_dataframe``;
 * exceptions: ``ValueError`` for bad arguments, ``ScenarioError`` (a
   ``ValueError``) for invalid scenario files, ``InvarianceError`` for the rest.
 """
@@ -50,6 +53,7 @@ from ._core import (
     mechanical,
     run_scenario,
 )
+from ._sweep import as_dataframe, sweep, sweep_runs
 
 _LAWS = {
     "standard": StandardLaw,
@@ -93,4 +97,7 @@ __all__ = [
     "linear",
     "mechanical",
     "run_scenario",
+    "as_dataframe",
+    "sweep",
+    "sweep_runs",
 ]

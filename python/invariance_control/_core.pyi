@@ -219,3 +219,25 @@ class Robot:
         """tau = M(q) q'' + c(q, q') + g(q) (RNEA)."""
     def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> Vector:
         """q'' = M(q)^-1 (tau - c - g)."""
+
+def sweep_plan(
+    path: str | PathLike[str], sets: list[str], laws: list[str] | None = None
+) -> dict[str, Any]:
+    """The runs of a sweep: {"path", "text", "runs"} (the Rust expansion)."""
+
+def sweep_run(
+    text: str,
+    path: str | PathLike[str],
+    values: list[tuple[str, float]],
+    variant: str,
+    law: str,
+) -> dict[str, Any]:
+    """One run of a sweep from the text of `sweep_plan`: its row."""
+
+def sweep_local(
+    path: str | PathLike[str],
+    sets: list[str],
+    laws: list[str] | None = None,
+    jobs: int | None = None,
+) -> list[dict[str, Any]]:
+    """Every run of a sweep on the local cores: one row per run."""

@@ -15,6 +15,7 @@ mod models;
 mod report;
 mod robot;
 mod scenarios;
+mod sweeps;
 
 use pyo3::prelude::*;
 
@@ -37,5 +38,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::PyRobot>()?;
     m.add_function(wrap_pyfunction!(scenarios::run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenarios::check_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(sweeps::sweep_plan, m)?)?;
+    m.add_function(wrap_pyfunction!(sweeps::sweep_run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweeps::sweep_local, m)?)?;
     Ok(())
 }

@@ -110,7 +110,10 @@ fn run(path: &Path, out: Option<Outputs<'_>>) -> Result<Vec<RunRecord>, RunError
 
 /// A JSON value as a Python object: the records become the dictionaries that
 /// `metrics.json` holds, with the same keys and numbers.
-fn to_python<'py>(py: Python<'py>, value: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+pub(crate) fn to_python<'py>(
+    py: Python<'py>,
+    value: &serde_json::Value,
+) -> PyResult<Bound<'py, PyAny>> {
     use pyo3::IntoPyObjectExt;
     use serde_json::Value;
     match value {

@@ -301,7 +301,15 @@ impl Scale {
 
     fn label(&self, v: f64) -> String {
         if self.log {
-            format!("1e{v:.0}").replace("1e-0", "1").replace("1e0", "1")
+            // Ticks fall anywhere on the log10 axis: whole decades as 1eN, others
+            // with their mantissa.
+            if (v - v.round()).abs() < 1e-6 {
+                format!("1e{:.0}", v.round())
+                    .replace("1e-0", "1")
+                    .replace("1e0", "1")
+            } else {
+                format!("{:.1e}", 10f64.powf(v))
+            }
         } else {
             let a = v.abs();
             if a != 0.0 && !(1e-2..1e4).contains(&a) {
@@ -559,7 +567,7 @@ fn draw_panels<DB: DrawingBackend>(
         }
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::MiddleRight)
+            .position(legend_position(lines, x_range, y_range))
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font((FONT, 13))
@@ -567,6 +575,45 @@ fn draw_panels<DB: DrawingBackend>(
             .map_err(e)?;
     }
     Ok(())
+}
+
+/// The corner or side of a panel that the fewest points of its lines (and of
+/// the segments between them) fall into, for the legend.
+fn legend_position(lines: &[Line], x: Range, y: Range) -> SeriesLabelPosition {
+    use SeriesLabelPosition::*;
+    let mut samples = Vec::new();
+    for line in lines {
+        for w in line.points.windows(2) {
+            for j in 0..=20 {
+                let s = j as f64 / 20.0;
+                samples.push((
+                    w[0].0 + s * (w[1].0 - w[0].0),
+                    w[0].1 + s * (w[1].1 - w[0].1),
+                ));
+            }
+        }
+        samples.extend(line.points.iter().copied());
+    }
+    let unit = |(a, b): (f64, f64)| ((a - x.0) / (x.1 - x.0), (b - y.0) / (y.1 - y.0));
+    let candidates = [
+        (UpperLeft, (0.0, 0.4), (0.6, 1.0)),
+        (UpperRight, (0.6, 1.0), (0.6, 1.0)),
+        (LowerRight, (0.6, 1.0), (0.0, 0.4)),
+        (LowerLeft, (0.0, 0.4), (0.0, 0.4)),
+        (MiddleRight, (0.6, 1.0), (0.3, 0.7)),
+        (MiddleLeft, (0.0, 0.4), (0.3, 0.7)),
+    ];
+    let count = |(xs, ys): ((f64, f64), (f64, f64))| {
+        samples
+            .iter()
+            .map(|&p| unit(p))
+            .filter(|&(a, b)| a >= xs.0 && a <= xs.1 && b >= ys.0 && b <= ys.1)
+            .count()
+    };
+    candidates
+        .into_iter()
+        .min_by_key(|(_, xs, ys)| count((*xs, *ys)))
+        .map_or(UpperLeft, |(p, _, _)| p)
 }
 
 /// Draws every figure of [`sweep_figures`] into `dir`.

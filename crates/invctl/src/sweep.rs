@@ -102,7 +102,10 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         written.extend(draw_sweep_figures(&args.out, &rows)?);
     }
 
-    let failed: Vec<_> = rows.iter().filter_map(|r| r.outcome.as_ref().err()).collect();
+    let failed: Vec<_> = rows
+        .iter()
+        .filter_map(|r| r.outcome.as_ref().err())
+        .collect();
     let cpu: f64 = rows.iter().map(|r| r.run_time_s).sum();
     let mut stdout = std::io::stdout().lock();
     let _ = writeln!(
@@ -114,7 +117,12 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         args.jobs.unwrap_or_else(rayon_threads),
         wall.elapsed().as_secs_f64()
     );
-    let _ = writeln!(stdout, "wrote {} files into {}", written.len(), args.out.display());
+    let _ = writeln!(
+        stdout,
+        "wrote {} files into {}",
+        written.len(),
+        args.out.display()
+    );
     drop(stdout);
     let mut stderr = std::io::stderr().lock();
     for e in failed.iter().take(5) {
