@@ -20,6 +20,9 @@
 //! * `[[constraint]]` and `[[variant.constraint]]`: `plane`, `ball`, `obstacle`;
 //! * `[[law]]`: `nominal`, `standard`, `euler`, `novel`, `cbf_qp`, `smooth`.
 //!
+//! An optional `[sweep]` table holds the axes of a sweep ([`crate::sweep`]); a
+//! single run ignores it.
+//!
 //! Planes on the Cartesian robot use the exact linear model; every other
 //! combination goes through the library's automatic differentiation.
 //!
