@@ -298,3 +298,25 @@ class RobotConstraints:
     def __len__(self) -> int: ...
     def evaluate(self, x: ArrayLike) -> tuple[Vector, Matrix, Vector]:
         """(xi, a, b) at state x, the layout of OutputFilter.step_outputs."""
+
+def sweep_plan(
+    path: str | PathLike[str], sets: list[str], laws: list[str] | None = None
+) -> dict[str, Any]:
+    """The runs of a sweep: {"path", "text", "runs"} (the Rust expansion)."""
+
+def sweep_run(
+    text: str,
+    path: str | PathLike[str],
+    values: list[tuple[str, float]],
+    variant: str,
+    law: str,
+) -> dict[str, Any]:
+    """One run of a sweep from the text of `sweep_plan`: its row."""
+
+def sweep_local(
+    path: str | PathLike[str],
+    sets: list[str],
+    laws: list[str] | None = None,
+    jobs: int | None = None,
+) -> list[dict[str, Any]]:
+    """Every run of a sweep on the local cores: one row per run."""

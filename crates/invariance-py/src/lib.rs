@@ -16,6 +16,7 @@ mod report;
 mod robot;
 mod robot_constraints;
 mod scenarios;
+mod sweeps;
 
 use pyo3::prelude::*;
 
@@ -41,5 +42,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot_constraints::PyRobotConstraints>()?;
     m.add_function(wrap_pyfunction!(scenarios::run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenarios::check_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(sweeps::sweep_plan, m)?)?;
+    m.add_function(wrap_pyfunction!(sweeps::sweep_run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweeps::sweep_local, m)?)?;
     Ok(())
 }
