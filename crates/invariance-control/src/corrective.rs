@@ -68,6 +68,18 @@ pub enum CommandSource {
     /// correction `u_no + pinv(A_K) (z_c,K - z_no,K)` through an SVD. The targets
     /// are not met: the guarantee does not hold at this sample.
     LeastSquares,
+    /// Input limits ([`crate::InputLimits`]): no constraint needed a correction but
+    /// the command was outside the box, and clipping it to the box changed no
+    /// constraint's pseudo input for the worse (SPEC 10).
+    Clipped,
+    /// Input limits: the law's command was outside the box; the QP (16) with the
+    /// box added gave the command, every target met (SPEC 10).
+    BoundedQuadraticProgram,
+    /// Input limits: no command in the box meets every target; the slack QP gave
+    /// the command that misses them least, [`crate::Report::shortfall`] says by
+    /// how much per constraint. The guarantee does not hold at this sample
+    /// (SPEC 10).
+    TargetsMissed,
 }
 
 impl CommandSource {
@@ -79,13 +91,27 @@ impl CommandSource {
         )
     }
 
-    /// Short label for logs and CSV files: `nominal`, `pinv`, `qp`, `lsq`.
+    /// True when input limits changed the law's command (SPEC 10).
+    pub fn is_limited(self) -> bool {
+        matches!(
+            self,
+            CommandSource::Clipped
+                | CommandSource::BoundedQuadraticProgram
+                | CommandSource::TargetsMissed
+        )
+    }
+
+    /// Short label for logs and CSV files: `nominal`, `pinv`, `qp`, `lsq`, `clip`,
+    /// `qp_box`, `missed`.
     pub fn label(self) -> &'static str {
         match self {
             CommandSource::PassThrough => "nominal",
             CommandSource::PseudoInverse => "pinv",
             CommandSource::QuadraticProgram => "qp",
             CommandSource::LeastSquares => "lsq",
+            CommandSource::Clipped => "clip",
+            CommandSource::BoundedQuadraticProgram => "qp_box",
+            CommandSource::TargetsMissed => "missed",
         }
     }
 }

@@ -116,6 +116,20 @@ pub enum Error {
         /// The tolerance it exceeds.
         tolerance: f64,
     },
+    /// Input limits with a NaN bound, `lower > upper`, `lower = +inf` or
+    /// `upper = -inf` (no finite command in the box) at input `input`.
+    #[error(
+        "input limits of input {input}: need lower <= upper, no NaN, lower < +inf and \
+         upper > -inf (infinite sides are allowed), got [{lower:e}, {upper:e}]"
+    )]
+    InvalidInputLimits {
+        /// The input index.
+        input: usize,
+        /// Its lower bound.
+        lower: f64,
+        /// Its upper bound.
+        upper: f64,
+    },
     /// The user's model produced a non-finite output state, row or drift term.
     #[error("constraint {constraint}: the model evaluated to a non-finite {what}")]
     NonFiniteModel {

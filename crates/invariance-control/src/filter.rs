@@ -2,6 +2,7 @@
 //! one call per sample.
 
 use crate::error::Error;
+use crate::input_limits::InputLimits;
 use crate::laws::{CorrectiveLaw, Report, Workspace};
 use crate::outputs::{ConstraintModel, ConstraintOutputs};
 
@@ -15,6 +16,7 @@ pub struct InvarianceFilter<M, L> {
     outputs: ConstraintOutputs,
     workspace: Workspace,
     command: Vec<f64>,
+    limits: Option<InputLimits>,
 }
 
 impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
@@ -33,12 +35,50 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
             outputs,
             workspace,
             command,
+            limits: None,
         })
     }
 
+    /// The filter with input limits `u_min <= u <= u_max` (SPEC 10): a command of
+    /// the law inside the box is left as it is, one outside becomes the QP (16)
+    /// with the box, or the slack QP's when no command in the box meets the
+    /// targets, and the report says which.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] unless the box has one pair per input.
+    pub fn with_input_limits(mut self, limits: InputLimits) -> Result<Self, Error> {
+        self.set_input_limits(Some(limits))?;
+        Ok(self)
+    }
+
+    /// Sets or removes (`None`) the input limits between samples.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] unless the box has one pair per input; the
+    /// limits are then left as they were.
+    pub fn set_input_limits(&mut self, limits: Option<InputLimits>) -> Result<(), Error> {
+        if let Some(limits) = &limits {
+            if limits.len() != self.command.len() {
+                return Err(Error::DimensionMismatch {
+                    what: "input limits",
+                    expected: self.command.len(),
+                    got: limits.len(),
+                });
+            }
+        }
+        self.limits = limits;
+        Ok(())
+    }
+
+    /// The input limits, if any.
+    pub fn input_limits(&self) -> Option<&InputLimits> {
+        self.limits.as_ref()
+    }
+
     /// One sample: state `x`, nominal command `u_no`, sampling interval `T_A`.
-    /// Returns the command to hold over the next interval. No allocation unless the
-    /// QP fallback runs; never a non-finite command.
+    /// Returns the command to hold over the next interval, inside the input limits
+    /// if there are any. No allocation unless the QP fallback runs or the limits
+    /// change the command; never a non-finite command.
     ///
     /// # Errors
     /// Wrong dimensions, non-finite inputs or model values, `T_A <= 0`.
@@ -56,6 +96,16 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
             &mut self.workspace,
             &mut self.command,
         )?;
+        if let Some(limits) = &self.limits {
+            limits.enforce(
+                &self.law,
+                &self.outputs,
+                u_no,
+                sampling_interval,
+                self.workspace.report_mut(),
+                &mut self.command,
+            );
+        }
         Ok(&self.command)
     }
 

@@ -80,6 +80,7 @@ pub mod corrective;
 pub mod diagnostics;
 pub mod error;
 pub mod filter;
+pub mod input_limits;
 pub mod invariance_function;
 pub mod laws;
 pub mod models;
@@ -102,6 +103,10 @@ pub use barrier::{barrier_bound, barrier_gains, DEFAULT_POLE};
 pub use corrective::{CommandSource, QP_TARGET_TOLERANCE, RANK_TOLERANCE, TARGET_TOLERANCE};
 pub use error::Error;
 pub use filter::InvarianceFilter;
+pub use input_limits::{
+    BrakingReachability, InputLimits, TargetQuery, UnreachableBraking, PROPOSAL_MARGIN,
+    SLACK_WEIGHT,
+};
 pub use invariance_function::{
     invariance_function, max_over_interval, prediction_polynomial, taylor_step, z_c1, z_c2,
 };

@@ -42,6 +42,7 @@ pub fn control(error: Error) -> PyErr {
         | Error::Empty { .. }
         | Error::InvalidModel { .. }
         | Error::EmptyAdmissibleSet
+        | Error::InvalidInputLimits { .. }
         | Error::NonFiniteModel { .. } => PyValueError::new_err(message),
         Error::CommandOverflow { .. } | Error::TargetNotMet { .. } => {
             InvarianceError::new_err(message)

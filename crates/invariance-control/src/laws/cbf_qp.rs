@@ -150,6 +150,21 @@ impl CorrectiveLaw for CbfQpLaw {
         "cbf_qp"
     }
 
+    fn constraint_target(
+        &self,
+        outputs: &ConstraintOutputs,
+        i: usize,
+        z: f64,
+        _sampling_interval: f64,
+    ) -> super::TargetQuery {
+        let bound = barrier_bound(outputs.xi(i), self.pole(i).unwrap_or(DEFAULT_POLE));
+        if z > bound {
+            super::TargetQuery::Target(Case::Barrier, bound)
+        } else {
+            super::TargetQuery::NoCorrection
+        }
+    }
+
     /// # Errors
     /// As [`CorrectiveLaw::correct`], and [`Error::DimensionMismatch`] when poles
     /// were given per constraint and their number differs from `outputs.len()`.

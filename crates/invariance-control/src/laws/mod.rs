@@ -39,6 +39,7 @@ pub use report::{Case, Report};
 
 use crate::corrective::{CommandSource, CorrectiveControl};
 use crate::error::Error;
+pub use crate::input_limits::TargetQuery;
 use crate::outputs::{check_sampling_interval, check_vector, ConstraintOutputs};
 
 /// Largest correction a single constraint may ask for, relative to the nominal
@@ -95,6 +96,11 @@ impl Workspace {
     /// The report of the last call.
     pub fn report(&self) -> &Report {
         &self.report
+    }
+
+    /// The report, for the input limits of the filter (SPEC 10).
+    pub(crate) fn report_mut(&mut self) -> &mut Report {
+        &mut self.report
     }
 
     /// Starts a sample: checks the inputs, clears the report, records the nominal
@@ -246,6 +252,22 @@ pub trait CorrectiveLaw: Send {
         let _ = outputs;
     }
 
+    /// The case and target this law would give constraint `i` at pseudo input `z`
+    /// (the state in `outputs`), asked by the filter's input limits when the
+    /// bounded command raises a constraint outside `K` (SPEC 10.1). The default,
+    /// [`TargetQuery::Unknown`], makes the filter keep that constraint at its
+    /// pseudo input under the law's command.
+    fn constraint_target(
+        &self,
+        outputs: &ConstraintOutputs,
+        i: usize,
+        z: f64,
+        sampling_interval: f64,
+    ) -> TargetQuery {
+        let _ = (outputs, i, z, sampling_interval);
+        TargetQuery::Unknown
+    }
+
     /// Computes the command `u` for this sample from the constraints' outputs, the
     /// nominal command `u_no` and the sampling interval `T_A`. Allocates nothing
     /// unless the QP fallback runs. Never writes a non-finite command.
@@ -275,6 +297,16 @@ impl<L: CorrectiveLaw + ?Sized> CorrectiveLaw for Box<L> {
 
     fn prepare(&mut self, outputs: &ConstraintOutputs) {
         (**self).prepare(outputs);
+    }
+
+    fn constraint_target(
+        &self,
+        outputs: &ConstraintOutputs,
+        i: usize,
+        z: f64,
+        sampling_interval: f64,
+    ) -> TargetQuery {
+        (**self).constraint_target(outputs, i, z, sampling_interval)
     }
 
     fn correct(

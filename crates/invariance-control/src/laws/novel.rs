@@ -116,6 +116,16 @@ impl CorrectiveLaw for ChatteringReductionLaw {
         "novel"
     }
 
+    fn constraint_target(
+        &self,
+        outputs: &ConstraintOutputs,
+        i: usize,
+        z: f64,
+        sampling_interval: f64,
+    ) -> super::TargetQuery {
+        TargetRule::target(self, outputs, i, z, sampling_interval).into()
+    }
+
     fn correct(
         &mut self,
         outputs: &ConstraintOutputs,

@@ -60,15 +60,20 @@ impl Case {
 /// [`Workspace`](super::Workspace) of the law, which keeps it consistent.
 #[derive(Clone, Debug, Default)]
 pub struct Report {
-    pub(super) cases: Vec<Case>,
-    pub(super) targets: Vec<f64>,
+    pub(crate) cases: Vec<Case>,
+    pub(crate) targets: Vec<f64>,
     pub(super) nominal: Vec<f64>,
-    pub(super) active: Vec<usize>,
-    pub(super) is_active: Vec<bool>,
+    pub(crate) active: Vec<usize>,
+    pub(crate) is_active: Vec<bool>,
     pub(super) unenforced: Vec<usize>,
-    pub(super) is_unenforced: Vec<bool>,
-    pub(super) source: CommandSource,
+    pub(crate) is_unenforced: Vec<bool>,
+    pub(crate) source: CommandSource,
     pub(super) rounds: usize,
+    /// Per constraint, how far the command misses its bound (SPEC 10.2); zeros
+    /// unless the source is [`CommandSource::TargetsMissed`].
+    pub(crate) shortfall: Vec<f64>,
+    /// The input limits changed the law's command.
+    pub(crate) saturated: bool,
 }
 
 impl Report {
@@ -83,6 +88,8 @@ impl Report {
             is_unenforced: vec![false; constraints],
             source: CommandSource::PassThrough,
             rounds: 0,
+            shortfall: vec![0.0; constraints],
+            saturated: false,
         }
     }
 
@@ -95,6 +102,8 @@ impl Report {
         self.is_unenforced.fill(false);
         self.source = CommandSource::PassThrough;
         self.rounds = 0;
+        self.shortfall.fill(0.0);
+        self.saturated = false;
     }
 
     /// The case of every constraint.
@@ -136,10 +145,35 @@ impl Report {
     }
 
     /// True when every constraint that needed a correction got it from corrective
-    /// control (17) or the QP (16): nothing is unenforced and the least-squares
-    /// last resort was not used.
+    /// control (17) or the QP (16), with the input limits if any: nothing is
+    /// unenforced, the least-squares last resort was not used and no target was
+    /// missed for want of input ([`CommandSource::TargetsMissed`]).
     pub fn guarantee_holds(&self) -> bool {
-        self.unenforced.is_empty() && self.source != CommandSource::LeastSquares
+        self.unenforced.is_empty()
+            && !matches!(
+                self.source,
+                CommandSource::LeastSquares | CommandSource::TargetsMissed
+            )
+    }
+
+    /// True when the filter's input limits changed the law's command at this
+    /// sample (clipped, the QP with the box, or the slack QP; SPEC 10).
+    pub fn input_saturated(&self) -> bool {
+        self.saturated
+    }
+
+    /// Per constraint, `max(0, a_i^T u + b_i - z_c,i)`: how far the command misses
+    /// the bound the law set (its target, or for a constraint outside `K` its
+    /// pseudo input under the law's command), in units of `y_i^(r_i)`. All zero
+    /// unless [`Report::command_source`] is [`CommandSource::TargetsMissed`]
+    /// (SPEC 10.2).
+    pub fn shortfall(&self) -> &[f64] {
+        &self.shortfall
+    }
+
+    /// The largest entry of [`Report::shortfall`].
+    pub fn max_shortfall(&self) -> f64 {
+        self.shortfall.iter().fold(0.0, |m: f64, &s| m.max(s))
     }
 
     /// How the command was computed, and whether the fallback was used.

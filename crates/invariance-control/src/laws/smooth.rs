@@ -245,6 +245,16 @@ impl CorrectiveLaw for SmoothBrakingLaw {
         "smooth"
     }
 
+    fn constraint_target(
+        &self,
+        outputs: &ConstraintOutputs,
+        i: usize,
+        z: f64,
+        sampling_interval: f64,
+    ) -> super::TargetQuery {
+        self.target( outputs, i, z, sampling_interval).into()
+    }
+
     fn prepare(&mut self, outputs: &ConstraintOutputs) {
         self.buffers.fit(outputs.len(), outputs.input_dim());
     }

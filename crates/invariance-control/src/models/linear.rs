@@ -14,7 +14,9 @@ use super::DEFAULT_RELATIVE_DEGREE_TOLERANCE;
 use crate::error::Error;
 use crate::outputs::{check_gamma, check_vector, ConstraintModel, ConstraintOutputs};
 use crate::polynomial::MAX_RELATIVE_DEGREE;
-use crate::qp::halfspaces_are_disjoint;
+use crate::input_limits::{BrakingReachability, InputLimits, UnreachableBraking, PROPOSAL_MARGIN};
+use crate::outputs::MIN_GAMMA_MAGNITUDE;
+use crate::qp::{boundaries_meet, braking_scale, halfspaces_are_disjoint};
 use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut};
 
 /// One linear constraint `c^T x + d <= 0` with its controller parameter.
@@ -254,6 +256,104 @@ impl LinearConstraints {
     /// Always false: construction rejects empty sets.
     pub fn is_empty(&self) -> bool {
         self.relative_degrees.is_empty()
+    }
+
+    /// The row `a_i` of constraint `i` (constant for linear constraints).
+    pub fn input_row(&self, i: usize) -> &[f64] {
+        &self.a_rows[i * self.input_dim..(i + 1) * self.input_dim]
+    }
+
+    /// Whether the box `limits` can brake at `gamma` (SPEC 10.3): for each
+    /// constraint alone, and for every set of constraints whose boundaries meet on
+    /// the admissible set (a corner, an edge: where the plant may have to brake on
+    /// all of them at once), a small LP finds the largest `theta` such that some
+    /// command in the box gives `z_i = a_i^T u <= theta gamma_i` for every `i` in
+    /// the set. The set is reachable when `theta >= 1`; otherwise it is listed with
+    /// the `gamma` that would fit. Sets are grown from those that meet (a superset
+    /// of a set that does not meet cannot meet), each meeting decided by a
+    /// feasibility LP in state space.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] unless the box has one pair per input;
+    /// [`Error::InvalidModel`] when the drift term `b_i = c_i^T F^r x` depends on
+    /// the state (the braking a box gives then depends on the state too: the
+    /// filter reports the shortfall at run time instead).
+    pub fn braking_reachability(
+        &self,
+        limits: &InputLimits,
+    ) -> Result<BrakingReachability, Error> {
+        if limits.len() != self.input_dim {
+            return Err(Error::DimensionMismatch {
+                what: "input limits",
+                expected: self.input_dim,
+                got: limits.len(),
+            });
+        }
+        if !self.drift_free {
+            return Err(Error::InvalidModel {
+                what: "braking reachability",
+                reason: "needs b = 0 in every state (M q'' = u, chains of integrators); \
+                         the drift term of these constraints depends on the state",
+            });
+        }
+        let l = self.len();
+        let normals: Vec<&[f64]> = (0..l).map(|i| self.state_normal(i)).collect();
+        let mut checked: Vec<Vec<usize>> = (0..l).map(|i| vec![i]).collect();
+        // Faces of the admissible polyhedron, grown by one constraint at a time.
+        let mut level: Vec<Vec<usize>> = (0..l)
+            .filter(|&i| boundaries_meet(self.state_dim, &normals, &self.offsets, &[i]))
+            .map(|i| vec![i])
+            .collect();
+        while !level.is_empty() {
+            let mut next = Vec::new();
+            for set in &level {
+                let last = set.last().copied().unwrap_or(0);
+                for j in last + 1..l {
+                    let mut grown = set.clone();
+                    grown.push(j);
+                    if boundaries_meet(self.state_dim, &normals, &self.offsets, &grown) {
+                        next.push(grown);
+                    }
+                }
+            }
+            checked.extend(next.iter().cloned());
+            level = next;
+        }
+        let mut unreachable = Vec::new();
+        let mut scale_of = vec![1.0_f64; l];
+        for set in &checked {
+            let rows: Vec<&[f64]> = set.iter().map(|&i| self.input_row(i)).collect();
+            let gammas: Vec<f64> = set.iter().map(|&i| self.gammas[i]).collect();
+            // A failed LP counts as unreachable with no braking known.
+            let theta = braking_scale(&rows, &gammas, limits.lower(), limits.upper())
+                .unwrap_or(0.0);
+            if theta >= 1.0 - 1e-9 {
+                continue;
+            }
+            for &i in set {
+                scale_of[i] = scale_of[i].min(theta);
+            }
+            unreachable.push(UnreachableBraking {
+                constraints: set.clone(),
+                scale: theta,
+                reachable_gammas: gammas.iter().map(|g| theta * g).collect(),
+            });
+        }
+        let proposed_gammas = (0..l)
+            .map(|i| {
+                let theta = scale_of[i];
+                if theta >= 1.0 {
+                    return Some(self.gammas[i]);
+                }
+                let gamma = self.gammas[i] * theta * (1.0 - PROPOSAL_MARGIN);
+                (theta > 0.0 && gamma <= -MIN_GAMMA_MAGNITUDE).then_some(gamma)
+            })
+            .collect();
+        Ok(BrakingReachability {
+            checked,
+            unreachable,
+            proposed_gammas,
+        })
     }
 }
 
