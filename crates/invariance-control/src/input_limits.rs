@@ -41,15 +41,17 @@ use crate::qp::{
 use crate::TARGET_TOLERANCE;
 use nalgebra::{DMatrix, DVector};
 
-/// Weight of the squared slacks in the slack QP (SPEC 10.2), against the squared
-/// distance `||u - u_no||^2` of the command. Both terms are in units of force
-/// squared (each slack is the missing force along its row, `sigma_i = shortfall_i
-/// / ||a_i||`), so at the optimum the missing force is `||u - u_no|| / weight`
-/// away from the least one the box allows: with `1e6`, a millinewton for a
-/// command a kilonewton from the nominal one. Larger weights bring nothing the
-/// interior-point solver can resolve (its tolerances are `1e-8` relative to the
-/// data) and degrade its scaling.
-pub const SLACK_WEIGHT: f64 = 1e6;
+/// Weight of the slacks in the slack QP (SPEC 10.2), relative to the size of the
+/// commands: the penalty is `SLACK_WEIGHT (1 + ||u_no||_inf + ||u_c||_inf)` times
+/// the sum of the missing forces `sigma_i = shortfall_i / ||a_i||`. A linear
+/// penalty is exact: a row that the box can meet gets no shortfall at all as soon
+/// as the weight exceeds the row's Lagrange multiplier in the bounded QP, which is
+/// at most `2 ||u - u_no||` along the row, a few times the size of the commands;
+/// `1e3` leaves three orders of margin. Among the commands that miss, the one with
+/// the least total missing force is taken, and among those the closest to `u_no`.
+/// Larger weights bring nothing the interior-point solver can resolve (its
+/// tolerances are `1e-8` relative to the data).
+pub const SLACK_WEIGHT: f64 = 1e3;
 
 /// Relative margin by which [`BrakingReachability::proposed_gammas`] stays inside
 /// the largest reachable `|gamma|`, so that the LP of SPEC 10.3 accepts the
@@ -170,19 +172,7 @@ impl InputLimits {
                 missed = !self.bounded(outputs, u_no, &rows, &bounds, &mut candidate);
             }
             if missed {
-                match slack_projection(
-                    outputs,
-                    u_no,
-                    &rows,
-                    &bounds,
-                    &self.lower,
-                    &self.upper,
-                    SLACK_WEIGHT,
-                ) {
-                    Some(x) => candidate.copy_from_slice(&x),
-                    None => candidate.copy_from_slice(&law_command),
-                }
-                self.clip(&mut candidate);
+                self.least_shortfall(outputs, u_no, &rows, &bounds, &law_command, &mut candidate);
             }
             let before = rows.len();
             for i in 0..l {
@@ -223,6 +213,48 @@ impl InputLimits {
             if !report.is_active[i] && !report.is_unenforced[i] {
                 report.targets[i] = outputs.pseudo_input(i, u);
             }
+        }
+    }
+
+    /// The slack QP (SPEC 10.2) into `u`, then made exact: the bounded QP again
+    /// with each bound raised by the shortfall the slack QP left (none where that
+    /// is within [`TARGET_TOLERANCE`]), polished as the bounded QP is. Falls back
+    /// to the slack QP's point, and without one to the law's command, clipped.
+    fn least_shortfall(
+        &self,
+        outputs: &ConstraintOutputs,
+        u_no: &[f64],
+        rows: &[usize],
+        bounds: &[f64],
+        law_command: &[f64],
+        u: &mut [f64],
+    ) {
+        let size = |v: &[f64]| v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        let weight = SLACK_WEIGHT * (1.0 + size(u_no) + size(law_command));
+        let slack = slack_projection(
+            outputs,
+            u_no,
+            rows,
+            bounds,
+            &self.lower,
+            &self.upper,
+            weight,
+        );
+        match slack {
+            Some(x) => u.copy_from_slice(&x),
+            None => u.copy_from_slice(law_command),
+        }
+        self.clip(u);
+        let mut relaxed = bounds.to_vec();
+        for &i in rows {
+            let r = residual(outputs, i, u, bounds[i]);
+            if r > TARGET_TOLERANCE * (1.0 + bounds[i].abs() + outputs.b(i).abs()) {
+                relaxed[i] = bounds[i] + r;
+            }
+        }
+        let mut exact = vec![0.0; u.len()];
+        if self.bounded(outputs, u_no, rows, &relaxed, &mut exact) {
+            u.copy_from_slice(&exact);
         }
     }
 
@@ -431,5 +463,164 @@ mod tests {
         let mut u = [3.0, 5.0];
         limits.clip(&mut u);
         assert_eq!(u, [2.0, 0.0]);
+    }
+
+    use crate::{
+        ChatteringReductionLaw, InvarianceFilter, LinearConstraint, LinearConstraints,
+        StandardLaw, Workspace,
+    };
+    use nalgebra::DMatrix;
+
+    /// `q'' = u` (unit mass) against the wall `q <= 0`, `gamma = -18`.
+    fn wall_1d() -> LinearConstraints {
+        let wall = LinearConstraint::new(vec![1.0], 0.0, -18.0);
+        LinearConstraints::mechanical(&DMatrix::identity(1, 1), &[wall]).unwrap()
+    }
+
+    /// 1 cm from the wall at 1 m/s: `Phi(gamma) = -0.01 + 1/36 > 0`, case 1 of
+    /// (26) and the activation of (13): both laws ask for `z = gamma = -18`.
+    const OUTSIDE: [f64; 2] = [-0.01, 1.0];
+
+    #[test]
+    fn a_box_exactly_enough_changes_nothing_bit_for_bit() {
+        let limits = InputLimits::symmetric(&[18.0]).unwrap();
+        for law in 0..2 {
+            let run = |limits: Option<InputLimits>| {
+                let mut filter: InvarianceFilter<_, Box<dyn CorrectiveLaw>> =
+                    InvarianceFilter::new(
+                        wall_1d(),
+                        if law == 0 {
+                            Box::new(StandardLaw::new()) as Box<dyn CorrectiveLaw>
+                        } else {
+                            Box::new(ChatteringReductionLaw::new())
+                        },
+                    )
+                    .unwrap();
+                filter.set_input_limits(limits).unwrap();
+                let u = filter.step(&OUTSIDE, &[100.0], 1e-3).unwrap().to_vec();
+                (u, filter.report().clone())
+            };
+            let (free, free_report) = run(None);
+            let (limited, report) = run(Some(limits.clone()));
+            assert_eq!(free, [-18.0]);
+            assert_eq!(limited[0].to_bits(), free[0].to_bits());
+            assert_eq!(report.command_source(), free_report.command_source());
+            assert_eq!(report.targets(), free_report.targets());
+            assert!(!report.input_saturated());
+            assert!(report.guarantee_holds());
+        }
+    }
+
+    #[test]
+    fn a_box_not_enough_gives_the_least_shortfall_and_says_so() {
+        // |u| <= 10 cannot give z = u = -18: the closest is u = -10, 8 short.
+        let mut filter = InvarianceFilter::new(wall_1d(), StandardLaw::new())
+            .unwrap()
+            .with_input_limits(InputLimits::symmetric(&[10.0]).unwrap())
+            .unwrap();
+        let u = filter.step(&OUTSIDE, &[100.0], 1e-3).unwrap().to_vec();
+        let report = filter.report();
+        assert!((u[0] + 10.0).abs() < 1e-9, "{u:?}");
+        assert!(u[0] >= -10.0);
+        assert_eq!(report.command_source(), CommandSource::TargetsMissed);
+        assert!((report.shortfall()[0] - 8.0).abs() < 1e-6, "{:?}", report.shortfall());
+        assert!(report.input_saturated());
+        assert!(!report.guarantee_holds());
+        assert_eq!(report.active(), &[0]);
+    }
+
+    #[test]
+    fn a_nominal_command_outside_the_box_is_clipped_and_reported() {
+        // Far from the wall and at rest: no correction, the nominal 100 is clipped.
+        let mut filter = InvarianceFilter::new(wall_1d(), ChatteringReductionLaw::new())
+            .unwrap()
+            .with_input_limits(InputLimits::new(vec![-5.0], vec![50.0]).unwrap())
+            .unwrap();
+        let u = filter.step(&[-10.0, 0.0], &[100.0], 1e-3).unwrap().to_vec();
+        assert_eq!(u, [50.0]);
+        let report = filter.report();
+        assert_eq!(report.command_source(), CommandSource::Clipped);
+        assert!(report.input_saturated() && report.guarantee_holds());
+        assert_eq!(report.targets(), &[50.0]);
+        // Inside the box again: pass-through, not saturated.
+        filter.step(&[-10.0, 0.0], &[20.0], 1e-3).unwrap();
+        assert_eq!(filter.report().command_source(), CommandSource::PassThrough);
+        assert!(!filter.report().input_saturated());
+    }
+
+    /// Unit masses on two axes; the wall `q1 <= 0` and the floor `q2 >= -1`.
+    fn wall_and_floor() -> LinearConstraints {
+        let planes = [
+            LinearConstraint::new(vec![1.0, 0.0], 0.0, -18.0),
+            LinearConstraint::new(vec![0.0, -1.0], -1.0, -18.0),
+        ];
+        LinearConstraints::mechanical(&DMatrix::identity(2, 2), &planes).unwrap()
+    }
+
+    /// Standard invariance control that does not answer the filter's question.
+    struct Opaque(StandardLaw);
+
+    impl CorrectiveLaw for Opaque {
+        fn name(&self) -> &'static str {
+            "opaque"
+        }
+        fn correct(
+            &mut self,
+            outputs: &ConstraintOutputs,
+            u_no: &[f64],
+            sampling_interval: f64,
+            workspace: &mut Workspace,
+            u: &mut [f64],
+        ) -> Result<(), Error> {
+            self.0.correct(outputs, u_no, sampling_interval, workspace, u)
+        }
+    }
+
+    #[test]
+    fn the_bounded_qp_meets_the_target_exactly_and_asks_the_law_about_raised_rows() {
+        // The law brakes axis 1 to -18; axis 2 asks for 200 N away from the floor,
+        // 50 allowed. The floor's pseudo input rises from -200 to -50.
+        let x = [-0.01, 0.0, 1.0, 0.0];
+        let box50 = InputLimits::symmetric(&[50.0, 50.0]).unwrap();
+        let mut filter = InvarianceFilter::new(wall_and_floor(), StandardLaw::new())
+            .unwrap()
+            .with_input_limits(box50.clone())
+            .unwrap();
+        let u = filter.step(&x, &[100.0, 200.0], 1e-3).unwrap().to_vec();
+        assert_eq!(u, [-18.0, 50.0]);
+        let report = filter.report();
+        assert_eq!(
+            report.command_source(),
+            CommandSource::BoundedQuadraticProgram
+        );
+        assert_eq!(report.active(), &[0]);
+        assert!(report.guarantee_holds());
+        // A law that cannot say keeps the floor at -200, which the box cannot
+        // give: the slack QP, with the floor's shortfall of 150.
+        let mut opaque = InvarianceFilter::new(wall_and_floor(), Opaque(StandardLaw::new()))
+            .unwrap()
+            .with_input_limits(box50)
+            .unwrap();
+        let u = opaque.step(&x, &[100.0, 200.0], 1e-3).unwrap().to_vec();
+        let report = opaque.report();
+        assert_eq!(report.command_source(), CommandSource::TargetsMissed);
+        assert!((u[0] + 18.0).abs() < 1e-6 && (u[1] - 50.0).abs() < 1e-9, "{u:?}");
+        assert!((report.shortfall()[1] - 150.0).abs() < 1e-3, "{:?}", report.shortfall());
+        assert!(report.shortfall()[0] < 1e-6);
+    }
+
+    #[test]
+    fn limits_of_the_wrong_length_are_refused_and_the_old_ones_kept() {
+        let mut filter = InvarianceFilter::new(wall_and_floor(), StandardLaw::new()).unwrap();
+        let one = InputLimits::symmetric(&[1.0]).unwrap();
+        assert!(matches!(
+            filter.set_input_limits(Some(one)),
+            Err(Error::DimensionMismatch {
+                what: "input limits",
+                expected: 2,
+                got: 1
+            })
+        ));
+        assert!(filter.input_limits().is_none());
     }
 }

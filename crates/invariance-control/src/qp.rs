@@ -282,11 +282,12 @@ pub(crate) fn bounded_projection(
     }
 }
 
-/// The slack QP of SPEC 10.2: `min ||u - u_no||^2 + weight sum_i sigma_i^2` over
+/// The slack QP of SPEC 10.2: `min ||u - u_no||^2 + weight sum_i sigma_i` over
 /// `(u, sigma)` s.t. `a_i^T u + b_i - ||a_i|| sigma_i <= bounds[i]`, `sigma >= 0`,
 /// `lower <= u <= upper`. `sigma_i` is the shortfall of row `i` expressed as the
-/// force along `a_i` that is missing, so `weight` is dimensionless. Always feasible
-/// for a non-empty box; `None` only on a numerical failure.
+/// force along `a_i` that is missing; the penalty is linear, hence exact: a row the
+/// box can meet gets `sigma_i = 0` once `weight` exceeds its Lagrange multiplier.
+/// Always feasible for a non-empty box; `None` only on a numerical failure.
 pub(crate) fn slack_projection(
     outputs: &ConstraintOutputs,
     u_no: &[f64],
@@ -323,16 +324,13 @@ pub(crate) fn slack_projection(
         }
     });
     b.extend(std::iter::repeat_n(0.0, l));
+    // 1/2 x^T P x + q^T x with P = diag(1, .., 1, 0, .., 0): half the objective.
     let mut q: Vec<f64> = u_no.iter().map(|x| -x).collect();
-    q.extend(std::iter::repeat_n(0.0, l));
-    if !b.iter().chain(&q).all(|v| v.is_finite()) || !weight.is_finite() {
+    q.extend(std::iter::repeat_n(0.5 * weight, l));
+    if !b.iter().chain(&q).all(|v| v.is_finite()) {
         return None;
     }
-    // P is the Hessian of 1/2 x^T P x + q^T x: diag(1..1, weight..weight).
-    let diagonal: Vec<f64> = (0..m + l)
-        .map(|j| if j < m { 1.0 } else { weight })
-        .collect();
-    let p = sparse_rows(m + l, m + l, |r, c| if r == c { diagonal[r] } else { 0.0 });
+    let p = sparse_rows(m + l, m + l, |r, c| if r == c && r < m { 1.0 } else { 0.0 });
     let cones: [SupportedConeT<f64>; 1] = [NonnegativeConeT(k)];
     let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, quiet_settings()).ok()?;
     solver.solve();

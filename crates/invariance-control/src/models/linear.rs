@@ -506,4 +506,113 @@ mod tests {
             Err(Error::RelativeDegreeNotFound { constraint: 0, .. })
         ));
     }
+
+    fn paper_h1() -> LinearConstraints {
+        let mass = DMatrix::from_diagonal_element(3, 3, 15.0);
+        let planes = [
+            LinearConstraint::new(vec![-1.0, 0.0, 0.0], 0.57, -18.0),
+            LinearConstraint::new(vec![0.0, -1.0, 0.0], 0.13, -18.0),
+            LinearConstraint::new(vec![1.0, 0.0, 0.0], -0.70, -18.0),
+            LinearConstraint::new(vec![0.86, 1.0, 0.0], -1.0, -18.0),
+        ];
+        LinearConstraints::mechanical(&mass, &planes).unwrap()
+    }
+
+    #[test]
+    fn braking_reachability_of_a_wall_alone_is_the_box_over_the_mass() {
+        // q'' = u against q <= 0 with gamma = -18: |u| <= 18 is exactly enough.
+        let wall = LinearConstraint::new(vec![1.0], 0.0, -18.0);
+        let model = LinearConstraints::mechanical(&DMatrix::identity(1, 1), &[wall]).unwrap();
+        let exact = model
+            .braking_reachability(&InputLimits::symmetric(&[18.0]).unwrap())
+            .unwrap();
+        assert!(exact.is_reachable(), "{exact:?}");
+        assert_eq!(exact.checked, vec![vec![0]]);
+        assert_eq!(exact.proposed_gammas, vec![Some(-18.0)]);
+        let short = model
+            .braking_reachability(&InputLimits::symmetric(&[10.0]).unwrap())
+            .unwrap();
+        assert_eq!(short.unreachable.len(), 1);
+        let miss = &short.unreachable[0];
+        assert_eq!(miss.constraints, vec![0]);
+        assert!((miss.scale - 10.0 / 18.0).abs() < 1e-7, "{}", miss.scale);
+        assert!((miss.reachable_gammas[0] + 10.0).abs() < 1e-6);
+        let proposed = short.proposed_gammas[0].unwrap();
+        assert!(proposed > -10.0 && proposed < -10.0 + 1e-4, "{proposed}");
+        // A box that cannot brake at all (u >= 1) proposes nothing.
+        let none = model
+            .braking_reachability(&InputLimits::new(vec![1.0], vec![2.0]).unwrap())
+            .unwrap();
+        assert_eq!(none.proposed_gammas, vec![None]);
+        // An open box brakes as hard as wanted.
+        let open = model
+            .braking_reachability(&InputLimits::new(vec![f64::NEG_INFINITY], vec![0.0]).unwrap())
+            .unwrap();
+        assert!(open.is_reachable());
+    }
+
+    #[test]
+    fn braking_reachability_checks_the_corners_of_the_paper_example() {
+        // x1 >= 0.57, x2 >= 0.13, x1 <= 0.70, h1: four corners, the parallel
+        // walls and the floor with h1 do not meet.
+        let model = paper_h1();
+        let at_200 = model
+            .braking_reachability(&InputLimits::symmetric(&[200.0; 3]).unwrap())
+            .unwrap();
+        let mut corners: Vec<Vec<usize>> = at_200
+            .checked
+            .iter()
+            .filter(|s| s.len() > 1)
+            .cloned()
+            .collect();
+        corners.sort();
+        assert_eq!(corners, vec![vec![0, 1], vec![0, 3], vec![1, 2], vec![2, 3]]);
+        let scale = |set: &[usize]| {
+            at_200
+                .unreachable
+                .iter()
+                .find(|u| u.constraints == set)
+                .map(|u| u.scale)
+        };
+        // One wall alone: 15 kg x 18 m/s^2 = 270 N > 200 N.
+        for i in 0..3 {
+            assert!((scale(&[i]).unwrap() - 200.0 / 270.0).abs() < 1e-7);
+        }
+        // h1 alone: 15 * 18 / (1 + 0.86) N per axis would do.
+        assert_eq!(scale(&[3]), None);
+        // The corner of x1 >= 0.57 and h1: u1 >= 270 theta and
+        // 0.86 u1 + u2 <= -270 theta with u2 = -200: theta = 200 / (270 * 1.86).
+        assert!((scale(&[0, 3]).unwrap() - 200.0 / (270.0 * 1.86)).abs() < 1e-7);
+        let proposed = at_200.proposed_gammas[3].unwrap();
+        assert!((proposed + 18.0 * 200.0 / (270.0 * 1.86)).abs() < 1e-4);
+        // 270 * 1.86 = 502.2 N per axis is the smallest uniform box that works.
+        let enough = model
+            .braking_reachability(&InputLimits::symmetric(&[502.3; 3]).unwrap())
+            .unwrap();
+        assert!(enough.is_reachable(), "{:?}", enough.unreachable);
+        let not_quite = model
+            .braking_reachability(&InputLimits::symmetric(&[502.1; 3]).unwrap())
+            .unwrap();
+        assert_eq!(not_quite.unreachable.len(), 1);
+    }
+
+    #[test]
+    fn braking_reachability_needs_a_drift_free_model_and_a_fitting_box() {
+        let model = paper_h1();
+        assert!(matches!(
+            model.braking_reachability(&InputLimits::symmetric(&[1.0]).unwrap()),
+            Err(Error::DimensionMismatch { expected: 3, got: 1, .. })
+        ));
+        // x' = -x + u: b = -c^T x depends on the state.
+        let drifting = LinearConstraints::new(
+            &DMatrix::from_element(1, 1, -1.0),
+            &DMatrix::identity(1, 1),
+            &[LinearConstraint::new(vec![1.0], -1.0, -1.0)],
+        )
+        .unwrap();
+        assert!(matches!(
+            drifting.braking_reachability(&InputLimits::symmetric(&[1.0]).unwrap()),
+            Err(Error::InvalidModel { .. })
+        ));
+    }
 }
