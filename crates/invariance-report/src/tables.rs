@@ -49,13 +49,13 @@ pub fn summary_markdown(records: &[RunRecord]) -> String {
     let mut out = String::from(
         "| scenario | variant | law | max_violation | corrective_steps | switches | \
          total_variation_u [N] | max_command_jump [N] | rms_tracking [m] | step_time_median [us] | \
-         step_time_p99 [us] |\n\
-         |---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+         step_time_p99 [us] | saturated_steps |\n\
+         |---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in records {
         let m = &r.metrics;
         out.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} | {:.1} | {:.1} | {:.4e} | {:.2} | {:.2} |\n",
+            "| {} | {} | {} | {} | {} | {} | {:.1} | {:.1} | {:.4e} | {:.2} | {:.2} | {} |\n",
             r.scenario,
             r.variant,
             r.law,
@@ -67,6 +67,7 @@ pub fn summary_markdown(records: &[RunRecord]) -> String {
             m.rms_tracking,
             m.step_time_median_s * 1e6,
             m.step_time_p99_s * 1e6,
+            m.saturated_steps,
         ));
     }
     out
@@ -197,6 +198,7 @@ mod tests {
                 step_time_median_s: 2.5e-7,
                 step_time_p99_s: 1e-6,
                 step_time_max_s: 3e-6,
+                saturated_steps: 1,
             },
         }
     }
@@ -208,7 +210,7 @@ mod tests {
         assert_eq!(rows.len(), 4);
         assert_eq!(
             rows[2],
-            "| s | v | standard | 6.300e-5 | 3 | 2 | 12.2 | 4.5 | 1.5000e-3 | 0.25 | 1.00 |"
+            "| s | v | standard | 6.300e-5 | 3 | 2 | 12.2 | 4.5 | 1.5000e-3 | 0.25 | 1.00 | 1 |"
         );
         assert!(rows[3].starts_with("| s | v | novel | 0 | 3 |"));
     }
@@ -219,6 +221,7 @@ mod tests {
         assert_eq!(value[0]["law"], "novel");
         assert_eq!(value[0]["switches"], 2);
         assert_eq!(value[0]["step_time_p99_s"], 1e-6);
+        assert_eq!(value[0]["saturated_steps"], 1);
     }
 
     #[test]
@@ -237,6 +240,7 @@ mod tests {
             active: vec![false, false, false, true],
             cases: vec![Case::None, Case::None, Case::None, Case::Case2b],
             solution: vec![CommandSource::PassThrough, CommandSource::PseudoInverse],
+            saturated: vec![false, false],
             constraint_values: vec![-1.0, -2.0, -0.5, -1.5, 0.0, -1.0],
             inter_sample_max: vec![-0.6, -1.6, 0.1, -1.1],
             step_time: vec![1e-7, 2e-7],

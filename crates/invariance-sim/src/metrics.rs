@@ -28,6 +28,9 @@ pub struct Metrics {
     pub step_time_p99_s: f64,
     /// Largest controller time per step, seconds.
     pub step_time_max_s: f64,
+    /// Samples where the input limits changed the command (SPEC 10); 0 without
+    /// limits.
+    pub saturated_steps: usize,
 }
 
 /// `max(0, max_j v_j)` over all constraint values given (samples and inter-sample

@@ -11,7 +11,9 @@ use crate::monitor::ConstraintMonitor;
 use crate::nominal::NominalController;
 use crate::plant::Plant;
 use crate::reference::Reference;
-use invariance_control::{Case, CommandSource, ConstraintModel, CorrectiveLaw, InvarianceFilter};
+use invariance_control::{
+    Case, CommandSource, ConstraintModel, CorrectiveLaw, InputLimits, InvarianceFilter,
+};
 use std::time::Instant;
 
 /// Fewest inter-sample points per interval (SPEC 7).
@@ -58,6 +60,9 @@ pub enum Controller {
     Unfiltered,
     /// An invariance filter.
     Filter(Box<DynFilter>),
+    /// No filter, through an actuator that saturates: `u = u_no` clipped to the
+    /// input limits (the law `nominal` of a scenario with `input_limits`).
+    Saturating(InputLimits),
 }
 
 impl std::fmt::Debug for Controller {
@@ -65,6 +70,7 @@ impl std::fmt::Debug for Controller {
         match self {
             Controller::Unfiltered => f.write_str("Controller::Unfiltered"),
             Controller::Filter(filter) => write!(f, "Controller::Filter({})", filter.law().name()),
+            Controller::Saturating(_) => f.write_str("Controller::Saturating"),
         }
     }
 }
@@ -126,6 +132,8 @@ pub struct Trace {
     pub cases: Vec<Case>,
     /// Per sample: how the command was computed.
     pub solution: Vec<CommandSource>,
+    /// Per sample: the input limits changed the command (SPEC 10).
+    pub saturated: Vec<bool>,
     /// Constraint values `h_i(x(t_k))`, `N + 1` rows of `l`.
     pub constraint_values: Vec<f64>,
     /// Largest constraint value over the inter-sample points of each interval,
@@ -170,6 +178,7 @@ impl Trace {
             step_time_median_s: median,
             step_time_p99_s: p99,
             step_time_max_s: max,
+            saturated_steps: self.saturated.iter().filter(|&&s| s).count(),
         }
     }
 }
@@ -281,6 +290,7 @@ impl Simulation {
             active: Vec::with_capacity(samples * l),
             cases: Vec::with_capacity(samples * l),
             solution: Vec::with_capacity(samples),
+            saturated: Vec::with_capacity(samples),
             constraint_values: Vec::with_capacity((samples + 1) * l),
             inter_sample_max: Vec::with_capacity(samples * l),
             step_time: Vec::with_capacity(samples),
@@ -314,21 +324,32 @@ impl Simulation {
                 Controller::Filter(filter) => {
                     u.copy_from_slice(filter.step(&x, &u_no, t_a)?);
                 }
+                Controller::Saturating(limits) => {
+                    u.copy_from_slice(&u_no);
+                    limits.clip(&mut u);
+                }
             }
             trace.step_time.push(start.elapsed().as_secs_f64());
             trace.u_no.extend_from_slice(&u_no);
             trace.u.extend_from_slice(&u);
             match controller {
-                Controller::Unfiltered => {
+                Controller::Unfiltered | Controller::Saturating(_) => {
+                    let clipped = u != u_no;
                     trace.active.extend((0..l).map(|_| false));
                     trace.cases.extend((0..l).map(|_| Case::None));
-                    trace.solution.push(CommandSource::PassThrough);
+                    trace.solution.push(if clipped {
+                        CommandSource::Clipped
+                    } else {
+                        CommandSource::PassThrough
+                    });
+                    trace.saturated.push(clipped);
                 }
                 Controller::Filter(filter) => {
                     let report = filter.report();
                     trace.active.extend((0..l).map(|i| report.is_active(i)));
                     trace.cases.extend_from_slice(report.cases());
                     trace.solution.push(report.command_source());
+                    trace.saturated.push(report.input_saturated());
                 }
             }
 

@@ -100,13 +100,18 @@ fn check(paths: &[PathBuf]) -> Result<()> {
     let mut failed = 0;
     for path in paths {
         match Scenario::from_path(path).and_then(|s| s.dry_run().map(|()| s)) {
-            Ok(s) => println!(
-                "{}: ok ({} variants x {} laws, {} samples each)",
-                path.display(),
-                s.variants().len(),
-                s.laws().len(),
-                s.simulation().map(|sim| sim.samples()).unwrap_or(0)
-            ),
+            Ok(s) => {
+                for warning in s.warnings() {
+                    println!("warning: {}: {warning}", path.display());
+                }
+                println!(
+                    "{}: ok ({} variants x {} laws, {} samples each)",
+                    path.display(),
+                    s.variants().len(),
+                    s.laws().len(),
+                    s.simulation().map(|sim| sim.samples()).unwrap_or(0)
+                )
+            }
             Err(e) => {
                 failed += 1;
                 eprintln!("error: {e}");
@@ -125,6 +130,9 @@ const PROGRESS_THRESHOLD: u64 = 100_000;
 fn run(path: &Path, out: &Path, csv: bool, figures: bool, quiet: bool) -> Result<()> {
     let wall = Instant::now();
     let scenario = Scenario::from_path(path)?;
+    for warning in scenario.warnings() {
+        eprintln!("warning: {}: {warning}", path.display());
+    }
     let simulation = scenario.simulation()?;
     let variants = scenario.variants();
     let laws = scenario.laws();

@@ -20,6 +20,12 @@
 //! * `[[constraint]]` and `[[variant.constraint]]`: `plane`, `ball`, `obstacle`;
 //! * `[[law]]`: `nominal`, `standard`, `euler`, `novel`, `cbf_qp`, `smooth`.
 //!
+//! `input_limits = { lower = [...], upper = [...] }` at the top level or in a
+//! `[[variant]]` (which then replaces the file's) bounds the command of every law
+//! (SPEC 10); the unfiltered run is clipped to it. For planes on the Cartesian
+//! robot or on chains, building the scenario checks whether the box can brake at
+//! `gamma` and [`Scenario::warnings`] says where it cannot.
+//!
 //! Planes on the Cartesian robot use the exact linear model; every other
 //! combination goes through the library's automatic differentiation.
 //!
@@ -70,14 +76,16 @@ pub use constraints::{
 };
 pub use laws::{LawSpec, UNFILTERED};
 pub use plants::{CartesianRobotSpec, DampedRobotSpec, IntegratorChainSpec, PlantKind, PlantSpec};
-pub use schema::{ForceSpec, NominalSpec, ReferenceSpec, ScenarioFile, VariantSpec};
+pub use schema::{
+    ForceSpec, InputLimitsSpec, NominalSpec, ReferenceSpec, ScenarioFile, VariantSpec,
+};
 
 use crate::error::{ScenarioError, SimError};
 use crate::monitor::ConstraintMonitor;
 use crate::nominal::{ExternalForce, Impedance, NominalController, Pd, StateFeedback};
 use crate::reference::{Circle, Constant, PiecewiseLinear, Reference};
 use crate::simulation::{Controller, Simulation, Trace, MIN_INTER_SAMPLE_POINTS};
-use invariance_control::{ConstraintModel, InvarianceFilter, LinearConstraint};
+use invariance_control::{ConstraintModel, InputLimits, InvarianceFilter, LinearConstraint};
 use std::path::{Path, PathBuf};
 use validate::Check;
 
@@ -93,6 +101,7 @@ pub struct Scenario {
     variants: Vec<Variant>,
     initial_state: Vec<f64>,
     probe: Vec<f64>,
+    warnings: Vec<String>,
 }
 
 /// One variant after checking: its name and all its constraints.
@@ -105,6 +114,8 @@ pub struct Variant {
     pub constraints: Vec<Constraint>,
     /// The planes among them, for the figures and the exact linear model.
     pub planes: Vec<LinearConstraint>,
+    /// Its input limits (its own, else the file's), if any (SPEC 10).
+    pub input_limits: Option<InputLimits>,
 }
 
 impl Variant {
@@ -175,19 +186,111 @@ impl Scenario {
         for q in probe.iter_mut().take(plant.output_dim()) {
             *q += 1e-3;
         }
-        let scenario = Self {
+        let mut scenario = Self {
             path,
             file,
             variants,
             initial_state,
             probe,
+            warnings: Vec::new(),
         };
         for variant in &scenario.variants {
             scenario
                 .constraint_model(variant)
                 .map_err(|error| scenario.build_error(variant, error))?;
         }
+        let mut warnings = Vec::new();
+        for variant in &scenario.variants {
+            warnings.extend(
+                scenario
+                    .braking_warnings(variant)
+                    .map_err(|error| scenario.build_error(variant, error))?,
+            );
+        }
+        scenario.warnings = warnings;
         Ok(scenario)
+    }
+
+    /// What the input limits of `variant` cannot do (SPEC 10.3): for linear
+    /// constraints without drift, each constraint alone or set meeting at a
+    /// corner that cannot brake at its `gamma` inside the box, with the `gamma`
+    /// that would fit; for other models, that the check happens at run time.
+    fn braking_warnings(&self, variant: &Variant) -> Result<Vec<String>, SimError> {
+        let Some(limits) = &variant.input_limits else {
+            return Ok(Vec::new());
+        };
+        let name = &variant.name;
+        let model = match self.file.plant.kind().linear_model(variant) {
+            Some(model) => model?,
+            None => {
+                return Ok(vec![format!(
+                    "variant `{name}`: braking at gamma inside the input limits is not checked \
+                     before the run for these constraints; the filter reports a shortfall at \
+                     run time (solution `missed`)"
+                )])
+            }
+        };
+        let check = match model.braking_reachability(limits) {
+            Ok(check) => check,
+            Err(invariance_control::Error::InvalidModel { reason, .. }) => {
+                return Ok(vec![format!(
+                    "variant `{name}`: braking at gamma is not checked before the run: {reason}"
+                )])
+            }
+            Err(e) => return Err(e.into()),
+        };
+        let label = |set: &[usize]| {
+            set.iter()
+                .map(|i| format!("h{}", i + 1))
+                .collect::<Vec<_>>()
+                .join(" and ")
+        };
+        let mut warnings: Vec<String> = check
+            .unreachable
+            .iter()
+            .map(|miss| {
+                let gammas: Vec<String> = miss
+                    .constraints
+                    .iter()
+                    .zip(&miss.reachable_gammas)
+                    .map(|(i, g)| format!("h{} {g:.4}", i + 1))
+                    .collect();
+                let together = if miss.constraints.len() > 1 {
+                    " together (their boundaries meet on the admissible set)"
+                } else {
+                    " alone"
+                };
+                format!(
+                    "variant `{name}`: {}{together} cannot brake at gamma inside the input \
+                     limits: at most {:.4} times gamma ({})",
+                    label(&miss.constraints),
+                    miss.scale,
+                    gammas.join(", ")
+                )
+            })
+            .collect();
+        if !check.is_reachable() {
+            let proposed: Vec<String> = check
+                .proposed_gammas
+                .iter()
+                .enumerate()
+                .map(|(i, g)| match g {
+                    Some(g) => format!("h{} {g:.4}", i + 1),
+                    None => format!("h{} none", i + 1),
+                })
+                .collect();
+            warnings.push(format!(
+                "variant `{name}`: gammas the box can give at every corner: {}",
+                proposed.join(", ")
+            ));
+        }
+        Ok(warnings)
+    }
+
+    /// The warnings found when the scenario was built: what the input limits of
+    /// each variant cannot brake (SPEC 10.3). `invctl check` prints them.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
     }
 
     /// The constraints of every variant with their `gamma` (own, else the file's).
@@ -219,10 +322,23 @@ impl Scenario {
                     .chain(own)
                     .collect::<Result<Vec<_>, ScenarioError>>()?;
                 let planes = constraints.iter().filter_map(Constraint::plane).collect();
+                // Checked by `validate` already; built here once.
+                let input_limits = match (&v.input_limits, &f.input_limits) {
+                    (Some(own), _) => Some(check.input_limits(
+                        &format!("variant[{i}].input_limits"),
+                        own,
+                        f.plant.axes(),
+                    )?),
+                    (None, Some(shared)) => {
+                        Some(check.input_limits("input_limits", shared, f.plant.axes())?)
+                    }
+                    (None, None) => None,
+                };
                 Ok(Variant {
                     name: v.name.clone(),
                     constraints,
                     planes,
+                    input_limits,
                 })
             })
             .collect()
@@ -300,18 +416,22 @@ impl Scenario {
         self.file.plant.kind().monitor(variant, &self.probe)
     }
 
-    /// The controller for `law` on `variant`: no filter for the unfiltered run,
-    /// else an invariance filter with a fresh constraint model.
+    /// The controller for `law` on `variant`: no filter for the unfiltered run
+    /// (its command clipped to the variant's input limits, if any), else an
+    /// invariance filter with a fresh constraint model and the input limits.
     ///
     /// # Errors
     /// As [`Scenario::constraint_model`] and [`LawSpec::build`].
     pub fn controller(&self, variant: &Variant, law: &LawSpec) -> Result<Controller, SimError> {
-        Ok(match law.build()? {
-            None => Controller::Unfiltered,
-            Some(law) => Controller::Filter(Box::new(InvarianceFilter::new(
-                self.constraint_model(variant)?,
-                law,
-            )?)),
+        let limits = variant.input_limits.clone();
+        Ok(match (law.build()?, limits) {
+            (None, None) => Controller::Unfiltered,
+            (None, Some(limits)) => Controller::Saturating(limits),
+            (Some(law), limits) => {
+                let mut filter = InvarianceFilter::new(self.constraint_model(variant)?, law)?;
+                filter.set_input_limits(limits)?;
+                Controller::Filter(Box::new(filter))
+            }
         })
     }
 

@@ -42,6 +42,13 @@ pub trait PlantKind {
         variant: &Variant,
         probe: &[f64],
     ) -> Result<Box<dyn ConstraintModel>, SimError>;
+    /// The exact linear model of `variant` when its constraints are linear on this
+    /// plant (planes on the Cartesian robot or on chains of integrators), for the
+    /// braking check of the input limits (SPEC 10.3); `None` otherwise.
+    fn linear_model(&self, variant: &Variant) -> Option<Result<LinearConstraints, SimError>> {
+        let _ = variant;
+        None
+    }
     /// The monitor of the constraint values of `variant`: planes alone on a
     /// mechanical state, else the constraint model.
     ///
@@ -126,15 +133,18 @@ impl PlantKind for CartesianRobotSpec {
         variant: &Variant,
         probe: &[f64],
     ) -> Result<Box<dyn ConstraintModel>, SimError> {
-        let mass = DMatrix::from_diagonal(&DVector::from_column_slice(&self.mass));
-        if variant.is_linear() {
-            Ok(Box::new(LinearConstraints::mechanical(
-                &mass,
-                &variant.planes,
-            )?))
-        } else {
-            autodiff_model(MechanicalSystem::new(&mass)?, self.axes(), variant, probe)
+        if let Some(model) = self.linear_model(variant) {
+            return Ok(Box::new(model?));
         }
+        let mass = DMatrix::from_diagonal(&DVector::from_column_slice(&self.mass));
+        autodiff_model(MechanicalSystem::new(&mass)?, self.axes(), variant, probe)
+    }
+
+    fn linear_model(&self, variant: &Variant) -> Option<Result<LinearConstraints, SimError>> {
+        let mass = DMatrix::from_diagonal(&DVector::from_column_slice(&self.mass));
+        variant
+            .is_linear()
+            .then(|| Ok(LinearConstraints::mechanical(&mass, &variant.planes)?))
     }
 }
 
@@ -238,8 +248,18 @@ impl PlantKind for IntegratorChainSpec {
         variant: &Variant,
         probe: &[f64],
     ) -> Result<Box<dyn ConstraintModel>, SimError> {
-        let chain = self.chain()?;
-        if variant.is_linear() {
+        if let Some(model) = self.linear_model(variant) {
+            return Ok(Box::new(model?));
+        }
+        autodiff_model(self.chain()?, self.axes, variant, probe)
+    }
+
+    fn linear_model(&self, variant: &Variant) -> Option<Result<LinearConstraints, SimError>> {
+        if !variant.is_linear() {
+            return None;
+        }
+        let build = || {
+            let chain = self.chain()?;
             // Position planes lifted to the state: zeros on the derivatives.
             let n = self.state_dim();
             let lifted: Vec<_> = variant
@@ -251,14 +271,13 @@ impl PlantKind for IntegratorChainSpec {
                     invariance_control::LinearConstraint::new(normal, plane.offset, plane.gamma)
                 })
                 .collect();
-            Ok(Box::new(LinearConstraints::new(
+            Ok(LinearConstraints::new(
                 &chain.drift_matrix(),
                 &chain.input_matrix(),
                 &lifted,
-            )?))
-        } else {
-            autodiff_model(chain, self.axes, variant, probe)
-        }
+            )?)
+        };
+        Some(build())
     }
 }
 

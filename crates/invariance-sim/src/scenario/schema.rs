@@ -48,6 +48,20 @@ pub struct ScenarioFile {
     /// The laws to compare.
     #[serde(default, rename = "law", deserialize_with = "tagged_laws")]
     pub laws: Vec<LawSpec>,
+    /// Input limits for every variant that does not set its own (SPEC 10).
+    pub input_limits: Option<InputLimitsSpec>,
+}
+
+/// `input_limits = { lower = [...], upper = [...] }`: the box
+/// `lower <= u <= upper` on the command, one entry per input (`inf`, `-inf` for
+/// no limit on a side).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InputLimitsSpec {
+    /// Lower bounds, one per input.
+    pub lower: Vec<f64>,
+    /// Upper bounds, one per input.
+    pub upper: Vec<f64>,
 }
 
 /// The nominal controller.
@@ -154,6 +168,8 @@ pub struct VariantSpec {
         deserialize_with = "tagged_constraints"
     )]
     pub constraints: Vec<ConstraintSpec>,
+    /// The variant's input limits, instead of the file's.
+    pub input_limits: Option<InputLimitsSpec>,
 }
 
 /// Reads a table `{ kind = "name", fields... }` as the variant `name` of `T`.

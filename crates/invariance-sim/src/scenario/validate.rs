@@ -3,7 +3,7 @@
 //! [`super::ConstraintKind::check`]), the laws' constructors check theirs.
 
 use super::constraints::ConstraintSpec;
-use super::schema::{ForceSpec, NominalSpec, ReferenceSpec, ScenarioFile};
+use super::schema::{ForceSpec, InputLimitsSpec, NominalSpec, ReferenceSpec, ScenarioFile};
 use crate::error::{ScenarioError, SimError};
 use crate::simulation::{check_inter_sample_points, MAX_SAMPLES};
 use std::fmt::Debug;
@@ -149,6 +149,40 @@ impl<'a> Check<'a> {
                 "set gamma on the constraint or at the top of the file",
             )),
         }
+    }
+
+    /// The box of `input_limits` at `field` for a plant of `inputs` inputs, built.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] naming `field.lower`, `field.upper` or `field`.
+    pub fn input_limits(
+        &self,
+        field: &str,
+        spec: &InputLimitsSpec,
+        inputs: usize,
+    ) -> Result<invariance_control::InputLimits, ScenarioError> {
+        for (side, v) in [("lower", &spec.lower), ("upper", &spec.upper)] {
+            if v.len() != inputs {
+                return Err(self.invalid(
+                    format!("{field}.{side}"),
+                    v,
+                    format!("must have {inputs} entries (one per input of the plant)"),
+                ));
+            }
+        }
+        invariance_control::InputLimits::new(spec.lower.clone(), spec.upper.clone()).map_err(
+            |e| match e {
+                invariance_control::Error::InvalidInputLimits { input, .. } => self.invalid(
+                    field,
+                    spec,
+                    format!(
+                        "input {input}: need lower <= upper, no nan, lower < inf and \
+                         upper > -inf (an infinite side means no limit there)"
+                    ),
+                ),
+                other => self.invalid(field, spec, other.to_string()),
+            },
+        )
     }
 
     fn constraint(
@@ -318,6 +352,9 @@ pub fn validate(check: &Check<'_>, f: &ScenarioFile) -> Result<(), ScenarioError
     for (i, c) in f.constraints.iter().enumerate() {
         check.constraint(&format!("constraint[{i}]"), c, p, f.gamma)?;
     }
+    if let Some(limits) = &f.input_limits {
+        check.input_limits("input_limits", limits, p)?;
+    }
     if f.variants.is_empty() {
         return Err(check.invalid("variant", "[]", "add at least one [[variant]] with a name"));
     }
@@ -340,6 +377,9 @@ pub fn validate(check: &Check<'_>, f: &ScenarioFile) -> Result<(), ScenarioError
         }
         for (j, c) in v.constraints.iter().enumerate() {
             check.constraint(&format!("variant[{i}].constraint[{j}]"), c, p, f.gamma)?;
+        }
+        if let Some(limits) = &v.input_limits {
+            check.input_limits(&format!("variant[{i}].input_limits"), limits, p)?;
         }
         if f.constraints.len() + v.constraints.len() == 0 {
             return Err(check.invalid(
