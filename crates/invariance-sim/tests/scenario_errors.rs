@@ -377,3 +377,86 @@ fn integrator_chains_take_orders_one_to_four_and_one_gain_per_state() {
     );
     assert_mentions(&error_of(&text), &["`initial_state`", "6 entries"]);
 }
+
+/// `VALID` with `input_limits = <limits>` at the top of the file.
+fn with_limits(limits: &str) -> String {
+    VALID.replace(
+        "gamma = -18.0\n",
+        &format!("gamma = -18.0\ninput_limits = {limits}\n"),
+    )
+}
+
+#[test]
+fn input_limits_of_the_wrong_length_are_rejected_with_the_side() {
+    let e = error_of(&with_limits("{ lower = [-1.0], upper = [1.0, 1.0] }"));
+    assert_mentions(
+        &e,
+        &["scenarios/broken.toml", "`input_limits.lower`", "[-1.0]", "must have 2 entries"],
+    );
+    let text = VALID.replace(
+        "name = \"base\"\n",
+        "name = \"base\"\ninput_limits = { lower = [-1.0, -1.0], upper = [1.0] }\n",
+    );
+    assert_mentions(
+        &error_of(&text),
+        &["`variant[0].input_limits.upper`", "must have 2 entries"],
+    );
+}
+
+#[test]
+fn input_limits_need_lower_at_most_upper_and_no_nan() {
+    for (limits, input) in [
+        ("{ lower = [-1.0, 2.0], upper = [1.0, 1.0] }", "input 1"),
+        ("{ lower = [nan, -1.0], upper = [1.0, 1.0] }", "input 0"),
+        ("{ lower = [-1.0, -1.0], upper = [nan, 1.0] }", "input 0"),
+        ("{ lower = [inf, -1.0], upper = [inf, 1.0] }", "input 0"),
+        ("{ lower = [-1.0, -inf], upper = [1.0, -inf] }", "input 1"),
+    ] {
+        let e = error_of(&with_limits(limits));
+        assert_mentions(&e, &["`input_limits`", input, "need lower <= upper"]);
+    }
+}
+
+#[test]
+fn an_unknown_key_in_input_limits_is_rejected() {
+    let e = error_of(&with_limits("{ lower = [-1.0, -1.0], uper = [1.0, 1.0] }"));
+    assert_mentions(&e, &["unknown field `uper`", "expected `lower` or `upper`"]);
+}
+
+#[test]
+fn input_limits_are_checked_for_braking_at_gamma_when_built() {
+    // The wall x1 <= 0.70 with 15 kg at 18 m/s^2 needs 270 N; infinite sides
+    // are no limit.
+    let enough = Scenario::from_toml(
+        &with_limits("{ lower = [-270.5, -inf], upper = [270.5, inf] }"),
+        "s.toml",
+    )
+    .unwrap();
+    assert!(enough.warnings().is_empty(), "{:?}", enough.warnings());
+    assert!(enough.variants()[0].input_limits.is_some());
+    let short = Scenario::from_toml(
+        &with_limits("{ lower = [-200.0, -200.0], upper = [200.0, 200.0] }"),
+        "s.toml",
+    )
+    .unwrap();
+    let warnings = short.warnings().join("\n");
+    assert_mentions(
+        &warnings,
+        &[
+            "variant `base`: h1 alone cannot brake at gamma",
+            "0.7407 times gamma (h1 -13.3333)",
+            "gammas the box can give at every corner: h1 -13.3333",
+        ],
+    );
+    // A variant's own limits replace the file's.
+    let text = with_limits("{ lower = [-200.0, -200.0], upper = [200.0, 200.0] }").replace(
+        "name = \"base\"\n",
+        "name = \"base\"\ninput_limits = { lower = [-300.0, -300.0], upper = [300.0, 300.0] }\n",
+    );
+    let own = Scenario::from_toml(&text, "s.toml").unwrap();
+    assert!(own.warnings().is_empty(), "{:?}", own.warnings());
+    assert_eq!(
+        own.variants()[0].input_limits.as_ref().unwrap().upper(),
+        &[300.0, 300.0]
+    );
+}
