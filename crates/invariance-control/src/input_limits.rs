@@ -35,9 +35,7 @@ use crate::corrective::{residual, CommandSource, ACTIVE_TOLERANCE, QP_TARGET_TOL
 use crate::error::Error;
 use crate::laws::{Case, CorrectiveLaw, Report};
 use crate::outputs::ConstraintOutputs;
-use crate::qp::{
-    bounded_projection, box_rows, slack_projection, BoundedProjection, Projection,
-};
+use crate::qp::{bounded_projection, box_rows, slack_projection, BoundedProjection, Projection};
 use crate::TARGET_TOLERANCE;
 use nalgebra::{DMatrix, DVector};
 
@@ -175,10 +173,10 @@ impl InputLimits {
                 self.least_shortfall(outputs, u_no, &rows, &bounds, &law_command, &mut candidate);
             }
             let before = rows.len();
-            for i in 0..l {
+            for (i, bound) in bounds.iter_mut().enumerate() {
                 if !enforced(i)
                     || rows.contains(&i)
-                    || residual(outputs, i, &candidate, bounds[i]) <= 0.0
+                    || residual(outputs, i, &candidate, *bound) <= 0.0
                 {
                     continue;
                 }
@@ -187,7 +185,7 @@ impl InputLimits {
                     TargetQuery::NoCorrection => continue,
                     TargetQuery::Unknown => {}
                     TargetQuery::Target(case, target) => {
-                        bounds[i] = target;
+                        *bound = target;
                         report.cases[i] = case;
                         report.targets[i] = target;
                         report.is_active[i] = true;
@@ -206,9 +204,9 @@ impl InputLimits {
             (false, true) => CommandSource::Clipped,
             (false, false) => CommandSource::BoundedQuadraticProgram,
         };
-        for i in 0..l {
+        for (i, &bound) in bounds.iter().enumerate() {
             if missed && enforced(i) {
-                report.shortfall[i] = residual(outputs, i, u, bounds[i]).max(0.0);
+                report.shortfall[i] = residual(outputs, i, u, bound).max(0.0);
             }
             if !report.is_active[i] && !report.is_unenforced[i] {
                 report.targets[i] = outputs.pseudo_input(i, u);
@@ -274,8 +272,7 @@ impl InputLimits {
             self.clip(u);
             return true;
         }
-        let qp = match bounded_projection(outputs, u_no, rows, bounds, &self.lower, &self.upper)
-        {
+        let qp = match bounded_projection(outputs, u_no, rows, bounds, &self.lower, &self.upper) {
             BoundedProjection::Solved(qp) => qp,
             BoundedProjection::Infeasible | BoundedProjection::Failed => return false,
         };
@@ -342,8 +339,8 @@ impl InputLimits {
                 let i = binding[p];
                 bounds[i] - outputs.pseudo_input(i, u)
             });
-            let Some(step) = nalgebra::SVD::try_new(a, true, true, f64::EPSILON, 0)
-                .and_then(|svd| {
+            let Some(step) =
+                nalgebra::SVD::try_new(a, true, true, f64::EPSILON, 0).and_then(|svd| {
                     let scale = svd.singular_values.max();
                     svd.solve(&rhs, scale * 1e-9).ok()
                 })
@@ -435,7 +432,11 @@ mod tests {
         );
         assert!(matches!(
             InputLimits::new(vec![0.0, 0.0], vec![1.0]),
-            Err(Error::DimensionMismatch { expected: 2, got: 1, .. })
+            Err(Error::DimensionMismatch {
+                expected: 2,
+                got: 1,
+                ..
+            })
         ));
         for (lo, hi) in [
             (1.0, -1.0),
@@ -466,8 +467,8 @@ mod tests {
     }
 
     use crate::{
-        ChatteringReductionLaw, InvarianceFilter, LinearConstraint, LinearConstraints,
-        StandardLaw, Workspace,
+        ChatteringReductionLaw, InvarianceFilter, LinearConstraint, LinearConstraints, StandardLaw,
+        Workspace,
     };
     use nalgebra::DMatrix;
 
@@ -523,7 +524,11 @@ mod tests {
         assert!((u[0] + 10.0).abs() < 1e-9, "{u:?}");
         assert!(u[0] >= -10.0);
         assert_eq!(report.command_source(), CommandSource::TargetsMissed);
-        assert!((report.shortfall()[0] - 8.0).abs() < 1e-6, "{:?}", report.shortfall());
+        assert!(
+            (report.shortfall()[0] - 8.0).abs() < 1e-6,
+            "{:?}",
+            report.shortfall()
+        );
         assert!(report.input_saturated());
         assert!(!report.guarantee_holds());
         assert_eq!(report.active(), &[0]);
@@ -572,7 +577,8 @@ mod tests {
             workspace: &mut Workspace,
             u: &mut [f64],
         ) -> Result<(), Error> {
-            self.0.correct(outputs, u_no, sampling_interval, workspace, u)
+            self.0
+                .correct(outputs, u_no, sampling_interval, workspace, u)
         }
     }
 
@@ -604,8 +610,15 @@ mod tests {
         let u = opaque.step(&x, &[100.0, 200.0], 1e-3).unwrap().to_vec();
         let report = opaque.report();
         assert_eq!(report.command_source(), CommandSource::TargetsMissed);
-        assert!((u[0] + 18.0).abs() < 1e-6 && (u[1] - 50.0).abs() < 1e-9, "{u:?}");
-        assert!((report.shortfall()[1] - 150.0).abs() < 1e-3, "{:?}", report.shortfall());
+        assert!(
+            (u[0] + 18.0).abs() < 1e-6 && (u[1] - 50.0).abs() < 1e-9,
+            "{u:?}"
+        );
+        assert!(
+            (report.shortfall()[1] - 150.0).abs() < 1e-3,
+            "{:?}",
+            report.shortfall()
+        );
         assert!(report.shortfall()[0] < 1e-6);
     }
 

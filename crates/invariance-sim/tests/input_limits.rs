@@ -86,6 +86,10 @@ fn two_hundred_newtons_saturate_and_cost_violation() {
         .count();
     assert!(missed > 0 && missed <= m.saturated_steps);
     let (_, standard) = run(&s, "h3-200N", &LawSpec::Standard {});
-    assert!(standard.saturated_steps > 1000, "{}", standard.saturated_steps);
+    assert!(
+        standard.saturated_steps > 1000,
+        "{}",
+        standard.saturated_steps
+    );
     assert!(standard.max_violation > 1e-4);
 }

@@ -391,7 +391,12 @@ fn input_limits_of_the_wrong_length_are_rejected_with_the_side() {
     let e = error_of(&with_limits("{ lower = [-1.0], upper = [1.0, 1.0] }"));
     assert_mentions(
         &e,
-        &["scenarios/broken.toml", "`input_limits.lower`", "[-1.0]", "must have 2 entries"],
+        &[
+            "scenarios/broken.toml",
+            "`input_limits.lower`",
+            "[-1.0]",
+            "must have 2 entries",
+        ],
     );
     let text = VALID.replace(
         "name = \"base\"\n",

@@ -252,7 +252,7 @@ impl CorrectiveLaw for SmoothBrakingLaw {
         z: f64,
         sampling_interval: f64,
     ) -> super::TargetQuery {
-        self.target( outputs, i, z, sampling_interval).into()
+        self.target(outputs, i, z, sampling_interval).into()
     }
 
     fn prepare(&mut self, outputs: &ConstraintOutputs) {

@@ -12,10 +12,10 @@
 
 use super::DEFAULT_RELATIVE_DEGREE_TOLERANCE;
 use crate::error::Error;
-use crate::outputs::{check_gamma, check_vector, ConstraintModel, ConstraintOutputs};
-use crate::polynomial::MAX_RELATIVE_DEGREE;
 use crate::input_limits::{BrakingReachability, InputLimits, UnreachableBraking, PROPOSAL_MARGIN};
 use crate::outputs::MIN_GAMMA_MAGNITUDE;
+use crate::outputs::{check_gamma, check_vector, ConstraintModel, ConstraintOutputs};
+use crate::polynomial::MAX_RELATIVE_DEGREE;
 use crate::qp::{boundaries_meet, braking_scale, halfspaces_are_disjoint};
 use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut};
 
@@ -278,10 +278,7 @@ impl LinearConstraints {
     /// [`Error::InvalidModel`] when the drift term `b_i = c_i^T F^r x` depends on
     /// the state (the braking a box gives then depends on the state too: the
     /// filter reports the shortfall at run time instead).
-    pub fn braking_reachability(
-        &self,
-        limits: &InputLimits,
-    ) -> Result<BrakingReachability, Error> {
+    pub fn braking_reachability(&self, limits: &InputLimits) -> Result<BrakingReachability, Error> {
         if limits.len() != self.input_dim {
             return Err(Error::DimensionMismatch {
                 what: "input limits",
@@ -325,8 +322,8 @@ impl LinearConstraints {
             let rows: Vec<&[f64]> = set.iter().map(|&i| self.input_row(i)).collect();
             let gammas: Vec<f64> = set.iter().map(|&i| self.gammas[i]).collect();
             // A failed LP counts as unreachable with no braking known.
-            let theta = braking_scale(&rows, &gammas, limits.lower(), limits.upper())
-                .unwrap_or(0.0);
+            let theta =
+                braking_scale(&rows, &gammas, limits.lower(), limits.upper()).unwrap_or(0.0);
             if theta >= 1.0 - 1e-9 {
                 continue;
             }
@@ -566,7 +563,10 @@ mod tests {
             .cloned()
             .collect();
         corners.sort();
-        assert_eq!(corners, vec![vec![0, 1], vec![0, 3], vec![1, 2], vec![2, 3]]);
+        assert_eq!(
+            corners,
+            vec![vec![0, 1], vec![0, 3], vec![1, 2], vec![2, 3]]
+        );
         let scale = |set: &[usize]| {
             at_200
                 .unreachable
@@ -601,7 +601,11 @@ mod tests {
         let model = paper_h1();
         assert!(matches!(
             model.braking_reachability(&InputLimits::symmetric(&[1.0]).unwrap()),
-            Err(Error::DimensionMismatch { expected: 3, got: 1, .. })
+            Err(Error::DimensionMismatch {
+                expected: 3,
+                got: 1,
+                ..
+            })
         ));
         // x' = -x + u: b = -c^T x depends on the state.
         let drifting = LinearConstraints::new(

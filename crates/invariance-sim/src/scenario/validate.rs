@@ -170,8 +170,8 @@ impl<'a> Check<'a> {
                 ));
             }
         }
-        invariance_control::InputLimits::new(spec.lower.clone(), spec.upper.clone()).map_err(
-            |e| match e {
+        invariance_control::InputLimits::new(spec.lower.clone(), spec.upper.clone()).map_err(|e| {
+            match e {
                 invariance_control::Error::InvalidInputLimits { input, .. } => self.invalid(
                     field,
                     spec,
@@ -181,8 +181,8 @@ impl<'a> Check<'a> {
                     ),
                 ),
                 other => self.invalid(field, spec, other.to_string()),
-            },
-        )
+            }
+        })
     }
 
     fn constraint(
