@@ -19,7 +19,11 @@
 //! none at any smaller pseudo input. With `K` empty
 //! and no constraint raised this is the clipping of `u_no` to the box
 //! ([`CommandSource::Clipped`]). When no command in the box meets every bound,
-//! the slack QP (SPEC 10.2) gives the command that misses them least, reported as
+//! the bounds of `R` are first relaxed to the largest targets that still keep the
+//! law's guarantee ([`CorrectiveLaw::guaranteeing_target`]: for the novel law
+//! `gamma`, `0` or `z_c1` by case instead of `min(z_c1, z_c2)`), and the bounded QP
+//! is solved again; the report's targets are then the relaxed ones. Only when that
+//! fails too, the slack QP (SPEC 10.2) gives the command that misses them least, reported as
 //! [`CommandSource::TargetsMissed`] with the shortfall per constraint
 //! ([`crate::Report::shortfall`]): never silently, never a non-finite command.
 //!
@@ -165,9 +169,28 @@ impl InputLimits {
         let law_command = u.to_vec();
         let mut candidate = vec![0.0; u.len()];
         let mut missed = false;
+        let mut relaxed = false;
+        // The largest bound that still keeps the law's guarantee (SPEC 10.2), for
+        // when the box cannot give the law's own target.
+        let relax = |i: usize, bound: f64| {
+            law.guaranteeing_target(outputs, i, sampling_interval)
+                .map_or(bound, |t| t.max(bound))
+        };
         loop {
             if !missed {
                 missed = !self.bounded(outputs, u_no, &rows, &bounds, &mut candidate);
+            }
+            if missed && !relaxed {
+                relaxed = true;
+                let mut changed = false;
+                for &i in &rows {
+                    let bound = relax(i, bounds[i]);
+                    changed |= bound != bounds[i];
+                    bounds[i] = bound;
+                }
+                if changed {
+                    missed = !self.bounded(outputs, u_no, &rows, &bounds, &mut candidate);
+                }
             }
             if missed {
                 self.least_shortfall(outputs, u_no, &rows, &bounds, &law_command, &mut candidate);
@@ -185,9 +208,8 @@ impl InputLimits {
                     TargetQuery::NoCorrection => continue,
                     TargetQuery::Unknown => {}
                     TargetQuery::Target(case, target) => {
-                        *bound = target;
+                        *bound = if relaxed { relax(i, target) } else { target };
                         report.cases[i] = case;
-                        report.targets[i] = target;
                         report.is_active[i] = true;
                         report.active.push(i);
                     }
@@ -208,7 +230,9 @@ impl InputLimits {
             if missed && enforced(i) {
                 report.shortfall[i] = residual(outputs, i, u, bound).max(0.0);
             }
-            if !report.is_active[i] && !report.is_unenforced[i] {
+            if report.is_active[i] {
+                report.targets[i] = bound;
+            } else if !report.is_unenforced[i] {
                 report.targets[i] = outputs.pseudo_input(i, u);
             }
         }
@@ -532,6 +556,41 @@ mod tests {
         assert!(report.input_saturated());
         assert!(!report.guarantee_holds());
         assert_eq!(report.active(), &[0]);
+    }
+
+    #[test]
+    fn the_novel_laws_one_step_braking_is_relaxed_to_z_c1_when_the_box_cannot_give_it() {
+        // y = -0.00255, y' = 0.3 inside the invariant set of gamma = -18; 100 N
+        // would leave it within one step: case 2b, target min(z_c1, z_c2) with
+        // z_c2 = -y'/T_A = -300 and z_c1 = y'^2 / (2 y) = -17.647.
+        let x = [-0.00255, 0.3];
+        let mut filter = InvarianceFilter::new(wall_1d(), ChatteringReductionLaw::new())
+            .unwrap()
+            .with_input_limits(InputLimits::symmetric(&[18.0]).unwrap())
+            .unwrap();
+        let u = filter.step(&x, &[100.0], 1e-3).unwrap().to_vec();
+        let report = filter.report();
+        assert_eq!(report.cases()[0], Case::Case2b);
+        let z_c1 = 0.09 / (2.0 * -0.00255);
+        assert!((u[0] - z_c1).abs() < 1e-12, "{u:?} against {z_c1}");
+        assert_eq!(
+            report.command_source(),
+            CommandSource::BoundedQuadraticProgram
+        );
+        assert!(report.guarantee_holds() && report.max_shortfall() == 0.0);
+        assert!((report.targets()[0] - z_c1).abs() < 1e-12);
+        // Braking at z_c1 keeps the output below zero for ever.
+        assert!(crate::invariance_function(&x, u[0]) <= 1e-15);
+        // The standard law has no such relaxation: gamma is its target.
+        let mut standard = InvarianceFilter::new(wall_1d(), StandardLaw::new())
+            .unwrap()
+            .with_input_limits(InputLimits::symmetric(&[10.0]).unwrap())
+            .unwrap();
+        standard.step(&OUTSIDE, &[100.0], 1e-3).unwrap();
+        assert_eq!(
+            standard.report().command_source(),
+            CommandSource::TargetsMissed
+        );
     }
 
     #[test]

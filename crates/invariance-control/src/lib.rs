@@ -112,7 +112,7 @@ pub use invariance_function::{
 };
 pub use laws::cbf_qp::CbfQpLaw;
 pub use laws::euler::EulerLookAheadLaw;
-pub use laws::novel::{corrective_pseudo_input, ChatteringReductionLaw};
+pub use laws::novel::{corrective_pseudo_input, guaranteeing_pseudo_input, ChatteringReductionLaw};
 pub use laws::smooth::{barrier_peak_braking, fitted_pole, SmoothBrakingLaw};
 pub use laws::standard::StandardLaw;
 pub use laws::{

@@ -5,7 +5,8 @@
 
 use invariance_control::{
     AutoDiffConstraints, ChatteringReductionLaw, ConstraintModel, CorrectiveLaw, EulerLookAheadLaw,
-    InvarianceFilter, MechanicalSystem, RelativeDegreeSearch, SmoothBrakingLaw, StandardLaw,
+    InputLimits, InvarianceFilter, MechanicalSystem, RelativeDegreeSearch, SmoothBrakingLaw,
+    StandardLaw,
 };
 use invariance_fixtures::allocations;
 use invariance_fixtures::paper::{
@@ -28,7 +29,17 @@ fn autodiff() -> AutoDiffConstraints<MechanicalSystem, PaperPlanes> {
 /// Drives the robot from the start towards a point beyond the corner of
 /// `x1 <= 0.70` and the tilted plane; returns (allocations, max active count).
 fn count_allocations(model: impl ConstraintModel, law: impl CorrectiveLaw) -> (usize, usize) {
+    count_allocations_with(model, law, None)
+}
+
+/// As [`count_allocations`], with input limits on the filter.
+fn count_allocations_with(
+    model: impl ConstraintModel,
+    law: impl CorrectiveLaw,
+    limits: Option<InputLimits>,
+) -> (usize, usize) {
     let mut filter = InvarianceFilter::new(model, law).unwrap();
+    filter.set_input_limits(limits).unwrap();
     let mut x = START;
     let target = [0.80, 0.45, 0.0];
     let mut u_no = [0.0; 3];
@@ -49,8 +60,9 @@ fn count_allocations(model: impl ConstraintModel, law: impl CorrectiveLaw) -> (u
         };
         let active = filter.report().active().len();
         let fallback = filter.report().command_source().is_fallback();
+        let saturated = filter.report().input_saturated();
         count += allocations() - before;
-        assert!(ok && !fallback);
+        assert!(ok && !fallback && !saturated);
         most_active = most_active.max(active);
         for k in 0..3 {
             let acc = u[k] / MASS;
@@ -100,4 +112,19 @@ fn control_steps_do_not_allocate() {
             "{name}: the corner was not reached ({most_active})"
         );
     }
+}
+
+#[test]
+fn input_limits_that_the_command_stays_inside_allocate_nothing() {
+    // The run asks at most a few hundred newtons: a 10 kN box never binds, and
+    // checking it costs no allocation (SPEC 10; a sample where the box changes the
+    // command builds a Clarabel problem and allocates).
+    let limits = InputLimits::symmetric(&[1e4; 3]).unwrap();
+    let (allocations, most_active) = count_allocations_with(
+        linear_model(Variant::H1),
+        ChatteringReductionLaw::new(),
+        Some(limits),
+    );
+    assert_eq!(allocations, 0);
+    assert!(most_active >= 2);
 }

@@ -268,6 +268,20 @@ pub trait CorrectiveLaw: Send {
         TargetQuery::Unknown
     }
 
+    /// The largest target of constraint `i` at this state that still keeps the
+    /// law's guarantee, when that is above the target the law sets: asked by the
+    /// filter's input limits when the box cannot give the law's targets (SPEC
+    /// 10.2). The default, `None`, means no relaxation: the law's target is needed.
+    fn guaranteeing_target(
+        &self,
+        outputs: &ConstraintOutputs,
+        i: usize,
+        sampling_interval: f64,
+    ) -> Option<f64> {
+        let _ = (outputs, i, sampling_interval);
+        None
+    }
+
     /// Computes the command `u` for this sample from the constraints' outputs, the
     /// nominal command `u_no` and the sampling interval `T_A`. Allocates nothing
     /// unless the QP fallback runs. Never writes a non-finite command.
@@ -307,6 +321,15 @@ impl<L: CorrectiveLaw + ?Sized> CorrectiveLaw for Box<L> {
         sampling_interval: f64,
     ) -> TargetQuery {
         (**self).constraint_target(outputs, i, z, sampling_interval)
+    }
+
+    fn guaranteeing_target(
+        &self,
+        outputs: &ConstraintOutputs,
+        i: usize,
+        sampling_interval: f64,
+    ) -> Option<f64> {
+        (**self).guaranteeing_target(outputs, i, sampling_interval)
     }
 
     fn correct(

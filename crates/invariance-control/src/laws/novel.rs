@@ -97,6 +97,22 @@ fn corrective_pseudo_input_r2(y: f64, dy: f64, gamma: f64, z: f64, t: f64) -> (C
     (case, target)
 }
 
+/// The largest pseudo input that keeps Proposition 2 for one constraint at output
+/// state `xi` (SPEC 10.2): `gamma` outside the invariant set (case 1), `0` where
+/// zero suffices (`Phi_k(0) <= 0`), else `z_c1` (C1 alone: `p(s; xi_k, z_c1) <= 0`
+/// for all `s >= 0`, and the next state stays in the invariant set of `gamma`
+/// since `gamma <= z_c1`). The law's own target `min(z_c1, z_c2)` in cases 2b/3b
+/// brakes harder, to be done within one step.
+pub fn guaranteeing_pseudo_input(xi: &[f64], gamma: f64) -> f64 {
+    if invariance_function(xi, gamma) > 0.0 {
+        gamma
+    } else if invariance_function(xi, 0.0) <= 0.0 {
+        0.0
+    } else {
+        z_c1(xi).max(gamma)
+    }
+}
+
 impl TargetRule for ChatteringReductionLaw {
     fn target(
         &self,
@@ -124,6 +140,15 @@ impl CorrectiveLaw for ChatteringReductionLaw {
         sampling_interval: f64,
     ) -> super::TargetQuery {
         TargetRule::target(self, outputs, i, z, sampling_interval).into()
+    }
+
+    fn guaranteeing_target(
+        &self,
+        outputs: &ConstraintOutputs,
+        i: usize,
+        _sampling_interval: f64,
+    ) -> Option<f64> {
+        Some(guaranteeing_pseudo_input(outputs.xi(i), outputs.gamma(i)))
     }
 
     fn correct(

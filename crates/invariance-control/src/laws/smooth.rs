@@ -255,6 +255,20 @@ impl CorrectiveLaw for SmoothBrakingLaw {
         self.target(outputs, i, z, sampling_interval).into()
     }
 
+    /// The barrier bound only smooths the approach (SPEC 9.2): the guarantee is
+    /// the novel law's.
+    fn guaranteeing_target(
+        &self,
+        outputs: &ConstraintOutputs,
+        i: usize,
+        _sampling_interval: f64,
+    ) -> Option<f64> {
+        Some(super::novel::guaranteeing_pseudo_input(
+            outputs.xi(i),
+            outputs.gamma(i),
+        ))
+    }
+
     fn prepare(&mut self, outputs: &ConstraintOutputs) {
         self.buffers.fit(outputs.len(), outputs.input_dim());
     }
