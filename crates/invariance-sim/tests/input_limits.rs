@@ -1,7 +1,7 @@
 //! Input limits on the paper's example (`scenarios/paper-fig3-limits.toml`, SPEC
 //! 10): the box the check accepts keeps the novel law safe, 200 N per axis is
 //! rejected before the run and costs violation, and the gammas the check proposes
-//! for 200 N are safe again.
+//! for 200 N are safe again, the guarantee holding at every sample.
 
 use invariance_sim::{LawSpec, Metrics, Scenario, Trace, Variant};
 
@@ -62,9 +62,24 @@ fn the_check_accepts_the_smallest_boxes_and_the_proposed_gammas_and_rejects_200_
 #[test]
 fn the_novel_law_keeps_zero_violation_in_the_accepted_box_and_with_the_proposed_gammas() {
     let s = scenario();
-    for name in ["h1-box", "h3-box", "h3-200N-gamma"] {
+    for name in [
+        "h1-box",
+        "h2-box",
+        "h3-box",
+        "h1-200N-gamma",
+        "h2-200N-gamma",
+        "h3-200N-gamma",
+    ] {
         let (trace, m) = run(&s, name, &LawSpec::Novel {});
         assert_eq!(m.max_violation, 0.0, "{name}");
+        // Where the box cannot give z_c2 of case 2b, z_c1 is enough (SPEC 10.2):
+        // the targets the guarantee needs are met at every sample.
+        assert!(
+            !trace
+                .solution
+                .contains(&invariance_control::CommandSource::TargetsMissed),
+            "{name}"
+        );
         let limits = variant(&s, name).input_limits.expect("limits");
         for u in trace.u.chunks_exact(trace.input_dim) {
             assert!(limits.contains(u), "{name}: {u:?} outside the box");
