@@ -116,10 +116,11 @@ fn control_steps_do_not_allocate() {
 
 #[test]
 fn input_limits_that_the_command_stays_inside_allocate_nothing() {
-    // The run asks at most a few hundred newtons: a 10 kN box never binds, and
+    // This drive asks between 10 and 15 kN at its hardest sample (case 2b into
+    // the corner; a 10 kN box binds, 15 kN does not): a 1 MN box never binds, and
     // checking it costs no allocation (SPEC 10; a sample where the box changes the
     // command builds a Clarabel problem and allocates).
-    let limits = InputLimits::symmetric(&[1e4; 3]).unwrap();
+    let limits = InputLimits::symmetric(&[1e6; 3]).unwrap();
     let (allocations, most_active) = count_allocations_with(
         linear_model(Variant::H1),
         ChatteringReductionLaw::new(),
