@@ -12,9 +12,11 @@
 
 use super::DEFAULT_RELATIVE_DEGREE_TOLERANCE;
 use crate::error::Error;
+use crate::input_limits::{BrakingReachability, InputLimits, UnreachableBraking, PROPOSAL_MARGIN};
+use crate::outputs::MIN_GAMMA_MAGNITUDE;
 use crate::outputs::{check_gamma, check_vector, ConstraintModel, ConstraintOutputs};
 use crate::polynomial::MAX_RELATIVE_DEGREE;
-use crate::qp::halfspaces_are_disjoint;
+use crate::qp::{boundaries_meet, braking_scale, halfspaces_are_disjoint};
 use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut};
 
 /// One linear constraint `c^T x + d <= 0` with its controller parameter.
@@ -255,6 +257,101 @@ impl LinearConstraints {
     pub fn is_empty(&self) -> bool {
         self.relative_degrees.is_empty()
     }
+
+    /// The row `a_i` of constraint `i` (constant for linear constraints).
+    pub fn input_row(&self, i: usize) -> &[f64] {
+        &self.a_rows[i * self.input_dim..(i + 1) * self.input_dim]
+    }
+
+    /// Whether the box `limits` can brake at `gamma` (SPEC 10.3): for each
+    /// constraint alone, and for every set of constraints whose boundaries meet on
+    /// the admissible set (a corner, an edge: where the plant may have to brake on
+    /// all of them at once), a small LP finds the largest `theta` such that some
+    /// command in the box gives `z_i = a_i^T u <= theta gamma_i` for every `i` in
+    /// the set. The set is reachable when `theta >= 1`; otherwise it is listed with
+    /// the `gamma` that would fit. Sets are grown from those that meet (a superset
+    /// of a set that does not meet cannot meet), each meeting decided by a
+    /// feasibility LP in state space.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] unless the box has one pair per input;
+    /// [`Error::InvalidModel`] when the drift term `b_i = c_i^T F^r x` depends on
+    /// the state (the braking a box gives then depends on the state too: the
+    /// filter reports the shortfall at run time instead).
+    pub fn braking_reachability(&self, limits: &InputLimits) -> Result<BrakingReachability, Error> {
+        if limits.len() != self.input_dim {
+            return Err(Error::DimensionMismatch {
+                what: "input limits",
+                expected: self.input_dim,
+                got: limits.len(),
+            });
+        }
+        if !self.drift_free {
+            return Err(Error::InvalidModel {
+                what: "braking reachability",
+                reason: "needs b = 0 in every state (M q'' = u, chains of integrators); \
+                         the drift term of these constraints depends on the state",
+            });
+        }
+        let l = self.len();
+        let normals: Vec<&[f64]> = (0..l).map(|i| self.state_normal(i)).collect();
+        let mut checked: Vec<Vec<usize>> = (0..l).map(|i| vec![i]).collect();
+        // Faces of the admissible polyhedron, grown by one constraint at a time.
+        let mut level: Vec<Vec<usize>> = (0..l)
+            .filter(|&i| boundaries_meet(self.state_dim, &normals, &self.offsets, &[i]))
+            .map(|i| vec![i])
+            .collect();
+        while !level.is_empty() {
+            let mut next = Vec::new();
+            for set in &level {
+                let last = set.last().copied().unwrap_or(0);
+                for j in last + 1..l {
+                    let mut grown = set.clone();
+                    grown.push(j);
+                    if boundaries_meet(self.state_dim, &normals, &self.offsets, &grown) {
+                        next.push(grown);
+                    }
+                }
+            }
+            checked.extend(next.iter().cloned());
+            level = next;
+        }
+        let mut unreachable = Vec::new();
+        let mut scale_of = vec![1.0_f64; l];
+        for set in &checked {
+            let rows: Vec<&[f64]> = set.iter().map(|&i| self.input_row(i)).collect();
+            let gammas: Vec<f64> = set.iter().map(|&i| self.gammas[i]).collect();
+            // A failed LP counts as unreachable with no braking known.
+            let theta =
+                braking_scale(&rows, &gammas, limits.lower(), limits.upper()).unwrap_or(0.0);
+            if theta >= 1.0 - 1e-9 {
+                continue;
+            }
+            for &i in set {
+                scale_of[i] = scale_of[i].min(theta);
+            }
+            unreachable.push(UnreachableBraking {
+                constraints: set.clone(),
+                scale: theta,
+                reachable_gammas: gammas.iter().map(|g| theta * g).collect(),
+            });
+        }
+        let proposed_gammas = (0..l)
+            .map(|i| {
+                let theta = scale_of[i];
+                if theta >= 1.0 {
+                    return Some(self.gammas[i]);
+                }
+                let gamma = self.gammas[i] * theta * (1.0 - PROPOSAL_MARGIN);
+                (theta > 0.0 && gamma <= -MIN_GAMMA_MAGNITUDE).then_some(gamma)
+            })
+            .collect();
+        Ok(BrakingReachability {
+            checked,
+            unreachable,
+            proposed_gammas,
+        })
+    }
 }
 
 impl ConstraintModel for LinearConstraints {
@@ -404,6 +501,122 @@ mod tests {
         assert!(matches!(
             unreachable,
             Err(Error::RelativeDegreeNotFound { constraint: 0, .. })
+        ));
+    }
+
+    fn paper_h1() -> LinearConstraints {
+        let mass = DMatrix::from_diagonal_element(3, 3, 15.0);
+        let planes = [
+            LinearConstraint::new(vec![-1.0, 0.0, 0.0], 0.57, -18.0),
+            LinearConstraint::new(vec![0.0, -1.0, 0.0], 0.13, -18.0),
+            LinearConstraint::new(vec![1.0, 0.0, 0.0], -0.70, -18.0),
+            LinearConstraint::new(vec![0.86, 1.0, 0.0], -1.0, -18.0),
+        ];
+        LinearConstraints::mechanical(&mass, &planes).unwrap()
+    }
+
+    #[test]
+    fn braking_reachability_of_a_wall_alone_is_the_box_over_the_mass() {
+        // q'' = u against q <= 0 with gamma = -18: |u| <= 18 is exactly enough.
+        let wall = LinearConstraint::new(vec![1.0], 0.0, -18.0);
+        let model = LinearConstraints::mechanical(&DMatrix::identity(1, 1), &[wall]).unwrap();
+        let exact = model
+            .braking_reachability(&InputLimits::symmetric(&[18.0]).unwrap())
+            .unwrap();
+        assert!(exact.is_reachable(), "{exact:?}");
+        assert_eq!(exact.checked, vec![vec![0]]);
+        assert_eq!(exact.proposed_gammas, vec![Some(-18.0)]);
+        let short = model
+            .braking_reachability(&InputLimits::symmetric(&[10.0]).unwrap())
+            .unwrap();
+        assert_eq!(short.unreachable.len(), 1);
+        let miss = &short.unreachable[0];
+        assert_eq!(miss.constraints, vec![0]);
+        assert!((miss.scale - 10.0 / 18.0).abs() < 1e-7, "{}", miss.scale);
+        assert!((miss.reachable_gammas[0] + 10.0).abs() < 1e-6);
+        let proposed = short.proposed_gammas[0].unwrap();
+        assert!(proposed > -10.0 && proposed < -10.0 + 1e-4, "{proposed}");
+        // A box that cannot brake at all (u >= 1) proposes nothing.
+        let none = model
+            .braking_reachability(&InputLimits::new(vec![1.0], vec![2.0]).unwrap())
+            .unwrap();
+        assert_eq!(none.proposed_gammas, vec![None]);
+        // An open box brakes as hard as wanted.
+        let open = model
+            .braking_reachability(&InputLimits::new(vec![f64::NEG_INFINITY], vec![0.0]).unwrap())
+            .unwrap();
+        assert!(open.is_reachable());
+    }
+
+    #[test]
+    fn braking_reachability_checks_the_corners_of_the_paper_example() {
+        // x1 >= 0.57, x2 >= 0.13, x1 <= 0.70, h1: four corners, the parallel
+        // walls and the floor with h1 do not meet.
+        let model = paper_h1();
+        let at_200 = model
+            .braking_reachability(&InputLimits::symmetric(&[200.0; 3]).unwrap())
+            .unwrap();
+        let mut corners: Vec<Vec<usize>> = at_200
+            .checked
+            .iter()
+            .filter(|s| s.len() > 1)
+            .cloned()
+            .collect();
+        corners.sort();
+        assert_eq!(
+            corners,
+            vec![vec![0, 1], vec![0, 3], vec![1, 2], vec![2, 3]]
+        );
+        let scale = |set: &[usize]| {
+            at_200
+                .unreachable
+                .iter()
+                .find(|u| u.constraints == set)
+                .map(|u| u.scale)
+        };
+        // One wall alone: 15 kg x 18 m/s^2 = 270 N > 200 N.
+        for i in 0..3 {
+            assert!((scale(&[i]).unwrap() - 200.0 / 270.0).abs() < 1e-7);
+        }
+        // h1 alone: 15 * 18 / (1 + 0.86) N per axis would do.
+        assert_eq!(scale(&[3]), None);
+        // The corner of x1 >= 0.57 and h1: u1 >= 270 theta and
+        // 0.86 u1 + u2 <= -270 theta with u2 = -200: theta = 200 / (270 * 1.86).
+        assert!((scale(&[0, 3]).unwrap() - 200.0 / (270.0 * 1.86)).abs() < 1e-7);
+        let proposed = at_200.proposed_gammas[3].unwrap();
+        assert!((proposed + 18.0 * 200.0 / (270.0 * 1.86)).abs() < 1e-4);
+        // 270 * 1.86 = 502.2 N per axis is the smallest uniform box that works.
+        let enough = model
+            .braking_reachability(&InputLimits::symmetric(&[502.3; 3]).unwrap())
+            .unwrap();
+        assert!(enough.is_reachable(), "{:?}", enough.unreachable);
+        let not_quite = model
+            .braking_reachability(&InputLimits::symmetric(&[502.1; 3]).unwrap())
+            .unwrap();
+        assert_eq!(not_quite.unreachable.len(), 1);
+    }
+
+    #[test]
+    fn braking_reachability_needs_a_drift_free_model_and_a_fitting_box() {
+        let model = paper_h1();
+        assert!(matches!(
+            model.braking_reachability(&InputLimits::symmetric(&[1.0]).unwrap()),
+            Err(Error::DimensionMismatch {
+                expected: 3,
+                got: 1,
+                ..
+            })
+        ));
+        // x' = -x + u: b = -c^T x depends on the state.
+        let drifting = LinearConstraints::new(
+            &DMatrix::from_element(1, 1, -1.0),
+            &DMatrix::identity(1, 1),
+            &[LinearConstraint::new(vec![1.0], -1.0, -1.0)],
+        )
+        .unwrap();
+        assert!(matches!(
+            drifting.braking_reachability(&InputLimits::symmetric(&[1.0]).unwrap()),
+            Err(Error::InvalidModel { .. })
         ));
     }
 }

@@ -51,6 +51,20 @@ pub struct ScenarioFile {
     /// The axes of `invctl sweep` (`KEY = [V1, V2, ...]`, see [`crate::sweep`]);
     /// a single run ignores them.
     pub sweep: Option<toml::Table>,
+    /// Input limits for every variant that does not set its own (SPEC 10).
+    pub input_limits: Option<InputLimitsSpec>,
+}
+
+/// `input_limits = { lower = [...], upper = [...] }`: the box
+/// `lower <= u <= upper` on the command, one entry per input (`inf`, `-inf` for
+/// no limit on a side).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InputLimitsSpec {
+    /// Lower bounds, one per input.
+    pub lower: Vec<f64>,
+    /// Upper bounds, one per input.
+    pub upper: Vec<f64>,
 }
 
 /// The nominal controller.
@@ -157,6 +171,8 @@ pub struct VariantSpec {
         deserialize_with = "tagged_constraints"
     )]
     pub constraints: Vec<ConstraintSpec>,
+    /// The variant's input limits, instead of the file's.
+    pub input_limits: Option<InputLimitsSpec>,
 }
 
 /// Reads a table `{ kind = "name", fields... }` as the variant `name` of `T`.

@@ -1,0 +1,698 @@
+//! Input limits `u_min <= u <= u_max` on the filter, for every law (SPEC 10).
+//!
+//! After the law has computed its command `u_c`, the filter checks it against the
+//! box. Inside, nothing changes: the command and the report are those of the law,
+//! bit for bit. Outside, the command becomes the solution of the QP (16) with the
+//! box added (SPEC 10.1),
+//!
+//! ```text
+//! min ||u - u_no||^2  s.t.  a_i^T u + b_i <= z_c,i  (i in R),   u_min <= u <= u_max,
+//! ```
+//!
+//! `R` starting as the law's active set `K` with its targets. A constraint outside
+//! `K` whose pseudo input the bounded command raises above `z_i(u_c)` (its pseudo
+//! input under the law's command) is tested again by the law at the raised value
+//! ([`CorrectiveLaw::constraint_target`]): it enters `R` with the law's target
+//! there if it needs a correction, as in the iteration (28). A law that cannot
+//! say gives it the bound `z_i(u_c)`: every test of (13), (26) and SPEC 5 and 9 is
+//! monotone in `z`, so a constraint that needed no correction at `z_i(u_c)` needs
+//! none at any smaller pseudo input. With `K` empty
+//! and no constraint raised this is the clipping of `u_no` to the box
+//! ([`CommandSource::Clipped`]). When no command in the box meets every bound,
+//! the bounds of `R` are first relaxed to the largest targets that still keep the
+//! law's guarantee ([`CorrectiveLaw::guaranteeing_target`]: for the novel law
+//! `gamma`, `0` or `z_c1` by case instead of `min(z_c1, z_c2)`), and the bounded QP
+//! is solved again; the report's targets are then the relaxed ones. Only when that
+//! fails too, the slack QP (SPEC 10.2) gives the command that misses them least, reported as
+//! [`CommandSource::TargetsMissed`] with the shortfall per constraint
+//! ([`crate::Report::shortfall`]): never silently, never a non-finite command.
+//!
+//! Whether the box can brake at `gamma` at all is decided before a run for linear
+//! constraints without drift (`M q'' = u`, integrator chains) by
+//! [`crate::LinearConstraints::braking_reachability`] (SPEC 10.3).
+//!
+//! A sample inside the box allocates nothing; a sample where the box changes a
+//! command with constraints to respect builds a Clarabel problem and allocates
+//! (as the QP fallback of SPEC 4.1 does).
+
+use crate::corrective::{residual, CommandSource, ACTIVE_TOLERANCE, QP_TARGET_TOLERANCE};
+use crate::error::Error;
+use crate::laws::{Case, CorrectiveLaw, Report};
+use crate::outputs::ConstraintOutputs;
+use crate::qp::{bounded_projection, box_rows, slack_projection, BoundedProjection, Projection};
+use crate::TARGET_TOLERANCE;
+use nalgebra::{DMatrix, DVector};
+
+/// Weight of the slacks in the slack QP (SPEC 10.2), relative to the size of the
+/// commands: the penalty is `SLACK_WEIGHT (1 + ||u_no||_inf + ||u_c||_inf)` times
+/// the sum of the missing forces `sigma_i = shortfall_i / ||a_i||`. A linear
+/// penalty is exact: a row that the box can meet gets no shortfall at all as soon
+/// as the weight exceeds the row's Lagrange multiplier in the bounded QP, which is
+/// at most `2 ||u - u_no||` along the row, a few times the size of the commands;
+/// `1e3` leaves three orders of margin. Among the commands that miss, the one with
+/// the least total missing force is taken, and among those the closest to `u_no`.
+/// Larger weights bring nothing the interior-point solver can resolve (its
+/// tolerances are `1e-8` relative to the data).
+pub const SLACK_WEIGHT: f64 = 1e3;
+
+/// Relative margin by which [`BrakingReachability::proposed_gammas`] stays inside
+/// the largest reachable `|gamma|`, so that the LP of SPEC 10.3 accepts the
+/// proposal on a second run despite its own tolerance.
+pub const PROPOSAL_MARGIN: f64 = 1e-6;
+
+/// Box limits `lower <= u <= upper` on the command, one pair per input; a side may
+/// be infinite (no limit there).
+#[derive(Clone, Debug, PartialEq)]
+pub struct InputLimits {
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+}
+
+impl InputLimits {
+    /// The box `lower <= u <= upper`.
+    ///
+    /// # Errors
+    /// [`Error::Empty`] without inputs; [`Error::DimensionMismatch`] when the
+    /// lengths differ; [`Error::InvalidInputLimits`] for a NaN, `lower > upper`,
+    /// `lower = +inf` or `upper = -inf`.
+    pub fn new(lower: Vec<f64>, upper: Vec<f64>) -> Result<Self, Error> {
+        if lower.is_empty() {
+            return Err(Error::Empty {
+                what: "input limits",
+            });
+        }
+        if upper.len() != lower.len() {
+            return Err(Error::DimensionMismatch {
+                what: "input limits upper",
+                expected: lower.len(),
+                got: upper.len(),
+            });
+        }
+        for (input, (&lo, &hi)) in lower.iter().zip(&upper).enumerate() {
+            // Written so that NaN fails.
+            let valid = lo <= hi && lo < f64::INFINITY && hi > f64::NEG_INFINITY;
+            if !valid {
+                return Err(Error::InvalidInputLimits {
+                    input,
+                    lower: lo,
+                    upper: hi,
+                });
+            }
+        }
+        Ok(Self { lower, upper })
+    }
+
+    /// The symmetric box `-bound_j <= u_j <= bound_j`.
+    ///
+    /// # Errors
+    /// As [`InputLimits::new`]; a negative bound gives `lower > upper`.
+    pub fn symmetric(bound: &[f64]) -> Result<Self, Error> {
+        Self::new(bound.iter().map(|b| -b).collect(), bound.to_vec())
+    }
+
+    /// The lower bounds.
+    pub fn lower(&self) -> &[f64] {
+        &self.lower
+    }
+
+    /// The upper bounds.
+    pub fn upper(&self) -> &[f64] {
+        &self.upper
+    }
+
+    /// The number of inputs.
+    pub fn len(&self) -> usize {
+        self.lower.len()
+    }
+
+    /// Always false: construction rejects an empty box.
+    pub fn is_empty(&self) -> bool {
+        self.lower.is_empty()
+    }
+
+    /// Whether `u` lies in the box (sides included).
+    pub fn contains(&self, u: &[f64]) -> bool {
+        u.iter()
+            .zip(self.lower.iter().zip(&self.upper))
+            .all(|(&x, (&lo, &hi))| lo <= x && x <= hi)
+    }
+
+    /// Clips `u` to the box, entry by entry: the closest point of the box.
+    pub fn clip(&self, u: &mut [f64]) {
+        for (x, (&lo, &hi)) in u.iter_mut().zip(self.lower.iter().zip(&self.upper)) {
+            *x = x.clamp(lo, hi);
+        }
+    }
+
+    /// Applies the box to the command `u` a law computed from `u_no` and
+    /// described in `report` (module docs, SPEC 10): no change inside the box,
+    /// else the bounded QP, else the slack QP. `u` stays finite and in the box.
+    pub(crate) fn enforce(
+        &self,
+        law: &impl CorrectiveLaw,
+        outputs: &ConstraintOutputs,
+        u_no: &[f64],
+        sampling_interval: f64,
+        report: &mut Report,
+        u: &mut [f64],
+    ) {
+        if self.contains(u) {
+            return;
+        }
+        report.saturated = true;
+        let l = outputs.len();
+        // The law's bounds: targets in K, pseudo inputs under u_c outside it.
+        let mut bounds = report.targets.clone();
+        let unenforced = report.is_unenforced.clone();
+        let enforced = |i: usize| !unenforced[i];
+        let mut rows: Vec<usize> = (0..l).filter(|&i| report.is_active[i]).collect();
+        let law_command = u.to_vec();
+        let mut candidate = vec![0.0; u.len()];
+        let mut missed = false;
+        let mut relaxed = false;
+        // The largest bound that still keeps the law's guarantee (SPEC 10.2), for
+        // when the box cannot give the law's own target.
+        let relax = |i: usize, bound: f64| {
+            law.guaranteeing_target(outputs, i, sampling_interval)
+                .map_or(bound, |t| t.max(bound))
+        };
+        loop {
+            if !missed {
+                missed = !self.bounded(outputs, u_no, &rows, &bounds, &mut candidate);
+            }
+            if missed && !relaxed {
+                relaxed = true;
+                let mut changed = false;
+                for &i in &rows {
+                    let bound = relax(i, bounds[i]);
+                    changed |= bound != bounds[i];
+                    bounds[i] = bound;
+                }
+                if changed {
+                    missed = !self.bounded(outputs, u_no, &rows, &bounds, &mut candidate);
+                }
+            }
+            if missed {
+                self.least_shortfall(outputs, u_no, &rows, &bounds, &law_command, &mut candidate);
+            }
+            let before = rows.len();
+            for (i, bound) in bounds.iter_mut().enumerate() {
+                if !enforced(i)
+                    || rows.contains(&i)
+                    || residual(outputs, i, &candidate, *bound) <= 0.0
+                {
+                    continue;
+                }
+                let z = outputs.pseudo_input(i, &candidate);
+                match law.constraint_target(outputs, i, z, sampling_interval) {
+                    TargetQuery::NoCorrection => continue,
+                    TargetQuery::Unknown => {}
+                    TargetQuery::Target(case, target) => {
+                        *bound = if relaxed { relax(i, target) } else { target };
+                        report.cases[i] = case;
+                        report.is_active[i] = true;
+                        report.active.push(i);
+                    }
+                }
+                rows.push(i);
+            }
+            if rows.len() == before {
+                break;
+            }
+        }
+        u.copy_from_slice(&candidate);
+        report.source = match (missed, rows.is_empty()) {
+            (true, _) => CommandSource::TargetsMissed,
+            (false, true) => CommandSource::Clipped,
+            (false, false) => CommandSource::BoundedQuadraticProgram,
+        };
+        for (i, &bound) in bounds.iter().enumerate() {
+            if missed && enforced(i) {
+                report.shortfall[i] = residual(outputs, i, u, bound).max(0.0);
+            }
+            if report.is_active[i] {
+                report.targets[i] = bound;
+            } else if !report.is_unenforced[i] {
+                report.targets[i] = outputs.pseudo_input(i, u);
+            }
+        }
+    }
+
+    /// The slack QP (SPEC 10.2) into `u`, then made exact: the bounded QP again
+    /// with each bound raised by the shortfall the slack QP left (none where that
+    /// is within [`TARGET_TOLERANCE`]), polished as the bounded QP is. Falls back
+    /// to the slack QP's point, and without one to the law's command, clipped.
+    fn least_shortfall(
+        &self,
+        outputs: &ConstraintOutputs,
+        u_no: &[f64],
+        rows: &[usize],
+        bounds: &[f64],
+        law_command: &[f64],
+        u: &mut [f64],
+    ) {
+        let size = |v: &[f64]| v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        let weight = SLACK_WEIGHT * (1.0 + size(u_no) + size(law_command));
+        let slack = slack_projection(
+            outputs,
+            u_no,
+            rows,
+            bounds,
+            &self.lower,
+            &self.upper,
+            weight,
+        );
+        match slack {
+            Some(x) => u.copy_from_slice(&x),
+            None => u.copy_from_slice(law_command),
+        }
+        self.clip(u);
+        let mut relaxed = bounds.to_vec();
+        for &i in rows {
+            let r = residual(outputs, i, u, bounds[i]);
+            if r > TARGET_TOLERANCE * (1.0 + bounds[i].abs() + outputs.b(i).abs()) {
+                relaxed[i] = bounds[i] + r;
+            }
+        }
+        let mut exact = vec![0.0; u.len()];
+        if self.bounded(outputs, u_no, rows, &relaxed, &mut exact) {
+            u.copy_from_slice(&exact);
+        }
+    }
+
+    /// The QP (16) with the box over `rows` into `u`, made exact on its binding
+    /// rows where possible; false when no command in the box meets the bounds
+    /// (or the solver failed).
+    fn bounded(
+        &self,
+        outputs: &ConstraintOutputs,
+        u_no: &[f64],
+        rows: &[usize],
+        bounds: &[f64],
+        u: &mut [f64],
+    ) -> bool {
+        if rows.is_empty() {
+            u.copy_from_slice(u_no);
+            self.clip(u);
+            return true;
+        }
+        let qp = match bounded_projection(outputs, u_no, rows, bounds, &self.lower, &self.upper) {
+            BoundedProjection::Solved(qp) => qp,
+            BoundedProjection::Infeasible | BoundedProjection::Failed => return false,
+        };
+        let meets = |u: &[f64], relative: f64| {
+            rows.iter().all(|&i| {
+                residual(outputs, i, u, bounds[i])
+                    <= relative * (1.0 + bounds[i].abs() + outputs.b(i).abs())
+            })
+        };
+        if self.polish(outputs, u_no, rows, bounds, &qp, u) && meets(u, TARGET_TOLERANCE) {
+            return true;
+        }
+        u.copy_from_slice(&qp.x);
+        self.clip(u);
+        meets(u, QP_TARGET_TOLERANCE)
+    }
+
+    /// The exact point of the bounded QP from Clarabel's: the inputs whose box
+    /// side binds are fixed at it, and on the others the equality projection of
+    /// `u_no` onto the binding constraint rows is taken (SPEC 10.1), through an
+    /// SVD pseudo-inverse. False when it leaves the box or is not finite.
+    fn polish(
+        &self,
+        outputs: &ConstraintOutputs,
+        u_no: &[f64],
+        rows: &[usize],
+        bounds: &[f64],
+        qp: &Projection,
+        u: &mut [f64],
+    ) -> bool {
+        let m = u_no.len();
+        let binds = |p: usize, excess: f64, rhs: f64| {
+            qp.z[p] > qp.s[p] || excess >= -ACTIVE_TOLERANCE * (1.0 + rhs.abs())
+        };
+        u.copy_from_slice(u_no);
+        let mut fixed = vec![false; m];
+        for (p, side) in box_rows(&self.lower, &self.upper).iter().enumerate() {
+            let j = side.input;
+            let (bound, excess) = if side.upper {
+                (self.upper[j], qp.x[j] - self.upper[j])
+            } else {
+                (self.lower[j], self.lower[j] - qp.x[j])
+            };
+            if binds(rows.len() + p, excess, bound) && !fixed[j] {
+                fixed[j] = true;
+                u[j] = bound;
+            }
+        }
+        let binding: Vec<usize> = rows
+            .iter()
+            .enumerate()
+            .filter(|&(p, &i)| {
+                let rhs = bounds[i] - outputs.b(i);
+                binds(p, outputs.pseudo_input(i, &qp.x) - bounds[i], rhs)
+            })
+            .map(|(_, &i)| i)
+            .collect();
+        let free: Vec<usize> = (0..m).filter(|&j| !fixed[j]).collect();
+        if !binding.is_empty() && !free.is_empty() {
+            let a = DMatrix::from_fn(binding.len(), free.len(), |p, c| {
+                outputs.a(binding[p])[free[c]]
+            });
+            let rhs = DVector::from_fn(binding.len(), |p, _| {
+                let i = binding[p];
+                bounds[i] - outputs.pseudo_input(i, u)
+            });
+            let Some(step) =
+                nalgebra::SVD::try_new(a, true, true, f64::EPSILON, 0).and_then(|svd| {
+                    let scale = svd.singular_values.max();
+                    svd.solve(&rhs, scale * 1e-9).ok()
+                })
+            else {
+                return false;
+            };
+            for (c, &j) in free.iter().enumerate() {
+                u[j] += step[c];
+            }
+        }
+        u.iter().all(|x| x.is_finite()) && self.contains(u)
+    }
+}
+
+/// What a law answers when the input limits ask it about one constraint at a
+/// pseudo input ([`CorrectiveLaw::constraint_target`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TargetQuery {
+    /// The law cannot say: the filter bounds the constraint by its pseudo input
+    /// under the law's command.
+    Unknown,
+    /// No correction is needed at that pseudo input.
+    NoCorrection,
+    /// A correction is needed: the case and the target `z_c,i`.
+    Target(Case, f64),
+}
+
+impl From<Option<(Case, f64)>> for TargetQuery {
+    fn from(target: Option<(Case, f64)>) -> Self {
+        match target {
+            Some((case, target)) => TargetQuery::Target(case, target),
+            None => TargetQuery::NoCorrection,
+        }
+    }
+}
+
+/// A set of constraints that the box cannot brake at their `gamma` together
+/// (SPEC 10.3).
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnreachableBraking {
+    /// The constraints, ascending: one alone, or several whose boundaries meet on
+    /// the admissible set (a corner or edge).
+    pub constraints: Vec<usize>,
+    /// The largest `theta` such that some command in the box gives every one of
+    /// them `z_i <= theta gamma_i`; below 1 here, `<= 0` when the box cannot even
+    /// hold them at `z_i <= 0`.
+    pub scale: f64,
+    /// `theta gamma_i` for each of them, in the order of `constraints`: the
+    /// largest `|gamma_i|` reachable with the others scaled alike.
+    pub reachable_gammas: Vec<f64>,
+}
+
+/// The result of [`crate::LinearConstraints::braking_reachability`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct BrakingReachability {
+    /// Every set checked: each constraint alone, then the sets whose boundaries
+    /// meet on the admissible set.
+    pub checked: Vec<Vec<usize>>,
+    /// The sets that cannot brake at their `gamma` inside the box.
+    pub unreachable: Vec<UnreachableBraking>,
+    /// Per constraint, a `gamma` the box can give in every checked set: its own
+    /// when it is in no unreachable set, else `gamma_i` times the smallest scale
+    /// of those sets, `(1 - PROPOSAL_MARGIN)`; `None` when that scale is `<= 0`
+    /// (no braking at all is reachable) or the result is below
+    /// [`crate::MIN_GAMMA_MAGNITUDE`].
+    pub proposed_gammas: Vec<Option<f64>>,
+}
+
+impl BrakingReachability {
+    /// True when every checked set can brake at its `gamma`.
+    pub fn is_reachable(&self) -> bool {
+        self.unreachable.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn limits_are_validated() {
+        assert!(InputLimits::new(vec![-1.0, f64::NEG_INFINITY], vec![1.0, 2.0]).is_ok());
+        assert!(InputLimits::new(vec![0.0], vec![0.0]).is_ok());
+        assert_eq!(
+            InputLimits::new(vec![], vec![]),
+            Err(Error::Empty {
+                what: "input limits"
+            })
+        );
+        assert!(matches!(
+            InputLimits::new(vec![0.0, 0.0], vec![1.0]),
+            Err(Error::DimensionMismatch {
+                expected: 2,
+                got: 1,
+                ..
+            })
+        ));
+        for (lo, hi) in [
+            (1.0, -1.0),
+            (f64::NAN, 1.0),
+            (0.0, f64::NAN),
+            (f64::INFINITY, f64::INFINITY),
+            (f64::NEG_INFINITY, f64::NEG_INFINITY),
+        ] {
+            assert!(
+                matches!(
+                    InputLimits::new(vec![0.0, lo], vec![1.0, hi]),
+                    Err(Error::InvalidInputLimits { input: 1, .. })
+                ),
+                "[{lo}, {hi}]"
+            );
+        }
+        assert!(InputLimits::symmetric(&[-1.0]).is_err());
+    }
+
+    #[test]
+    fn clip_and_contains() {
+        let limits = InputLimits::new(vec![-1.0, f64::NEG_INFINITY], vec![2.0, 0.0]).unwrap();
+        assert!(limits.contains(&[2.0, -1e300]));
+        assert!(!limits.contains(&[2.5, 0.0]));
+        let mut u = [3.0, 5.0];
+        limits.clip(&mut u);
+        assert_eq!(u, [2.0, 0.0]);
+    }
+
+    use crate::{
+        ChatteringReductionLaw, InvarianceFilter, LinearConstraint, LinearConstraints, StandardLaw,
+        Workspace,
+    };
+    use nalgebra::DMatrix;
+
+    /// `q'' = u` (unit mass) against the wall `q <= 0`, `gamma = -18`.
+    fn wall_1d() -> LinearConstraints {
+        let wall = LinearConstraint::new(vec![1.0], 0.0, -18.0);
+        LinearConstraints::mechanical(&DMatrix::identity(1, 1), &[wall]).unwrap()
+    }
+
+    /// 1 cm from the wall at 1 m/s: `Phi(gamma) = -0.01 + 1/36 > 0`, case 1 of
+    /// (26) and the activation of (13): both laws ask for `z = gamma = -18`.
+    const OUTSIDE: [f64; 2] = [-0.01, 1.0];
+
+    #[test]
+    fn a_box_exactly_enough_changes_nothing_bit_for_bit() {
+        let limits = InputLimits::symmetric(&[18.0]).unwrap();
+        for law in 0..2 {
+            let run = |limits: Option<InputLimits>| {
+                let mut filter: InvarianceFilter<_, Box<dyn CorrectiveLaw>> =
+                    InvarianceFilter::new(
+                        wall_1d(),
+                        if law == 0 {
+                            Box::new(StandardLaw::new()) as Box<dyn CorrectiveLaw>
+                        } else {
+                            Box::new(ChatteringReductionLaw::new())
+                        },
+                    )
+                    .unwrap();
+                filter.set_input_limits(limits).unwrap();
+                let u = filter.step(&OUTSIDE, &[100.0], 1e-3).unwrap().to_vec();
+                (u, filter.report().clone())
+            };
+            let (free, free_report) = run(None);
+            let (limited, report) = run(Some(limits.clone()));
+            assert_eq!(free, [-18.0]);
+            assert_eq!(limited[0].to_bits(), free[0].to_bits());
+            assert_eq!(report.command_source(), free_report.command_source());
+            assert_eq!(report.targets(), free_report.targets());
+            assert!(!report.input_saturated());
+            assert!(report.guarantee_holds());
+        }
+    }
+
+    #[test]
+    fn a_box_not_enough_gives_the_least_shortfall_and_says_so() {
+        // |u| <= 10 cannot give z = u = -18: the closest is u = -10, 8 short.
+        let mut filter = InvarianceFilter::new(wall_1d(), StandardLaw::new())
+            .unwrap()
+            .with_input_limits(InputLimits::symmetric(&[10.0]).unwrap())
+            .unwrap();
+        let u = filter.step(&OUTSIDE, &[100.0], 1e-3).unwrap().to_vec();
+        let report = filter.report();
+        assert!((u[0] + 10.0).abs() < 1e-9, "{u:?}");
+        assert!(u[0] >= -10.0);
+        assert_eq!(report.command_source(), CommandSource::TargetsMissed);
+        assert!(
+            (report.shortfall()[0] - 8.0).abs() < 1e-6,
+            "{:?}",
+            report.shortfall()
+        );
+        assert!(report.input_saturated());
+        assert!(!report.guarantee_holds());
+        assert_eq!(report.active(), &[0]);
+    }
+
+    #[test]
+    fn the_novel_laws_one_step_braking_is_relaxed_to_z_c1_when_the_box_cannot_give_it() {
+        // y = -0.00255, y' = 0.3 inside the invariant set of gamma = -18; 100 N
+        // would leave it within one step: case 2b, target min(z_c1, z_c2) with
+        // z_c2 = -y'/T_A = -300 and z_c1 = y'^2 / (2 y) = -17.647.
+        let x = [-0.00255, 0.3];
+        let mut filter = InvarianceFilter::new(wall_1d(), ChatteringReductionLaw::new())
+            .unwrap()
+            .with_input_limits(InputLimits::symmetric(&[18.0]).unwrap())
+            .unwrap();
+        let u = filter.step(&x, &[100.0], 1e-3).unwrap().to_vec();
+        let report = filter.report();
+        assert_eq!(report.cases()[0], Case::Case2b);
+        let z_c1 = 0.09 / (2.0 * -0.00255);
+        assert!((u[0] - z_c1).abs() < 1e-12, "{u:?} against {z_c1}");
+        assert_eq!(
+            report.command_source(),
+            CommandSource::BoundedQuadraticProgram
+        );
+        assert!(report.guarantee_holds() && report.max_shortfall() == 0.0);
+        assert!((report.targets()[0] - z_c1).abs() < 1e-12);
+        // Braking at z_c1 keeps the output below zero for ever.
+        assert!(crate::invariance_function(&x, u[0]) <= 1e-15);
+        // The standard law has no such relaxation: gamma is its target.
+        let mut standard = InvarianceFilter::new(wall_1d(), StandardLaw::new())
+            .unwrap()
+            .with_input_limits(InputLimits::symmetric(&[10.0]).unwrap())
+            .unwrap();
+        standard.step(&OUTSIDE, &[100.0], 1e-3).unwrap();
+        assert_eq!(
+            standard.report().command_source(),
+            CommandSource::TargetsMissed
+        );
+    }
+
+    #[test]
+    fn a_nominal_command_outside_the_box_is_clipped_and_reported() {
+        // Far from the wall and at rest: no correction, the nominal 100 is clipped.
+        let mut filter = InvarianceFilter::new(wall_1d(), ChatteringReductionLaw::new())
+            .unwrap()
+            .with_input_limits(InputLimits::new(vec![-5.0], vec![50.0]).unwrap())
+            .unwrap();
+        let u = filter.step(&[-10.0, 0.0], &[100.0], 1e-3).unwrap().to_vec();
+        assert_eq!(u, [50.0]);
+        let report = filter.report();
+        assert_eq!(report.command_source(), CommandSource::Clipped);
+        assert!(report.input_saturated() && report.guarantee_holds());
+        assert_eq!(report.targets(), &[50.0]);
+        // Inside the box again: pass-through, not saturated.
+        filter.step(&[-10.0, 0.0], &[20.0], 1e-3).unwrap();
+        assert_eq!(filter.report().command_source(), CommandSource::PassThrough);
+        assert!(!filter.report().input_saturated());
+    }
+
+    /// Unit masses on two axes; the wall `q1 <= 0` and the floor `q2 >= -1`.
+    fn wall_and_floor() -> LinearConstraints {
+        let planes = [
+            LinearConstraint::new(vec![1.0, 0.0], 0.0, -18.0),
+            LinearConstraint::new(vec![0.0, -1.0], -1.0, -18.0),
+        ];
+        LinearConstraints::mechanical(&DMatrix::identity(2, 2), &planes).unwrap()
+    }
+
+    /// Standard invariance control that does not answer the filter's question.
+    struct Opaque(StandardLaw);
+
+    impl CorrectiveLaw for Opaque {
+        fn name(&self) -> &'static str {
+            "opaque"
+        }
+        fn correct(
+            &mut self,
+            outputs: &ConstraintOutputs,
+            u_no: &[f64],
+            sampling_interval: f64,
+            workspace: &mut Workspace,
+            u: &mut [f64],
+        ) -> Result<(), Error> {
+            self.0
+                .correct(outputs, u_no, sampling_interval, workspace, u)
+        }
+    }
+
+    #[test]
+    fn the_bounded_qp_meets_the_target_exactly_and_asks_the_law_about_raised_rows() {
+        // The law brakes axis 1 to -18; axis 2 asks for 200 N away from the floor,
+        // 50 allowed. The floor's pseudo input rises from -200 to -50.
+        let x = [-0.01, 0.0, 1.0, 0.0];
+        let box50 = InputLimits::symmetric(&[50.0, 50.0]).unwrap();
+        let mut filter = InvarianceFilter::new(wall_and_floor(), StandardLaw::new())
+            .unwrap()
+            .with_input_limits(box50.clone())
+            .unwrap();
+        let u = filter.step(&x, &[100.0, 200.0], 1e-3).unwrap().to_vec();
+        assert_eq!(u, [-18.0, 50.0]);
+        let report = filter.report();
+        assert_eq!(
+            report.command_source(),
+            CommandSource::BoundedQuadraticProgram
+        );
+        assert_eq!(report.active(), &[0]);
+        assert!(report.guarantee_holds());
+        // A law that cannot say keeps the floor at -200, which the box cannot
+        // give: the slack QP, with the floor's shortfall of 150.
+        let mut opaque = InvarianceFilter::new(wall_and_floor(), Opaque(StandardLaw::new()))
+            .unwrap()
+            .with_input_limits(box50)
+            .unwrap();
+        let u = opaque.step(&x, &[100.0, 200.0], 1e-3).unwrap().to_vec();
+        let report = opaque.report();
+        assert_eq!(report.command_source(), CommandSource::TargetsMissed);
+        assert!(
+            (u[0] + 18.0).abs() < 1e-6 && (u[1] - 50.0).abs() < 1e-9,
+            "{u:?}"
+        );
+        assert!(
+            (report.shortfall()[1] - 150.0).abs() < 1e-3,
+            "{:?}",
+            report.shortfall()
+        );
+        assert!(report.shortfall()[0] < 1e-6);
+    }
+
+    #[test]
+    fn limits_of_the_wrong_length_are_refused_and_the_old_ones_kept() {
+        let mut filter = InvarianceFilter::new(wall_and_floor(), StandardLaw::new()).unwrap();
+        let one = InputLimits::symmetric(&[1.0]).unwrap();
+        assert!(matches!(
+            filter.set_input_limits(Some(one)),
+            Err(Error::DimensionMismatch {
+                what: "input limits",
+                expected: 2,
+                got: 1
+            })
+        ));
+        assert!(filter.input_limits().is_none());
+    }
+}
