@@ -42,7 +42,6 @@ pub struct FigureRun {
 impl FigureRun {
     /// Extracts the plotted series of `trace`, run with `law`.
     pub fn from_trace(law: &str, trace: &Trace) -> Self {
-        let n = trace.state_dim;
         let p = trace.output_dim;
         let pair = |v: &[f64], stride: usize, k: usize| {
             (
@@ -54,7 +53,7 @@ impl FigureRun {
             law: law.to_string(),
             time: trace.time.clone(),
             position: (0..trace.time.len())
-                .map(|k| pair(&trace.state, n, k))
+                .map(|k| pair(&trace.output, p, k))
                 .collect(),
             reference: (0..trace.time.len())
                 .map(|k| pair(&trace.reference, p, k))

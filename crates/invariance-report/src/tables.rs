@@ -231,6 +231,7 @@ mod tests {
             constraints: 2,
             time: vec![0.0, 0.5, 1.0],
             state: vec![0.0, 1.0, 0.5, 1.0, 1.0, 1.0],
+            output: vec![0.0, 0.5, 1.0],
             reference: vec![0.0, 0.5, 1.0],
             u_no: vec![1.0, 2.0],
             u: vec![1.0, -3.0],

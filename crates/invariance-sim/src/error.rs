@@ -10,6 +10,9 @@ pub enum SimError {
     /// The control library rejected a model, a law or a step.
     #[error(transparent)]
     Control(#[from] invariance_control::Error),
+    /// The robot model rejected a query or a file.
+    #[error(transparent)]
+    Robot(#[from] invariance_robot::RobotError),
     /// A vector has the wrong length.
     #[error("{what}: expected length {expected}, got {got}")]
     DimensionMismatch {

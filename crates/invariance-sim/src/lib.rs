@@ -48,6 +48,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod arm;
 pub mod error;
 pub mod metrics;
 pub mod monitor;

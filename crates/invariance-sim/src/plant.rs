@@ -25,6 +25,13 @@ pub trait Plant: Send + Sync {
     fn input_dim(&self) -> usize;
     /// Dimension of the output `y_out`, the leading entries of the state.
     fn output_dim(&self) -> usize;
+    /// Writes the output `y_out` (length [`Plant::output_dim`]) at the state `x`:
+    /// by default its leading entries; a robot arm computes its tool position.
+    fn output(&self, x: &[f64], y: &mut [f64]) {
+        for (yi, xi) in y.iter_mut().zip(x) {
+            *yi = *xi;
+        }
+    }
     /// Advances `x` over `dt` with `u` held constant and writes `x(dt)` into
     /// `next`. `interior` holds `P = interior.len() / n` states: entry `j` is
     /// `x(dt (j + 1) / (P + 1))`, so the points split the interval equally.
@@ -53,7 +60,7 @@ fn check_len(what: &'static str, v: &[f64], expected: usize) -> Result<(), SimEr
     }
 }
 
-fn check_buffers(
+pub(crate) fn check_buffers(
     n: usize,
     m: usize,
     x: &[f64],

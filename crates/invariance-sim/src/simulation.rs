@@ -114,6 +114,9 @@ pub struct Trace {
     pub time: Vec<f64>,
     /// States `x(t_0) .. x(t_N)`.
     pub state: Vec<f64>,
+    /// Outputs `y_out(t_0) .. y_out(t_N)` ([`Plant::output`]): the leading state
+    /// entries, or a robot arm's tool position.
+    pub output: Vec<f64>,
     /// Reference positions `y_des(t_0) .. y_des(t_N)`.
     pub reference: Vec<f64>,
     /// Nominal commands `u_no,0 .. u_no,N-1`.
@@ -149,10 +152,10 @@ impl Trace {
     /// The metrics of SPEC 8.
     pub fn metrics(&self) -> Metrics {
         let flags = self.corrective_flags();
-        let (n, p) = (self.state_dim, self.output_dim);
+        let p = self.output_dim;
         let squared_errors: f64 = (1..self.time.len())
             .map(|k| {
-                let y = &self.state[k * n..k * n + p];
+                let y = &self.output[k * p..(k + 1) * p];
                 let r = &self.reference[k * p..(k + 1) * p];
                 y.iter().zip(r).map(|(a, b)| (a - b) * (a - b)).sum::<f64>()
             })
@@ -275,6 +278,7 @@ impl Simulation {
             constraints: l,
             time: Vec::with_capacity(samples + 1),
             state: Vec::with_capacity((samples + 1) * n),
+            output: Vec::with_capacity((samples + 1) * p),
             reference: Vec::with_capacity((samples + 1) * p),
             u_no: Vec::with_capacity(samples * m),
             u: Vec::with_capacity(samples * m),
@@ -291,6 +295,7 @@ impl Simulation {
         let mut interior = vec![0.0; points * n];
         let mut position = vec![0.0; p];
         let mut velocity = vec![0.0; p];
+        let mut output = vec![0.0; p];
         let mut u_no = vec![0.0; m];
         let mut u = vec![0.0; m];
         let mut pending = 0;
@@ -300,6 +305,8 @@ impl Simulation {
             self.reference.sample(t, &mut position, &mut velocity);
             trace.time.push(t);
             trace.state.extend_from_slice(&x);
+            self.plant.output(&x, &mut output);
+            trace.output.extend_from_slice(&output);
             trace.reference.extend_from_slice(&position);
             monitor.values(&x, &mut values)?;
             trace.constraint_values.extend_from_slice(&values);

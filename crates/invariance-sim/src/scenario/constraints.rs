@@ -182,6 +182,19 @@ pub enum Shape {
     Ball(Ball),
     /// See [`Obstacle`].
     Obstacle(Obstacle),
+    /// See [`BoxFaces`]; written `kind = "box"`.
+    #[serde(rename = "box")]
+    BoxFaces(BoxFaces),
+    /// See [`KeepOutSphere`].
+    KeepOutSphere(KeepOutSphere),
+    /// See [`KeepOutSpheres`].
+    KeepOutSpheres(KeepOutSpheres),
+    /// See [`JointLimits`].
+    JointLimits(JointLimits),
+    /// See [`JointVelocityLimits`].
+    JointVelocityLimits(JointVelocityLimits),
+    /// See [`OrientationCone`].
+    OrientationCone(OrientationCone),
 }
 
 /// Calls `$body` with `$kind` bound to the kind type inside a [`Shape`].
@@ -191,13 +204,44 @@ macro_rules! each_shape {
             Shape::Plane($kind) => $body,
             Shape::Ball($kind) => $body,
             Shape::Obstacle($kind) => $body,
+            Shape::BoxFaces($kind) => $body,
+            Shape::KeepOutSphere($kind) => $body,
+            Shape::KeepOutSpheres($kind) => $body,
+            Shape::JointLimits($kind) => $body,
+            Shape::JointVelocityLimits($kind) => $body,
+            Shape::OrientationCone($kind) => $body,
         }
     };
 }
 
 impl Shape {
     /// The kinds, as written in `kind = "..."`.
-    pub const KINDS: &'static [&'static str] = &["plane", "ball", "obstacle"];
+    pub const KINDS: &'static [&'static str] = &[
+        "plane",
+        "ball",
+        "obstacle",
+        "box",
+        "keep_out_sphere",
+        "keep_out_spheres",
+        "joint_limits",
+        "joint_velocity_limits",
+        "orientation_cone",
+    ];
+
+    /// The kind, as written in `kind = "..."` (one of [`Self::KINDS`]).
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            Shape::Plane(_) => "plane",
+            Shape::Ball(_) => "ball",
+            Shape::Obstacle(_) => "obstacle",
+            Shape::BoxFaces(_) => "box",
+            Shape::KeepOutSphere(_) => "keep_out_sphere",
+            Shape::KeepOutSpheres(_) => "keep_out_spheres",
+            Shape::JointLimits(_) => "joint_limits",
+            Shape::JointVelocityLimits(_) => "joint_velocity_limits",
+            Shape::OrientationCone(_) => "orientation_cone",
+        }
+    }
 
     /// `h(q)`.
     pub fn h<D: Scalar>(&self, q: &[D]) -> D {
@@ -297,3 +341,120 @@ impl ConstraintFunctions for PositionConstraints {
         self.constraints[i].shape.h(&x[..self.axes.min(x.len())])
     }
 }
+
+/// The tool point (or `point` on `link`) inside the axis-aligned box
+/// `lower <= p <= upper`: six faces, in the order `x+, x-, y+, y-, z+, z-`
+/// (robot plants only).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxFaces {
+    /// URDF link name (default: the tool).
+    pub link: Option<String>,
+    /// The point in link coordinates (default: the origin).
+    pub point: Option<[f64; 3]>,
+    /// Lower corner, base coordinates, m.
+    pub lower: [f64; 3],
+    /// Upper corner, m.
+    pub upper: [f64; 3],
+    /// The faces to keep, of `x+, x-, y+, y-, z+, z-` (default: all six).
+    pub faces: Option<Vec<String>>,
+}
+
+/// The six face names of [`BoxFaces`], in row order.
+pub const BOX_FACES: [&str; 6] = ["x+", "x-", "y+", "y-", "z+", "z-"];
+
+/// A sphere on a link (`radius`, centred at `point`) outside an obstacle sphere
+/// (robot plants only): `h = radius + obstacle_radius - |p - obstacle_centre|`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KeepOutSphere {
+    /// URDF link name (default: the tool).
+    pub link: Option<String>,
+    /// Sphere centre in link coordinates (default: the origin).
+    pub point: Option<[f64; 3]>,
+    /// Sphere radius > 0, m.
+    pub radius: f64,
+    /// Obstacle centre, base coordinates, m.
+    pub obstacle_centre: [f64; 3],
+    /// Obstacle radius >= 0, m.
+    pub obstacle_radius: f64,
+}
+
+/// One sphere on every link of `links` against every obstacle of `obstacles`
+/// (`[x, y, z, r]`): `links.len() * obstacles.len()` keep-out constraints, link
+/// by link (robot plants only).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KeepOutSpheres {
+    /// URDF link names.
+    pub links: Vec<String>,
+    /// Sphere radius > 0 on every link, m.
+    pub radius: f64,
+    /// Obstacles `[x, y, z, radius]`, base coordinates, m.
+    pub obstacles: Vec<[f64; 4]>,
+}
+
+/// The position limits of every joint from the URDF (two rows per joint with
+/// finite limits, upper first), shrunk by `margin` rad on each side (robot plants
+/// only).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointLimits {
+    /// Distance kept from each URDF limit, rad (default 0).
+    pub margin: Option<f64>,
+}
+
+/// `|q'_j| <= fraction * v_j` for the URDF velocity limit `v_j` of every joint
+/// that has one (two rows each, relative degree 1; robot plants only).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointVelocityLimits {
+    /// Fraction of the URDF limit in `(0, 1]` (default 1).
+    pub fraction: Option<f64>,
+}
+
+/// A link axis within `angle` of a direction (robot plants only):
+/// `h = cos(angle) - direction^T w(q)`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OrientationCone {
+    /// URDF link name (default: the tool).
+    pub link: Option<String>,
+    /// The axis in link coordinates.
+    pub axis: [f64; 3],
+    /// The cone's direction, base coordinates.
+    pub direction: [f64; 3],
+    /// Half angle in `(0, pi)`, rad.
+    pub angle: f64,
+}
+
+/// Robot kinds have no function of a position: the position plants reject them in
+/// [`ConstraintKind::check`], so their `h` is never differentiated.
+macro_rules! robot_only {
+    ($($kind:ty),*) => {$(
+        impl ConstraintKind for $kind {
+            fn h<D: Scalar>(&self, _q: &[D]) -> D {
+                D::from(f64::NAN)
+            }
+            fn check(&self, _axes: usize, at: &str, check: &Check<'_>) -> Result<(), ScenarioError> {
+                Err(check.invalid(
+                    format!("{at}.kind"),
+                    "a robot constraint",
+                    "needs a plant of kind \"robot\"",
+                ))
+            }
+            fn outline(&self) -> Option<Outline> {
+                None
+            }
+        }
+    )*};
+}
+
+robot_only!(
+    BoxFaces,
+    KeepOutSphere,
+    KeepOutSpheres,
+    JointLimits,
+    JointVelocityLimits,
+    OrientationCone
+);

@@ -62,6 +62,7 @@
 pub mod constraints;
 pub mod laws;
 pub mod plants;
+pub mod robot;
 pub mod schema;
 pub mod validate;
 
@@ -136,11 +137,14 @@ impl Scenario {
     /// [`ScenarioError`] naming the file, the field and the value.
     pub fn from_toml(text: &str, path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         let path = path.as_ref().to_path_buf();
-        let file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+        let mut file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Parse {
             file: path.clone(),
             message: e.to_string().trim_end().to_string(),
         })?;
         let check = Check::new(&path);
+        if let PlantSpec::Robot(robot) = &mut file.plant {
+            robot.load(&check, &path)?;
+        }
         validate::validate(&check, &file)?;
         let variants = Self::resolve_variants(&check, &file)?;
         let all = |error| ScenarioError::Build {
@@ -154,9 +158,10 @@ impl Scenario {
             .plant()
             .map_err(|e| check.constructor("plant", &file.plant, &e))?;
         let reference = reference(&file.reference).map_err(all)?;
-        nominal(&file.nominal, file.plant.axes()).map_err(all)?;
-        let initial_state = match &file.initial_state {
-            Some(x) => x.clone(),
+        nominal(&file.nominal, &file.plant).map_err(all)?;
+        let given = file.initial_state.clone();
+        let initial_state = match given.or_else(|| file.plant.kind().initial_state()) {
+            Some(x) => x,
             None => {
                 let p = reference.dim();
                 let mut position = vec![0.0; p];
@@ -269,7 +274,7 @@ impl Scenario {
         let f = &self.file;
         Ok(Simulation {
             plant: f.plant.kind().plant()?,
-            nominal: nominal(&f.nominal, f.plant.axes())?,
+            nominal: nominal(&f.nominal, &f.plant)?,
             reference: reference(&f.reference)?,
             sampling_interval: f.sampling_interval,
             end_time: f.end_time,
@@ -374,8 +379,10 @@ impl Scenario {
     }
 }
 
-fn nominal(spec: &NominalSpec, axes: usize) -> Result<Box<dyn NominalController>, SimError> {
+fn nominal(spec: &NominalSpec, plant: &PlantSpec) -> Result<Box<dyn NominalController>, SimError> {
+    let axes = plant.axes();
     Ok(match spec {
+        NominalSpec::CartesianImpedance(spec) => spec.build(plant.robot())?,
         NominalSpec::Impedance {
             stiffness,
             damping,

@@ -42,6 +42,34 @@ pub trait PlantKind {
         variant: &Variant,
         probe: &[f64],
     ) -> Result<Box<dyn ConstraintModel>, SimError>;
+    /// The state at `t = 0` when the file gives none; `None`: at rest at `y_des(0)`.
+    fn initial_state(&self) -> Option<Vec<f64>> {
+        None
+    }
+    /// The kind (as in `kind = "..."`) of every row of the constraint model of
+    /// `variant`: one per constraint unless a kind adds several rows.
+    ///
+    /// # Errors
+    /// As [`PlantKind::constraint_model`].
+    fn row_kinds(&self, variant: &Variant) -> Result<Vec<&'static str>, SimError> {
+        Ok(variant
+            .constraints
+            .iter()
+            .map(|c| c.shape.kind_name())
+            .collect())
+    }
+    /// Checks the fields of a constraint at `at` for this plant.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] naming the field.
+    fn check_constraint(
+        &self,
+        shape: &super::constraints::Shape,
+        at: &str,
+        check: &Check<'_>,
+    ) -> Result<(), ScenarioError> {
+        shape.check(self.axes(), at, check)
+    }
     /// The monitor of the constraint values of `variant`: planes alone on a
     /// mechanical state, else the constraint model.
     ///
@@ -272,12 +300,14 @@ pub enum PlantSpec {
     DampedRobot(DampedRobotSpec),
     /// See [`IntegratorChainSpec`].
     IntegratorChain(IntegratorChainSpec),
+    /// See [`super::robot::RobotSpec`].
+    Robot(super::robot::RobotSpec),
 }
 
 impl PlantSpec {
     /// The kinds, as written in `kind = "..."`.
     pub const KINDS: &'static [&'static str] =
-        &["cartesian_robot", "damped_robot", "integrator_chain"];
+        &["cartesian_robot", "damped_robot", "integrator_chain", "robot"];
 
     /// The kind's behaviour.
     pub fn kind(&self) -> &dyn PlantKind {
@@ -285,6 +315,15 @@ impl PlantSpec {
             PlantSpec::CartesianRobot(kind) => kind,
             PlantSpec::DampedRobot(kind) => kind,
             PlantSpec::IntegratorChain(kind) => kind,
+            PlantSpec::Robot(kind) => kind,
+        }
+    }
+
+    /// The robot arm, for the plant kind `robot`.
+    pub fn robot(&self) -> Option<&super::robot::RobotSpec> {
+        match self {
+            PlantSpec::Robot(robot) => Some(robot),
+            _ => None,
         }
     }
 

@@ -77,11 +77,15 @@ pub enum NominalSpec {
         /// `k_0 .. k_(r-1)`, one per entry of the state of an axis.
         gains: Vec<f64>,
     },
+    /// Cartesian impedance control of a robot's tool point (plant kind `robot`),
+    /// see [`super::robot::CartesianImpedanceSpec`].
+    CartesianImpedance(super::robot::CartesianImpedanceSpec),
 }
 
 impl NominalSpec {
     /// The kinds, as written in `kind = "..."`.
-    pub const KINDS: &'static [&'static str] = &["impedance", "pd", "state_feedback"];
+    pub const KINDS: &'static [&'static str] =
+        &["impedance", "pd", "state_feedback", "cartesian_impedance"];
 }
 
 /// The external force of the impedance law.

@@ -155,10 +155,10 @@ impl<'a> Check<'a> {
         &self,
         at: &str,
         c: &ConstraintSpec,
-        p: usize,
+        plant: &dyn super::PlantKind,
         file_gamma: Option<f64>,
     ) -> Result<(), ScenarioError> {
-        c.shape.check(p, at, self)?;
+        plant.check_constraint(&c.shape, at, self)?;
         self.constraint_gamma(at, c.gamma, file_gamma).map(|_| ())
     }
 }
@@ -229,6 +229,13 @@ pub fn validate(check: &Check<'_>, f: &ScenarioFile) -> Result<(), ScenarioError
     }
     f.plant.kind().check(check)?;
     let p = f.plant.axes();
+    if f.plant.robot().is_some() && !matches!(f.nominal, NominalSpec::CartesianImpedance(_)) {
+        return Err(check.invalid(
+            "nominal.kind",
+            "not cartesian_impedance",
+            "a robot plant needs the nominal kind \"cartesian_impedance\"",
+        ));
+    }
     match &f.nominal {
         NominalSpec::Impedance {
             stiffness,
@@ -255,6 +262,7 @@ pub fn validate(check: &Check<'_>, f: &ScenarioFile) -> Result<(), ScenarioError
             check.vector("nominal.proportional", proportional, p, true)?;
             check.vector("nominal.derivative", derivative, p, true)?;
         }
+        NominalSpec::CartesianImpedance(spec) => spec.check(check, f.plant.robot().is_some())?,
         NominalSpec::StateFeedback { gains } => {
             let per_axis = f.plant.kind().state_dim() / p.max(1);
             if gains.len() != per_axis || gains.iter().any(|g| !g.is_finite()) {
@@ -316,7 +324,7 @@ pub fn validate(check: &Check<'_>, f: &ScenarioFile) -> Result<(), ScenarioError
         check.vector("initial_state", x, n, false)?;
     }
     for (i, c) in f.constraints.iter().enumerate() {
-        check.constraint(&format!("constraint[{i}]"), c, p, f.gamma)?;
+        check.constraint(&format!("constraint[{i}]"), c, f.plant.kind(), f.gamma)?;
     }
     if f.variants.is_empty() {
         return Err(check.invalid("variant", "[]", "add at least one [[variant]] with a name"));
@@ -339,7 +347,12 @@ pub fn validate(check: &Check<'_>, f: &ScenarioFile) -> Result<(), ScenarioError
             return Err(check.invalid(field, &v.name, "names must be unique"));
         }
         for (j, c) in v.constraints.iter().enumerate() {
-            check.constraint(&format!("variant[{i}].constraint[{j}]"), c, p, f.gamma)?;
+            check.constraint(
+                &format!("variant[{i}].constraint[{j}]"),
+                c,
+                f.plant.kind(),
+                f.gamma,
+            )?;
         }
         if f.constraints.len() + v.constraints.len() == 0 {
             return Err(check.invalid(

@@ -1,0 +1,500 @@
+//! A serial robot arm loaded from URDF (`invariance-robot`) as a plant of the
+//! sampled-data loop, with its nominal controller:
+//!
+//! * [`ArmDynamics`]: the robot's rigid-body dynamics with viscous joint damping
+//!   `tau_d = -D q'` folded into the bias, the one model the plant integrates and the
+//!   library's `RobotConstraints` filter on, so that the filter knows the plant;
+//! * [`RobotArm`]: `M(q) q'' + c(q, q') + g(q) + D q' = tau` under zero-order hold,
+//!   state `x = (q, q')`, output `y_out` the tool point's base-frame position,
+//!   integrated by classical Runge-Kutta (RK4) on fixed sub-steps whose boundaries
+//!   include the inter-sample points (as [`crate::plant::ControlAffinePlant`]);
+//! * [`CartesianImpedance`]: Cartesian impedance control of the tool point with
+//!   gravity compensation, an alignment of a tool axis with a direction and
+//!   null-space posture damping.
+
+use crate::error::SimError;
+use crate::nominal::NominalController;
+use crate::plant::Plant;
+use invariance_control::{Error, RigidBodyDynamics};
+use invariance_robot::{FrameId, Model, RobotDynamics, Workspace};
+use nalgebra::{DMatrix, DVector, Matrix6xX, Vector3};
+use std::sync::Mutex;
+
+/// Viscous damping coefficients: one finite value `>= 0` per joint.
+fn check_damping(model: &Model, damping: &[f64]) -> Result<(), SimError> {
+    if damping.len() != model.dof() {
+        return Err(SimError::DimensionMismatch {
+            what: "joint damping (one per joint)",
+            expected: model.dof(),
+            got: damping.len(),
+        });
+    }
+    match damping.iter().find(|d| !(d.is_finite() && **d >= 0.0)) {
+        Some(&value) => Err(SimError::InvalidParameter {
+            name: "joint damping",
+            value,
+            reason: "must be finite and >= 0",
+        }),
+        None => Ok(()),
+    }
+}
+
+/// The robot's dynamics with viscous joint damping: the library's
+/// [`RigidBodyDynamics`] with the bias `c(q, q') + g(q) + D q'`, so that the
+/// pseudo input `b(x)` of every constraint includes the damping (SPEC 1, (8)).
+#[derive(Debug, Clone)]
+pub struct ArmDynamics {
+    robot: RobotDynamics,
+    damping: Vec<f64>,
+    bias: Vec<f64>,
+}
+
+impl ArmDynamics {
+    /// `model` with damping `D = diag(damping)`.
+    ///
+    /// # Errors
+    /// [`SimError`] for a damping list of the wrong length or with a negative or
+    /// non-finite entry.
+    pub fn new(model: Model, damping: Vec<f64>) -> Result<Self, SimError> {
+        check_damping(&model, &damping)?;
+        let n = model.dof();
+        Ok(Self {
+            robot: RobotDynamics::new(model),
+            damping,
+            bias: vec![0.0; n],
+        })
+    }
+
+    /// The robot without damping.
+    pub fn robot(&self) -> &RobotDynamics {
+        &self.robot
+    }
+}
+
+impl RigidBodyDynamics for ArmDynamics {
+    fn dof(&self) -> usize {
+        self.robot.dof()
+    }
+    fn link_count(&self) -> usize {
+        self.robot.link_count()
+    }
+    fn update(&mut self, q: &[f64], qd: &[f64]) -> Result<(), Error> {
+        self.robot.update(q, qd)?;
+        for ((b, c), (d, v)) in self
+            .bias
+            .iter_mut()
+            .zip(self.robot.bias()?)
+            .zip(self.damping.iter().zip(qd))
+        {
+            *b = c + d * v;
+        }
+        Ok(())
+    }
+    fn solve_mass(&self, rhs: &mut [f64]) -> Result<(), Error> {
+        self.robot.solve_mass(rhs)
+    }
+    fn bias(&self) -> Result<&[f64], Error> {
+        // The robot's own check that a state was computed.
+        self.robot.bias()?;
+        Ok(&self.bias)
+    }
+    fn point_position(&self, link: usize, point: &[f64; 3]) -> Result<[f64; 3], Error> {
+        self.robot.point_position(link, point)
+    }
+    fn point_jacobian(&self, link: usize, point: &[f64; 3], out: &mut [f64]) -> Result<(), Error> {
+        self.robot.point_jacobian(link, point, out)
+    }
+    fn point_bias_acceleration(&self, link: usize, point: &[f64; 3]) -> Result<[f64; 6], Error> {
+        self.robot.point_bias_acceleration(link, point)
+    }
+    fn frame_axis(&self, link: usize, axis: &[f64; 3]) -> Result<[f64; 3], Error> {
+        self.robot.frame_axis(link, axis)
+    }
+}
+
+/// The sub-step buffers of one [`RobotArm::step`].
+#[derive(Debug)]
+struct Scratch {
+    workspace: Workspace,
+    k: [Vec<f64>; 4],
+    stage: Vec<f64>,
+    torque: Vec<f64>,
+}
+
+/// The arm as a plant: `M(q) q'' + c + g + D q' = tau`, `tau` held over each
+/// interval, RK4 with `substeps` steps between consecutive inter-sample points.
+#[derive(Debug)]
+pub struct RobotArm {
+    model: Model,
+    tool: FrameId,
+    damping: Vec<f64>,
+    substeps: usize,
+    /// `step` takes `&self` (the plant is shared read-only by the loop); the
+    /// per-state buffers sit behind a lock taken once per interval.
+    scratch: Mutex<Scratch>,
+}
+
+impl RobotArm {
+    /// The arm `model` with tool frame `tool` (the output), damping
+    /// `D = diag(damping)` and `substeps >= 1`.
+    ///
+    /// # Errors
+    /// [`SimError`] for bad damping or `substeps == 0`.
+    pub fn new(
+        model: Model,
+        tool: FrameId,
+        damping: Vec<f64>,
+        substeps: usize,
+    ) -> Result<Self, SimError> {
+        check_damping(&model, &damping)?;
+        model.frame(tool)?;
+        if substeps == 0 {
+            return Err(SimError::InvalidParameter {
+                name: "substeps",
+                value: 0.0,
+                reason: "must be at least 1",
+            });
+        }
+        let n = model.dof();
+        let scratch = Scratch {
+            workspace: Workspace::new(&model),
+            k: std::array::from_fn(|_| vec![0.0; 2 * n]),
+            stage: vec![0.0; 2 * n],
+            torque: vec![0.0; n],
+        };
+        Ok(Self {
+            model,
+            tool,
+            damping,
+            substeps,
+            scratch: Mutex::new(scratch),
+        })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, Scratch> {
+        // A panic in another holder cannot leave the buffers inconsistent: every
+        // use overwrites them first.
+        self.scratch
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    /// `x' = (q', M^-1 (tau - c - g - D q'))` into `dx`.
+    fn rate(
+        &self,
+        workspace: &mut Workspace,
+        torque: &mut [f64],
+        x: &[f64],
+        u: &[f64],
+        dx: &mut [f64],
+    ) -> Result<(), SimError> {
+        let n = self.model.dof();
+        let (q, qd) = x.split_at(n);
+        workspace.update(&self.model, q, qd)?;
+        for ((t, ui), (d, v)) in torque
+            .iter_mut()
+            .zip(u)
+            .zip(self.damping.iter().zip(qd))
+        {
+            *t = ui - d * v;
+        }
+        let (velocity, acceleration) = dx.split_at_mut(n);
+        velocity.copy_from_slice(qd);
+        workspace.forward_dynamics(torque, acceleration)?;
+        Ok(())
+    }
+
+    fn rk4(&self, s: &mut Scratch, x: &mut [f64], u: &[f64], h: f64) -> Result<(), SimError> {
+        let Scratch {
+            workspace,
+            k,
+            stage,
+            torque,
+        } = s;
+        let [k1, k2, k3, k4] = k;
+        self.rate(workspace, torque, x, u, k1)?;
+        for i in 0..x.len() {
+            stage[i] = x[i] + 0.5 * h * k1[i];
+        }
+        self.rate(workspace, torque, stage, u, k2)?;
+        for i in 0..x.len() {
+            stage[i] = x[i] + 0.5 * h * k2[i];
+        }
+        self.rate(workspace, torque, stage, u, k3)?;
+        for i in 0..x.len() {
+            stage[i] = x[i] + h * k3[i];
+        }
+        self.rate(workspace, torque, stage, u, k4)?;
+        for i in 0..x.len() {
+            x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        Ok(())
+    }
+}
+
+impl Plant for RobotArm {
+    fn state_dim(&self) -> usize {
+        2 * self.model.dof()
+    }
+
+    fn input_dim(&self) -> usize {
+        self.model.dof()
+    }
+
+    fn output_dim(&self) -> usize {
+        3
+    }
+
+    fn output(&self, x: &[f64], y: &mut [f64]) {
+        let n = self.model.dof();
+        let mut s = self.lock();
+        let position = (x.len() == 2 * n)
+            .then(|| {
+                let (q, qd) = x.split_at(n);
+                s.workspace.update_kinematics(&self.model, q, qd).ok()?;
+                s.workspace
+                    .point_position(&self.model, self.tool, &Vector3::zeros())
+                    .ok()
+            })
+            .flatten();
+        match position {
+            Some(p) => {
+                for (yi, pi) in y.iter_mut().zip(p.iter()) {
+                    *yi = *pi;
+                }
+            }
+            None => y.fill(f64::NAN),
+        }
+    }
+
+    fn step(
+        &self,
+        x: &[f64],
+        u: &[f64],
+        dt: f64,
+        next: &mut [f64],
+        interior: &mut [f64],
+    ) -> Result<(), SimError> {
+        let n = self.state_dim();
+        crate::plant::check_buffers(n, self.input_dim(), x, u, next, interior)?;
+        let mut s = self.lock();
+        let points = interior.len() / n;
+        let h = dt / ((points + 1) * self.substeps) as f64;
+        next.copy_from_slice(x);
+        for j in 0..=points {
+            for _ in 0..self.substeps {
+                self.rk4(&mut s, next, u, h)?;
+            }
+            if j < points {
+                interior[j * n..(j + 1) * n].copy_from_slice(next);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Gains of [`CartesianImpedance`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImpedanceGains {
+    /// Diagonal translational stiffness `K_p`, N/m.
+    pub stiffness: [f64; 3],
+    /// Diagonal translational damping `D_p`, Ns/m.
+    pub damping: [f64; 3],
+    /// Rotational stiffness `K_r` of the axis alignment, Nm/rad.
+    pub rotational_stiffness: f64,
+    /// Rotational damping `D_r`, Nms/rad.
+    pub rotational_damping: f64,
+    /// Null-space posture stiffness `K_n`, Nm/rad.
+    pub null_space_stiffness: f64,
+    /// Null-space damping `D_n`, Nms/rad.
+    pub null_space_damping: f64,
+}
+
+impl ImpedanceGains {
+    fn check(&self) -> Result<(), SimError> {
+        let all = self
+            .stiffness
+            .iter()
+            .chain(&self.damping)
+            .chain(&[
+                self.rotational_stiffness,
+                self.rotational_damping,
+                self.null_space_stiffness,
+                self.null_space_damping,
+            ])
+            .copied()
+            .find(|g| !(g.is_finite() && *g >= 0.0));
+        match all {
+            Some(value) => Err(SimError::InvalidParameter {
+                name: "Cartesian impedance gain",
+                value,
+                reason: "must be finite and >= 0",
+            }),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Buffers of one [`CartesianImpedance::command`].
+#[derive(Debug)]
+struct ImpedanceScratch {
+    workspace: Workspace,
+    jacobian: Matrix6xX<f64>,
+    gravity: Vec<f64>,
+}
+
+/// Cartesian impedance control of the tool point with gravity compensation:
+///
+/// ```text
+/// F   = [K_p (p_des - p) + D_p (p_des' - p'); K_r (w x d) - D_r omega],
+/// tau = J^T F + g(q) + N (K_n (q_0 - q) - D_n q'),  N = I - J^T (J J^T + eps I)^-1 J,
+/// ```
+///
+/// with `J` the tool point's `6 x n` geometric Jacobian, `w` the tool axis in base
+/// coordinates (turned towards the direction `d`, which leaves the rotation about
+/// `d` free) and `N` the projection onto the null space of `J` (posture damping
+/// and a pull to the posture `q_0` that do not move the tool).
+#[derive(Debug)]
+pub struct CartesianImpedance {
+    model: Model,
+    tool: FrameId,
+    tool_axis: Vector3<f64>,
+    direction: Vector3<f64>,
+    posture: Vec<f64>,
+    gains: ImpedanceGains,
+    scratch: Mutex<ImpedanceScratch>,
+}
+
+/// Regularisation of `J J^T` in the null-space projection (near singular poses).
+const PROJECTION_REGULARISATION: f64 = 1e-6;
+
+impl CartesianImpedance {
+    /// The controller for `model` with tool frame `tool`, the tool axis `tool_axis`
+    /// (tool coordinates) held along `direction` (base coordinates), the posture
+    /// `q_0` and `gains`.
+    ///
+    /// # Errors
+    /// [`SimError`] for negative or non-finite gains, zero or non-finite axes, or a
+    /// posture of the wrong length.
+    pub fn new(
+        model: Model,
+        tool: FrameId,
+        tool_axis: [f64; 3],
+        direction: [f64; 3],
+        posture: Vec<f64>,
+        gains: ImpedanceGains,
+    ) -> Result<Self, SimError> {
+        gains.check()?;
+        model.frame(tool)?;
+        if posture.len() != model.dof() || posture.iter().any(|q| !q.is_finite()) {
+            return Err(SimError::DimensionMismatch {
+                what: "posture (finite, one per joint)",
+                expected: model.dof(),
+                got: posture.len(),
+            });
+        }
+        let unit = |v: [f64; 3]| {
+            let v = Vector3::from(v);
+            let norm = v.norm();
+            if norm > 0.0 && norm.is_finite() {
+                Ok(v / norm)
+            } else {
+                Err(SimError::InvalidParameter {
+                    name: "tool axis or direction norm",
+                    value: norm,
+                    reason: "must be finite and > 0",
+                })
+            }
+        };
+        let n = model.dof();
+        Ok(Self {
+            tool_axis: unit(tool_axis)?,
+            direction: unit(direction)?,
+            scratch: Mutex::new(ImpedanceScratch {
+                workspace: Workspace::new(&model),
+                jacobian: Matrix6xX::zeros(n),
+                gravity: vec![0.0; n],
+            }),
+            model,
+            tool,
+            posture,
+            gains,
+        })
+    }
+
+    fn torque(
+        &self,
+        x: &[f64],
+        position: &[f64],
+        velocity: &[f64],
+        u: &mut [f64],
+    ) -> Option<()> {
+        let n = self.model.dof();
+        let (q, qd) = x.split_at(n);
+        let mut guard = self
+            .scratch
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        let s = &mut *guard;
+        s.workspace.update_kinematics(&self.model, q, qd).ok()?;
+        s.workspace
+            .point_jacobian(&self.model, self.tool, &Vector3::zeros(), &mut s.jacobian)
+            .ok()?;
+        s.workspace
+            .gravity_torques(&self.model, &mut s.gravity)
+            .ok()?;
+        let p = s
+            .workspace
+            .point_position(&self.model, self.tool, &Vector3::zeros())
+            .ok()?;
+        let w = s.workspace.frame_pose(&self.model, self.tool).ok()?.rot * self.tool_axis;
+        let j = &s.jacobian;
+        let twist = j * DVector::from_column_slice(qd);
+        let g = &self.gains;
+        let mut wrench = nalgebra::Vector6::zeros();
+        for i in 0..3 {
+            wrench[i] =
+                g.stiffness[i] * (position[i] - p[i]) + g.damping[i] * (velocity[i] - twist[i]);
+        }
+        let turn = w.cross(&self.direction);
+        for i in 0..3 {
+            wrench[3 + i] = g.rotational_stiffness * turn[i] - g.rotational_damping * twist[3 + i];
+        }
+        let task = j.transpose() * wrench;
+        let posture = DVector::from_fn(n, |i, _| {
+            g.null_space_stiffness * (self.posture[i] - q[i]) - g.null_space_damping * qd[i]
+        });
+        let jjt = j * j.transpose() + DMatrix::identity(6, 6) * PROJECTION_REGULARISATION;
+        let solved = jjt.cholesky()?.solve(&(j * &posture));
+        let null = &posture - j.transpose() * solved;
+        for i in 0..n {
+            u[i] = task[i] + s.gravity[i] + null[i];
+        }
+        Some(())
+    }
+}
+
+impl NominalController for CartesianImpedance {
+    fn dim(&self) -> usize {
+        3
+    }
+
+    fn state_dim(&self) -> usize {
+        2 * self.model.dof()
+    }
+
+    fn command(&self, _t: f64, x: &[f64], position: &[f64], velocity: &[f64], u: &mut [f64]) {
+        let n = self.model.dof();
+        let fits = x.len() == 2 * n && u.len() == n && position.len() >= 3 && velocity.len() >= 3;
+        if !fits || self.torque(x, position, velocity, u).is_none() {
+            // A state the kinematics reject (not finite) gives a command the filter
+            // and the loop reject in turn, with their errors.
+            u.fill(f64::NAN);
+        }
+    }
+}
