@@ -57,7 +57,8 @@ pub fn simulation(context: &str, error: SimError) -> PyErr {
         | SimError::NonFiniteState { .. } => InvarianceError::new_err(message),
         SimError::Control(_)
         | SimError::DimensionMismatch { .. }
-        | SimError::InvalidParameter { .. } => ScenarioError::new_err(message),
+        | SimError::InvalidParameter { .. }
+        | SimError::Robot(_) => ScenarioError::new_err(message),
     }
 }
 

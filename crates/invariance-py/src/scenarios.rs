@@ -71,7 +71,11 @@ fn run(path: &Path, out: Option<Outputs<'_>>) -> Result<Vec<RunRecord>, RunError
         for law in scenario.laws() {
             let trace = run_one(&scenario, variant, law)
                 .map_err(|e| RunError::Simulation(context(law), e))?;
+            let arm = scenario
+                .arm_metrics(variant, &trace)
+                .map_err(|e| RunError::Simulation(context(law), e))?;
             records.push(RunRecord {
+                arm,
                 scenario: scenario.name().to_string(),
                 variant: variant.name.clone(),
                 law: law.name().to_string(),

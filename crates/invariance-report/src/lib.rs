@@ -7,9 +7,11 @@
 //! paper's Fig. 3 as PNG and SVG ([`figures`]).
 #![deny(missing_docs)]
 
+pub mod arm_figures;
 pub mod figures;
 pub mod tables;
 
+pub use arm_figures::{draw_arm_figures, ArmFigureRun, JointBounds};
 pub use figures::{draw_fig3, draw_variant_figures, FigureRun, FigureVariant};
 pub use tables::{summary_markdown, write_metrics_json, write_run_csv, write_summary, RunRecord};
 

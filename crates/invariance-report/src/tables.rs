@@ -1,6 +1,7 @@
 //! `metrics.json`, `summary.md` and the per-run CSV files.
 
 use crate::ReportError;
+use invariance_sim::arm::ArmMetrics;
 use invariance_sim::{Metrics, Trace};
 use serde::Serialize;
 use std::io::Write;
@@ -18,6 +19,9 @@ pub struct RunRecord {
     /// The SPEC 8 metrics.
     #[serde(flatten)]
     pub metrics: Metrics,
+    /// A robot arm's torques and worst violation per constraint kind.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub arm: Option<ArmMetrics>,
 }
 
 /// Writes `records` as a JSON array to `path`.
@@ -68,6 +72,44 @@ pub fn summary_markdown(records: &[RunRecord]) -> String {
             m.step_time_median_s * 1e6,
             m.step_time_p99_s * 1e6,
         ));
+    }
+    out.push_str(&arm_markdown(records));
+    out
+}
+
+/// The arm metrics of the records that have them, one row per run: the largest
+/// `|tau_j| / effort_j` and the worst violation of each constraint kind.
+fn arm_markdown(records: &[RunRecord]) -> String {
+    let arms: Vec<(&RunRecord, &ArmMetrics)> = records
+        .iter()
+        .filter_map(|r| r.arm.as_ref().map(|a| (r, a)))
+        .collect();
+    let Some((_, first)) = arms.first() else {
+        return String::new();
+    };
+    let kinds: Vec<&String> = first.max_violation_by_kind.keys().collect();
+    let mut out =
+        String::from("\n| variant | law | max abs(tau_j) / effort_j | max abs(tau_j) [N m] |");
+    for kind in &kinds {
+        out.push_str(&format!(" {kind} |"));
+    }
+    out.push_str("\n|---|---|---:|---|");
+    out.push_str(&"---:|".repeat(kinds.len()));
+    out.push('\n');
+    for (r, a) in arms {
+        let torques: Vec<String> = a.max_torque.iter().map(|t| format!("{t:.1}")).collect();
+        out.push_str(&format!(
+            "| {} | {} | {:.2} | {} |",
+            r.variant,
+            r.law,
+            a.max_torque_ratio,
+            torques.join(", ")
+        ));
+        for kind in &kinds {
+            let v = a.max_violation_by_kind.get(*kind).copied().unwrap_or(0.0);
+            out.push_str(&format!(" {} |", scientific(v)));
+        }
+        out.push('\n');
     }
     out
 }
@@ -184,6 +226,7 @@ mod tests {
 
     fn record(law: &str, max_violation: f64) -> RunRecord {
         RunRecord {
+            arm: None,
             scenario: "s".into(),
             variant: "v".into(),
             law: law.into(),

@@ -196,11 +196,7 @@ impl RobotArm {
         let n = self.model.dof();
         let (q, qd) = x.split_at(n);
         workspace.update(&self.model, q, qd)?;
-        for ((t, ui), (d, v)) in torque
-            .iter_mut()
-            .zip(u)
-            .zip(self.damping.iter().zip(qd))
-        {
+        for ((t, ui), (d, v)) in torque.iter_mut().zip(u).zip(self.damping.iter().zip(qd)) {
             *t = ui - d * v;
         }
         let (velocity, acceleration) = dx.split_at_mut(n);
@@ -427,13 +423,7 @@ impl CartesianImpedance {
         })
     }
 
-    fn torque(
-        &self,
-        x: &[f64],
-        position: &[f64],
-        velocity: &[f64],
-        u: &mut [f64],
-    ) -> Option<()> {
+    fn torque(&self, x: &[f64], position: &[f64], velocity: &[f64], u: &mut [f64]) -> Option<()> {
         let n = self.model.dof();
         let (q, qd) = x.split_at(n);
         let mut guard = self
@@ -496,5 +486,83 @@ impl NominalController for CartesianImpedance {
             // and the loop reject in turn, with their errors.
             u.fill(f64::NAN);
         }
+    }
+}
+
+/// The metrics a robot arm adds to SPEC 8's: the torques against the URDF effort
+/// limits and the worst violation of every constraint kind.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct ArmMetrics {
+    /// `max_k |tau_j(t_k)|` per joint, N m (or N).
+    pub max_torque: Vec<f64>,
+    /// The URDF effort limit per joint (0: none given).
+    pub effort_limit: Vec<f64>,
+    /// `max_j max_k |tau_j| / effort_j` over the joints with a limit: above 1 the
+    /// command exceeds what the motors give.
+    pub max_torque_ratio: f64,
+    /// Per constraint kind (as in `kind = "..."`), `max(0, h_i)` over its rows, the
+    /// samples and the inter-sample points.
+    pub max_violation_by_kind: std::collections::BTreeMap<String, f64>,
+}
+
+impl ArmMetrics {
+    /// The metrics of `trace` for a robot with `effort_limit` per joint, the kind
+    /// of each constraint row in `row_kinds`.
+    ///
+    /// # Errors
+    /// [`SimError::DimensionMismatch`] when the limits or kinds do not fit the trace.
+    pub fn new(
+        trace: &crate::Trace,
+        effort_limit: Vec<f64>,
+        row_kinds: &[&str],
+    ) -> Result<Self, SimError> {
+        let (m, l) = (trace.input_dim, trace.constraints);
+        for (what, expected, got) in [
+            ("effort limits (one per joint)", m, effort_limit.len()),
+            ("constraint kinds (one per row)", l, row_kinds.len()),
+        ] {
+            if expected != got {
+                return Err(SimError::DimensionMismatch {
+                    what,
+                    expected,
+                    got,
+                });
+            }
+        }
+        let mut max_torque = vec![0.0_f64; m];
+        for u in trace.u.chunks_exact(m) {
+            for (t, ui) in max_torque.iter_mut().zip(u) {
+                *t = t.max(ui.abs());
+            }
+        }
+        let max_torque_ratio = max_torque
+            .iter()
+            .zip(&effort_limit)
+            .filter(|(_, e)| **e > 0.0)
+            .map(|(t, e)| t / e)
+            .fold(0.0, f64::max);
+        let mut by_kind = std::collections::BTreeMap::new();
+        for kind in row_kinds {
+            by_kind.entry((*kind).to_string()).or_insert(0.0_f64);
+        }
+        for values in [&trace.constraint_values, &trace.inter_sample_max] {
+            for row in values.chunks_exact(l.max(1)) {
+                for (h, kind) in row.iter().zip(row_kinds) {
+                    if let Some(worst) = by_kind.get_mut(*kind) {
+                        *worst = if h.is_nan() {
+                            f64::INFINITY
+                        } else {
+                            worst.max(*h)
+                        };
+                    }
+                }
+            }
+        }
+        Ok(Self {
+            max_torque,
+            effort_limit,
+            max_torque_ratio,
+            max_violation_by_kind: by_kind,
+        })
     }
 }

@@ -14,8 +14,8 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use invariance_report::{
-    draw_fig3, draw_variant_figures, summary_markdown, write_metrics_json, write_run_csv,
-    write_summary, FigureRun, RunRecord,
+    draw_arm_figures, draw_fig3, draw_variant_figures, summary_markdown, write_metrics_json,
+    write_run_csv, write_summary, ArmFigureRun, FigureRun, JointBounds, RunRecord,
 };
 use invariance_sim::Scenario;
 use std::io::Write;
@@ -150,6 +150,7 @@ fn run(path: &Path, out: &Path, csv: bool, figures: bool, quiet: bool) -> Result
     let mut written = Vec::new();
     for variant in &variants {
         let mut runs = Vec::new();
+        let mut arm_runs = Vec::new();
         for law in laws {
             bar.set_message(format!("{}-{}", variant.name, law.name()));
             let start = Instant::now();
@@ -158,7 +159,11 @@ fn run(path: &Path, out: &Path, csv: bool, figures: bool, quiet: bool) -> Result
                 .with_context(|| format!("variant {}, law {}", variant.name, law.name()))?;
             simulate_time += start.elapsed();
             controller_time += trace.step_time.iter().sum::<f64>();
+            let arm = scenario
+                .arm_metrics(variant, &trace)
+                .with_context(|| format!("variant {}, law {}", variant.name, law.name()))?;
             records.push(RunRecord {
+                arm,
                 scenario: scenario.name().to_string(),
                 variant: variant.name.clone(),
                 law: law.name().to_string(),
@@ -171,6 +176,9 @@ fn run(path: &Path, out: &Path, csv: bool, figures: bool, quiet: bool) -> Result
             }
             if figures {
                 runs.push(FigureRun::from_trace(law.name(), &trace));
+                if scenario.file().plant.robot().is_some() {
+                    arm_runs.push(ArmFigureRun::from_trace(law.name(), &trace));
+                }
             }
         }
         if figures {
@@ -180,6 +188,21 @@ fn run(path: &Path, out: &Path, csv: bool, figures: bool, quiet: bool) -> Result
                 &variant.constraints,
                 &runs,
             )?);
+            if let Some(robot) = scenario.file().plant.robot() {
+                let joints = robot.model()?.joints();
+                let bounds = JointBounds {
+                    lower: joints.iter().map(|j| j.limits.lower).collect(),
+                    upper: joints.iter().map(|j| j.limits.upper).collect(),
+                    effort: joints.iter().map(|j| j.limits.effort).collect(),
+                };
+                written.extend(draw_arm_figures(
+                    out,
+                    &variant.name,
+                    &variant.constraints,
+                    &bounds,
+                    &arm_runs,
+                )?);
+            }
             figure_runs.push((variant, runs));
         }
     }

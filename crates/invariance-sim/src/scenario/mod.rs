@@ -67,7 +67,8 @@ pub mod schema;
 pub mod validate;
 
 pub use constraints::{
-    Ball, Constraint, ConstraintKind, ConstraintSpec, Obstacle, Outline, Plane, Shape,
+    Ball, BoxFaces, Constraint, ConstraintKind, ConstraintSpec, JointLimits, JointVelocityLimits,
+    KeepOutSphere, KeepOutSpheres, Obstacle, OrientationCone, Outline, Plane, Shape, BOX_FACES,
 };
 pub use laws::{LawSpec, UNFILTERED};
 pub use plants::{CartesianRobotSpec, DampedRobotSpec, IntegratorChainSpec, PlantKind, PlantSpec};
@@ -303,6 +304,29 @@ impl Scenario {
     /// [`SimError::DimensionMismatch`] for planes that do not fit the plant.
     pub fn monitor(&self, variant: &Variant) -> Result<Box<dyn ConstraintMonitor>, SimError> {
         self.file.plant.kind().monitor(variant, &self.probe)
+    }
+
+    /// The arm metrics of a run of `variant` ([`crate::arm::ArmMetrics`]), for a
+    /// robot plant; `None` for the other plants.
+    ///
+    /// # Errors
+    /// As [`crate::arm::ArmMetrics::new`].
+    pub fn arm_metrics(
+        &self,
+        variant: &Variant,
+        trace: &Trace,
+    ) -> Result<Option<crate::arm::ArmMetrics>, SimError> {
+        let Some(robot) = self.file.plant.robot() else {
+            return Ok(None);
+        };
+        let effort = robot
+            .model()?
+            .joints()
+            .iter()
+            .map(|j| j.limits.effort)
+            .collect();
+        let kinds = self.file.plant.kind().row_kinds(variant)?;
+        crate::arm::ArmMetrics::new(trace, effort, &kinds).map(Some)
     }
 
     /// The controller for `law` on `variant`: no filter for the unfiltered run,

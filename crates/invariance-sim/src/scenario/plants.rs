@@ -306,8 +306,12 @@ pub enum PlantSpec {
 
 impl PlantSpec {
     /// The kinds, as written in `kind = "..."`.
-    pub const KINDS: &'static [&'static str] =
-        &["cartesian_robot", "damped_robot", "integrator_chain", "robot"];
+    pub const KINDS: &'static [&'static str] = &[
+        "cartesian_robot",
+        "damped_robot",
+        "integrator_chain",
+        "robot",
+    ];
 
     /// The kind's behaviour.
     pub fn kind(&self) -> &dyn PlantKind {

@@ -125,10 +125,7 @@ impl RobotSpec {
                 Shape::BoxFaces(b) => {
                     let (link, point) = (self.link(&b.link)?, b.point.unwrap_or([0.0; 3]));
                     for (face, name) in BOX_FACES.iter().enumerate() {
-                        let keep = b
-                            .faces
-                            .as_ref()
-                            .is_none_or(|f| f.iter().any(|f| f == name));
+                        let keep = b.faces.as_ref().is_none_or(|f| f.iter().any(|f| f == name));
                         if keep {
                             let axis = face / 2;
                             let mut normal = [0.0; 3];
@@ -196,13 +193,9 @@ impl RobotSpec {
                     }
                     set
                 }
-                Shape::OrientationCone(o) => set.with_orientation_cone(
-                    self.link(&o.link)?,
-                    o.axis,
-                    o.direction,
-                    o.angle,
-                    g,
-                )?,
+                Shape::OrientationCone(o) => {
+                    set.with_orientation_cone(self.link(&o.link)?, o.axis, o.direction, o.angle, g)?
+                }
                 Shape::Ball(_) | Shape::Obstacle(_) => {
                     return Err(SimError::InvalidParameter {
                         name: "constraint kind",
@@ -236,12 +229,7 @@ fn three(v: &[f64]) -> Result<[f64; 3], SimError> {
     })
 }
 
-fn finite(
-    check: &Check<'_>,
-    field: String,
-    v: &[f64],
-    what: &str,
-) -> Result<(), ScenarioError> {
+fn finite(check: &Check<'_>, field: String, v: &[f64], what: &str) -> Result<(), ScenarioError> {
     if v.iter().all(|x| x.is_finite()) {
         Ok(())
     } else {
@@ -357,7 +345,12 @@ impl PlantKind for RobotSpec {
             )),
             Shape::BoxFaces(b) => {
                 self.check_link(check, format!("{at}.link"), &b.link)?;
-                finite(check, format!("{at}.point"), &b.point.unwrap_or_default(), "entries")?;
+                finite(
+                    check,
+                    format!("{at}.point"),
+                    &b.point.unwrap_or_default(),
+                    "entries",
+                )?;
                 finite(check, format!("{at}.lower"), &b.lower, "entries")?;
                 finite(check, format!("{at}.upper"), &b.upper, "entries")?;
                 if b.lower.iter().zip(&b.upper).any(|(l, u)| l >= u) {
@@ -376,21 +369,44 @@ impl PlantKind for RobotSpec {
                         ));
                     }
                     if faces.is_empty() {
-                        return Err(check.invalid(format!("{at}.faces"), faces, "must not be empty"));
+                        return Err(check.invalid(
+                            format!("{at}.faces"),
+                            faces,
+                            "must not be empty",
+                        ));
                     }
                 }
                 Ok(())
             }
             Shape::KeepOutSphere(s) => {
                 self.check_link(check, format!("{at}.link"), &s.link)?;
-                finite(check, format!("{at}.point"), &s.point.unwrap_or_default(), "entries")?;
+                finite(
+                    check,
+                    format!("{at}.point"),
+                    &s.point.unwrap_or_default(),
+                    "entries",
+                )?;
                 positive(check, format!("{at}.radius"), s.radius, false)?;
-                finite(check, format!("{at}.obstacle_centre"), &s.obstacle_centre, "entries")?;
-                positive(check, format!("{at}.obstacle_radius"), s.obstacle_radius, true)
+                finite(
+                    check,
+                    format!("{at}.obstacle_centre"),
+                    &s.obstacle_centre,
+                    "entries",
+                )?;
+                positive(
+                    check,
+                    format!("{at}.obstacle_radius"),
+                    s.obstacle_radius,
+                    true,
+                )
             }
             Shape::KeepOutSpheres(s) => {
                 if s.links.is_empty() {
-                    return Err(check.invalid(format!("{at}.links"), &s.links, "must not be empty"));
+                    return Err(check.invalid(
+                        format!("{at}.links"),
+                        &s.links,
+                        "must not be empty",
+                    ));
                 }
                 for (i, link) in s.links.iter().enumerate() {
                     self.check_link(check, format!("{at}.links[{i}]"), &Some(link.clone()))?;
@@ -415,7 +431,9 @@ impl PlantKind for RobotSpec {
             Shape::JointLimits(l) => {
                 let margin = l.margin.unwrap_or(0.0);
                 positive(check, format!("{at}.margin"), margin, true)?;
-                let model = self.model().map_err(|e| check.invalid("plant.urdf", &self.urdf, e.to_string()))?;
+                let model = self
+                    .model()
+                    .map_err(|e| check.invalid("plant.urdf", &self.urdf, e.to_string()))?;
                 if model
                     .joints()
                     .iter()
@@ -432,7 +450,11 @@ impl PlantKind for RobotSpec {
             Shape::JointVelocityLimits(l) => {
                 let fraction = l.fraction.unwrap_or(1.0);
                 if !(fraction > 0.0 && fraction <= 1.0) {
-                    return Err(check.invalid(format!("{at}.fraction"), fraction, "must lie in (0, 1]"));
+                    return Err(check.invalid(
+                        format!("{at}.fraction"),
+                        fraction,
+                        "must lie in (0, 1]",
+                    ));
                 }
                 Ok(())
             }
@@ -441,7 +463,11 @@ impl PlantKind for RobotSpec {
                 non_zero(check, format!("{at}.axis"), &o.axis)?;
                 non_zero(check, format!("{at}.direction"), &o.direction)?;
                 if !(o.angle > 0.0 && o.angle < std::f64::consts::PI) {
-                    return Err(check.invalid(format!("{at}.angle"), o.angle, "must lie in (0, pi) rad"));
+                    return Err(check.invalid(
+                        format!("{at}.angle"),
+                        o.angle,
+                        "must lie in (0, pi) rad",
+                    ));
                 }
                 Ok(())
             }
