@@ -12,12 +12,17 @@
 //! [`ReferenceSpec`], [`Shape`], [`LawSpec`]; the kinds are the variant names in
 //! snake case, listed in each type's `KINDS`):
 //!
-//! * `[plant]`: `cartesian_robot` (exact step), `damped_robot` (RK4) or
-//!   `integrator_chain` (`axes`, `order` 1 to 4, exact step);
+//! * `[plant]`: `cartesian_robot` (exact step), `damped_robot` (RK4),
+//!   `integrator_chain` (`axes`, `order` 1 to 4, exact step) or `robot` (a URDF
+//!   arm, torque input, RK4; [`robot`]);
 //! * `[nominal]`: `impedance` (with `external_force` = `zero`, `constant`,
-//!   `piecewise_linear`), `pd` or `state_feedback` (`gains`, for integrator chains);
+//!   `piecewise_linear`), `pd`, `state_feedback` (`gains`, for integrator chains)
+//!   or `cartesian_impedance` (for `robot`);
 //! * `[reference]`: `circle`, `constant` or `piecewise_linear`;
 //! * `[[constraint]]` and `[[variant.constraint]]`: `plane`, `ball`, `obstacle`;
+//!   on a `robot`: `plane` (on the tool point), `box`, `keep_out_sphere`,
+//!   `keep_out_spheres`, `joint_limits`, `joint_velocity_limits`,
+//!   `orientation_cone` (the library's `RobotConstraints`);
 //! * `[[law]]`: `nominal`, `standard`, `euler`, `novel`, `cbf_qp`, `smooth`.
 //!
 //! Planes on the Cartesian robot use the exact linear model; every other

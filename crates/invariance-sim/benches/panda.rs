@@ -1,0 +1,90 @@
+//! One full filter sample on `scenarios/panda-obstacles.toml` (428 constraints: 8
+//! link spheres against 50 obstacles, 14 joint position and 14 velocity limits):
+//! `InvarianceFilter::step`, that is the dynamics update (kinematics, `M(q)`, its
+//! Cholesky factor, the bias), every constraint's row and curvature term, the law
+//! and the corrective command, for the novel law and for the CBF-QP baseline
+//! (`lambda = 20 rad/s`) in the same run. The state is the sample of a 3 s run of
+//! the novel law with the most active constraints, so the law corrects.
+//!
+//! `cargo bench -p invariance-sim --bench panda`
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use invariance_sim::{Controller, LawSpec, Scenario};
+use std::hint::black_box;
+
+fn scenario() -> Scenario {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/panda-obstacles.toml"
+    );
+    Scenario::from_path(path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The state, nominal command and number of active constraints of the busiest
+/// sample of the first 3 s with the novel law.
+fn busy_sample(scenario: &Scenario) -> (Vec<f64>, Vec<f64>, usize) {
+    let variant = &scenario.variants()[0];
+    let mut simulation = scenario.simulation().unwrap_or_else(|e| panic!("{e}"));
+    simulation.end_time = 3.0;
+    let mut controller = scenario
+        .controller(variant, &LawSpec::Novel {})
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mut monitor = scenario.monitor(variant).unwrap_or_else(|e| panic!("{e}"));
+    let trace = simulation
+        .run(&mut controller, monitor.as_mut(), &mut |_| {})
+        .unwrap_or_else(|e| panic!("{e}"));
+    let (l, n, m) = (trace.constraints, trace.state_dim, trace.input_dim);
+    let (k, active) = (0..trace.samples())
+        .map(|k| {
+            (
+                k,
+                trace.active[k * l..(k + 1) * l]
+                    .iter()
+                    .filter(|a| **a)
+                    .count(),
+            )
+        })
+        .max_by_key(|(_, a)| *a)
+        .unwrap_or((0, 0));
+    (
+        trace.state[k * n..(k + 1) * n].to_vec(),
+        trace.u_no[k * m..(k + 1) * m].to_vec(),
+        active,
+    )
+}
+
+fn full_sample(c: &mut Criterion) {
+    let scenario = scenario();
+    let variant = &scenario.variants()[0];
+    let (x, u_no, active) = busy_sample(&scenario);
+    let mut group = c.benchmark_group("panda_obstacles_full_sample");
+    for law in [
+        LawSpec::Novel {},
+        LawSpec::CbfQp {
+            lambda: 20.0,
+            reuse_solver: false,
+        },
+    ] {
+        let Ok(Controller::Filter(mut filter)) = scenario.controller(variant, &law) else {
+            panic!("a filter for {}", law.name());
+        };
+        let corrects = filter.step(&x, &u_no, 1e-3).map(|u| u != u_no.as_slice());
+        eprintln!(
+            "{}: {} constraints, {active} active at the state, corrects: {corrects:?}",
+            law.name(),
+            filter.model().relative_degrees().len()
+        );
+        group.bench_function(law.name(), |b| {
+            b.iter(|| {
+                let u = filter
+                    .step(black_box(&x), black_box(&u_no), 1e-3)
+                    .unwrap_or_else(|e| panic!("{e}"));
+                black_box(u[0])
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, full_sample);
+criterion_main!(benches);
