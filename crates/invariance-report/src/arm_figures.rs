@@ -308,7 +308,7 @@ fn joint_panels<DB: DrawingBackend>(
                     [(0.0, bound), (t1, bound)],
                     6,
                     4,
-                    BLACK.stroke_width(1).into(),
+                    BLACK.stroke_width(1),
                 ))
                 .map_err(to_string)?;
         }
@@ -328,11 +328,16 @@ fn joint_panels<DB: DrawingBackend>(
     Ok(())
 }
 
+/// A figure's drawing on a PNG area.
+type PngDraw<'a> = &'a dyn Fn(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String>;
+/// The same on an SVG area.
+type SvgDraw<'a> = &'a dyn Fn(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String>;
+
 fn write(
     stem: &Path,
     size: (u32, u32),
-    draw: &dyn Fn(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String>,
-    draw_svg: &dyn Fn(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String>,
+    draw: PngDraw<'_>,
+    draw_svg: SvgDraw<'_>,
 ) -> Result<Vec<PathBuf>, ReportError> {
     let png = stem.with_extension("png");
     let svg = stem.with_extension("svg");

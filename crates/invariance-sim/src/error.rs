@@ -4,6 +4,13 @@
 use std::path::PathBuf;
 use thiserror::Error;
 
+/// A robot error, boxed: it is large and [`SimError`] travels in every result.
+impl From<invariance_robot::RobotError> for SimError {
+    fn from(error: invariance_robot::RobotError) -> Self {
+        SimError::Robot(Box::new(error))
+    }
+}
+
 /// What can go wrong while building or running a simulation.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SimError {
@@ -12,7 +19,7 @@ pub enum SimError {
     Control(#[from] invariance_control::Error),
     /// The robot model rejected a query or a file.
     #[error(transparent)]
-    Robot(#[from] invariance_robot::RobotError),
+    Robot(Box<invariance_robot::RobotError>),
     /// A vector has the wrong length.
     #[error("{what}: expected length {expected}, got {got}")]
     DimensionMismatch {
