@@ -12,12 +12,17 @@
 //! [`ReferenceSpec`], [`Shape`], [`LawSpec`]; the kinds are the variant names in
 //! snake case, listed in each type's `KINDS`):
 //!
-//! * `[plant]`: `cartesian_robot` (exact step), `damped_robot` (RK4) or
-//!   `integrator_chain` (`axes`, `order` 1 to 4, exact step);
+//! * `[plant]`: `cartesian_robot` (exact step), `damped_robot` (RK4),
+//!   `integrator_chain` (`axes`, `order` 1 to 4, exact step) or `robot` (a URDF
+//!   arm, torque input, RK4; [`robot`]);
 //! * `[nominal]`: `impedance` (with `external_force` = `zero`, `constant`,
-//!   `piecewise_linear`), `pd` or `state_feedback` (`gains`, for integrator chains);
+//!   `piecewise_linear`), `pd`, `state_feedback` (`gains`, for integrator chains)
+//!   or `cartesian_impedance` (for `robot`);
 //! * `[reference]`: `circle`, `constant` or `piecewise_linear`;
 //! * `[[constraint]]` and `[[variant.constraint]]`: `plane`, `ball`, `obstacle`;
+//!   on a `robot`: `plane` (on the tool point), `box`, `keep_out_sphere`,
+//!   `keep_out_spheres`, `joint_limits`, `joint_velocity_limits`,
+//!   `orientation_cone` (the library's `RobotConstraints`);
 //! * `[[law]]`: `nominal`, `standard`, `euler`, `novel`, `cbf_qp`, `smooth`.
 //!
 //! An optional `[sweep]` table holds the axes of a sweep ([`crate::sweep`]); a
@@ -71,11 +76,13 @@
 pub mod constraints;
 pub mod laws;
 pub mod plants;
+pub mod robot;
 pub mod schema;
 pub mod validate;
 
 pub use constraints::{
-    Ball, Constraint, ConstraintKind, ConstraintSpec, Obstacle, Outline, Plane, Shape,
+    Ball, BoxFaces, Constraint, ConstraintKind, ConstraintSpec, JointLimits, JointVelocityLimits,
+    KeepOutSphere, KeepOutSpheres, Obstacle, OrientationCone, Outline, Plane, Shape, BOX_FACES,
 };
 pub use laws::{LawSpec, UNFILTERED};
 pub use plants::{CartesianRobotSpec, DampedRobotSpec, IntegratorChainSpec, PlantKind, PlantSpec};
@@ -150,11 +157,14 @@ impl Scenario {
     /// [`ScenarioError`] naming the file, the field and the value.
     pub fn from_toml(text: &str, path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         let path = path.as_ref().to_path_buf();
-        let file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+        let mut file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Parse {
             file: path.clone(),
             message: e.to_string().trim_end().to_string(),
         })?;
         let check = Check::new(&path);
+        if let PlantSpec::Robot(robot) = &mut file.plant {
+            robot.load(&check, &path)?;
+        }
         validate::validate(&check, &file)?;
         let variants = Self::resolve_variants(&check, &file)?;
         let all = |error| ScenarioError::Build {
@@ -168,9 +178,10 @@ impl Scenario {
             .plant()
             .map_err(|e| check.constructor("plant", &file.plant, &e))?;
         let reference = reference(&file.reference).map_err(all)?;
-        nominal(&file.nominal, file.plant.axes()).map_err(all)?;
-        let initial_state = match &file.initial_state {
-            Some(x) => x.clone(),
+        nominal(&file.nominal, &file.plant).map_err(all)?;
+        let given = file.initial_state.clone();
+        let initial_state = match given.or_else(|| file.plant.kind().initial_state()) {
+            Some(x) => x,
             None => {
                 let p = reference.dim();
                 let mut position = vec![0.0; p];
@@ -388,7 +399,7 @@ impl Scenario {
         let f = &self.file;
         Ok(Simulation {
             plant: f.plant.kind().plant()?,
-            nominal: nominal(&f.nominal, f.plant.axes())?,
+            nominal: nominal(&f.nominal, &f.plant)?,
             reference: reference(&f.reference)?,
             sampling_interval: f.sampling_interval,
             end_time: f.end_time,
@@ -417,6 +428,29 @@ impl Scenario {
     /// [`SimError::DimensionMismatch`] for planes that do not fit the plant.
     pub fn monitor(&self, variant: &Variant) -> Result<Box<dyn ConstraintMonitor>, SimError> {
         self.file.plant.kind().monitor(variant, &self.probe)
+    }
+
+    /// The arm metrics of a run of `variant` ([`crate::arm::ArmMetrics`]), for a
+    /// robot plant; `None` for the other plants.
+    ///
+    /// # Errors
+    /// As [`crate::arm::ArmMetrics::new`].
+    pub fn arm_metrics(
+        &self,
+        variant: &Variant,
+        trace: &Trace,
+    ) -> Result<Option<crate::arm::ArmMetrics>, SimError> {
+        let Some(robot) = self.file.plant.robot() else {
+            return Ok(None);
+        };
+        let effort = robot
+            .model()?
+            .joints()
+            .iter()
+            .map(|j| j.limits.effort)
+            .collect();
+        let kinds = self.file.plant.kind().row_kinds(variant)?;
+        crate::arm::ArmMetrics::new(trace, effort, &kinds).map(Some)
     }
 
     /// The controller for `law` on `variant`: no filter for the unfiltered run
@@ -497,8 +531,10 @@ impl Scenario {
     }
 }
 
-fn nominal(spec: &NominalSpec, axes: usize) -> Result<Box<dyn NominalController>, SimError> {
+fn nominal(spec: &NominalSpec, plant: &PlantSpec) -> Result<Box<dyn NominalController>, SimError> {
+    let axes = plant.axes();
     Ok(match spec {
+        NominalSpec::CartesianImpedance(spec) => spec.build(plant.robot())?,
         NominalSpec::Impedance {
             stiffness,
             damping,
