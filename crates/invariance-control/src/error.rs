@@ -87,6 +87,13 @@ pub enum Error {
         /// Why.
         reason: &'static str,
     },
+    /// A motion of a constraint (a piecewise polynomial of time, SPEC 10) is
+    /// malformed.
+    #[error("motion: {reason}")]
+    InvalidMotion {
+        /// What it must satisfy.
+        reason: &'static str,
+    },
     /// The linear constraints admit no point at all (Assumption 2 fails).
     #[error("the admissible set of the linear constraints is empty")]
     EmptyAdmissibleSet,

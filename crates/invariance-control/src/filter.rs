@@ -40,6 +40,10 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
     /// Returns the command to hold over the next interval. No allocation unless the
     /// QP fallback runs; never a non-finite command.
     ///
+    /// The model is evaluated without a time ([`ConstraintModel::evaluate`]): for
+    /// constraints that move, that is the time `0`; call
+    /// [`InvarianceFilter::step_at`] with the sample's time instead.
+    ///
     /// # Errors
     /// Wrong dimensions, non-finite inputs or model values, `T_A <= 0`.
     pub fn step(
@@ -57,6 +61,63 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
             &mut self.command,
         )?;
         Ok(&self.command)
+    }
+
+    /// One sample at time `t` (SPEC 10): as [`InvarianceFilter::step`], with the
+    /// model evaluated at `(x, t)` ([`ConstraintModel::evaluate_at`]), so that
+    /// constraints that move are predicted from their state at `t`. For a
+    /// time-invariant model it returns what [`InvarianceFilter::step`] returns.
+    ///
+    /// # Errors
+    /// As [`InvarianceFilter::step`], and [`Error::NonFinite`] for a non-finite `t`.
+    pub fn step_at(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        u_no: &[f64],
+        sampling_interval: f64,
+    ) -> Result<&[f64], Error> {
+        if !t.is_finite() {
+            return Err(Error::NonFinite {
+                what: "time",
+                index: 0,
+                value: t,
+            });
+        }
+        self.model.evaluate_at(t, x, &mut self.outputs)?;
+        self.law.correct(
+            &self.outputs,
+            u_no,
+            sampling_interval,
+            &mut self.workspace,
+            &mut self.command,
+        )?;
+        Ok(&self.command)
+    }
+
+    /// As [`InvarianceFilter::step_into`] at time `t` (see
+    /// [`InvarianceFilter::step_at`]).
+    ///
+    /// # Errors
+    /// As [`InvarianceFilter::step_at`], and [`Error::DimensionMismatch`] for `u`.
+    pub fn step_into_at(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        u_no: &[f64],
+        sampling_interval: f64,
+        u: &mut [f64],
+    ) -> Result<&Report, Error> {
+        if u.len() != self.command.len() {
+            return Err(Error::DimensionMismatch {
+                what: "u",
+                expected: self.command.len(),
+                got: u.len(),
+            });
+        }
+        self.step_at(t, x, u_no, sampling_interval)?;
+        u.copy_from_slice(&self.command);
+        Ok(self.workspace.report())
     }
 
     /// As [`InvarianceFilter::step`], writing the command into `u` (length `m`) and

@@ -83,6 +83,7 @@ pub mod filter;
 pub mod invariance_function;
 pub mod laws;
 pub mod models;
+pub mod motion;
 pub mod outputs;
 mod polynomial;
 mod projection;
@@ -121,5 +122,6 @@ pub use models::autodiff::{
 };
 pub use models::linear::{LinearConstraint, LinearConstraints};
 pub use models::mechanical::{MechanicalConstraint, RigidBodyDynamics, RobotConstraints};
+pub use motion::{PiecewisePolynomial, MAX_MOTION_DEGREE};
 pub use outputs::{check_gamma, ConstraintModel, ConstraintOutputs, MIN_GAMMA_MAGNITUDE};
 pub use polynomial::MAX_RELATIVE_DEGREE;

@@ -277,6 +277,20 @@ pub trait ConstraintModel {
     /// report non-finite results.
     fn evaluate(&self, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error>;
 
+    /// Fills `out` at state `x` and time `t`, for constraints `h(x, t)` that move
+    /// (SPEC 10): the output derivatives then include the time derivatives.
+    /// Time-invariant models need not implement it: the default ignores `t` and
+    /// calls [`ConstraintModel::evaluate`], so their outputs are the same at every
+    /// time. Models that move implement both, `evaluate(x)` being the time `0`.
+    /// Must not allocate.
+    ///
+    /// # Errors
+    /// As [`ConstraintModel::evaluate`].
+    fn evaluate_at(&self, t: f64, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
+        let _ = t;
+        self.evaluate(x, out)
+    }
+
     /// Buffers sized for this model.
     ///
     /// # Errors
@@ -305,6 +319,10 @@ impl<M: ConstraintModel + ?Sized> ConstraintModel for Box<M> {
 
     fn evaluate(&self, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
         (**self).evaluate(x, out)
+    }
+
+    fn evaluate_at(&self, t: f64, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
+        (**self).evaluate_at(t, x, out)
     }
 }
 

@@ -9,9 +9,15 @@
 //! [`LinearConstraints::mechanical`] is the case the paper uses (section V): a
 //! mechanical system `M q'' = u` with state `x = (q, q')` and planes
 //! `h = n^T q + c`, for which `r = 2`, `a = M^-1 n` and `b = 0`.
+//!
+//! A constraint may move ([`LinearConstraints::with_motion`], SPEC 10): its offset
+//! becomes `d_i + m_i(t)` with a [`PiecewisePolynomial`] `m_i`, so that
+//! `y_i^(j) = c_i^T F^j x + d_i [j = 0] + m_i^(j)(t)` for `j < r_i` and `b_i` gains
+//! `m_i^(r_i)(t)`; `a_i` does not change.
 
 use super::DEFAULT_RELATIVE_DEGREE_TOLERANCE;
 use crate::error::Error;
+use crate::motion::PiecewisePolynomial;
 use crate::outputs::{check_gamma, check_vector, ConstraintModel, ConstraintOutputs};
 use crate::polynomial::MAX_RELATIVE_DEGREE;
 use crate::qp::halfspaces_are_disjoint;
@@ -61,6 +67,8 @@ pub struct LinearConstraints {
     normals: Vec<f64>,
     /// Per constraint `a_i^T = c_i^T F^(r-1) B`, row-major.
     a_rows: Vec<f64>,
+    /// The constraints that move: `(i, m_i)`, offset `d_i + m_i(t)` (SPEC 10).
+    motions: Vec<(usize, PiecewisePolynomial)>,
 }
 
 impl LinearConstraints {
@@ -134,6 +142,7 @@ impl LinearConstraints {
             xi_start: Vec::with_capacity(constraints.len()),
             normals: Vec::with_capacity(constraints.len() * n),
             a_rows: Vec::with_capacity(constraints.len() * m),
+            motions: Vec::new(),
         };
         let mut output_rows = Vec::new();
         let mut drift_rows = Vec::with_capacity(constraints.len());
@@ -246,6 +255,43 @@ impl LinearConstraints {
         self.offsets[i]
     }
 
+    /// Makes constraint `i` move: its offset becomes `d_i + m(t)` (SPEC 10),
+    /// replacing any motion it had. The admissible set is checked at construction
+    /// with the offsets `d_i` alone, not along the motion.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] for an index out of range.
+    pub fn with_motion(mut self, i: usize, motion: PiecewisePolynomial) -> Result<Self, Error> {
+        if i >= self.len() {
+            return Err(Error::DimensionMismatch {
+                what: "constraint index of a motion",
+                expected: self.len(),
+                got: i,
+            });
+        }
+        self.motions.retain(|(j, _)| *j != i);
+        self.motions.push((i, motion));
+        self.motions.sort_by_key(|(j, _)| *j);
+        Ok(self)
+    }
+
+    /// The motion `m_i` of constraint `i`, if it moves.
+    pub fn motion(&self, i: usize) -> Option<&PiecewisePolynomial> {
+        self.motions
+            .iter()
+            .find_map(|(j, m)| (*j == i).then_some(m))
+    }
+
+    /// True when some constraint moves.
+    pub fn is_time_varying(&self) -> bool {
+        !self.motions.is_empty()
+    }
+
+    /// The offset `d_i + m_i(t)` of constraint `i` at time `t`.
+    pub fn offset_at(&self, i: usize, t: f64) -> f64 {
+        self.offsets[i] + self.motion(i).map_or(0.0, |m| m.value(t))
+    }
+
     /// Number of constraints.
     pub fn len(&self) -> usize {
         self.relative_degrees.len()
@@ -274,7 +320,12 @@ impl ConstraintModel for LinearConstraints {
         &self.gammas
     }
 
+    /// At time `0` (SPEC 10): see [`ConstraintModel::evaluate_at`].
     fn evaluate(&self, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
+        self.evaluate_at(0.0, x, out)
+    }
+
+    fn evaluate_at(&self, t: f64, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
         check_vector("state", x, self.state_dim)?;
         out.check_layout(&self.relative_degrees, self.input_dim)?;
         let x = DVectorView::from_slice(x, self.state_dim);
@@ -290,6 +341,18 @@ impl ConstraintModel for LinearConstraints {
         } else {
             let mut b = DVectorViewMut::from_slice(b, self.drift_rows.nrows());
             b.gemv(1.0, &self.drift_rows, &x, 0.0);
+        }
+        // SPEC 10: m^(j)(t) joins y^(j) for j < r, and m^(r)(t) joins b.
+        let mut derivatives = [0.0; MAX_RELATIVE_DEGREE + 1];
+        for (i, motion) in &self.motions {
+            let r = self.relative_degrees[*i];
+            let d = &mut derivatives[..=r];
+            motion.derivatives(t, d);
+            let start = self.xi_start[*i];
+            for (slot, &dj) in xi.as_mut_slice()[start..start + r].iter_mut().zip(&*d) {
+                *slot += dj;
+            }
+            b[*i] += d[r];
         }
         Ok(())
     }
@@ -343,6 +406,32 @@ mod tests {
         assert!((out.a(1)[0] - 0.86 / 15.0).abs() < 1e-15);
         assert_eq!(out.b(1), 0.0);
         assert!((out.xi(0)[0] - (-0.6 + 0.57)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_moving_plane_gains_the_time_derivatives_of_its_offset() {
+        // Wall x1 <= 0.70 - m(t), m(t) = 0.1 (t - 1)^2 on [1, 2): y = x1 - 0.70 + m,
+        // y' = x1' + m', b = m''.
+        let mass = DMatrix::from_diagonal_element(3, 3, 15.0);
+        let wall = LinearConstraint::new(vec![1.0, 0.0, 0.0], -0.70, -18.0);
+        let fixed = LinearConstraints::mechanical(&mass, std::slice::from_ref(&wall)).unwrap();
+        let motion = PiecewisePolynomial::new(vec![1.0, 2.0], &[vec![0.0, 0.0, 0.1]]).unwrap();
+        let model = fixed.clone().with_motion(0, motion).unwrap();
+        assert!(model.is_time_varying() && !fixed.is_time_varying());
+        let x = [0.6, 0.2, 0.0, 0.3, -0.3, 0.0];
+        let (mut moving, mut still) = (model.outputs().unwrap(), fixed.outputs().unwrap());
+        model.evaluate_at(1.5, &x, &mut moving).unwrap();
+        fixed.evaluate(&x, &mut still).unwrap();
+        assert_eq!(moving.xi(0)[0], 0.6 - 0.70 + 0.1 * 0.25);
+        assert_eq!(moving.xi(0)[1], 0.3 + 0.2 * 0.5);
+        assert_eq!(moving.b(0), 0.2);
+        assert_eq!(moving.a(0), still.a(0));
+        assert_eq!(model.offset_at(0, 1.5), -0.70 + 0.025);
+        // Before the first knot the offset holds and the model is the fixed one.
+        model.evaluate(&x, &mut moving).unwrap();
+        assert_eq!(moving.xi(0), still.xi(0));
+        assert_eq!(moving.b(0), 0.0);
+        assert!(fixed.clone().with_motion(1, PiecewisePolynomial::constant(0.0).unwrap()).is_err());
     }
 
     #[test]
