@@ -28,7 +28,9 @@ pub struct Interval<'a, M: ConstraintModel, L: CorrectiveLaw, F> {
 }
 
 /// Runs `steps` samples of `filter` on `plant` from `x0` with sampling interval
-/// `t`. At each sample `nominal(step, x)` gives the nominal command; after the
+/// `t`; sample `k` is at time `k t` ([`InvarianceFilter::step_at`], so that
+/// constraints that move are evaluated at their time; a time-invariant model
+/// gives what `step` gives). At each sample `nominal(step, x)` gives the nominal command; after the
 /// filter's step, `observe` sees the interval; the state then moves to the end of
 /// the interval's exact flow. Returns `Break(b)` from the first observer that
 /// breaks (the state is not advanced past that interval), else `Continue(())`.
@@ -52,7 +54,10 @@ where
     let mut x = x0.to_vec();
     for step in 0..steps {
         let u_no = nominal(step, &x);
-        let u = filter.step(&x, &u_no, t).expect("valid step").to_vec();
+        let u = filter
+            .step_at(step as f64 * t, &x, &u_no, t)
+            .expect("valid step")
+            .to_vec();
         assert!(
             u.iter().all(|v| v.is_finite()),
             "non-finite command {u:?} at step {step}"
