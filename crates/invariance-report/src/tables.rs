@@ -197,6 +197,7 @@ mod tests {
                 step_time_median_s: 2.5e-7,
                 step_time_p99_s: 1e-6,
                 step_time_max_s: 3e-6,
+                outside_invariant_set_steps: vec![0],
             },
         }
     }
@@ -240,6 +241,7 @@ mod tests {
             constraint_values: vec![-1.0, -2.0, -0.5, -1.5, 0.0, -1.0],
             inter_sample_max: vec![-0.6, -1.6, 0.1, -1.1],
             step_time: vec![1e-7, 2e-7],
+            outside_invariant_set: vec![false; 4],
         };
         let path = std::env::temp_dir().join(format!("report-{}.csv", std::process::id()));
         write_run_csv(&path, &trace).unwrap();

@@ -28,6 +28,24 @@ pub struct Metrics {
     pub step_time_p99_s: f64,
     /// Largest controller time per step, seconds.
     pub step_time_max_s: f64,
+    /// Per constraint, the samples at which the state was outside its invariant
+    /// set, `Phi_i(xi_i, gamma_i) > 0` (case 1 of (26)): braking with `gamma_i`
+    /// no longer keeps the constraint, for example after a wall came in faster
+    /// than the plant can brake (SPEC 10). Counted from the filter's outputs, so
+    /// zeros for the unfiltered run.
+    pub outside_invariant_set_steps: Vec<usize>,
+}
+
+/// Per constraint, the number of samples flagged in `flags` (`l` flags per
+/// sample, row after row).
+pub fn flagged_steps(flags: &[bool], l: usize) -> Vec<usize> {
+    let mut counts = vec![0; l];
+    for row in flags.chunks_exact(l.max(1)) {
+        for (count, &flag) in counts.iter_mut().zip(row) {
+            *count += usize::from(flag);
+        }
+    }
+    counts
 }
 
 /// `max(0, max_j v_j)` over all constraint values given (samples and inter-sample
@@ -177,6 +195,13 @@ mod tests {
         assert_eq!(rms_norm(&[], 2), 0.0);
         assert!((rms_of_squares(25.0, 2) - (12.5f64).sqrt()).abs() < 1e-15);
         assert_eq!(rms_of_squares(1.0, 0), 0.0);
+    }
+
+    #[test]
+    fn flagged_steps_count_per_constraint() {
+        let flags = [true, false, true, true, false, false];
+        assert_eq!(flagged_steps(&flags, 2), vec![2, 1]);
+        assert_eq!(flagged_steps(&[], 3), vec![0, 0, 0]);
     }
 
     #[test]

@@ -6,7 +6,7 @@
 //! `n_i^T q + c_i` alone, eleven times per sample in the loop.
 
 use crate::error::SimError;
-use invariance_control::{ConstraintModel, ConstraintOutputs, LinearConstraint};
+use invariance_control::{ConstraintModel, ConstraintOutputs, LinearConstraint, PiecewisePolynomial};
 
 /// A source of constraint values `h_i(x)`.
 pub trait ConstraintMonitor {
@@ -24,6 +24,36 @@ pub trait ConstraintMonitor {
     /// [`SimError`] for a state the model rejects.
     fn values(&mut self, x: &[f64], values: &mut [f64]) -> Result<(), SimError>;
 
+    /// Writes `h_i(x, t)` into `values`, for constraints that move (SPEC 10); the
+    /// default ignores `t`.
+    ///
+    /// # Errors
+    /// As [`ConstraintMonitor::values`].
+    fn values_at(&mut self, t: f64, x: &[f64], values: &mut [f64]) -> Result<(), SimError> {
+        let _ = t;
+        self.values(x, values)
+    }
+
+    /// As [`ConstraintMonitor::raise_max`] over the `P` inter-sample states of the
+    /// interval `[start, start + interval]`, state `j` at
+    /// `start + interval (j + 1) / (P + 1)` (the layout of
+    /// [`crate::plant::Plant::step`]), each constraint at its own time. The
+    /// default ignores the times.
+    ///
+    /// # Errors
+    /// As [`ConstraintMonitor::values`].
+    fn raise_max_at(
+        &mut self,
+        start: f64,
+        interval: f64,
+        states: &[f64],
+        scratch: &mut [f64],
+        max: &mut [f64],
+    ) -> Result<(), SimError> {
+        let _ = (start, interval);
+        self.raise_max(states, scratch, max)
+    }
+
     /// Raises `max[i]` to the largest `h_i` over `states` (states of `n` entries,
     /// one after the other), using `scratch` (length `l`) for [`Self::values`].
     /// NaN is kept, so that the metrics flag it.
@@ -38,11 +68,7 @@ pub trait ConstraintMonitor {
     ) -> Result<(), SimError> {
         for state in states.chunks_exact(self.state_dim().max(1)) {
             self.values(state, scratch)?;
-            for (slot, &h) in max.iter_mut().zip(scratch.iter()) {
-                if h.is_nan() || h > *slot {
-                    *slot = h;
-                }
-            }
+            raise(max, scratch);
         }
         Ok(())
     }
@@ -82,6 +108,40 @@ impl<M: ConstraintModel> ConstraintMonitor for ModelMonitor<M> {
         }
         Ok(())
     }
+
+    fn values_at(&mut self, t: f64, x: &[f64], values: &mut [f64]) -> Result<(), SimError> {
+        self.model.evaluate_at(t, x, &mut self.outputs)?;
+        for (i, v) in values.iter_mut().enumerate() {
+            *v = self.outputs.xi(i)[0];
+        }
+        Ok(())
+    }
+
+    fn raise_max_at(
+        &mut self,
+        start: f64,
+        interval: f64,
+        states: &[f64],
+        scratch: &mut [f64],
+        max: &mut [f64],
+    ) -> Result<(), SimError> {
+        let n = self.state_dim().max(1);
+        let points = (states.len() / n) as f64;
+        for (j, state) in states.chunks_exact(n).enumerate() {
+            let t = start + interval * (j + 1) as f64 / (points + 1.0);
+            self.values_at(t, state, scratch)?;
+            raise(max, scratch);
+        }
+        Ok(())
+    }
+}
+
+fn raise(max: &mut [f64], values: &[f64]) {
+    for (slot, &h) in max.iter_mut().zip(values) {
+        if h.is_nan() || h > *slot {
+            *slot = h;
+        }
+    }
 }
 
 /// Planes `n_i^T q + c_i` on the mechanical state `x = (q, q')`.
@@ -90,6 +150,8 @@ pub struct PlaneMonitor {
     axes: usize,
     normals: Vec<f64>,
     offsets: Vec<f64>,
+    /// Per plane, the motion added to its offset (SPEC 10); empty when none moves.
+    motions: Vec<Option<PiecewisePolynomial>>,
 }
 
 impl PlaneMonitor {
@@ -113,7 +175,27 @@ impl PlaneMonitor {
             axes,
             normals,
             offsets: planes.iter().map(|p| p.offset).collect(),
+            motions: Vec::new(),
         })
+    }
+
+    /// The planes move: plane `i` has the offset `c_i + m_i(t)` (SPEC 10). Entries
+    /// beyond the planes are ignored, missing ones do not move.
+    pub fn with_motions(mut self, motions: Vec<Option<PiecewisePolynomial>>) -> Self {
+        self.motions = if motions.iter().any(Option::is_some) {
+            motions
+        } else {
+            Vec::new()
+        };
+        self
+    }
+
+    fn plane_value(&self, i: usize, normal: &[f64], q: &[f64], t: f64) -> f64 {
+        let h = normal.iter().zip(q).map(|(a, b)| a * b).sum::<f64>() + self.offsets[i];
+        match self.motions.get(i) {
+            Some(Some(motion)) => h + motion.value(t),
+            _ => h,
+        }
     }
 }
 
@@ -141,6 +223,43 @@ impl ConstraintMonitor for PlaneMonitor {
             .zip(&self.offsets)
         {
             *v = normal.iter().zip(q).map(|(a, b)| a * b).sum::<f64>() + offset;
+        }
+        Ok(())
+    }
+
+    fn values_at(&mut self, t: f64, x: &[f64], values: &mut [f64]) -> Result<(), SimError> {
+        self.values(x, values)?;
+        if self.motions.is_empty() {
+            return Ok(());
+        }
+        let q = &x[..self.axes];
+        for (i, (v, normal)) in values
+            .iter_mut()
+            .zip(self.normals.chunks_exact(self.axes))
+            .enumerate()
+        {
+            *v = self.plane_value(i, normal, q, t);
+        }
+        Ok(())
+    }
+
+    fn raise_max_at(
+        &mut self,
+        start: f64,
+        interval: f64,
+        states: &[f64],
+        scratch: &mut [f64],
+        max: &mut [f64],
+    ) -> Result<(), SimError> {
+        if self.motions.is_empty() {
+            return self.raise_max(states, scratch, max);
+        }
+        let n = 2 * self.axes;
+        let points = (states.len() / n) as f64;
+        for (j, state) in states.chunks_exact(n).enumerate() {
+            let t = start + interval * (j + 1) as f64 / (points + 1.0);
+            self.values_at(t, state, scratch)?;
+            raise(max, scratch);
         }
         Ok(())
     }

@@ -11,7 +11,9 @@ use crate::monitor::ConstraintMonitor;
 use crate::nominal::NominalController;
 use crate::plant::Plant;
 use crate::reference::Reference;
-use invariance_control::{Case, CommandSource, ConstraintModel, CorrectiveLaw, InvarianceFilter};
+use invariance_control::{
+    invariance_function, Case, CommandSource, ConstraintModel, CorrectiveLaw, InvarianceFilter,
+};
 use std::time::Instant;
 
 /// Fewest inter-sample points per interval (SPEC 7).
@@ -133,6 +135,9 @@ pub struct Trace {
     pub inter_sample_max: Vec<f64>,
     /// Controller time of every sample, seconds.
     pub step_time: Vec<f64>,
+    /// Per sample and constraint: `Phi_i(xi_i, gamma_i) > 0` at the filter's
+    /// outputs, outside the invariant set (SPEC 10); false without a filter.
+    pub outside_invariant_set: Vec<bool>,
 }
 
 impl Trace {
@@ -170,6 +175,10 @@ impl Trace {
             step_time_median_s: median,
             step_time_p99_s: p99,
             step_time_max_s: max,
+            outside_invariant_set_steps: metrics::flagged_steps(
+                &self.outside_invariant_set,
+                self.constraints,
+            ),
         }
     }
 }
@@ -284,6 +293,7 @@ impl Simulation {
             constraint_values: Vec::with_capacity((samples + 1) * l),
             inter_sample_max: Vec::with_capacity(samples * l),
             step_time: Vec::with_capacity(samples),
+            outside_invariant_set: Vec::with_capacity(samples * l),
         };
         let mut values = vec![0.0; l];
         let mut x = self.initial_state.clone();
@@ -301,7 +311,7 @@ impl Simulation {
             trace.time.push(t);
             trace.state.extend_from_slice(&x);
             trace.reference.extend_from_slice(&position);
-            monitor.values(&x, &mut values)?;
+            monitor.values_at(t, &x, &mut values)?;
             trace.constraint_values.extend_from_slice(&values);
             if k == samples {
                 break;
@@ -312,7 +322,7 @@ impl Simulation {
             match controller {
                 Controller::Unfiltered => u.copy_from_slice(&u_no),
                 Controller::Filter(filter) => {
-                    u.copy_from_slice(filter.step(&x, &u_no, t_a)?);
+                    u.copy_from_slice(filter.step_at(t, &x, &u_no, t_a)?);
                 }
             }
             trace.step_time.push(start.elapsed().as_secs_f64());
@@ -321,12 +331,18 @@ impl Simulation {
             match controller {
                 Controller::Unfiltered => {
                     trace.active.extend((0..l).map(|_| false));
+                    trace.outside_invariant_set.extend((0..l).map(|_| false));
                     trace.cases.extend((0..l).map(|_| Case::None));
                     trace.solution.push(CommandSource::PassThrough);
                 }
                 Controller::Filter(filter) => {
                     let report = filter.report();
                     trace.active.extend((0..l).map(|i| report.is_active(i)));
+                    let outputs = filter.outputs();
+                    trace.outside_invariant_set.extend(
+                        (0..outputs.len())
+                            .map(|i| invariance_function(outputs.xi(i), outputs.gamma(i)) > 0.0),
+                    );
                     trace.cases.extend_from_slice(report.cases());
                     trace.solution.push(report.command_source());
                 }
@@ -340,7 +356,13 @@ impl Simulation {
             trace
                 .inter_sample_max
                 .extend((0..l).map(|_| f64::NEG_INFINITY));
-            monitor.raise_max(&interior, &mut values, &mut trace.inter_sample_max[row..])?;
+            monitor.raise_max_at(
+                t,
+                t_a,
+                &interior,
+                &mut values,
+                &mut trace.inter_sample_max[row..],
+            )?;
             x.copy_from_slice(&next);
             pending += 1;
             if pending == PROGRESS_CHUNK {

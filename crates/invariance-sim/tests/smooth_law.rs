@@ -157,6 +157,7 @@ fn run_chain(r: usize, law: Box<dyn CorrectiveLaw>) -> Metrics {
         step_time_median_s: 0.0,
         step_time_p99_s: 0.0,
         step_time_max_s: 0.0,
+        outside_invariant_set_steps: vec![0],
     }
 }
 

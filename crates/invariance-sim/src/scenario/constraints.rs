@@ -4,7 +4,7 @@
 
 use super::validate::Check;
 use crate::error::ScenarioError;
-use invariance_control::{ConstraintFunctions, LinearConstraint, Scalar};
+use invariance_control::{ConstraintFunctions, LinearConstraint, PiecewisePolynomial, Scalar};
 use serde::Deserialize;
 
 /// What a constraint kind provides. `h` must be written once for `f64` and for the
@@ -24,6 +24,34 @@ pub trait ConstraintKind {
     }
     /// Its boundary in the `x1`-`x2` plane, for the figures.
     fn outline(&self) -> Option<Outline>;
+    /// Its motion, for a constraint that moves (SPEC 10).
+    fn motion(&self) -> Option<&Motion> {
+        None
+    }
+}
+
+/// The motion of a constraint (SPEC 10), `motion = { knots = [...], coefficients =
+/// [[...], ...] }`: a piecewise polynomial of time added to the offset, one
+/// coefficient list per pair of consecutive knots, in ascending powers of the time
+/// since the piece's first knot. Before the first knot and after the last the
+/// offset holds its end values.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Motion {
+    /// Strictly increasing times, s.
+    pub knots: Vec<f64>,
+    /// Per piece, 1 to 8 coefficients: `sum_p c_p (t - t_j)^p`, m.
+    pub coefficients: Vec<Vec<f64>>,
+}
+
+impl Motion {
+    /// The library's piecewise polynomial, with its checks.
+    ///
+    /// # Errors
+    /// As [`PiecewisePolynomial::new`].
+    pub fn polynomial(&self) -> Result<PiecewisePolynomial, invariance_control::Error> {
+        PiecewisePolynomial::new(self.knots.clone(), &self.coefficients)
+    }
 }
 
 /// A boundary drawn in the `x1`-`x2` plane.
@@ -55,6 +83,9 @@ pub struct Plane {
     pub normal: Vec<f64>,
     /// Offset.
     pub offset: f64,
+    /// The plane moves: `normal^T q + offset + m(t) <= 0` (SPEC 10).
+    #[serde(default)]
+    pub motion: Option<Motion>,
 }
 
 impl ConstraintKind for Plane {
@@ -75,11 +106,20 @@ impl ConstraintKind for Plane {
         if !self.offset.is_finite() {
             return Err(check.invalid(format!("{at}.offset"), self.offset, "must be finite"));
         }
+        if let Some(motion) = &self.motion {
+            motion
+                .polynomial()
+                .map_err(|e| check.invalid(format!("{at}.motion"), motion, e.to_string()))?;
+        }
         Ok(())
     }
 
     fn linear(&self) -> Option<(&[f64], f64)> {
         Some((&self.normal, self.offset))
+    }
+
+    fn motion(&self) -> Option<&Motion> {
+        self.motion.as_ref()
     }
 
     fn outline(&self) -> Option<Outline> {
@@ -221,6 +261,11 @@ impl Shape {
     pub fn outline(&self) -> Option<Outline> {
         each_shape!(self, kind => kind.outline())
     }
+
+    /// The motion, for a kind that moves.
+    pub fn motion(&self) -> Option<&Motion> {
+        each_shape!(self, kind => kind.motion())
+    }
 }
 
 /// A constraint as written: its kind and an optional `gamma` (default: the
@@ -277,6 +322,25 @@ impl Constraint {
     /// The boundary in the `x1`-`x2` plane, for the figures.
     pub fn outline(&self) -> Option<Outline> {
         self.shape.outline()
+    }
+
+    /// The motion `m(t)` of a constraint that moves (SPEC 10); `None` for one
+    /// that does not (and for a motion the checks would reject).
+    pub fn motion(&self) -> Option<PiecewisePolynomial> {
+        self.shape.motion().and_then(|m| m.polynomial().ok())
+    }
+
+    /// The boundary at time `t`: a moving plane's line with the offset
+    /// `offset + m(t)`.
+    pub fn outline_at(&self, t: f64) -> Option<Outline> {
+        match (self.outline()?, self.motion()) {
+            (Outline::Line { a, b, c }, Some(m)) => Some(Outline::Line {
+                a,
+                b,
+                c: c + m.value(t),
+            }),
+            (outline, _) => Some(outline),
+        }
     }
 }
 

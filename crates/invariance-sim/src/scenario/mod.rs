@@ -18,6 +18,7 @@
 //!   `piecewise_linear`), `pd` or `state_feedback` (`gains`, for integrator chains);
 //! * `[reference]`: `circle`, `constant` or `piecewise_linear`;
 //! * `[[constraint]]` and `[[variant.constraint]]`: `plane`, `ball`, `obstacle`;
+//!   a plane may move with `motion = { knots, coefficients }` (SPEC 10);
 //! * `[[law]]`: `nominal`, `standard`, `euler`, `novel`, `cbf_qp`, `smooth`.
 //!
 //! Planes on the Cartesian robot use the exact linear model; every other
@@ -66,7 +67,7 @@ pub mod schema;
 pub mod validate;
 
 pub use constraints::{
-    Ball, Constraint, ConstraintKind, ConstraintSpec, Obstacle, Outline, Plane, Shape,
+    Ball, Constraint, ConstraintKind, ConstraintSpec, Motion, Obstacle, Outline, Plane, Shape,
 };
 pub use laws::{LawSpec, UNFILTERED};
 pub use plants::{CartesianRobotSpec, DampedRobotSpec, IntegratorChainSpec, PlantKind, PlantSpec};
@@ -111,6 +112,17 @@ impl Variant {
     /// True when every constraint is a plane.
     pub fn is_linear(&self) -> bool {
         self.planes.len() == self.constraints.len()
+    }
+
+    /// The motion of every constraint (SPEC 10), in order; `None` for those that
+    /// do not move.
+    pub fn motions(&self) -> Vec<Option<invariance_control::PiecewisePolynomial>> {
+        self.constraints.iter().map(Constraint::motion).collect()
+    }
+
+    /// True when some constraint moves.
+    pub fn moves(&self) -> bool {
+        self.constraints.iter().any(|c| c.shape.motion().is_some())
     }
 }
 
@@ -219,11 +231,13 @@ impl Scenario {
                     .chain(own)
                     .collect::<Result<Vec<_>, ScenarioError>>()?;
                 let planes = constraints.iter().filter_map(Constraint::plane).collect();
-                Ok(Variant {
+                let variant = Variant {
                     name: v.name.clone(),
                     constraints,
                     planes,
-                })
+                };
+                check_motions(check, f, i, &variant)?;
+                Ok(variant)
             })
             .collect()
     }
@@ -372,6 +386,34 @@ impl Scenario {
     fn end_time_samples(&self) -> usize {
         (self.file.end_time / self.file.sampling_interval).round() as usize
     }
+}
+
+/// Motions (SPEC 10) are built into the exact linear models: a variant with a
+/// moving plane must consist of planes on a plant with one (`cartesian_robot`,
+/// `integrator_chain`).
+fn check_motions(
+    check: &Check<'_>,
+    f: &ScenarioFile,
+    index: usize,
+    variant: &Variant,
+) -> Result<(), ScenarioError> {
+    if !variant.moves() {
+        return Ok(());
+    }
+    let linear_plant = !matches!(f.plant, PlantSpec::DampedRobot(_));
+    if variant.is_linear() && linear_plant {
+        return Ok(());
+    }
+    Err(check.invalid(
+        format!("variant[{index}].constraint"),
+        variant
+            .constraints
+            .iter()
+            .map(|c| c.shape.motion().is_some())
+            .collect::<Vec<_>>(),
+        "a plane with a `motion` needs a variant of planes only on a cartesian_robot or \
+         integrator_chain plant (the exact linear model; SPEC 10)",
+    ))
 }
 
 fn nominal(spec: &NominalSpec, axes: usize) -> Result<Box<dyn NominalController>, SimError> {

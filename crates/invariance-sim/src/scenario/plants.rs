@@ -53,7 +53,9 @@ pub trait PlantKind {
         probe: &[f64],
     ) -> Result<Box<dyn ConstraintMonitor>, SimError> {
         if variant.is_linear() && self.state_dim() == 2 * self.axes() {
-            Ok(Box::new(PlaneMonitor::new(self.axes(), &variant.planes)?))
+            Ok(Box::new(
+                PlaneMonitor::new(self.axes(), &variant.planes)?.with_motions(variant.motions()),
+            ))
         } else {
             Ok(Box::new(ModelMonitor::new(
                 self.constraint_model(variant, probe)?,
@@ -100,6 +102,19 @@ fn autodiff_model<S: invariance_control::ControlAffineSystem + 'static>(
     )?))
 }
 
+/// The variant's motions (SPEC 10) on its exact linear model.
+fn with_motions(
+    mut model: LinearConstraints,
+    variant: &Variant,
+) -> Result<LinearConstraints, SimError> {
+    for (i, motion) in variant.motions().into_iter().enumerate() {
+        if let Some(motion) = motion {
+            model = model.with_motion(i, motion)?;
+        }
+    }
+    Ok(model)
+}
+
 /// `M q'' = u` with diagonal `M` (44), exact zero-order-hold step.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -128,9 +143,9 @@ impl PlantKind for CartesianRobotSpec {
     ) -> Result<Box<dyn ConstraintModel>, SimError> {
         let mass = DMatrix::from_diagonal(&DVector::from_column_slice(&self.mass));
         if variant.is_linear() {
-            Ok(Box::new(LinearConstraints::mechanical(
-                &mass,
-                &variant.planes,
+            Ok(Box::new(with_motions(
+                LinearConstraints::mechanical(&mass, &variant.planes)?,
+                variant,
             )?))
         } else {
             autodiff_model(MechanicalSystem::new(&mass)?, self.axes(), variant, probe)
@@ -251,10 +266,9 @@ impl PlantKind for IntegratorChainSpec {
                     invariance_control::LinearConstraint::new(normal, plane.offset, plane.gamma)
                 })
                 .collect();
-            Ok(Box::new(LinearConstraints::new(
-                &chain.drift_matrix(),
-                &chain.input_matrix(),
-                &lifted,
+            Ok(Box::new(with_motions(
+                LinearConstraints::new(&chain.drift_matrix(), &chain.input_matrix(), &lifted)?,
+                variant,
             )?))
         } else {
             autodiff_model(chain, self.axes, variant, probe)
