@@ -377,3 +377,80 @@ fn integrator_chains_take_orders_one_to_four_and_one_gain_per_state() {
     );
     assert_mentions(&error_of(&text), &["`initial_state`", "6 entries"]);
 }
+
+/// A moving wall (SPEC 10) on the valid file: `motion` after the plane's offset.
+fn with_motion(motion: &str) -> String {
+    VALID.replacen(
+        "offset = -0.70\n",
+        &format!("offset = -0.70\nmotion = {motion}\n"),
+        1,
+    )
+}
+
+#[test]
+fn a_valid_motion_moves_the_plane() {
+    let text = with_motion("{ knots = [0.0, 0.1], coefficients = [[0.0, 0.0, 1.0]] }");
+    let scenario = Scenario::from_toml(&text, "wall.toml").unwrap();
+    let variant = &scenario.variants()[0];
+    assert!(variant.moves());
+    let motion = variant.constraints[0].motion().unwrap();
+    assert!((motion.value(0.05) - 0.0025).abs() < 1e-15);
+    match variant.constraints[0].outline_at(0.05) {
+        Some(invariance_sim::Outline::Line { c, .. }) => assert!((c - (-0.70 + 0.0025)).abs() < 1e-15),
+        other => panic!("{other:?}"),
+    }
+    scenario.dry_run().unwrap();
+}
+
+#[test]
+fn broken_motions_are_rejected_with_the_field() {
+    for (motion, reason) in [
+        (
+            "{ knots = [0.0, 0.0], coefficients = [[1.0]] }",
+            "strictly increasing",
+        ),
+        ("{ knots = [0.0], coefficients = [] }", "at least two knots"),
+        (
+            "{ knots = [0.0, 1.0, 2.0], coefficients = [[1.0]] }",
+            "expected length 2, got 1",
+        ),
+        (
+            "{ knots = [0.0, 1.0], coefficients = [[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]] }",
+            "1 to MAX_MOTION_DEGREE + 1 = 8 coefficients",
+        ),
+        (
+            "{ knots = [0.0, 1.0], coefficients = [[]] }",
+            "1 to MAX_MOTION_DEGREE + 1 = 8 coefficients",
+        ),
+        (
+            "{ knots = [0.0, nan], coefficients = [[1.0]] }",
+            "not finite",
+        ),
+        (
+            "{ knots = [0.0, 1.0], coefficients = [[inf]] }",
+            "not finite",
+        ),
+    ] {
+        let e = error_of(&with_motion(motion));
+        assert_mentions(&e, &["`constraint[0].motion`", reason]);
+    }
+    let e = error_of(&with_motion("{ knots = [0.0, 1.0], coefficent = [[1.0]] }"));
+    assert_mentions(&e, &["unknown field `coefficent`", "knots", "coefficients"]);
+}
+
+#[test]
+fn a_motion_needs_the_exact_linear_model() {
+    // A ball in the same variant: automatic differentiation, which has no time.
+    let text = with_motion("{ knots = [0.0, 1.0], coefficients = [[0.0, 0.1]] }").replace(
+        "[[variant]]\nname = \"base\"",
+        "[[variant]]\nname = \"base\"\n[[variant.constraint]]\nkind = \"ball\"\ncentre = [0.7, 0.3]\nradius = 0.5",
+    );
+    let e = error_of(&text);
+    assert_mentions(&e, &["`variant[0].constraint`", "planes only", "SPEC 10"]);
+    // A ball does not move.
+    let e = error_of(&VALID.replace(
+        "[[variant]]\nname = \"base\"",
+        "[[variant]]\nname = \"base\"\n[[variant.constraint]]\nkind = \"ball\"\ncentre = [0.7, 0.3]\nradius = 0.5\nmotion = { knots = [0.0, 1.0], coefficients = [[0.0]] }",
+    ));
+    assert_mentions(&e, &["unknown field `motion`"]);
+}
