@@ -430,3 +430,23 @@ fn automatic_differentiation_with_time_as_a_state_equals_the_moving_plane() {
         assert!((plane.b(0) - (0.04 - 0.06 * t)).abs() < 1e-14);
     }
 }
+
+#[test]
+fn step_at_rejects_a_non_finite_time_and_equals_step_without_motion() {
+    let model = LinearConstraints::mechanical(
+        &DMatrix::from_element(1, 1, 15.0),
+        &[LinearConstraint::new(vec![1.0], -0.7, -18.0)],
+    )
+    .unwrap();
+    let mut filter = InvarianceFilter::new(model, ChatteringReductionLaw::new()).unwrap();
+    for t in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        assert!(matches!(
+            filter.step_at(t, &[0.6974, 0.3], &[100.0], 1e-3),
+            Err(invariance_control::Error::NonFinite { what: "time", .. })
+        ));
+    }
+    let at_time = filter.step_at(123.4, &[0.6974, 0.3], &[100.0], 1e-3).unwrap().to_vec();
+    let plain = filter.step(&[0.6974, 0.3], &[100.0], 1e-3).unwrap().to_vec();
+    assert_eq!(at_time, plain);
+    assert!(at_time[0] < 100.0);
+}
