@@ -151,15 +151,24 @@ fn dist(a: (f64, f64), b: (f64, f64)) -> f64 {
     ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt()
 }
 
-/// The planes that are lines of the `x1`-`x2` plane: `(n1, n2, offset)`.
+/// The planes that are lines of the `x1`-`x2` plane: `(n1, n2, offset)`. A plane
+/// that moves (SPEC 10) is drawn at each of its knots, the instants where its
+/// motion changes (at rest, farthest in, back), each distinct position once.
 fn plane_lines(constraints: &[Constraint]) -> Vec<(f64, f64, f64)> {
-    constraints
-        .iter()
-        .filter_map(|c| match c.outline()? {
-            Outline::Line { a, b, c } => Some((a, b, c)),
-            Outline::Circle { .. } => None,
-        })
-        .collect()
+    let mut lines = Vec::new();
+    for constraint in constraints {
+        let instants = constraint
+            .motion()
+            .map_or_else(|| vec![0.0], |m| m.knots().to_vec());
+        for t in instants {
+            if let Some(Outline::Line { a, b, c }) = constraint.outline_at(t) {
+                if !lines.contains(&(a, b, c)) {
+                    lines.push((a, b, c));
+                }
+            }
+        }
+    }
+    lines
 }
 
 /// The balls and obstacles cut by the `x1`-`x2` plane through their centres:
