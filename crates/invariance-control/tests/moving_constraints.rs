@@ -228,7 +228,9 @@ fn simulate(spec: &MovingSpec, exact_law: bool) -> Outcome {
             let outputs = interval.filter.outputs();
             let xi = outputs.xi(0).to_vec();
             let z = outputs.pseudo_input(0, interval.u);
-            if interval.filter.report().command_source() != invariance_control::CommandSource::PassThrough {
+            if interval.filter.report().command_source()
+                != invariance_control::CommandSource::PassThrough
+            {
                 outcome.corrections += 1;
             }
             let (output, scale) = interval.flow.output_polynomial(&c, plant.d, t);
@@ -254,7 +256,8 @@ fn simulate(spec: &MovingSpec, exact_law: bool) -> Outcome {
                 outcome.worst_excess_over_bound =
                     outcome.worst_excess_over_bound.max(error - bound - tol);
             }
-            if outcome.violation.is_some() && exact_law && spec.excess_degree == 0 && !spec.off_grid {
+            if outcome.violation.is_some() && exact_law && spec.excess_degree == 0 && !spec.off_grid
+            {
                 ControlFlow::Break(())
             } else {
                 ControlFlow::Continue(())
@@ -352,7 +355,8 @@ fn the_moving_runs_are_not_vacuous() {
         let inexact = simulate(&fixed_spec(i, 1, true), true);
         assert!(inexact.worst_excess_over_bound <= 0.0, "{inexact:?}");
         assert!(
-            inexact.worst_prediction_error > 1e-6 * spec.sampling_interval.powi(spec.relative_degree as i32 + 1),
+            inexact.worst_prediction_error
+                > 1e-6 * spec.sampling_interval.powi(spec.relative_degree as i32 + 1),
             "{inexact:?}"
         );
     }
@@ -368,8 +372,7 @@ fn the_moving_runs_are_not_vacuous() {
 #[test]
 fn automatic_differentiation_with_time_as_a_state_equals_the_moving_plane() {
     use invariance_control::{
-        AutoDiffConstraints, ConstraintFunctions, ControlAffineSystem, RelativeDegreeSearch,
-        Scalar,
+        AutoDiffConstraints, ConstraintFunctions, ControlAffineSystem, RelativeDegreeSearch, Scalar,
     };
     struct ClockedAxis;
     impl ControlAffineSystem for ClockedAxis {
@@ -409,8 +412,7 @@ fn automatic_differentiation_with_time_as_a_state_equals_the_moving_plane() {
     )
     .unwrap();
     assert_eq!(by_ad.relative_degrees(), &[2]);
-    let motion =
-        PiecewisePolynomial::new(vec![0.0, 10.0], &[vec![0.0, 0.0, 0.02, -0.01]]).unwrap();
+    let motion = PiecewisePolynomial::new(vec![0.0, 10.0], &[vec![0.0, 0.0, 0.02, -0.01]]).unwrap();
     let by_plane = LinearConstraints::mechanical(
         &DMatrix::from_element(1, 1, 15.0),
         &[LinearConstraint::new(vec![1.0], -0.7, -18.0)],
@@ -426,7 +428,12 @@ fn automatic_differentiation_with_time_as_a_state_equals_the_moving_plane() {
             assert!((ad.xi(0)[j] - plane.xi(0)[j]).abs() < 1e-14, "{t}: {j}");
         }
         assert!((ad.a(0)[0] - plane.a(0)[0]).abs() < 1e-15);
-        assert!((ad.b(0) - plane.b(0)).abs() < 1e-14, "{} {}", ad.b(0), plane.b(0));
+        assert!(
+            (ad.b(0) - plane.b(0)).abs() < 1e-14,
+            "{} {}",
+            ad.b(0),
+            plane.b(0)
+        );
         assert!((plane.b(0) - (0.04 - 0.06 * t)).abs() < 1e-14);
     }
 }
@@ -445,8 +452,14 @@ fn step_at_rejects_a_non_finite_time_and_equals_step_without_motion() {
             Err(invariance_control::Error::NonFinite { what: "time", .. })
         ));
     }
-    let at_time = filter.step_at(123.4, &[0.6974, 0.3], &[100.0], 1e-3).unwrap().to_vec();
-    let plain = filter.step(&[0.6974, 0.3], &[100.0], 1e-3).unwrap().to_vec();
+    let at_time = filter
+        .step_at(123.4, &[0.6974, 0.3], &[100.0], 1e-3)
+        .unwrap()
+        .to_vec();
+    let plain = filter
+        .step(&[0.6974, 0.3], &[100.0], 1e-3)
+        .unwrap()
+        .to_vec();
     assert_eq!(at_time, plain);
     assert!(at_time[0] < 100.0);
 }

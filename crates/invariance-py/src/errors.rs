@@ -41,6 +41,7 @@ pub fn control(error: Error) -> PyErr {
         | Error::InvalidParameter { .. }
         | Error::Empty { .. }
         | Error::InvalidModel { .. }
+        | Error::InvalidMotion { .. }
         | Error::EmptyAdmissibleSet
         | Error::NonFiniteModel { .. } => PyValueError::new_err(message),
         Error::CommandOverflow { .. } | Error::TargetNotMet { .. } => {

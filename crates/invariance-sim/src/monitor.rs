@@ -6,7 +6,9 @@
 //! `n_i^T q + c_i` alone, eleven times per sample in the loop.
 
 use crate::error::SimError;
-use invariance_control::{ConstraintModel, ConstraintOutputs, LinearConstraint, PiecewisePolynomial};
+use invariance_control::{
+    ConstraintModel, ConstraintOutputs, LinearConstraint, PiecewisePolynomial,
+};
 
 /// A source of constraint values `h_i(x)`.
 pub trait ConstraintMonitor {

@@ -396,7 +396,9 @@ fn a_valid_motion_moves_the_plane() {
     let motion = variant.constraints[0].motion().unwrap();
     assert!((motion.value(0.05) - 0.0025).abs() < 1e-15);
     match variant.constraints[0].outline_at(0.05) {
-        Some(invariance_sim::Outline::Line { c, .. }) => assert!((c - (-0.70 + 0.0025)).abs() < 1e-15),
+        Some(invariance_sim::Outline::Line { c, .. }) => {
+            assert!((c - (-0.70 + 0.0025)).abs() < 1e-15)
+        }
         other => panic!("{other:?}"),
     }
     scenario.dry_run().unwrap();

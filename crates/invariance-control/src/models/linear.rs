@@ -431,7 +431,10 @@ mod tests {
         model.evaluate(&x, &mut moving).unwrap();
         assert_eq!(moving.xi(0), still.xi(0));
         assert_eq!(moving.b(0), 0.0);
-        assert!(fixed.clone().with_motion(1, PiecewisePolynomial::constant(0.0).unwrap()).is_err());
+        assert!(fixed
+            .clone()
+            .with_motion(1, PiecewisePolynomial::constant(0.0).unwrap())
+            .is_err());
     }
 
     #[test]
