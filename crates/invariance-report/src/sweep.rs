@@ -22,35 +22,31 @@ pub const SAMPLING_INTERVAL: &str = "sampling_interval";
 /// Columns of a row that are not metrics, after the axes' values.
 pub const ROW_COLUMNS: [&str; 5] = ["scenario", "variant", "law", "error", "run_time_s"];
 
-/// The fields of `metrics` in the struct's order, as written by the CSV writer
-/// (shortest round-trip form of every number).
+/// The fields of `metrics` in the struct's order, every number in its shortest
+/// round-trip form, a per-constraint list as one cell with `;` between entries.
 ///
 /// # Errors
-/// [`ReportError::Csv`] if the metrics cannot be serialised (`path` names the
+/// [`ReportError::Json`] if the metrics cannot be serialised (`path` names the
 /// file being written).
 pub fn metric_fields(metrics: &Metrics, path: &Path) -> Result<Vec<(String, String)>, ReportError> {
-    let csv_error = |error| ReportError::Csv {
+    let value = serde_json::to_value(metrics).map_err(|error| ReportError::Json {
         path: path.to_path_buf(),
         error,
+    })?;
+    let serde_json::Value::Object(fields) = value else {
+        return Ok(Vec::new());
     };
-    let mut writer = csv::Writer::from_writer(Vec::new());
-    writer.serialize(metrics).map_err(csv_error)?;
-    let bytes = writer
-        .into_inner()
-        .map_err(|e| csv_error(csv::Error::from(e.into_error())))?;
-    let mut reader = csv::Reader::from_reader(bytes.as_slice());
-    let header = reader.headers().map_err(csv_error)?.clone();
-    let record = reader
-        .records()
-        .next()
-        .transpose()
-        .map_err(csv_error)?
-        .unwrap_or_default();
-    Ok(header
-        .iter()
-        .zip(record.iter())
-        .map(|(k, v)| (k.to_string(), v.to_string()))
-        .collect())
+    // A per-constraint metric (a list) is one cell, its entries joined by `;`.
+    let cell = |v: &serde_json::Value| match v {
+        serde_json::Value::String(s) => s.clone(),
+        serde_json::Value::Array(items) => items
+            .iter()
+            .map(|item| item.to_string())
+            .collect::<Vec<_>>()
+            .join(";"),
+        other => other.to_string(),
+    };
+    Ok(fields.iter().map(|(k, v)| (k.clone(), cell(v))).collect())
 }
 
 /// The header and the cells of every row, as in `sweep.csv`.

@@ -12,7 +12,8 @@ use crate::nominal::NominalController;
 use crate::plant::Plant;
 use crate::reference::Reference;
 use invariance_control::{
-    Case, CommandSource, ConstraintModel, CorrectiveLaw, InputLimits, InvarianceFilter,
+    invariance_function, Case, CommandSource, ConstraintModel, CorrectiveLaw, InputLimits,
+    InvarianceFilter,
 };
 use std::time::Instant;
 
@@ -144,6 +145,9 @@ pub struct Trace {
     pub inter_sample_max: Vec<f64>,
     /// Controller time of every sample, seconds.
     pub step_time: Vec<f64>,
+    /// Per sample and constraint: `Phi_i(xi_i, gamma_i) > 0` at the filter's
+    /// outputs, outside the invariant set (SPEC 11); false without a filter.
+    pub outside_invariant_set: Vec<bool>,
 }
 
 impl Trace {
@@ -182,6 +186,10 @@ impl Trace {
             step_time_p99_s: p99,
             step_time_max_s: max,
             saturated_steps: self.saturated.iter().filter(|&&s| s).count(),
+            outside_invariant_set_steps: metrics::flagged_steps(
+                &self.outside_invariant_set,
+                self.constraints,
+            ),
         }
     }
 }
@@ -298,6 +306,7 @@ impl Simulation {
             constraint_values: Vec::with_capacity((samples + 1) * l),
             inter_sample_max: Vec::with_capacity(samples * l),
             step_time: Vec::with_capacity(samples),
+            outside_invariant_set: Vec::with_capacity(samples * l),
         };
         let mut values = vec![0.0; l];
         let mut x = self.initial_state.clone();
@@ -318,7 +327,7 @@ impl Simulation {
             self.plant.output(&x, &mut output);
             trace.output.extend_from_slice(&output);
             trace.reference.extend_from_slice(&position);
-            monitor.values(&x, &mut values)?;
+            monitor.values_at(t, &x, &mut values)?;
             trace.constraint_values.extend_from_slice(&values);
             if k == samples {
                 break;
@@ -329,7 +338,7 @@ impl Simulation {
             match controller {
                 Controller::Unfiltered => u.copy_from_slice(&u_no),
                 Controller::Filter(filter) => {
-                    u.copy_from_slice(filter.step(&x, &u_no, t_a)?);
+                    u.copy_from_slice(filter.step_at(t, &x, &u_no, t_a)?);
                 }
                 Controller::Saturating(limits) => {
                     u.copy_from_slice(&u_no);
@@ -343,6 +352,7 @@ impl Simulation {
                 Controller::Unfiltered | Controller::Saturating(_) => {
                     let clipped = u != u_no;
                     trace.active.extend((0..l).map(|_| false));
+                    trace.outside_invariant_set.extend((0..l).map(|_| false));
                     trace.cases.extend((0..l).map(|_| Case::None));
                     trace.solution.push(if clipped {
                         CommandSource::Clipped
@@ -354,6 +364,11 @@ impl Simulation {
                 Controller::Filter(filter) => {
                     let report = filter.report();
                     trace.active.extend((0..l).map(|i| report.is_active(i)));
+                    let outputs = filter.outputs();
+                    trace.outside_invariant_set.extend(
+                        (0..outputs.len())
+                            .map(|i| invariance_function(outputs.xi(i), outputs.gamma(i)) > 0.0),
+                    );
                     trace.cases.extend_from_slice(report.cases());
                     trace.solution.push(report.command_source());
                     trace.saturated.push(report.input_saturated());
@@ -368,7 +383,13 @@ impl Simulation {
             trace
                 .inter_sample_max
                 .extend((0..l).map(|_| f64::NEG_INFINITY));
-            monitor.raise_max(&interior, &mut values, &mut trace.inter_sample_max[row..])?;
+            monitor.raise_max_at(
+                t,
+                t_a,
+                &interior,
+                &mut values,
+                &mut trace.inter_sample_max[row..],
+            )?;
             x.copy_from_slice(&next);
             pending += 1;
             if pending == PROGRESS_CHUNK {

@@ -23,6 +23,7 @@
 //!   on a `robot`: `plane` (on the tool point), `box`, `keep_out_sphere`,
 //!   `keep_out_spheres`, `joint_limits`, `joint_velocity_limits`,
 //!   `orientation_cone` (the library's `RobotConstraints`);
+//!   a plane may move with `motion = { knots, coefficients }` (SPEC 11);
 //! * `[[law]]`: `nominal`, `standard`, `euler`, `novel`, `cbf_qp`, `smooth`.
 //!
 //! An optional `[sweep]` table holds the axes of a sweep ([`crate::sweep`]); a
@@ -82,7 +83,8 @@ pub mod validate;
 
 pub use constraints::{
     Ball, BoxFaces, Constraint, ConstraintKind, ConstraintSpec, JointLimits, JointVelocityLimits,
-    KeepOutSphere, KeepOutSpheres, Obstacle, OrientationCone, Outline, Plane, Shape, BOX_FACES,
+    KeepOutSphere, KeepOutSpheres, Motion, Obstacle, OrientationCone, Outline, Plane, Shape,
+    BOX_FACES,
 };
 pub use laws::{LawSpec, UNFILTERED};
 pub use plants::{CartesianRobotSpec, DampedRobotSpec, IntegratorChainSpec, PlantKind, PlantSpec};
@@ -132,6 +134,17 @@ impl Variant {
     /// True when every constraint is a plane.
     pub fn is_linear(&self) -> bool {
         self.planes.len() == self.constraints.len()
+    }
+
+    /// The motion of every constraint (SPEC 11), in order; `None` for those that
+    /// do not move.
+    pub fn motions(&self) -> Vec<Option<invariance_control::PiecewisePolynomial>> {
+        self.constraints.iter().map(Constraint::motion).collect()
+    }
+
+    /// True when some constraint moves.
+    pub fn moves(&self) -> bool {
+        self.constraints.iter().any(|c| c.shape.motion().is_some())
     }
 }
 
@@ -348,12 +361,14 @@ impl Scenario {
                     }
                     (None, None) => None,
                 };
-                Ok(Variant {
+                let variant = Variant {
                     name: v.name.clone(),
                     constraints,
                     planes,
                     input_limits,
-                })
+                };
+                check_motions(check, f, i, &variant)?;
+                Ok(variant)
             })
             .collect()
     }
@@ -529,6 +544,37 @@ impl Scenario {
     fn end_time_samples(&self) -> usize {
         (self.file.end_time / self.file.sampling_interval).round() as usize
     }
+}
+
+/// Motions (SPEC 11) are built into the exact linear models: a variant with a
+/// moving plane must consist of planes on a plant with one (`cartesian_robot`,
+/// `integrator_chain`).
+fn check_motions(
+    check: &Check<'_>,
+    f: &ScenarioFile,
+    index: usize,
+    variant: &Variant,
+) -> Result<(), ScenarioError> {
+    if !variant.moves() {
+        return Ok(());
+    }
+    let linear_plant = matches!(
+        f.plant,
+        PlantSpec::CartesianRobot(_) | PlantSpec::IntegratorChain(_)
+    );
+    if variant.is_linear() && linear_plant {
+        return Ok(());
+    }
+    Err(check.invalid(
+        format!("variant[{index}].constraint"),
+        variant
+            .constraints
+            .iter()
+            .map(|c| c.shape.motion().is_some())
+            .collect::<Vec<_>>(),
+        "a plane with a `motion` needs a variant of planes only on a cartesian_robot or \
+         integrator_chain plant (the exact linear model; SPEC 10)",
+    ))
 }
 
 fn nominal(spec: &NominalSpec, plant: &PlantSpec) -> Result<Box<dyn NominalController>, SimError> {

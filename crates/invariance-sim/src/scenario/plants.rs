@@ -88,7 +88,9 @@ pub trait PlantKind {
         probe: &[f64],
     ) -> Result<Box<dyn ConstraintMonitor>, SimError> {
         if variant.is_linear() && self.state_dim() == 2 * self.axes() {
-            Ok(Box::new(PlaneMonitor::new(self.axes(), &variant.planes)?))
+            Ok(Box::new(
+                PlaneMonitor::new(self.axes(), &variant.planes)?.with_motions(variant.motions()),
+            ))
         } else {
             Ok(Box::new(ModelMonitor::new(
                 self.constraint_model(variant, probe)?,
@@ -135,6 +137,19 @@ fn autodiff_model<S: invariance_control::ControlAffineSystem + 'static>(
     )?))
 }
 
+/// The variant's motions (SPEC 11) on its exact linear model.
+fn with_motions(
+    mut model: LinearConstraints,
+    variant: &Variant,
+) -> Result<LinearConstraints, SimError> {
+    for (i, motion) in variant.motions().into_iter().enumerate() {
+        if let Some(motion) = motion {
+            model = model.with_motion(i, motion)?;
+        }
+    }
+    Ok(model)
+}
+
 /// `M q'' = u` with diagonal `M` (44), exact zero-order-hold step.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -162,7 +177,7 @@ impl PlantKind for CartesianRobotSpec {
         probe: &[f64],
     ) -> Result<Box<dyn ConstraintModel>, SimError> {
         if let Some(model) = self.linear_model(variant) {
-            return Ok(Box::new(model?));
+            return Ok(Box::new(with_motions(model?, variant)?));
         }
         let mass = DMatrix::from_diagonal(&DVector::from_column_slice(&self.mass));
         autodiff_model(MechanicalSystem::new(&mass)?, self.axes(), variant, probe)
@@ -277,7 +292,7 @@ impl PlantKind for IntegratorChainSpec {
         probe: &[f64],
     ) -> Result<Box<dyn ConstraintModel>, SimError> {
         if let Some(model) = self.linear_model(variant) {
-            return Ok(Box::new(model?));
+            return Ok(Box::new(with_motions(model?, variant)?));
         }
         autodiff_model(self.chain()?, self.axes, variant, probe)
     }
