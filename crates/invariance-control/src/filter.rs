@@ -93,6 +93,11 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
         sampling_interval: f64,
     ) -> Result<&[f64], Error> {
         self.model.evaluate(x, &mut self.outputs)?;
+        self.correct(u_no, sampling_interval)
+    }
+
+    /// The law on the outputs just evaluated, then the input limits.
+    fn correct(&mut self, u_no: &[f64], sampling_interval: f64) -> Result<&[f64], Error> {
         self.law.correct(
             &self.outputs,
             u_no,
@@ -111,6 +116,18 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
             );
         }
         Ok(&self.command)
+    }
+
+    /// `u` must have the command's length.
+    fn check_command_buffer(&self, u: &[f64]) -> Result<(), Error> {
+        if u.len() != self.command.len() {
+            return Err(Error::DimensionMismatch {
+                what: "u",
+                expected: self.command.len(),
+                got: u.len(),
+            });
+        }
+        Ok(())
     }
 
     /// One sample at time `t` (SPEC 11): as [`InvarianceFilter::step`], with the
@@ -135,14 +152,7 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
             });
         }
         self.model.evaluate_at(t, x, &mut self.outputs)?;
-        self.law.correct(
-            &self.outputs,
-            u_no,
-            sampling_interval,
-            &mut self.workspace,
-            &mut self.command,
-        )?;
-        Ok(&self.command)
+        self.correct(u_no, sampling_interval)
     }
 
     /// As [`InvarianceFilter::step_into`] at time `t` (see
@@ -158,13 +168,7 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
         sampling_interval: f64,
         u: &mut [f64],
     ) -> Result<&Report, Error> {
-        if u.len() != self.command.len() {
-            return Err(Error::DimensionMismatch {
-                what: "u",
-                expected: self.command.len(),
-                got: u.len(),
-            });
-        }
+        self.check_command_buffer(u)?;
         self.step_at(t, x, u_no, sampling_interval)?;
         u.copy_from_slice(&self.command);
         Ok(self.workspace.report())
@@ -182,13 +186,7 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
         sampling_interval: f64,
         u: &mut [f64],
     ) -> Result<&Report, Error> {
-        if u.len() != self.command.len() {
-            return Err(Error::DimensionMismatch {
-                what: "u",
-                expected: self.command.len(),
-                got: u.len(),
-            });
-        }
+        self.check_command_buffer(u)?;
         self.step(x, u_no, sampling_interval)?;
         u.copy_from_slice(&self.command);
         Ok(self.workspace.report())

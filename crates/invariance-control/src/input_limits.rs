@@ -556,6 +556,10 @@ mod tests {
         assert!(report.input_saturated());
         assert!(!report.guarantee_holds());
         assert_eq!(report.active(), &[0]);
+        // The step at a time bounds the command the same way.
+        let at = filter.step_at(2.5, &OUTSIDE, &[100.0], 1e-3).unwrap().to_vec();
+        assert_eq!(at, u);
+        assert_eq!(filter.report().command_source(), CommandSource::TargetsMissed);
     }
 
     #[test]
