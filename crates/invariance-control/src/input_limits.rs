@@ -557,9 +557,15 @@ mod tests {
         assert!(!report.guarantee_holds());
         assert_eq!(report.active(), &[0]);
         // The step at a time bounds the command the same way.
-        let at = filter.step_at(2.5, &OUTSIDE, &[100.0], 1e-3).unwrap().to_vec();
+        let at = filter
+            .step_at(2.5, &OUTSIDE, &[100.0], 1e-3)
+            .unwrap()
+            .to_vec();
         assert_eq!(at, u);
-        assert_eq!(filter.report().command_source(), CommandSource::TargetsMissed);
+        assert_eq!(
+            filter.report().command_source(),
+            CommandSource::TargetsMissed
+        );
     }
 
     #[test]
