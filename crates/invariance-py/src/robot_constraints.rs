@@ -6,7 +6,7 @@ use crate::errors;
 use crate::models::{evaluate_model, Outputs};
 use crate::robot::PyRobot;
 use invariance_control::{ConstraintModel, Error, MechanicalConstraint, RobotConstraints};
-use invariance_robot::{Model, RobotDynamics};
+use invariance_robot::{with_joint_limits, Model, RobotDynamics};
 use numpy::PyArray1;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -143,24 +143,7 @@ impl PyRobotConstraints {
         velocity_gamma: f64,
     ) -> PyResult<PyRefMut<'_, Self>> {
         let limits: Vec<_> = slf.robot.joints().iter().map(|j| j.limits).collect();
-        slf.add(|mut model| {
-            for (joint, l) in limits.iter().enumerate() {
-                if l.lower.is_finite() || l.upper.is_finite() {
-                    model = model.with_joint_position_limits(
-                        joint,
-                        l.lower,
-                        l.upper,
-                        position_gamma,
-                    )?;
-                }
-            }
-            for (joint, l) in limits.iter().enumerate() {
-                if l.velocity > 0.0 {
-                    model = model.with_joint_velocity_limit(joint, l.velocity, velocity_gamma)?;
-                }
-            }
-            Ok(model)
-        })?;
+        slf.add(|model| with_joint_limits(model, &limits, position_gamma, velocity_gamma))?;
         Ok(slf)
     }
 

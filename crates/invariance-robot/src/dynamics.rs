@@ -6,7 +6,7 @@
 //! link); [`RobotDynamics::link`] finds it by name.
 
 use crate::error::RobotError;
-use crate::model::{FrameId, Model};
+use crate::model::{FrameId, JointLimits, Model};
 use crate::workspace::Workspace;
 use invariance_control::{Error, RigidBodyDynamics, RobotConstraints};
 use nalgebra::{DVectorViewMut, MatrixViewMut, Vector3, U6};
@@ -75,37 +75,23 @@ impl RobotDynamics {
         Ok(self.model.frame_id(name)?.index())
     }
 
-    /// A constraint set on this robot holding its URDF joint limits: for every joint,
-    /// its finite position limits (relative degree 2, parameter `position_gamma`) and,
-    /// where the URDF gives one (`velocity > 0`), `|q'_j| <= velocity` (relative
-    /// degree 1, `velocity_gamma`).
+    /// A constraint set on this robot holding its URDF joint limits
+    /// ([`with_joint_limits`]).
     ///
     /// # Errors
-    /// As the library's `with_joint_position_limits` and `with_joint_velocity_limit`.
+    /// As [`with_joint_limits`].
     pub fn constraints_with_joint_limits(
         self,
         position_gamma: f64,
         velocity_gamma: f64,
     ) -> Result<RobotConstraints<RobotDynamics>, Error> {
         let limits: Vec<_> = self.model.joints().iter().map(|j| j.limits).collect();
-        let mut constraints = RobotConstraints::new(self)?;
-        for (joint, l) in limits.iter().enumerate() {
-            if l.lower.is_finite() || l.upper.is_finite() {
-                constraints = constraints.with_joint_position_limits(
-                    joint,
-                    l.lower,
-                    l.upper,
-                    position_gamma,
-                )?;
-            }
-        }
-        for (joint, l) in limits.iter().enumerate() {
-            if l.velocity > 0.0 {
-                constraints =
-                    constraints.with_joint_velocity_limit(joint, l.velocity, velocity_gamma)?;
-            }
-        }
-        Ok(constraints)
+        with_joint_limits(
+            RobotConstraints::new(self)?,
+            &limits,
+            position_gamma,
+            velocity_gamma,
+        )
     }
 
     fn frame(&self, link: usize) -> Result<FrameId, Error> {
@@ -119,6 +105,35 @@ impl RobotDynamics {
             })
         }
     }
+}
+
+/// `constraints` with the joint limits `limits` (one per joint, in chain order, as
+/// the URDF gives them) added: for every joint its finite position limits
+/// (relative degree 2, parameter `position_gamma`), then, for every joint with a
+/// velocity limit (`velocity > 0`), `|q'_j| <= velocity` (relative degree 1,
+/// `velocity_gamma`).
+///
+/// # Errors
+/// As the library's `with_joint_position_limits` and `with_joint_velocity_limit`.
+pub fn with_joint_limits<D: RigidBodyDynamics>(
+    mut constraints: RobotConstraints<D>,
+    limits: &[JointLimits],
+    position_gamma: f64,
+    velocity_gamma: f64,
+) -> Result<RobotConstraints<D>, Error> {
+    for (joint, l) in limits.iter().enumerate() {
+        if l.lower.is_finite() || l.upper.is_finite() {
+            constraints =
+                constraints.with_joint_position_limits(joint, l.lower, l.upper, position_gamma)?;
+        }
+    }
+    for (joint, l) in limits.iter().enumerate() {
+        if l.velocity > 0.0 {
+            constraints =
+                constraints.with_joint_velocity_limit(joint, l.velocity, velocity_gamma)?;
+        }
+    }
+    Ok(constraints)
 }
 
 impl RigidBodyDynamics for RobotDynamics {

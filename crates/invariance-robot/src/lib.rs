@@ -42,7 +42,7 @@ pub mod spatial;
 pub mod urdf;
 pub mod workspace;
 
-pub use dynamics::RobotDynamics;
+pub use dynamics::{with_joint_limits, RobotDynamics};
 pub use error::RobotError;
 pub use model::{Body, Frame, FrameId, Joint, JointKind, JointLimits, Model, DEFAULT_GRAVITY};
 pub use spatial::{ForceVector, MotionVector, SpatialInertia, Transform};
