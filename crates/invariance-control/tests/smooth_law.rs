@@ -7,8 +7,9 @@ mod common;
 use common::{check_points, config, Rng};
 use invariance_control::diagnostics::invariance_condition;
 use invariance_control::{
-    barrier_bound, barrier_gains, fitted_pole, Case, ChatteringReductionLaw, CommandSource,
-    CorrectiveLaw, InvarianceFilter, LinearConstraint, LinearConstraints, SmoothBrakingLaw,
+    barrier_bound, barrier_gains, fitted_pole, run_active_set, ActiveSetRounds, Case,
+    ChatteringReductionLaw, CommandSource, ConstraintOutputs, CorrectiveLaw, Error,
+    InvarianceFilter, LinearConstraint, LinearConstraints, SmoothBrakingLaw, TargetRule, Workspace,
 };
 use nalgebra::DMatrix;
 use proptest::prelude::*;
@@ -241,6 +242,84 @@ proptest! {
         let (worst, _) = chain_run(&spec, law);
         prop_assert!(worst <= 1e-9, "{spec:?}: {worst:e}");
     }
+}
+
+/// The smooth rule with its `min` broken into a `max`: where a case of (26) fires,
+/// the target is the larger of the novel target and the barrier bound, so with a
+/// fast pole (`lambda T_A = 2`, where the barrier condition alone crosses between
+/// samples) the barrier's permissive bound replaces the brake the guarantee needs.
+struct MaxInsteadOfMin(f64);
+
+impl TargetRule for MaxInsteadOfMin {
+    fn target(
+        &self,
+        outputs: &ConstraintOutputs,
+        i: usize,
+        z: f64,
+        sampling_interval: f64,
+    ) -> Option<(Case, f64)> {
+        let novel = TargetRule::target(
+            &ChatteringReductionLaw::new(),
+            outputs,
+            i,
+            z,
+            sampling_interval,
+        );
+        let barrier = barrier_bound(outputs.xi(i), self.0);
+        let target = novel.map_or(barrier, |(_, t)| t.max(barrier));
+        (z > target).then_some((Case::Barrier, target))
+    }
+}
+
+impl CorrectiveLaw for MaxInsteadOfMin {
+    fn name(&self) -> &'static str {
+        "max_instead_of_min"
+    }
+
+    fn correct(
+        &mut self,
+        outputs: &ConstraintOutputs,
+        u_no: &[f64],
+        sampling_interval: f64,
+        workspace: &mut Workspace,
+        u: &mut [f64],
+    ) -> Result<(), Error> {
+        let rounds = ActiveSetRounds::UntilSettled;
+        run_active_set(
+            &*self,
+            rounds,
+            outputs,
+            u_no,
+            sampling_interval,
+            workspace,
+            u,
+        )
+    }
+}
+
+/// The property above catches a mutation of the rule: with the `min` of SPEC 9.1
+/// turned into a `max`, the same generator finds runs that cross the bound between
+/// (or at) the samples, while the law itself stays at or below it on every one.
+#[test]
+fn the_property_catches_a_max_in_place_of_the_min() {
+    let mut crossed = 0;
+    for seed in 0..24u64 {
+        let spec = ChainSpec {
+            r: 1 + (seed % 4) as usize,
+            lambda: 2000.0,
+            sampling_interval: 1e-3,
+            gamma: -20.0,
+            seed,
+        };
+        let (law, _) = chain_run(&spec, SmoothBrakingLaw::new(spec.lambda).unwrap());
+        assert!(law <= 1e-9, "{spec:?}: the law itself crossed by {law:e}");
+        let (mutant, _) = chain_run(&spec, MaxInsteadOfMin(spec.lambda));
+        crossed += usize::from(mutant > 1e-9);
+    }
+    assert!(
+        crossed >= 12,
+        "the mutant crossed in only {crossed} of 24 runs"
+    );
 }
 
 // ---------------------------------------------------------------------------
