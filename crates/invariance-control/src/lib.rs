@@ -127,6 +127,7 @@ pub use models::autodiff::{
 };
 pub use models::linear::{LinearConstraint, LinearConstraints};
 pub use models::mechanical::{MechanicalConstraint, RigidBodyDynamics, RobotConstraints};
+pub use models::tightened::TightenedConstraints;
 pub use motion::{PiecewisePolynomial, MAX_MOTION_DEGREE};
 pub use outputs::{check_gamma, ConstraintModel, ConstraintOutputs, MIN_GAMMA_MAGNITUDE};
 pub use polynomial::MAX_RELATIVE_DEGREE;

@@ -544,3 +544,26 @@ fn a_motion_needs_the_exact_linear_model() {
     ));
     assert_mentions(&e, &["unknown field `motion`"]);
 }
+
+#[test]
+fn a_negative_constraint_margin_is_rejected() {
+    for bad in ["-1e-8", "nan", "inf"] {
+        let text = VALID.replace(
+            "gamma = -18.0\n",
+            &format!("gamma = -18.0\nconstraint_margin = {bad}\n"),
+        );
+        assert_mentions(
+            &error_of(&text),
+            &[
+                "scenarios/broken.toml",
+                "`constraint_margin`",
+                "must be a finite margin >= 0",
+            ],
+        );
+    }
+    let text = VALID.replace(
+        "gamma = -18.0\n",
+        "gamma = -18.0\nconstraint_margin = 1e-8\n",
+    );
+    assert!(Scenario::from_toml(&text, "s.toml").is_ok());
+}

@@ -8,12 +8,15 @@
 //! * [`linear`]: linear output constraints `h = c^T x + d` on linear plants, with
 //!   the ready-made case of second-order mechanical systems `M q'' = u`;
 //! * [`mechanical`]: constraints on a rigid-body plant `M(q) q'' + c + g = tau`
-//!   whose dynamics a [`mechanical::RigidBodyDynamics`] implementation provides.
+//!   whose dynamics a [`mechanical::RigidBodyDynamics`] implementation provides;
+//! * [`tightened`]: any model with a margin on every constraint, for plants whose
+//!   pseudo input drifts inside the interval.
 
 pub mod analytic;
 pub mod autodiff;
 pub mod linear;
 pub mod mechanical;
+pub mod tightened;
 
 /// Default threshold on `max_k |a_ik|` below which a candidate relative degree is
 /// rejected: `a_i = L_G L_f^(r-1) h_i` counts as zero.

@@ -97,7 +97,9 @@ use crate::monitor::ConstraintMonitor;
 use crate::nominal::{ExternalForce, Impedance, NominalController, Pd, StateFeedback};
 use crate::reference::{Circle, Constant, PiecewiseLinear, Reference};
 use crate::simulation::{Controller, Simulation, Trace, MIN_INTER_SAMPLE_POINTS};
-use invariance_control::{ConstraintModel, InputLimits, InvarianceFilter, LinearConstraint};
+use invariance_control::{
+    ConstraintModel, InputLimits, InvarianceFilter, LinearConstraint, TightenedConstraints,
+};
 use std::path::{Path, PathBuf};
 use validate::Check;
 
@@ -470,7 +472,8 @@ impl Scenario {
 
     /// The controller for `law` on `variant`: no filter for the unfiltered run
     /// (its command clipped to the variant's input limits, if any), else an
-    /// invariance filter with a fresh constraint model and the input limits.
+    /// invariance filter with a fresh constraint model (tightened by the file's
+    /// `constraint_margin`, if any) and the input limits.
     ///
     /// # Errors
     /// As [`Scenario::constraint_model`] and [`LawSpec::build`].
@@ -480,7 +483,16 @@ impl Scenario {
             (None, None) => Controller::Unfiltered,
             (None, Some(limits)) => Controller::Saturating(limits),
             (Some(law), limits) => {
-                let mut filter = InvarianceFilter::new(self.constraint_model(variant)?, law)?;
+                let model = self.constraint_model(variant)?;
+                // The margin tightens the filter's model only; the monitor judges
+                // the constraints themselves (SPEC 12).
+                let model: Box<dyn ConstraintModel> = match self.file.constraint_margin {
+                    Some(margin) if margin > 0.0 => {
+                        Box::new(TightenedConstraints::uniform(model, margin)?)
+                    }
+                    _ => model,
+                };
+                let mut filter = InvarianceFilter::new(model, law)?;
                 filter.set_input_limits(limits)?;
                 Controller::Filter(Box::new(filter))
             }

@@ -53,6 +53,9 @@ pub struct ScenarioFile {
     pub sweep: Option<toml::Table>,
     /// Input limits for every variant that does not set its own (SPEC 10).
     pub input_limits: Option<InputLimitsSpec>,
+    /// A margin `delta >= 0` the filter adds to every constraint, enforcing
+    /// `h + delta <= 0` while the metrics judge `h <= 0` (SPEC 12); default 0.
+    pub constraint_margin: Option<f64>,
 }
 
 /// `input_limits = { lower = [...], upper = [...] }`: the box

@@ -363,6 +363,15 @@ pub fn validate(check: &Check<'_>, f: &ScenarioFile) -> Result<(), ScenarioError
     if let Some(limits) = &f.input_limits {
         check.input_limits("input_limits", limits, p)?;
     }
+    if let Some(margin) = f.constraint_margin {
+        if !(margin.is_finite() && margin >= 0.0) {
+            return Err(check.invalid(
+                "constraint_margin",
+                margin,
+                "must be a finite margin >= 0 (in the units of each constraint's h)",
+            ));
+        }
+    }
     if f.variants.is_empty() {
         return Err(check.invalid("variant", "[]", "add at least one [[variant]] with a name"));
     }
