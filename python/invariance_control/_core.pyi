@@ -126,11 +126,38 @@ class Report:
     def is_fallback(self) -> bool: ...
     @property
     def rounds(self) -> int: ...
+    @property
+    def guarantee_holds(self) -> bool: ...
+    @property
+    def input_saturated(self) -> bool: ...
+    @property
+    def shortfall(self) -> Vector: ...
 
 class Filter:
     """The invariance filter: a constraint model and a law, one call per sample."""
 
-    def __init__(self, model: Model, law: Law) -> None: ...
+    def __init__(
+        self,
+        model: Model,
+        law: Law,
+        *,
+        input_limits: tuple[ArrayLike, ArrayLike] | None = None,
+    ) -> None: ...
+    def set_input_limits(
+        self, lower: ArrayLike | None = None, upper: ArrayLike | None = None
+    ) -> None:
+        """The box lower <= u <= upper on the command, or none."""
+    @property
+    def input_limits(self) -> tuple[Vector, Vector] | None: ...
+    def step_at(
+        self,
+        t: float,
+        x: ArrayLike,
+        u_nominal: ArrayLike,
+        dt: float,
+        out: Vector | None = None,
+    ) -> Vector:
+        """One sample at time t, for constraints that move."""
     def step(
         self,
         x: ArrayLike,

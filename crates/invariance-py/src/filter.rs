@@ -8,7 +8,9 @@ use crate::laws::{law_from_python, DynLaw};
 use crate::models::{DynModel, PyLinearConstraints};
 use crate::report::PyReport;
 use crate::robot_constraints::PyRobotConstraints;
-use invariance_control::{ConstraintModel, ConstraintOutputs, InvarianceFilter, Workspace};
+use invariance_control::{
+    ConstraintModel, ConstraintOutputs, InputLimits, InvarianceFilter, Workspace,
+};
 use numpy::PyArray1;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -61,21 +63,101 @@ fn model_from_python(model: &Bound<'_, PyAny>) -> PyResult<DynModel> {
 /// buffers, one call per sample.
 ///
 /// `law` is a law object (`ChatteringReductionLaw()`, `StandardLaw()`,
-/// `EulerLookAheadLaw(...)`, `CbfQpLaw(...)`) or a name with default parameters:
-/// "novel", "standard", "euler", "cbf_qp". The filter keeps its own copy of the
-/// model and the law.
+/// `EulerLookAheadLaw(...)`, `CbfQpLaw(...)`, `SmoothBrakingLaw(...)`) or a name
+/// with default parameters: "novel", "standard", "euler", "cbf_qp", "smooth".
+/// `input_limits=(lower, upper)` bounds the command (see `set_input_limits`).
+/// The filter keeps its own copy of the model and the law.
 #[pyclass(name = "Filter", module = "invariance_control")]
 pub struct PyFilter {
     inner: InvarianceFilter<DynModel, DynLaw>,
 }
 
+/// The box of `lower`, `upper` for a filter, checked by the library.
+fn input_limits(lower: &Bound<'_, PyAny>, upper: &Bound<'_, PyAny>) -> PyResult<InputLimits> {
+    let lower = vector(lower, "lower")?.as_slice().to_vec();
+    let upper = vector(upper, "upper")?.as_slice().to_vec();
+    InputLimits::new(lower, upper).map_err(errors::control)
+}
+
 #[pymethods]
 impl PyFilter {
     #[new]
-    fn new(model: &Bound<'_, PyAny>, law: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let inner = InvarianceFilter::new(model_from_python(model)?, law_from_python(law)?)
+    #[pyo3(signature = (model, law, *, input_limits = None))]
+    fn new(
+        model: &Bound<'_, PyAny>,
+        law: &Bound<'_, PyAny>,
+        input_limits: Option<(Bound<'_, PyAny>, Bound<'_, PyAny>)>,
+    ) -> PyResult<Self> {
+        let mut inner = InvarianceFilter::new(model_from_python(model)?, law_from_python(law)?)
             .map_err(errors::control)?;
+        if let Some((lower, upper)) = input_limits {
+            inner
+                .set_input_limits(Some(self::input_limits(&lower, &upper)?))
+                .map_err(errors::control)?;
+        }
         Ok(Self { inner })
+    }
+
+    /// Sets the box lower <= u <= upper on the command (SPEC 10; `inf`, `-inf`
+    /// for no limit on a side), or removes it when both are None. A command of
+    /// the law inside the box is unchanged; one outside becomes the QP (16) with
+    /// the box, and `report()` says when the box could not meet the targets.
+    ///
+    /// Raises ValueError for wrong lengths, NaN or lower > upper.
+    #[pyo3(signature = (lower = None, upper = None))]
+    fn set_input_limits(
+        &mut self,
+        lower: Option<&Bound<'_, PyAny>>,
+        upper: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let limits = match (lower, upper) {
+            (None, None) => None,
+            (Some(lower), Some(upper)) => Some(input_limits(lower, upper)?),
+            _ => {
+                return Err(PyValueError::new_err(
+                    "give both lower and upper, or neither to remove the limits",
+                ))
+            }
+        };
+        self.inner.set_input_limits(limits).map_err(errors::control)
+    }
+
+    /// The input limits as (lower, upper) arrays, or None.
+    #[getter]
+    fn input_limits<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> Option<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+        self.inner.input_limits().map(|limits| {
+            (
+                PyArray1::from_slice(py, limits.lower()),
+                PyArray1::from_slice(py, limits.upper()),
+            )
+        })
+    }
+
+    /// One sample at time t (s), for constraints that move (SPEC 11); otherwise
+    /// as `step`, which evaluates the constraints at time 0.
+    ///
+    /// Raises ValueError as `step`, and for a non-finite t.
+    #[pyo3(signature = (t, x, u_nominal, dt, out = None))]
+    fn step_at<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        x: &Bound<'py, PyAny>,
+        u_nominal: &Bound<'py, PyAny>,
+        dt: f64,
+        out: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let x = vector(x, "x")?;
+        let u_nominal = vector(u_nominal, "u_nominal")?;
+        let command = self
+            .inner
+            .step_at(t, x.as_slice(), u_nominal.as_slice(), dt)
+            .map_err(errors::control)?;
+        drop((x, u_nominal));
+        write_command(py, command, out)
     }
 
     /// One sample: the measured state x (length n), the nominal command
@@ -116,7 +198,7 @@ impl PyFilter {
         PyArray1::from_slice(py, self.inner.command())
     }
 
-    /// The law's name: "standard", "euler", "novel" or "cbf_qp".
+    /// The law's name: "standard", "euler", "novel", "cbf_qp" or "smooth".
     #[getter]
     fn law(&self) -> &'static str {
         self.inner.law().name()
@@ -245,7 +327,7 @@ impl PyOutputFilter {
         PyArray1::from_slice(py, &self.command)
     }
 
-    /// The law's name: "standard", "euler", "novel" or "cbf_qp".
+    /// The law's name: "standard", "euler", "novel", "cbf_qp" or "smooth".
     #[getter]
     fn law(&self) -> &'static str {
         self.law.name()

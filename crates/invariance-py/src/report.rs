@@ -15,6 +15,9 @@ pub struct PyReport {
     command_source: &'static str,
     is_fallback: bool,
     rounds: usize,
+    guarantee_holds: bool,
+    input_saturated: bool,
+    shortfall: Vec<f64>,
 }
 
 impl From<&Report> for PyReport {
@@ -27,6 +30,9 @@ impl From<&Report> for PyReport {
             command_source: report.command_source().label(),
             is_fallback: report.command_source().is_fallback(),
             rounds: report.rounds(),
+            guarantee_holds: report.guarantee_holds(),
+            input_saturated: report.input_saturated(),
+            shortfall: report.shortfall().to_vec(),
         }
     }
 }
@@ -64,8 +70,10 @@ impl PyReport {
     }
 
     /// How the command was computed: "nominal" (no correction), "pinv"
-    /// (corrective control (17)), "qp" (the QP (16) fallback) or "lsq" (its
-    /// least-squares fallback).
+    /// (corrective control (17)), "qp" (the QP (16) fallback), "lsq" (its
+    /// least-squares fallback), and with input limits "clip" (the command
+    /// clipped, nothing to correct), "qp_box" (the QP (16) with the box) or
+    /// "missed" (no command in the box meets the targets; see `shortfall`).
     #[getter]
     fn command_source(&self) -> &'static str {
         self.command_source
@@ -81,6 +89,26 @@ impl PyReport {
     #[getter]
     fn rounds(&self) -> usize {
         self.rounds
+    }
+
+    /// Whether the command gives every constraint a target of the law: false
+    /// after a fallback, an unenforced row or targets the input limits missed.
+    #[getter]
+    fn guarantee_holds(&self) -> bool {
+        self.guarantee_holds
+    }
+
+    /// Whether the input limits changed the command at this sample.
+    #[getter]
+    fn input_saturated(&self) -> bool {
+        self.input_saturated
+    }
+
+    /// Per constraint, how far its pseudo input is above its target because the
+    /// input limits could not give it (zeros otherwise, or empty before a step).
+    #[getter]
+    fn shortfall<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.shortfall)
     }
 
     fn __repr__(&self) -> String {
