@@ -72,6 +72,9 @@ pub struct PyFilter {
     inner: InvarianceFilter<DynModel, DynLaw>,
 }
 
+/// The two sides `(lower, upper)` of a box of input limits.
+type Bounds<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
 /// The box of `lower`, `upper` for a filter, checked by the library.
 fn input_limits(lower: &Bound<'_, PyAny>, upper: &Bound<'_, PyAny>) -> PyResult<InputLimits> {
     let lower = vector(lower, "lower")?.as_slice().to_vec();
