@@ -127,10 +127,7 @@ impl PyFilter {
 
     /// The input limits as (lower, upper) arrays, or None.
     #[getter]
-    fn input_limits<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> Option<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    fn input_limits<'py>(&self, py: Python<'py>) -> Option<Bounds<'py>> {
         self.inner.input_limits().map(|limits| {
             (
                 PyArray1::from_slice(py, limits.lower()),
