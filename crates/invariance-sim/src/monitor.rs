@@ -39,8 +39,8 @@ pub trait ConstraintMonitor {
     /// As [`ConstraintMonitor::raise_max`] over the `P` inter-sample states of the
     /// interval `[start, start + interval]`, state `j` at
     /// `start + interval (j + 1) / (P + 1)` (the layout of
-    /// [`crate::plant::Plant::step`]), each constraint at its own time. The
-    /// default ignores the times.
+    /// [`crate::plant::Plant::step`]), each constraint at its own time through
+    /// [`ConstraintMonitor::values_at`] ([`raise_max_at_times`]).
     ///
     /// # Errors
     /// As [`ConstraintMonitor::values`].
@@ -52,8 +52,7 @@ pub trait ConstraintMonitor {
         scratch: &mut [f64],
         max: &mut [f64],
     ) -> Result<(), SimError> {
-        let _ = (start, interval);
-        self.raise_max(states, scratch, max)
+        raise_max_at_times(self, start, interval, states, scratch, max)
     }
 
     /// Raises `max[i]` to the largest `h_i` over `states` (states of `n` entries,
@@ -74,6 +73,30 @@ pub trait ConstraintMonitor {
         }
         Ok(())
     }
+}
+
+/// [`ConstraintMonitor::raise_max_at`] by [`ConstraintMonitor::values_at`] at each
+/// inter-sample state's own time: the general path, which a monitor with a faster
+/// one for constraints that do not move falls back to when they do.
+///
+/// # Errors
+/// As [`ConstraintMonitor::values`].
+pub fn raise_max_at_times<M: ConstraintMonitor + ?Sized>(
+    monitor: &mut M,
+    start: f64,
+    interval: f64,
+    states: &[f64],
+    scratch: &mut [f64],
+    max: &mut [f64],
+) -> Result<(), SimError> {
+    let n = monitor.state_dim().max(1);
+    let points = (states.len() / n) as f64;
+    for (j, state) in states.chunks_exact(n).enumerate() {
+        let t = start + interval * (j + 1) as f64 / (points + 1.0);
+        monitor.values_at(t, state, scratch)?;
+        raise(max, scratch);
+    }
+    Ok(())
 }
 
 /// Constraint values from any constraint model.
@@ -115,24 +138,6 @@ impl<M: ConstraintModel> ConstraintMonitor for ModelMonitor<M> {
         self.model.evaluate_at(t, x, &mut self.outputs)?;
         for (i, v) in values.iter_mut().enumerate() {
             *v = self.outputs.xi(i)[0];
-        }
-        Ok(())
-    }
-
-    fn raise_max_at(
-        &mut self,
-        start: f64,
-        interval: f64,
-        states: &[f64],
-        scratch: &mut [f64],
-        max: &mut [f64],
-    ) -> Result<(), SimError> {
-        let n = self.state_dim().max(1);
-        let points = (states.len() / n) as f64;
-        for (j, state) in states.chunks_exact(n).enumerate() {
-            let t = start + interval * (j + 1) as f64 / (points + 1.0);
-            self.values_at(t, state, scratch)?;
-            raise(max, scratch);
         }
         Ok(())
     }
@@ -256,14 +261,7 @@ impl ConstraintMonitor for PlaneMonitor {
         if self.motions.is_empty() {
             return self.raise_max(states, scratch, max);
         }
-        let n = 2 * self.axes;
-        let points = (states.len() / n) as f64;
-        for (j, state) in states.chunks_exact(n).enumerate() {
-            let t = start + interval * (j + 1) as f64 / (points + 1.0);
-            self.values_at(t, state, scratch)?;
-            raise(max, scratch);
-        }
-        Ok(())
+        raise_max_at_times(self, start, interval, states, scratch, max)
     }
 
     // The loop runs this on every inter-sample point: one call per interval.
