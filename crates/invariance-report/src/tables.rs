@@ -50,10 +50,11 @@ fn scientific(v: f64) -> String {
 
 /// The table of `records` in Markdown, one row per run.
 pub fn summary_markdown(records: &[RunRecord]) -> String {
-    let mut out = String::from(
+    let unit = command_unit(records);
+    let mut out = format!(
         "| scenario | variant | law | max_violation | corrective_steps | switches | \
-         total_variation_u [N] | max_command_jump [N] | rms_tracking [m] | step_time_median [us] | \
-         step_time_p99 [us] | saturated_steps |\n\
+         total_variation_u [{unit}] | max_command_jump [{unit}] | rms_tracking [m] | \
+         step_time_median [us] | step_time_p99 [us] | saturated_steps |\n\
          |---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in records {
@@ -76,6 +77,19 @@ pub fn summary_markdown(records: &[RunRecord]) -> String {
     }
     out.push_str(&arm_markdown(records));
     out
+}
+
+/// The unit of the command: forces on the Cartesian plants, joint torques on a
+/// robot arm (the records that carry arm metrics).
+fn command_unit(records: &[RunRecord]) -> &'static str {
+    match (
+        records.iter().any(|r| r.arm.is_some()),
+        records.iter().all(|r| r.arm.is_some()),
+    ) {
+        (true, true) => "N m",
+        (true, false) => "N or N m",
+        _ => "N",
+    }
 }
 
 /// The arm metrics of the records that have them, one row per run: the largest
@@ -257,6 +271,23 @@ mod tests {
             "| s | v | standard | 6.300e-5 | 3 | 2 | 12.2 | 4.5 | 1.5000e-3 | 0.25 | 1.00 | 1 |"
         );
         assert!(rows[3].starts_with("| s | v | novel | 0 | 3 |"));
+        assert!(rows[0].contains("| total_variation_u [N] | max_command_jump [N] |"));
+    }
+
+    #[test]
+    fn an_arms_commands_are_torques_in_the_header() {
+        let mut arm = record("novel", 0.0);
+        arm.arm = Some(ArmMetrics {
+            max_torque: vec![3.0],
+            effort_limit: vec![12.0],
+            max_torque_ratio: 0.25,
+            max_violation_by_kind: [("plane".to_string(), 0.0)].into_iter().collect(),
+        });
+        let text = summary_markdown(std::slice::from_ref(&arm));
+        assert!(text.contains("| total_variation_u [N m] | max_command_jump [N m] |"));
+        assert!(text.contains("| v | novel | 0.25 | 3.0 | 0 |"), "{text}");
+        let mixed = summary_markdown(&[arm, record("novel", 0.0)]);
+        assert!(mixed.contains("total_variation_u [N or N m]"));
     }
 
     #[test]

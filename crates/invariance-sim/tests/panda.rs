@@ -17,7 +17,17 @@ fn shipped(name: &str) -> String {
 /// A shipped scenario with `end_time` replaced (the test-only override that keeps
 /// the suite short) and only the laws `laws`.
 fn shortened(name: &str, end_time: &str, laws: &[&str]) -> Scenario {
-    let text = shipped(name);
+    shortened_text(name, shipped(name), end_time, laws)
+}
+
+/// As [`shortened`], without the default input box of the URDF efforts.
+fn shortened_unbounded(name: &str, end_time: &str, laws: &[&str]) -> Scenario {
+    let text = shipped(name).replacen("[plant]\n", "[plant]\neffort_limits = false\n", 1);
+    assert!(text.contains("effort_limits = false"));
+    shortened_text(name, text, end_time, laws)
+}
+
+fn shortened_text(name: &str, text: String, end_time: &str, laws: &[&str]) -> Scenario {
     let mut text = text
         .lines()
         .map(|l| {
@@ -88,7 +98,10 @@ fn the_output_is_the_tool_position_and_the_circle_starts_there() {
 
 #[test]
 fn the_novel_law_keeps_the_workspace_constraints_at_the_samples() {
-    let scenario = shortened("panda-workspace.toml", "2.0", &["nominal", "novel"]);
+    // Without torque limits: Proposition 2 at the samples (the effort-limited
+    // default is the next test).
+    let scenario = shortened_unbounded("panda-workspace.toml", "2.0", &["nominal", "novel"]);
+    assert!(scenario.variants()[0].input_limits.is_none());
     let variant = &scenario.variants()[0];
     let laws = scenario.laws();
     let nominal = scenario.run(variant, &laws[0], &mut |_| {}).unwrap();
@@ -132,6 +145,46 @@ fn the_novel_law_keeps_the_workspace_constraints_at_the_samples() {
         .len();
     // 1 plane + 6 box faces + 1 sphere + 14 position + 14 velocity + 1 cone.
     assert_eq!(rows, 37);
+}
+
+#[test]
+fn the_urdf_efforts_bound_every_command_by_default() {
+    let scenario = shortened(
+        "panda-workspace.toml",
+        "2.0",
+        &["nominal", "novel", "smooth"],
+    );
+    let variant = &scenario.variants()[0];
+    let limits = variant.input_limits.as_ref().expect("the URDF efforts");
+    // The Panda's URDF: 87 N m on joints 1-4, 12 N m on 5-7.
+    let effort = [87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0];
+    assert_eq!(limits.upper(), effort);
+    assert_eq!(limits.lower(), effort.map(|e| -e));
+    let laws = scenario.laws();
+    let mut saturated = Vec::new();
+    for law in laws {
+        let trace = scenario.run(variant, law, &mut |_| {}).unwrap();
+        let arm = scenario.arm_metrics(variant, &trace).unwrap().unwrap();
+        for (j, (tau, e)) in arm.max_torque.iter().zip(effort).enumerate() {
+            assert!(*tau <= e * (1.0 + 1e-9), "{}: joint {j}: {tau}", law.name());
+        }
+        saturated.push(trace.metrics().saturated_steps);
+        if law.name() == "smooth" {
+            // Its braking is spread over time: it never needs the box, and keeps
+            // every constraint at the samples.
+            assert_eq!(trace.metrics().saturated_steps, 0);
+            let at_samples = trace
+                .constraint_values
+                .iter()
+                .fold(f64::NEG_INFINITY, |a, &b| a.max(b));
+            assert!(at_samples <= 1e-12, "{at_samples}");
+        }
+    }
+    // The novel law's one-step brakes (case 2b) ask more than the wrist's 12 N m.
+    assert!(saturated[1] > 0, "{saturated:?}");
+    // The unbounded file has no box at all.
+    let unbounded = shortened_unbounded("panda-workspace.toml", "0.01", &["novel"]);
+    assert!(unbounded.variants()[0].input_limits.is_none());
 }
 
 #[test]
@@ -309,6 +362,16 @@ fn every_robot_field_with_a_broken_value_is_named() {
             "damping = [0.1, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05]",
             "substeps = 0",
             &["`plant.substeps`", "at least 1"],
+        ),
+        (
+            "damping = [0.1, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05]",
+            "effort_limits = \"yes\"",
+            &["effort_limits", "bool"],
+        ),
+        (
+            "gamma = -10.0",
+            "gamma = -10.0\ninput_limits = { lower = [-1.0, -1.0, -1.0], upper = [1.0, 1.0, 1.0] }",
+            &["`input_limits.lower`", "7 entries"],
         ),
         (
             "stiffness = [800.0, 800.0, 800.0]",

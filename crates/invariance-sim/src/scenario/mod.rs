@@ -352,16 +352,21 @@ impl Scenario {
                     .collect::<Result<Vec<_>, ScenarioError>>()?;
                 let planes = constraints.iter().filter_map(Constraint::plane).collect();
                 // Checked by `validate` already; built here once.
+                let inputs = f.plant.kind().input_dim();
                 let input_limits = match (&v.input_limits, &f.input_limits) {
                     (Some(own), _) => Some(check.input_limits(
                         &format!("variant[{i}].input_limits"),
                         own,
-                        f.plant.axes(),
+                        inputs,
                     )?),
                     (None, Some(shared)) => {
-                        Some(check.input_limits("input_limits", shared, f.plant.axes())?)
+                        Some(check.input_limits("input_limits", shared, inputs)?)
                     }
-                    (None, None) => None,
+                    (None, None) => f
+                        .plant
+                        .kind()
+                        .default_input_limits()
+                        .map_err(|e| check.invalid("plant", "effort limits", e.to_string()))?,
                 };
                 let variant = Variant {
                     name: v.name.clone(),

@@ -9,7 +9,8 @@ use crate::error::{ScenarioError, SimError};
 use crate::monitor::{ConstraintMonitor, ModelMonitor, PlaneMonitor};
 use crate::plant::{CartesianRobot, ControlAffinePlant, DampedRobot, IntegratorChain, Plant};
 use invariance_control::{
-    AutoDiffConstraints, ConstraintModel, LinearConstraints, MechanicalSystem, RelativeDegreeSearch,
+    AutoDiffConstraints, ConstraintModel, InputLimits, LinearConstraints, MechanicalSystem,
+    RelativeDegreeSearch,
 };
 use nalgebra::{DMatrix, DVector};
 use serde::Deserialize;
@@ -18,6 +19,19 @@ use serde::Deserialize;
 pub trait PlantKind {
     /// Number of axes `p` (output dimension and input dimension).
     fn axes(&self) -> usize;
+    /// Number of inputs `m`, the length of `input_limits`: `p` unless the plant
+    /// is actuated otherwise (a robot arm: one torque per joint).
+    fn input_dim(&self) -> usize {
+        self.axes()
+    }
+    /// The input box of a variant whose file sets no `input_limits` (SPEC 10.4):
+    /// none unless the plant has its own (a robot arm: the URDF effort limits).
+    ///
+    /// # Errors
+    /// The library's checks of the box.
+    fn default_input_limits(&self) -> Result<Option<InputLimits>, SimError> {
+        Ok(None)
+    }
     /// State dimension `n`; `2 p` for the mechanical state `(q, q')`.
     fn state_dim(&self) -> usize {
         2 * self.axes()

@@ -9,7 +9,12 @@
 //! configuration = [0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785]   # q(0) and posture
 //! damping = [0.5, 0.5, 0.5, 0.5, 0.2, 0.2, 0.2]             # default 0, Nms/rad
 //! substeps = 1                          # RK4 steps between inter-sample points
+//! effort_limits = true                  # default: the URDF efforts bound the torques
 //! ```
+//!
+//! The URDF effort limits are the input box `|tau_j| <= effort_j` of every variant
+//! whose file sets no `input_limits` (a joint with effort 0 has none); write
+//! `effort_limits = false` for an unbounded arm (SPEC 10.4).
 //!
 //! On a robot, `plane` constrains the tool point (`normal` has 3 entries), and
 //! `box`, `keep_out_sphere`, `keep_out_spheres`, `joint_limits`,
@@ -23,7 +28,7 @@ use super::Variant;
 use crate::arm::{ArmDynamics, RobotArm};
 use crate::error::{ScenarioError, SimError};
 use crate::plant::Plant;
-use invariance_control::{ConstraintModel, RobotConstraints};
+use invariance_control::{ConstraintModel, InputLimits, RobotConstraints};
 use invariance_robot::{FrameId, Model};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -42,6 +47,9 @@ pub struct RobotSpec {
     pub damping: Option<Vec<f64>>,
     /// RK4 steps between consecutive inter-sample points; default 1.
     pub substeps: Option<usize>,
+    /// The URDF effort limits as the input box when the file sets no
+    /// `input_limits`; default true.
+    pub effort_limits: Option<bool>,
     /// The model, loaded by [`RobotSpec::load`] when the file is read.
     #[serde(skip)]
     pub model: Option<Model>,
@@ -267,6 +275,34 @@ fn positive(
 impl PlantKind for RobotSpec {
     fn axes(&self) -> usize {
         3
+    }
+
+    fn input_dim(&self) -> usize {
+        self.model.as_ref().map_or(0, Model::dof)
+    }
+
+    fn default_input_limits(&self) -> Result<Option<InputLimits>, SimError> {
+        if self.effort_limits == Some(false) {
+            return Ok(None);
+        }
+        // URDF effort 0 means "not given": no limit on that joint.
+        let upper: Vec<f64> = self
+            .model()?
+            .joints()
+            .iter()
+            .map(|j| {
+                if j.limits.effort > 0.0 {
+                    j.limits.effort
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .collect();
+        if upper.iter().all(|e| e.is_infinite()) {
+            return Ok(None);
+        }
+        let lower = upper.iter().map(|e| -e).collect();
+        Ok(Some(InputLimits::new(lower, upper)?))
     }
 
     fn state_dim(&self) -> usize {

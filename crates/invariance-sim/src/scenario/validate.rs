@@ -361,7 +361,7 @@ pub fn validate(check: &Check<'_>, f: &ScenarioFile) -> Result<(), ScenarioError
         check.constraint(&format!("constraint[{i}]"), c, f.plant.kind(), f.gamma)?;
     }
     if let Some(limits) = &f.input_limits {
-        check.input_limits("input_limits", limits, p)?;
+        check.input_limits("input_limits", limits, f.plant.kind().input_dim())?;
     }
     if let Some(margin) = f.constraint_margin {
         if !(margin.is_finite() && margin >= 0.0) {
@@ -401,7 +401,11 @@ pub fn validate(check: &Check<'_>, f: &ScenarioFile) -> Result<(), ScenarioError
             )?;
         }
         if let Some(limits) = &v.input_limits {
-            check.input_limits(&format!("variant[{i}].input_limits"), limits, p)?;
+            check.input_limits(
+                &format!("variant[{i}].input_limits"),
+                limits,
+                f.plant.kind().input_dim(),
+            )?;
         }
         if f.constraints.len() + v.constraints.len() == 0 {
             return Err(check.invalid(
