@@ -3,8 +3,11 @@
 //! `InvarianceFilter::step`, that is the dynamics update (kinematics, `M(q)`, its
 //! Cholesky factor, the bias), every constraint's row and curvature term, the law
 //! and the corrective command, for the novel law and for the CBF-QP baseline
-//! (`lambda = 20 rad/s`) in the same run. The state is the sample of a 3 s run of
-//! the novel law with the most active constraints, so the law corrects.
+//! (`lambda = 20 rad/s`) in the same run, without input limits; and the novel law
+//! inside the URDF effort box (the scenario's default), whose command at that
+//! state leaves the box, so the bounded QP of SPEC 10.1 runs. The state is the
+//! sample of a 3 s run of the novel law (unbounded) with the most active
+//! constraints, so the law corrects.
 //!
 //! `cargo bench -p invariance-sim --bench panda`
 
@@ -29,6 +32,11 @@ fn busy_sample(scenario: &Scenario) -> (Vec<f64>, Vec<f64>, usize) {
     let mut controller = scenario
         .controller(variant, &LawSpec::Novel {})
         .unwrap_or_else(|e| panic!("{e}"));
+    if let Controller::Filter(filter) = &mut controller {
+        filter
+            .set_input_limits(None)
+            .unwrap_or_else(|e| panic!("{e}"));
+    }
     let mut monitor = scenario.monitor(variant).unwrap_or_else(|e| panic!("{e}"));
     let trace = simulation
         .run(&mut controller, monitor.as_mut(), &mut |_| {})
@@ -58,23 +66,35 @@ fn full_sample(c: &mut Criterion) {
     let variant = &scenario.variants()[0];
     let (x, u_no, active) = busy_sample(&scenario);
     let mut group = c.benchmark_group("panda_obstacles_full_sample");
-    for law in [
-        LawSpec::Novel {},
-        LawSpec::CbfQp {
-            lambda: 20.0,
-            reuse_solver: false,
-        },
+    let cbf_qp = LawSpec::CbfQp {
+        lambda: 20.0,
+        reuse_solver: false,
+    };
+    for (name, law, effort_limited) in [
+        ("novel", LawSpec::Novel {}, false),
+        ("cbf_qp", cbf_qp, false),
+        ("novel_effort_limited", LawSpec::Novel {}, true),
     ] {
         let Ok(Controller::Filter(mut filter)) = scenario.controller(variant, &law) else {
-            panic!("a filter for {}", law.name());
+            panic!("a filter for {name}");
         };
+        assert!(
+            filter.input_limits().is_some(),
+            "the URDF efforts by default"
+        );
+        if !effort_limited {
+            filter
+                .set_input_limits(None)
+                .unwrap_or_else(|e| panic!("{e}"));
+        }
         let corrects = filter.step(&x, &u_no, 1e-3).map(|u| u != u_no.as_slice());
         eprintln!(
-            "{}: {} constraints, {active} active at the state, corrects: {corrects:?}",
-            law.name(),
-            filter.model().relative_degrees().len()
+            "{name}: {} constraints, {active} active at the state, corrects: {corrects:?}, \
+             command source {:?}",
+            filter.model().relative_degrees().len(),
+            filter.report().command_source()
         );
-        group.bench_function(law.name(), |b| {
+        group.bench_function(name, |b| {
             b.iter(|| {
                 let u = filter
                     .step(black_box(&x), black_box(&u_no), 1e-3)
