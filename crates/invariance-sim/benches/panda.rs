@@ -3,11 +3,11 @@
 //! `InvarianceFilter::step`, that is the dynamics update (kinematics, `M(q)`, its
 //! Cholesky factor, the bias), every constraint's row and curvature term, the law
 //! and the corrective command, for the novel law and for the CBF-QP baseline
-//! (`lambda = 20 rad/s`) in the same run, without input limits; and the novel law
-//! inside the URDF effort box (the scenario's default), whose command at that
-//! state leaves the box, so the bounded QP of SPEC 10.1 runs. The state is the
-//! sample of a 3 s run of the novel law (unbounded) with the most active
-//! constraints, so the law corrects.
+//! (`lambda = 20 rad/s`) in the same run, without input limits, at the sample of a
+//! 3 s unbounded run of the novel law with the most active constraints, so the law
+//! corrects; and the novel law inside the URDF effort box (the scenario's default)
+//! at the busiest sample of a 3 s run inside the box whose command the box
+//! changed, so the bounded QP of SPEC 10.1 runs.
 //!
 //! `cargo bench -p invariance-sim --bench panda`
 
@@ -24,15 +24,16 @@ fn scenario() -> Scenario {
 }
 
 /// The state, nominal command and number of active constraints of the busiest
-/// sample of the first 3 s with the novel law.
-fn busy_sample(scenario: &Scenario) -> (Vec<f64>, Vec<f64>, usize) {
+/// sample of the first 3 s with the novel law: unbounded, or inside the effort box
+/// among the samples the box changed.
+fn busy_sample(scenario: &Scenario, effort_limited: bool) -> (Vec<f64>, Vec<f64>, usize) {
     let variant = &scenario.variants()[0];
     let mut simulation = scenario.simulation().unwrap_or_else(|e| panic!("{e}"));
     simulation.end_time = 3.0;
     let mut controller = scenario
         .controller(variant, &LawSpec::Novel {})
         .unwrap_or_else(|e| panic!("{e}"));
-    if let Controller::Filter(filter) = &mut controller {
+    if let (Controller::Filter(filter), false) = (&mut controller, effort_limited) {
         filter
             .set_input_limits(None)
             .unwrap_or_else(|e| panic!("{e}"));
@@ -43,6 +44,7 @@ fn busy_sample(scenario: &Scenario) -> (Vec<f64>, Vec<f64>, usize) {
         .unwrap_or_else(|e| panic!("{e}"));
     let (l, n, m) = (trace.constraints, trace.state_dim, trace.input_dim);
     let (k, active) = (0..trace.samples())
+        .filter(|&k| !effort_limited || trace.saturated[k])
         .map(|k| {
             (
                 k,
@@ -64,7 +66,8 @@ fn busy_sample(scenario: &Scenario) -> (Vec<f64>, Vec<f64>, usize) {
 fn full_sample(c: &mut Criterion) {
     let scenario = scenario();
     let variant = &scenario.variants()[0];
-    let (x, u_no, active) = busy_sample(&scenario);
+    let unbounded = busy_sample(&scenario, false);
+    let saturated = busy_sample(&scenario, true);
     let mut group = c.benchmark_group("panda_obstacles_full_sample");
     let cbf_qp = LawSpec::CbfQp {
         lambda: 20.0,
@@ -82,12 +85,17 @@ fn full_sample(c: &mut Criterion) {
             filter.input_limits().is_some(),
             "the URDF efforts by default"
         );
+        let (x, u_no, active) = if effort_limited {
+            &saturated
+        } else {
+            &unbounded
+        };
         if !effort_limited {
             filter
                 .set_input_limits(None)
                 .unwrap_or_else(|e| panic!("{e}"));
         }
-        let corrects = filter.step(&x, &u_no, 1e-3).map(|u| u != u_no.as_slice());
+        let corrects = filter.step(x, u_no, 1e-3).map(|u| u != u_no.as_slice());
         eprintln!(
             "{name}: {} constraints, {active} active at the state, corrects: {corrects:?}, \
              command source {:?}",
@@ -97,7 +105,7 @@ fn full_sample(c: &mut Criterion) {
         group.bench_function(name, |b| {
             b.iter(|| {
                 let u = filter
-                    .step(black_box(&x), black_box(&u_no), 1e-3)
+                    .step(black_box(x), black_box(u_no), 1e-3)
                     .unwrap_or_else(|e| panic!("{e}"));
                 black_box(u[0])
             })
