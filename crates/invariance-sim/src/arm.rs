@@ -14,7 +14,7 @@
 
 use crate::error::SimError;
 use crate::nominal::NominalController;
-use crate::plant::Plant;
+use crate::plant::{integrate_interval, rk4_step, Plant, Rk4Scratch};
 use invariance_control::{Error, RigidBodyDynamics};
 use invariance_robot::{FrameId, Model, RobotDynamics, Workspace};
 use nalgebra::{DMatrix, DVector, Matrix6xX, Vector3};
@@ -116,8 +116,7 @@ impl RigidBodyDynamics for ArmDynamics {
 #[derive(Debug)]
 struct Scratch {
     workspace: Workspace,
-    k: [Vec<f64>; 4],
-    stage: Vec<f64>,
+    rk4: Rk4Scratch,
     torque: Vec<f64>,
 }
 
@@ -158,8 +157,7 @@ impl RobotArm {
         let n = model.dof();
         let scratch = Scratch {
             workspace: Workspace::new(&model),
-            k: std::array::from_fn(|_| vec![0.0; 2 * n]),
-            stage: vec![0.0; 2 * n],
+            rk4: Rk4Scratch::new(2 * n),
             torque: vec![0.0; n],
         };
         Ok(Self {
@@ -202,33 +200,6 @@ impl RobotArm {
         let (velocity, acceleration) = dx.split_at_mut(n);
         velocity.copy_from_slice(qd);
         workspace.forward_dynamics(torque, acceleration)?;
-        Ok(())
-    }
-
-    fn rk4(&self, s: &mut Scratch, x: &mut [f64], u: &[f64], h: f64) -> Result<(), SimError> {
-        let Scratch {
-            workspace,
-            k,
-            stage,
-            torque,
-        } = s;
-        let [k1, k2, k3, k4] = k;
-        self.rate(workspace, torque, x, u, k1)?;
-        for i in 0..x.len() {
-            stage[i] = x[i] + 0.5 * h * k1[i];
-        }
-        self.rate(workspace, torque, stage, u, k2)?;
-        for i in 0..x.len() {
-            stage[i] = x[i] + 0.5 * h * k2[i];
-        }
-        self.rate(workspace, torque, stage, u, k3)?;
-        for i in 0..x.len() {
-            stage[i] = x[i] + h * k3[i];
-        }
-        self.rate(workspace, torque, stage, u, k4)?;
-        for i in 0..x.len() {
-            x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
         Ok(())
     }
 }
@@ -279,18 +250,16 @@ impl Plant for RobotArm {
         let n = self.state_dim();
         crate::plant::check_buffers(n, self.input_dim(), x, u, next, interior)?;
         let mut s = self.lock();
-        let points = interior.len() / n;
-        let h = dt / ((points + 1) * self.substeps) as f64;
-        next.copy_from_slice(x);
-        for j in 0..=points {
-            for _ in 0..self.substeps {
-                self.rk4(&mut s, next, u, h)?;
-            }
-            if j < points {
-                interior[j * n..(j + 1) * n].copy_from_slice(next);
-            }
-        }
-        Ok(())
+        let Scratch {
+            workspace,
+            rk4,
+            torque,
+        } = &mut *s;
+        integrate_interval(x, dt, self.substeps, next, interior, |state, h| {
+            rk4_step(state, h, rk4, |at, dx| {
+                self.rate(workspace, torque, at, u, dx)
+            })
+        })
     }
 }
 

@@ -264,26 +264,76 @@ impl<S: ControlAffineSystem> ControlAffinePlant<S> {
             }
         }
     }
+}
 
-    fn rk4(&self, x: &mut [f64], u: &[f64], h: f64, scratch: &mut [Vec<f64>; 6]) {
-        let [k1, k2, k3, k4, stage, g] = scratch;
-        self.rate(x, u, k1, g);
-        for i in 0..x.len() {
-            stage[i] = x[i] + 0.5 * h * k1[i];
-        }
-        self.rate(stage, u, k2, g);
-        for i in 0..x.len() {
-            stage[i] = x[i] + 0.5 * h * k2[i];
-        }
-        self.rate(stage, u, k3, g);
-        for i in 0..x.len() {
-            stage[i] = x[i] + h * k3[i];
-        }
-        self.rate(stage, u, k4, g);
-        for i in 0..x.len() {
-            x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+/// The buffers of [`rk4_step`] for a state of dimension `n`.
+#[derive(Clone, Debug)]
+pub(crate) struct Rk4Scratch {
+    k: [Vec<f64>; 4],
+    stage: Vec<f64>,
+}
+
+impl Rk4Scratch {
+    pub(crate) fn new(n: usize) -> Self {
+        Self {
+            k: std::array::from_fn(|_| vec![0.0; n]),
+            stage: vec![0.0; n],
         }
     }
+}
+
+/// One classical Runge-Kutta step of length `h` of `x' = rate(x)` in place.
+pub(crate) fn rk4_step<E>(
+    x: &mut [f64],
+    h: f64,
+    scratch: &mut Rk4Scratch,
+    mut rate: impl FnMut(&[f64], &mut [f64]) -> Result<(), E>,
+) -> Result<(), E> {
+    let Rk4Scratch { k, stage } = scratch;
+    let [k1, k2, k3, k4] = k;
+    rate(x, k1)?;
+    for i in 0..x.len() {
+        stage[i] = x[i] + 0.5 * h * k1[i];
+    }
+    rate(stage, k2)?;
+    for i in 0..x.len() {
+        stage[i] = x[i] + 0.5 * h * k2[i];
+    }
+    rate(stage, k3)?;
+    for i in 0..x.len() {
+        stage[i] = x[i] + h * k3[i];
+    }
+    rate(stage, k4)?;
+    for i in 0..x.len() {
+        x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
+    Ok(())
+}
+
+/// The interval `[0, dt]` of a plant integrated by `substep(x, h)`: `substeps`
+/// equal steps between consecutive inter-sample points, whose states go into
+/// `interior` (`interior.len() / n` points), the end state into `next`.
+pub(crate) fn integrate_interval<E>(
+    x: &[f64],
+    dt: f64,
+    substeps: usize,
+    next: &mut [f64],
+    interior: &mut [f64],
+    mut substep: impl FnMut(&mut [f64], f64) -> Result<(), E>,
+) -> Result<(), E> {
+    let n = x.len();
+    let points = interior.len() / n.max(1);
+    let h = dt / ((points + 1) * substeps) as f64;
+    next.copy_from_slice(x);
+    for j in 0..=points {
+        for _ in 0..substeps {
+            substep(next, h)?;
+        }
+        if j < points {
+            interior[j * n..(j + 1) * n].copy_from_slice(next);
+        }
+    }
+    Ok(())
 }
 
 impl<S: ControlAffineSystem> Plant for ControlAffinePlant<S> {
@@ -311,19 +361,14 @@ impl<S: ControlAffineSystem> Plant for ControlAffinePlant<S> {
         check_buffers(n, self.input_dim(), x, u, next, interior)?;
         // Sub-step buffers: a step of a simulation with a general plant is far
         // costlier than these small allocations.
-        let mut scratch: [Vec<f64>; 6] = std::array::from_fn(|_| vec![0.0; n]);
-        let points = interior.len() / n;
-        let h = dt / ((points + 1) * self.substeps) as f64;
-        next.copy_from_slice(x);
-        for j in 0..=points {
-            for _ in 0..self.substeps {
-                self.rk4(next, u, h, &mut scratch);
-            }
-            if j < points {
-                interior[j * n..(j + 1) * n].copy_from_slice(next);
-            }
-        }
-        Ok(())
+        let mut scratch = Rk4Scratch::new(n);
+        let mut g = vec![0.0; n];
+        integrate_interval(x, dt, self.substeps, next, interior, |state, h| {
+            rk4_step(state, h, &mut scratch, |at, dx| {
+                self.rate(at, u, dx, &mut g);
+                Ok::<(), SimError>(())
+            })
+        })
     }
 }
 
