@@ -20,10 +20,17 @@
 //! constraints. Each constraint then costs a gradient, a curvature term and a
 //! combination of three precomputed columns: many constraints on one point (keep-out
 //! spheres against many obstacles) share its solves.
+//!
+//! A keep-out sphere's obstacle may move, `o(t) = o + m(t)` with one
+//! [`PiecewisePolynomial`] per base axis ([`RobotConstraints::with_obstacle_motion`],
+//! SPEC 11, "moving obstacle spheres on a robot"): with the relative velocity
+//! `v = J_p q' - o'(t)`, `y' = -u^T v` and `b` gains `u^T o''(t)` and the relative
+//! velocity's share of the curvature; `a` does not change.
 
 use std::sync::{Mutex, PoisonError, TryLockError};
 
 use crate::error::Error;
+use crate::motion::PiecewisePolynomial;
 use crate::outputs::{check_gamma, check_vector, dot, ConstraintModel, ConstraintOutputs};
 
 /// What the constraints of [`RobotConstraints`] need from a rigid-body dynamics
@@ -96,6 +103,8 @@ pub enum MechanicalConstraint {
     /// A sphere of radius `rho` centred at `p(q)` on a link, outside an obstacle sphere
     /// `(o, R)`: `h = rho + R - |p - o|`. With `u = (p - o) / |p - o|`:
     /// `J_h = -u^T J_p`, curvature `-u^T (J_p' q') - (|p'|^2 - (u^T p')^2) / |p - o|`.
+    /// The obstacle may move ([`RobotConstraints::with_obstacle_motion`]): `o` is
+    /// then its centre at rest, `o(t) = o + m(t)`.
     KeepOutSphere {
         /// Link index.
         link: usize,
@@ -197,8 +206,15 @@ pub struct RobotConstraints<D> {
     /// Per constraint, its index into `points` (unused for joint constraints).
     point_of: Vec<usize>,
     has_joint_constraints: bool,
+    /// Per constraint, the motion `m(t)` of its obstacle centre, one polynomial
+    /// per base axis (keep-out spheres only; SPEC 11).
+    obstacle_motions: Vec<Option<Box<ObstacleMotion>>>,
     evaluation: Mutex<Evaluation<D>>,
 }
+
+/// The displacement `m(t)` of an obstacle centre from its position at rest, one
+/// piecewise polynomial of time per base axis `x, y, z` (SPEC 11).
+pub type ObstacleMotion = [PiecewisePolynomial; 3];
 
 impl<D: Clone> Clone for RobotConstraints<D> {
     /// A copy with its own dynamics and buffers (waits for an evaluation that
@@ -218,6 +234,7 @@ impl<D: Clone> Clone for RobotConstraints<D> {
             points: self.points.clone(),
             point_of: self.point_of.clone(),
             has_joint_constraints: self.has_joint_constraints,
+            obstacle_motions: self.obstacle_motions.clone(),
             evaluation: Mutex::new(evaluation),
         }
     }
@@ -266,6 +283,7 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
             points: Vec::new(),
             point_of: Vec::new(),
             has_joint_constraints: false,
+            obstacle_motions: Vec::new(),
             evaluation: Mutex::new(Evaluation {
                 dynamics,
                 free_acceleration: vec![0.0; dof],
@@ -332,6 +350,7 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
             }
         }
         self.relative_degrees.push(constraint.relative_degree());
+        self.obstacle_motions.push(None);
         self.gammas.push(gamma);
         self.constraints.push(constraint);
         Ok(self)
@@ -463,6 +482,93 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
             },
             gamma,
         )
+    }
+
+    /// A keep-out sphere as [`RobotConstraints::with_keep_out_sphere`] whose
+    /// obstacle moves: its centre is `obstacle_center + motion(t)` (SPEC 11).
+    ///
+    /// # Errors
+    /// As [`RobotConstraints::with_keep_out_sphere`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn with_moving_keep_out_sphere(
+        self,
+        link: usize,
+        center: [f64; 3],
+        radius: f64,
+        obstacle_center: [f64; 3],
+        obstacle_radius: f64,
+        motion: ObstacleMotion,
+        gamma: f64,
+    ) -> Result<Self, Error> {
+        let set = self.with_keep_out_sphere(
+            link,
+            center,
+            radius,
+            obstacle_center,
+            obstacle_radius,
+            gamma,
+        )?;
+        let row = set.constraints.len() - 1;
+        set.with_obstacle_motion(row, motion)
+    }
+
+    /// Makes the obstacle of the keep-out sphere in row `row` move: its centre
+    /// becomes `o + motion(t)`, one polynomial per base axis (SPEC 11), replacing
+    /// any motion it had. The motions' values at rest are not checked against the
+    /// sphere: a centre that meets the link point at some time is an error of the
+    /// evaluation at that time.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] for a row out of range,
+    /// [`Error::InvalidModel`] for a row that is not a keep-out sphere.
+    pub fn with_obstacle_motion(
+        mut self,
+        row: usize,
+        motion: ObstacleMotion,
+    ) -> Result<Self, Error> {
+        match self.constraints.get(row) {
+            None => Err(Error::DimensionMismatch {
+                what: "constraint row of an obstacle motion (expected below the row count)",
+                expected: self.constraints.len(),
+                got: row,
+            }),
+            Some(MechanicalConstraint::KeepOutSphere { .. }) => {
+                self.obstacle_motions[row] = Some(Box::new(motion));
+                Ok(self)
+            }
+            Some(_) => Err(Error::InvalidModel {
+                what: "obstacle motion",
+                reason: "only a keep-out sphere's obstacle can move; the row is another kind",
+            }),
+        }
+    }
+
+    /// The motion of the obstacle of row `i`, if it moves.
+    pub fn obstacle_motion(&self, i: usize) -> Option<&ObstacleMotion> {
+        self.obstacle_motions.get(i)?.as_deref()
+    }
+
+    /// True when some obstacle moves.
+    pub fn is_time_varying(&self) -> bool {
+        self.obstacle_motions.iter().any(Option::is_some)
+    }
+
+    /// The obstacle centre `o + m(t)` of the keep-out sphere in row `i` at time
+    /// `t`; `None` for a row that is not a keep-out sphere.
+    pub fn obstacle_center_at(&self, i: usize, t: f64) -> Option<[f64; 3]> {
+        let MechanicalConstraint::KeepOutSphere {
+            obstacle_center, ..
+        } = self.constraints.get(i)?
+        else {
+            return None;
+        };
+        let mut center = *obstacle_center;
+        if let Some(motion) = self.obstacle_motion(i) {
+            for (c, m) in center.iter_mut().zip(motion) {
+                *c += m.value(t);
+            }
+        }
+        Some(center)
     }
 
     /// `lower <= q_j <= upper` as two constraints (upper first). Infinite bounds (a
@@ -611,7 +717,12 @@ impl<D: RigidBodyDynamics> ConstraintModel for RobotConstraints<D> {
         &self.gammas
     }
 
+    /// At time `0` (SPEC 11): see [`ConstraintModel::evaluate_at`].
     fn evaluate(&self, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
+        self.evaluate_at(0.0, x, out)
+    }
+
+    fn evaluate_at(&self, t: f64, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
         check_vector("state", x, 2 * self.dof)?;
         out.check_layout(&self.relative_degrees, self.dof)?;
         let mut guard = match self.evaluation.try_lock() {
@@ -664,11 +775,17 @@ impl<D: RigidBodyDynamics> ConstraintModel for RobotConstraints<D> {
             let (xi, a, b) = out.row_mut(i);
             // Point constraints: J_h = row^T J_k[offset..offset + 3], so
             // a = M^-1 J_h^T = sum_r row_r (M^-1 J_k^T)_r.
-            let (row, offset, h, curvature) = match *constraint {
+            let (row, offset, h, curvature, velocity) = match *constraint {
                 MechanicalConstraint::Plane { normal, offset, .. } => {
                     let p = &ev.position[k];
                     let h = dot(&normal, p) - offset;
-                    (normal, 0, h, dot3(&normal, &ev.bias_acceleration[k], 0))
+                    (
+                        normal,
+                        0,
+                        h,
+                        dot3(&normal, &ev.bias_acceleration[k], 0),
+                        ev.velocity[k],
+                    )
                 }
                 MechanicalConstraint::KeepOutSphere {
                     radius,
@@ -676,12 +793,24 @@ impl<D: RigidBodyDynamics> ConstraintModel for RobotConstraints<D> {
                     obstacle_radius,
                     ..
                 } => {
+                    // SPEC 11: with a moving obstacle o(t), d = p - o(t), the
+                    // relative velocity v = J q' - o' and the relative bias
+                    // acceleration J' q' - o'' take the place of the point's own;
+                    // at rest both differences subtract zeros (bit for bit).
+                    let mut center = obstacle_center;
+                    let mut v = ev.velocity[k];
+                    let mut bias_acceleration = ev.bias_acceleration[k];
+                    if let Some(Some(motion)) = self.obstacle_motions.get(i) {
+                        let mut m = [0.0; 3];
+                        for (axis, polynomial) in motion.iter().enumerate() {
+                            polynomial.derivatives(t, &mut m);
+                            center[axis] += m[0];
+                            v[axis] -= m[1];
+                            bias_acceleration[axis] -= m[2];
+                        }
+                    }
                     let p = &ev.position[k];
-                    let d = [
-                        p[0] - obstacle_center[0],
-                        p[1] - obstacle_center[1],
-                        p[2] - obstacle_center[2],
-                    ];
+                    let d = [p[0] - center[0], p[1] - center[1], p[2] - center[2]];
                     let distance = dot(&d, &d).sqrt();
                     if distance <= 0.0 || !distance.is_finite() {
                         return Err(Error::InvalidModel {
@@ -690,16 +819,16 @@ impl<D: RigidBodyDynamics> ConstraintModel for RobotConstraints<D> {
                         });
                     }
                     let u = [d[0] / distance, d[1] / distance, d[2] / distance];
-                    let v = &ev.velocity[k];
-                    let along = dot3(&u, v, 0);
+                    let along = dot3(&u, &v, 0);
                     let speed2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-                    let curvature = -dot3(&u, &ev.bias_acceleration[k], 0)
-                        - (speed2 - along * along) / distance;
+                    let curvature =
+                        -dot3(&u, &bias_acceleration, 0) - (speed2 - along * along) / distance;
                     (
                         [-u[0], -u[1], -u[2]],
                         0,
                         radius + obstacle_radius - distance,
                         curvature,
+                        v,
                     )
                 }
                 MechanicalConstraint::OrientationCone {
@@ -720,6 +849,7 @@ impl<D: RigidBodyDynamics> ConstraintModel for RobotConstraints<D> {
                         3,
                         cos_angle - dot(&direction, &w),
                         curvature,
+                        *v,
                     )
                 }
                 MechanicalConstraint::JointPosition { joint, limit, sign } => {
@@ -754,7 +884,7 @@ impl<D: RigidBodyDynamics> ConstraintModel for RobotConstraints<D> {
                 *a = row[0] * rows(0)[j] + row[1] * rows(1)[j] + row[2] * rows(2)[j];
             }
             xi[0] = h;
-            xi[1] = dot3(&row, &ev.velocity[k], offset);
+            xi[1] = dot3(&row, &velocity, offset);
             *b = curvature + dot3(&row, &ev.free_point_acceleration[k], offset);
         }
         out.validate()
@@ -840,6 +970,78 @@ mod tests {
         // Sphere: h = 0.3 - (q + 1), moving straight away, no curvature.
         assert!((out.xi(3)[0] + 1.0).abs() < 1e-15);
         assert_eq!((out.xi(3)[1], out.a(3)[0], out.b(3)), (-0.4, -0.5, 3.0));
+    }
+
+    fn polynomial(knots: Vec<f64>, coefficients: &[Vec<f64>]) -> PiecewisePolynomial {
+        PiecewisePolynomial::new(knots, coefficients).unwrap()
+    }
+
+    #[test]
+    fn a_moving_obstacle_adds_its_velocity_and_acceleration() {
+        // Obstacle centre x(t) = -1 + 0.5 t + 0.25 t^2 on [0, 2): at t = 1 it is at
+        // -0.25 with o' = 1 and o'' = 0.5; y and z stay.
+        let slider = Slider {
+            mass: 2.0,
+            g0: 6.0,
+            q: 0.0,
+        };
+        let motion = [
+            polynomial(vec![0.0, 2.0], &[vec![0.0, 0.5, 0.25]]),
+            PiecewisePolynomial::constant(0.0).unwrap(),
+            PiecewisePolynomial::constant(0.0).unwrap(),
+        ];
+        let model = RobotConstraints::new(slider)
+            .unwrap()
+            .with_moving_keep_out_sphere(0, [0.0; 3], 0.1, [-1.0, 0.0, 0.0], 0.2, motion, -1.0)
+            .unwrap();
+        assert!(model.is_time_varying());
+        assert_eq!(model.obstacle_center_at(0, 1.0), Some([-0.25, 0.0, 0.0]));
+        let mut out = model.outputs().unwrap();
+        model.evaluate_at(1.0, &[0.3, 0.4], &mut out).unwrap();
+        // d = 0.55, u = +1: h = 0.3 - 0.55, y' = -(0.4 - 1), a = -1/2 unchanged,
+        // b = -(0 - o'') - J q''_0 = 0.5 + 3.
+        assert!((out.xi(0)[0] + 0.25).abs() < 1e-15);
+        assert!((out.xi(0)[1] - 0.6).abs() < 1e-15);
+        assert_eq!((out.a(0)[0], out.b(0)), (-0.5, 3.5));
+        // evaluate is the time 0: centre at -1, at rest relative to its motion's
+        // start velocity 0.5.
+        model.evaluate(&[0.3, 0.4], &mut out).unwrap();
+        assert!((out.xi(0)[0] + 1.0).abs() < 1e-15);
+        assert!((out.xi(0)[1] + 0.4 - 0.5).abs() < 1e-15);
+        assert_eq!(out.b(0), 3.5);
+    }
+
+    #[test]
+    fn obstacle_motions_need_a_keep_out_sphere_row() {
+        let slider = Slider {
+            mass: 2.0,
+            g0: 6.0,
+            q: 0.0,
+        };
+        let still = || {
+            [
+                PiecewisePolynomial::constant(0.0).unwrap(),
+                PiecewisePolynomial::constant(0.0).unwrap(),
+                PiecewisePolynomial::constant(0.0).unwrap(),
+            ]
+        };
+        let model = RobotConstraints::new(slider)
+            .unwrap()
+            .with_plane(0, [0.0; 3], [1.0, 0.0, 0.0], 0.5, -1.0)
+            .unwrap();
+        assert!(!model.is_time_varying());
+        assert!(matches!(
+            model.clone().with_obstacle_motion(0, still()),
+            Err(Error::InvalidModel { .. })
+        ));
+        assert!(matches!(
+            model.with_obstacle_motion(1, still()),
+            Err(Error::DimensionMismatch {
+                expected: 1,
+                got: 1,
+                ..
+            })
+        ));
     }
 
     #[test]
