@@ -442,6 +442,11 @@ pub struct KeepOutSphere {
     pub obstacle_centre: [f64; 3],
     /// Obstacle radius >= 0, m.
     pub obstacle_radius: f64,
+    /// The obstacle moves (SPEC 11): its centre is `obstacle_centre + m(t)`, one
+    /// motion per base axis `x, y, z` (the displacement in m; constant speed `v`
+    /// is one piece `[0, v]`).
+    #[serde(default)]
+    pub obstacle_motion: Option<[Motion; 3]>,
 }
 
 /// One sphere on every link of `links` against every obstacle of `obstacles`
@@ -456,6 +461,11 @@ pub struct KeepOutSpheres {
     pub radius: f64,
     /// Obstacles `[x, y, z, radius]`, base coordinates, m.
     pub obstacles: Vec<[f64; 4]>,
+    /// The obstacles move (SPEC 11): one entry per obstacle, each three motions
+    /// (base axes `x, y, z`) added to its centre, as `keep_out_sphere`'s
+    /// `obstacle_motion`; an obstacle at rest has three constant motions `0`.
+    #[serde(default)]
+    pub obstacle_motions: Option<Vec<[Motion; 3]>>,
 }
 
 /// The position limits of every joint from the URDF (two rows per joint with

@@ -14,16 +14,19 @@
 //! On a robot, `plane` constrains the tool point (`normal` has 3 entries), and
 //! `box`, `keep_out_sphere`, `keep_out_spheres`, `joint_limits`,
 //! `joint_velocity_limits` and `orientation_cone` are available; `ball` and
-//! `obstacle` (functions of a Cartesian position state) are not.
+//! `obstacle` (functions of a Cartesian position state) are not. A keep-out
+//! sphere's obstacle may move, `obstacle_motion = [{ knots, coefficients }, x3]`
+//! (per base axis, added to `obstacle_centre`; SPEC 11), and `keep_out_spheres`
+//! takes one such entry per obstacle in `obstacle_motions`.
 
-use super::constraints::{Shape, BOX_FACES};
+use super::constraints::{Motion, Shape, BOX_FACES};
 use super::plants::PlantKind;
 use super::validate::Check;
 use super::Variant;
 use crate::arm::{ArmDynamics, RobotArm};
 use crate::error::{ScenarioError, SimError};
 use crate::plant::Plant;
-use invariance_control::{ConstraintModel, RobotConstraints};
+use invariance_control::{ConstraintModel, PiecewisePolynomial, RobotConstraints};
 use invariance_robot::{FrameId, Model};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -141,18 +144,27 @@ impl RobotSpec {
                     }
                     set
                 }
-                Shape::KeepOutSphere(s) => set.with_keep_out_sphere(
-                    self.link(&s.link)?,
-                    s.point.unwrap_or([0.0; 3]),
-                    s.radius,
-                    s.obstacle_centre,
-                    s.obstacle_radius,
-                    g,
-                )?,
+                Shape::KeepOutSphere(s) => {
+                    set = set.with_keep_out_sphere(
+                        self.link(&s.link)?,
+                        s.point.unwrap_or([0.0; 3]),
+                        s.radius,
+                        s.obstacle_centre,
+                        s.obstacle_radius,
+                        g,
+                    )?;
+                    match &s.obstacle_motion {
+                        Some(motion) => {
+                            let row = set.constraints().len() - 1;
+                            set.with_obstacle_motion(row, obstacle_motion(motion)?)?
+                        }
+                        None => set,
+                    }
+                }
                 Shape::KeepOutSpheres(s) => {
                     for name in &s.links {
                         let link = model.frame_id(name)?.index();
-                        for o in &s.obstacles {
+                        for (j, o) in s.obstacles.iter().enumerate() {
                             set = set.with_keep_out_sphere(
                                 link,
                                 [0.0; 3],
@@ -161,6 +173,11 @@ impl RobotSpec {
                                 o[3],
                                 g,
                             )?;
+                            if let Some(motion) = s.obstacle_motions.as_ref().and_then(|m| m.get(j))
+                            {
+                                let row = set.constraints().len() - 1;
+                                set = set.with_obstacle_motion(row, obstacle_motion(motion)?)?;
+                            }
                         }
                     }
                     set
@@ -219,6 +236,26 @@ impl RobotSpec {
             .map(|_| ())
             .map_err(|e| check.invalid(field, name, e.to_string()))
     }
+}
+
+/// The library's obstacle motion from the three per-axis motions of a file.
+fn obstacle_motion(motion: &[Motion; 3]) -> Result<[PiecewisePolynomial; 3], SimError> {
+    let [x, y, z] = motion;
+    Ok([x.polynomial()?, y.polynomial()?, z.polynomial()?])
+}
+
+/// Checks the three per-axis motions of an obstacle at `field`
+/// (`...obstacle_motion`), each as a plane's `motion`.
+fn check_obstacle_motion(
+    check: &Check<'_>,
+    field: &str,
+    motion: &[Motion; 3],
+) -> Result<(), ScenarioError> {
+    for (axis, m) in motion.iter().enumerate() {
+        m.polynomial()
+            .map_err(|e| check.invalid(format!("{field}[{axis}]"), m, e.to_string()))?;
+    }
+    Ok(())
 }
 
 fn three(v: &[f64]) -> Result<[f64; 3], SimError> {
@@ -398,7 +435,13 @@ impl PlantKind for RobotSpec {
                     format!("{at}.obstacle_radius"),
                     s.obstacle_radius,
                     true,
-                )
+                )?;
+                match &s.obstacle_motion {
+                    Some(motion) => {
+                        check_obstacle_motion(check, &format!("{at}.obstacle_motion"), motion)
+                    }
+                    None => Ok(()),
+                }
             }
             Shape::KeepOutSpheres(s) => {
                 if s.links.is_empty() {
@@ -424,6 +467,25 @@ impl PlantKind for RobotSpec {
                     finite(check, field.clone(), o, "entries")?;
                     if o[3] < 0.0 {
                         return Err(check.invalid(field, o, "the radius (4th entry) must be >= 0"));
+                    }
+                }
+                if let Some(motions) = &s.obstacle_motions {
+                    if motions.len() != s.obstacles.len() {
+                        return Err(check.invalid(
+                            format!("{at}.obstacle_motions"),
+                            motions.len(),
+                            format!(
+                                "needs one entry (three motions) per obstacle: {}",
+                                s.obstacles.len()
+                            ),
+                        ));
+                    }
+                    for (i, motion) in motions.iter().enumerate() {
+                        check_obstacle_motion(
+                            check,
+                            &format!("{at}.obstacle_motions[{i}]"),
+                            motion,
+                        )?;
                     }
                 }
                 Ok(())
