@@ -567,3 +567,138 @@ fn a_negative_constraint_margin_is_rejected() {
     );
     assert!(Scenario::from_toml(&text, "s.toml").is_ok());
 }
+
+/// A robot file with a moving keep-out sphere (SPEC 11); `MOTION` is replaced by
+/// the sphere's `obstacle_motion`, `MOTIONS` by the spheres' `obstacle_motions`.
+const MOVING_SPHERE: &str = r#"
+name = "arm"
+sampling_interval = 0.001
+end_time = 0.01
+gamma = -10.0
+
+[plant]
+kind = "robot"
+urdf = "URDF"
+configuration = [0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785]
+
+[nominal]
+kind = "cartesian_impedance"
+stiffness = [800.0, 800.0, 800.0]
+damping = [60.0, 60.0, 60.0]
+
+[reference]
+kind = "constant"
+position = [0.46, 0.0, 0.40]
+
+[[constraint]]
+kind = "keep_out_sphere"
+radius = 0.03
+obstacle_centre = [0.8, 0.0, 0.4]
+obstacle_radius = 0.05
+obstacle_motion = MOTION
+
+[[constraint]]
+kind = "keep_out_spheres"
+links = ["panda_link4", "panda_hand"]
+radius = 0.08
+obstacles = [[0.8, 0.5, 0.5, 0.05], [-0.5, 0.0, 0.6, 0.05]]
+obstacle_motions = MOTIONS
+
+[[variant]]
+name = "base"
+
+[[law]]
+kind = "novel"
+"#;
+
+const STILL: &str = "{ knots = [0.0, 1.0], coefficients = [[0.0]] }";
+
+fn moving_sphere(motion: &str, motions: &str) -> String {
+    MOVING_SPHERE
+        .replace(
+            "URDF",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/panda/panda.urdf"),
+        )
+        .replace("MOTIONS", motions)
+        .replace("MOTION", motion)
+}
+
+fn three(x: &str) -> String {
+    format!("[{x}, {STILL}, {STILL}]")
+}
+
+#[test]
+fn a_moving_obstacle_sphere_on_a_robot_is_accepted() {
+    let speed = three("{ knots = [0.0, 10.0], coefficients = [[0.0, -0.1]] }");
+    let text = moving_sphere(&speed, &format!("[{}, {}]", three(STILL), speed));
+    let scenario = Scenario::from_toml(&text, "s.toml").unwrap_or_else(|e| panic!("{e}"));
+    let variant = &scenario.variants()[0];
+    let model = scenario.constraint_model(variant).unwrap();
+    // 1 + 2 links x 2 obstacles rows.
+    assert_eq!(model.relative_degrees().len(), 5);
+    // The sphere's own value at t moves with its obstacle, and the monitor that
+    // the metrics use evaluates it at the time it is given.
+    let x = scenario.simulation().unwrap().initial_state;
+    let mut monitor = scenario.monitor(variant).unwrap();
+    let (mut at0, mut at1) = (vec![0.0; 5], vec![0.0; 5]);
+    monitor.values_at(0.0, &x, &mut at0).unwrap();
+    monitor.values_at(1.0, &x, &mut at1).unwrap();
+    // The obstacle came 0.1 m closer along x, towards the tool at x = 0.46.
+    assert!((at1[0] - at0[0] - 0.1).abs() < 2e-3, "{at0:?} {at1:?}");
+    // Link by link: rows 1, 3 (obstacle 0 on panda_link4, panda_hand) stay,
+    // rows 2, 4 (obstacle 1) move.
+    assert_eq!((at0[1], at0[3]), (at1[1], at1[3]));
+    assert!(at1[2] != at0[2] && at1[4] != at0[4]);
+}
+
+#[test]
+fn broken_obstacle_motions_are_rejected_with_the_field() {
+    let still3 = three(STILL);
+    let both = format!("[{still3}, {still3}]");
+    for (motion, reason) in [
+        (
+            "{ knots = [0.0, 0.0], coefficients = [[0.0]] }",
+            "knots must be strictly increasing",
+        ),
+        (
+            "{ knots = [0.0, 1.0], coefficients = [[0.0], [1.0]] }",
+            "expected length 1, got 2",
+        ),
+        (
+            "{ knots = [0.0, nan], coefficients = [[1.0]] }",
+            "not finite",
+        ),
+        (
+            "{ knots = [0.0, 1.0], coefficients = [[inf]] }",
+            "not finite",
+        ),
+    ] {
+        // On the single sphere, in its y axis.
+        let bad = format!("[{STILL}, {motion}, {STILL}]");
+        let e = error_of(&moving_sphere(&bad, &both));
+        assert_mentions(&e, &["`constraint[0].obstacle_motion[1]`", reason]);
+        // On the second obstacle of the spheres, in its x axis.
+        let e = error_of(&moving_sphere(
+            &still3,
+            &format!("[{still3}, {}]", three(motion)),
+        ));
+        assert_mentions(&e, &["`constraint[1].obstacle_motions[1][0]`", reason]);
+    }
+    // Two axes instead of three, and one obstacle's motions for two obstacles.
+    let e = error_of(&moving_sphere(&format!("[{STILL}, {STILL}]"), &both));
+    assert_mentions(&e, &["obstacle_motion", "expected an array of length 3"]);
+    let e = error_of(&moving_sphere(&still3, &format!("[{still3}]")));
+    assert_mentions(
+        &e,
+        &[
+            "`constraint[1].obstacle_motions`",
+            "one entry (three motions) per obstacle: 2",
+        ],
+    );
+    // A typo inside a motion.
+    let e = error_of(&moving_sphere(
+        &format!("[{STILL}, {STILL}, {{ knots = [0.0, 1.0], coefficent = [[1.0]] }}]"),
+        &both,
+    ));
+    assert_mentions(&e, &["unknown field `coefficent`"]);
+}
