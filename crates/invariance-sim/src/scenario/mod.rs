@@ -560,7 +560,9 @@ impl Scenario {
 
 /// Motions (SPEC 11) are built into the exact linear models: a variant with a
 /// moving plane must consist of planes on a plant with one (`cartesian_robot`,
-/// `integrator_chain`).
+/// `integrator_chain`). A keep-out sphere's `obstacle_motion` is not a `motion`
+/// of its kind: it needs a `robot` plant (the kind's check), whose
+/// `RobotConstraints` evaluate it at each time, and passes here.
 fn check_motions(
     check: &Check<'_>,
     f: &ScenarioFile,
