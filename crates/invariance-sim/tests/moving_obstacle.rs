@@ -262,3 +262,79 @@ fn a_sample_with_a_moving_obstacle_allocates_nothing() {
     let v: Vec<u8> = Vec::with_capacity(3);
     assert!(invariance_fixtures::allocations() > 0 && v.capacity() >= 3);
 }
+
+/// `scenarios/panda-moving-obstacle.toml` up to `end_time` with only `laws`.
+fn shortened(end_time: &str, laws: &[&str]) -> invariance_sim::Scenario {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios");
+    let path = format!("{dir}/panda-moving-obstacle.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut text = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("end_time") {
+                format!("end_time = {end_time}")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let at = text.find("[[law]]").unwrap();
+    text.truncate(at);
+    for law in laws {
+        text.push_str(&format!("[[law]]\nkind = \"{law}\"\n"));
+    }
+    invariance_sim::Scenario::from_toml(&text, path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn the_obstacle_crossing_the_circle_hits_the_nominal_tool_and_not_the_filtered_one() {
+    // The first encounter, at x = 0.61 m, is at t = 3.6 s.
+    let scenario = shortened("4.0", &["nominal", "novel", "smooth"]);
+    let variant = &scenario.variants()[0];
+    let laws = scenario.laws();
+    let runs: Vec<_> = laws
+        .iter()
+        .map(|law| scenario.run(variant, law, &mut |_| {}).unwrap())
+        .collect();
+    let sphere = |trace: &invariance_sim::Trace| {
+        let l = trace.constraints;
+        let at_samples = trace.constraint_values.iter().step_by(l);
+        let between = trace.inter_sample_max.iter().step_by(l);
+        at_samples
+            .chain(between)
+            .fold(f64::NEG_INFINITY, |a, &b| a.max(b))
+    };
+    // The nominal tool runs into the obstacle by centimetres.
+    assert!(sphere(&runs[0]) > 0.05, "{}", sphere(&runs[0]));
+    assert_eq!(runs[0].metrics().max_violation, sphere(&runs[0]));
+    // The filtered ones stay out, at the samples and between them; the arm's
+    // pseudo input drifts within an interval (SPEC 12), so an inter-sample excess
+    // of the order of 1e-9 m would be possible, but none is measured.
+    for run in &runs[1..] {
+        assert!(run.metrics().corrective_steps > 0);
+        assert!(
+            run.metrics().max_violation <= 0.0,
+            "{}",
+            run.metrics().max_violation
+        );
+    }
+    // The metrics evaluate the sphere at each sample's own time: h from forward
+    // kinematics with the obstacle where it is at t_k.
+    let model = panda();
+    let tool = model.default_tool().index();
+    let mut dynamics = RobotDynamics::new(model);
+    let trace = &runs[0];
+    let (n, l) = (trace.state_dim, trace.constraints);
+    for k in [0, 1800, 3600, 4000] {
+        let t = trace.time[k];
+        let x = &trace.state[k * n..(k + 1) * n];
+        dynamics.update(&x[..n / 2], &x[n / 2..]).unwrap();
+        let p = dynamics.point_position(tool, &[0.0; 3]).unwrap();
+        let o = [0.95 - 0.09 * t, 0.15, 0.40];
+        let d = ((p[0] - o[0]).powi(2) + (p[1] - o[1]).powi(2) + (p[2] - o[2]).powi(2)).sqrt();
+        let h = 0.03 + 0.05 - d;
+        let got = trace.constraint_values[k * l];
+        assert!((got - h).abs() < 1e-12, "t {t}: {got} vs {h}");
+    }
+}
