@@ -20,6 +20,9 @@ Law = Union[
     str,
 ]
 Model = Union["LinearConstraints", "RobotConstraints"]
+# One axis of an obstacle motion: (knots, coefficients) or
+# {"knots": ..., "coefficients": ...}.
+MotionSpec = Union[tuple[ArrayLike, Sequence[ArrayLike]], dict[str, Any]]
 
 __version__: str
 
@@ -42,9 +45,20 @@ class LinearConstraints:
     @property
     def gammas(self) -> Vector: ...
     def __len__(self) -> int: ...
-    def evaluate(self, x: ArrayLike) -> tuple[Vector, Vector, Vector]:
-        """(xi, a, b) at state x: output states (length sum r_i), rows a_i^T
-        (shape (l, m)), drift terms b_i (length l)."""
+    @property
+    def is_time_varying(self) -> bool: ...
+    def evaluate(self, x: ArrayLike, t: float = 0.0) -> tuple[Vector, Vector, Vector]:
+        """(xi, a, b) at state x and time t (default 0; only moving constraints
+        depend on it): output states (length sum r_i), rows a_i^T (shape (l, m)),
+        drift terms b_i (length l)."""
+    def with_motion(
+        self, i: int, knots: ArrayLike, coefficients: Sequence[ArrayLike]
+    ) -> LinearConstraints:
+        """A copy in which constraint i moves: offset d_i + m(t), m the piecewise
+        polynomial with `knots` (strictly increasing) and one coefficient list per
+        piece (1 to 8 numbers, ascending powers of t - t_j). Constant speed v:
+        ``with_motion(i, [t0, t1], [[0.0, v]])``. Raises ValueError for a bad
+        index or motion."""
 
 def mechanical(
     mass: ArrayLike, normals: ArrayLike, offsets: ArrayLike, gammas: ArrayLike | float
@@ -303,7 +317,15 @@ class RobotConstraints:
         obstacle_radius: float,
         gamma: float,
         center: ArrayLike | None = None,
-    ) -> RobotConstraints: ...
+        obstacle_motion: Sequence[MotionSpec] | None = None,
+    ) -> RobotConstraints:
+        """A sphere on `link` outside the obstacle sphere; `obstacle_motion`
+        (three motions, x, y, z) moves the obstacle's centre to
+        obstacle_center + m(t)."""
+    def obstacle_center_at(self, i: int, t: float = 0.0) -> Vector:
+        """The obstacle centre of keep-out sphere row i at time t."""
+    @property
+    def is_time_varying(self) -> bool: ...
     def orientation_cone(
         self,
         link: str,
@@ -323,8 +345,9 @@ class RobotConstraints:
     @property
     def kinds(self) -> list[str]: ...
     def __len__(self) -> int: ...
-    def evaluate(self, x: ArrayLike) -> tuple[Vector, Matrix, Vector]:
-        """(xi, a, b) at state x, the layout of OutputFilter.step_outputs."""
+    def evaluate(self, x: ArrayLike, t: float = 0.0) -> tuple[Vector, Matrix, Vector]:
+        """(xi, a, b) at state x and time t, the layout of
+        OutputFilter.step_outputs."""
 
 def sweep_plan(
     path: str | PathLike[str], sets: list[str], laws: list[str] | None = None

@@ -3,10 +3,12 @@
 
 use crate::arrays::{matrix, per_constraint, vector, Real};
 use crate::errors;
-use invariance_control::{ConstraintModel, LinearConstraint, LinearConstraints};
+use invariance_control::{
+    ConstraintModel, LinearConstraint, LinearConstraints, PiecewisePolynomial,
+};
 use nalgebra::DMatrix;
 use numpy::{PyArray1, PyArrayMethods};
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
 /// The model type a filter holds.
@@ -57,12 +59,59 @@ impl PyLinearConstraints {
         self.inner.len()
     }
 
-    /// The constraints' outputs at state x: (xi, a, b) with xi the output states
-    /// concatenated in constraint order (length sum r_i), a the rows a_i^T of the
-    /// pseudo input z_i = a_i^T u + b_i (shape (l, m)) and b the drift terms
-    /// (length l): exactly what `OutputFilter.step_outputs` takes.
-    fn evaluate<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Outputs<'py>> {
-        evaluate_model(py, &self.inner, x)
+    /// The constraints' outputs at state x and time t (default 0; only moving
+    /// constraints depend on it, see `with_motion`): (xi, a, b) with xi the
+    /// output states concatenated in constraint order (length sum r_i), a the
+    /// rows a_i^T of the pseudo input z_i = a_i^T u + b_i (shape (l, m)) and b
+    /// the drift terms (length l): exactly what `OutputFilter.step_outputs` takes.
+    ///
+    /// Raises ValueError for a state of the wrong length, non-finite values or
+    /// a non-finite t.
+    #[pyo3(signature = (x, t = 0.0))]
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        t: f64,
+    ) -> PyResult<Outputs<'py>> {
+        evaluate_model(py, &self.inner, x, t)
+    }
+
+    /// A copy in which constraint i moves (SPEC 11): its offset becomes
+    /// d_i + m(t), with m the piecewise polynomial of `knots` (K + 1 strictly
+    /// increasing finite times) and `coefficients` (K lists, one per piece, of 1
+    /// to 8 numbers in ascending powers of t - t_j on [t_j, t_(j+1))). Before the
+    /// first knot and from the last on, m holds its end values. For relative
+    /// degree r, m^(j)(t) joins y^(j) for j < r and m^(r)(t) joins b; a wall
+    /// moving at constant speed v from t0 to t1 is
+    /// `with_motion(i, [t0, t1], [[0.0, v]])`. Evaluate and filter it at the
+    /// sample time: `evaluate(x, t)`, `Filter.step_at(t, ...)`. Replaces any
+    /// motion constraint i had.
+    ///
+    /// Raises ValueError for an index out of range, fewer than two knots, knots
+    /// that are not strictly increasing, not one coefficient list per piece, a
+    /// piece with no or more than 8 coefficients, non-finite values or a motion
+    /// that overflows; TypeError for non-numeric arguments.
+    fn with_motion(
+        &self,
+        i: i64,
+        knots: &Bound<'_, PyAny>,
+        coefficients: &Bound<'_, PyAny>,
+    ) -> PyResult<PyLinearConstraints> {
+        let index = usize::try_from(i)
+            .map_err(|_| PyValueError::new_err(format!("constraint index {i} must be >= 0")))?;
+        let motion = motion(knots, coefficients, "motion")?.map_err(errors::control)?;
+        self.inner
+            .clone()
+            .with_motion(index, motion)
+            .map(|inner| PyLinearConstraints { inner })
+            .map_err(errors::control)
+    }
+
+    /// True when some constraint moves.
+    #[getter]
+    fn is_time_varying(&self) -> bool {
+        self.inner.is_time_varying()
     }
 
     fn __repr__(&self) -> String {
@@ -81,18 +130,62 @@ pub(crate) fn evaluate_model<'py>(
     py: Python<'py>,
     model: &dyn ConstraintModel,
     x: &Bound<'py, PyAny>,
+    t: f64,
 ) -> PyResult<Outputs<'py>> {
+    if !t.is_finite() {
+        return Err(PyValueError::new_err(format!(
+            "t = {t}: the time must be finite"
+        )));
+    }
     let x = vector(x, "x")?;
     let mut outputs = model.outputs().map_err(errors::control)?;
     model
-        .evaluate(x.as_slice(), &mut outputs)
+        .evaluate_at(t, x.as_slice(), &mut outputs)
         .map_err(errors::control)?;
+    // A model that does not check its outputs itself must not hand NaN to Python.
+    outputs.validate().map_err(errors::control)?;
     let (l, m) = (outputs.len(), outputs.input_dim());
     let xi: Vec<f64> = (0..l).flat_map(|i| outputs.xi(i).to_vec()).collect();
     let a: Vec<f64> = (0..l).flat_map(|i| outputs.a(i).to_vec()).collect();
     let b: Vec<f64> = (0..l).map(|i| outputs.b(i)).collect();
     let a = PyArray1::from_vec(py, a).reshape([l, m])?.into_any();
     Ok((PyArray1::from_vec(py, xi), a, PyArray1::from_vec(py, b)))
+}
+
+/// The library's piecewise polynomial from Python's `knots` (one-dimensional)
+/// and `coefficients` (an iterable of one-dimensional lists of any lengths, one
+/// per piece): the library's checks give the inner result; `what` names the
+/// argument in the conversion's errors.
+///
+/// # Errors
+/// `TypeError` for arguments that are not numbers of that shape, `ValueError`
+/// for arrays of another dimension.
+pub(crate) fn motion(
+    knots: &Bound<'_, PyAny>,
+    coefficients: &Bound<'_, PyAny>,
+    what: &str,
+) -> PyResult<Result<PiecewisePolynomial, invariance_control::Error>> {
+    let knots = vector(knots, &format!("{what} knots"))?.as_slice().to_vec();
+    let pieces = coefficients.try_iter().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "{what} coefficients must be a sequence with one list of numbers per piece"
+        ))
+    })?;
+    let mut rows = Vec::new();
+    for (j, piece) in pieces.enumerate() {
+        let piece = piece?;
+        rows.push(
+            vector(&piece, &format!("{what} coefficients[{j}]"))?
+                .as_slice()
+                .to_vec(),
+        );
+        // More pieces than knots is an error whatever follows: stop reading an
+        // endless iterable there.
+        if rows.len() > knots.len() {
+            break;
+        }
+    }
+    Ok(PiecewisePolynomial::new(knots, &rows))
 }
 
 /// A row-major `rows x cols` matrix into nalgebra's column-major one.

@@ -3,13 +3,16 @@
 
 use crate::arrays::vector;
 use crate::errors;
-use crate::models::{evaluate_model, Outputs};
+use crate::models::{evaluate_model, motion, Outputs};
 use crate::robot::PyRobot;
-use invariance_control::{ConstraintModel, Error, MechanicalConstraint, RobotConstraints};
+use invariance_control::{
+    ConstraintModel, Error, MechanicalConstraint, PiecewisePolynomial, RobotConstraints,
+};
 use invariance_robot::{with_joint_limits, Model, RobotDynamics};
 use numpy::PyArray1;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString};
 
 /// Constraints on a robot arm M(q) q'' + c(q, q') + g(q) = tau, state
 /// x = (q, q') (length 2 dof), input tau (length dof): planes and boxes on a
@@ -106,6 +109,42 @@ fn three(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 3]> {
 
 fn optional_three(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<[f64; 3]> {
     obj.map_or(Ok([0.0; 3]), |obj| three(obj, name))
+}
+
+/// The three per-axis motions of `keep_out_sphere(obstacle_motion=...)`: each a
+/// pair `(knots, coefficients)` or a dict with those keys.
+fn obstacle_motion_of(obj: &Bound<'_, PyAny>) -> PyResult<[PiecewisePolynomial; 3]> {
+    let shape_error = || {
+        PyValueError::new_err(
+            "obstacle_motion must be three motions (x, y, z), each (knots, coefficients) \
+             or a dict with the keys \"knots\" and \"coefficients\"",
+        )
+    };
+    if obj.is_instance_of::<PyString>() || obj.len().ok() != Some(3) {
+        return Err(shape_error());
+    }
+    let mut axes = Vec::with_capacity(3);
+    for axis in 0..3 {
+        let item = obj.get_item(axis).map_err(|_| shape_error())?;
+        let (knots, coefficients) = if let Ok(dict) = item.cast::<PyDict>() {
+            match (dict.get_item("knots")?, dict.get_item("coefficients")?) {
+                (Some(k), Some(c)) if dict.len() == 2 => (k, c),
+                _ => return Err(shape_error()),
+            }
+        } else if !item.is_instance_of::<PyString>() && item.len().ok() == Some(2) {
+            (
+                item.get_item(0).map_err(|_| shape_error())?,
+                item.get_item(1).map_err(|_| shape_error())?,
+            )
+        } else {
+            return Err(shape_error());
+        };
+        let what = format!("obstacle_motion[{axis}]");
+        let motion = motion(&knots, &coefficients, &what)?
+            .map_err(|e| PyValueError::new_err(format!("{what}: {e}")))?;
+        axes.push(motion);
+    }
+    <[PiecewisePolynomial; 3]>::try_from(axes).map_err(|_| shape_error())
 }
 
 fn kind(constraint: &MechanicalConstraint) -> &'static str {
@@ -211,7 +250,20 @@ impl PyRobotConstraints {
     /// A sphere of `radius` centred at `center` (link coordinates, default the
     /// origin) on `link`, kept outside the obstacle sphere (`obstacle_center`,
     /// `obstacle_radius`).
-    #[pyo3(signature = (link, radius, obstacle_center, obstacle_radius, gamma, center = None))]
+    ///
+    /// The obstacle may move (SPEC 11): `obstacle_motion` is three motions, one
+    /// per base axis x, y, z, each a pair `(knots, coefficients)` or a dict with
+    /// those keys as for `LinearConstraints.with_motion`; the centre at time t
+    /// is `obstacle_center + (m_x(t), m_y(t), m_z(t))`. Constant speed v along
+    /// x from t0 to t1: `[([t0, t1], [[0.0, v]]), ([0, 1], [[0.0]]),
+    /// ([0, 1], [[0.0]])]`. Evaluate and filter it at the sample time:
+    /// `evaluate(x, t)`, `Filter.step_at(t, ...)`.
+    ///
+    /// Raises ValueError for an unknown link, radius <= 0, obstacle_radius < 0,
+    /// non-finite values, gamma >= 0, not three motions or a motion the library
+    /// rejects (the message names the axis); TypeError for non-numeric values.
+    #[pyo3(signature = (link, radius, obstacle_center, obstacle_radius, gamma, center = None, obstacle_motion = None))]
+    #[allow(clippy::too_many_arguments)]
     fn keep_out_sphere<'py>(
         mut slf: PyRefMut<'py, Self>,
         link: &str,
@@ -220,14 +272,54 @@ impl PyRobotConstraints {
         obstacle_radius: f64,
         gamma: f64,
         center: Option<&Bound<'py, PyAny>>,
+        obstacle_motion: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<PyRefMut<'py, Self>> {
         let link = slf.link(link)?;
         let obstacle = three(obstacle_center, "obstacle_center")?;
         let center = optional_three(center, "center")?;
+        let motion = obstacle_motion.map(obstacle_motion_of).transpose()?;
         slf.add(|m| {
-            m.with_keep_out_sphere(link, center, radius, obstacle, obstacle_radius, gamma)
+            let m =
+                m.with_keep_out_sphere(link, center, radius, obstacle, obstacle_radius, gamma)?;
+            match motion {
+                Some(motion) => {
+                    let row = m.constraints().len() - 1;
+                    m.with_obstacle_motion(row, motion)
+                }
+                None => Ok(m),
+            }
         })?;
         Ok(slf)
+    }
+
+    /// The obstacle centre of the keep-out sphere in row i at time t (its
+    /// motion added; at rest the centre it was given).
+    ///
+    /// Raises ValueError for a row that is not a keep-out sphere or a
+    /// non-finite t.
+    #[pyo3(signature = (i, t = 0.0))]
+    fn obstacle_center_at<'py>(
+        &self,
+        py: Python<'py>,
+        i: i64,
+        t: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        if !t.is_finite() {
+            return Err(PyValueError::new_err(format!(
+                "t = {t}: the time must be finite"
+            )));
+        }
+        usize::try_from(i)
+            .ok()
+            .and_then(|i| self.inner.obstacle_center_at(i, t))
+            .map(|c| PyArray1::from_slice(py, &c))
+            .ok_or_else(|| PyValueError::new_err(format!("row {i} is not a keep-out sphere")))
+    }
+
+    /// True when some obstacle moves.
+    #[getter]
+    fn is_time_varying(&self) -> bool {
+        self.inner.is_time_varying()
     }
 
     /// The axis `axis` (link coordinates) of `link` within `angle` radians,
@@ -281,10 +373,17 @@ impl PyRobotConstraints {
         self.inner.constraints().len()
     }
 
-    /// The constraints' outputs at state x = (q, q'): (xi, a, b) as for
+    /// The constraints' outputs at state x = (q, q') and time t (default 0;
+    /// only moving obstacles depend on it): (xi, a, b) as for
     /// `LinearConstraints.evaluate`, the layout `OutputFilter.step_outputs` takes.
-    fn evaluate<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Outputs<'py>> {
-        evaluate_model(py, &self.inner, x)
+    #[pyo3(signature = (x, t = 0.0))]
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        t: f64,
+    ) -> PyResult<Outputs<'py>> {
+        evaluate_model(py, &self.inner, x, t)
     }
 
     fn __repr__(&self) -> String {
