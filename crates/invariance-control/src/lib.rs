@@ -123,11 +123,12 @@ pub use laws::{
 pub use models::analytic::AnalyticConstraints;
 pub use models::autodiff::{
     AutoDiffConstraints, ConstraintFunctions, ControlAffineSystem, MechanicalSystem,
-    RelativeDegreeSearch, Scalar,
+    RelativeDegreeSearch, Scalar, MAX_AD_STATE_DIM,
 };
 pub use models::linear::{LinearConstraint, LinearConstraints};
 pub use models::mechanical::{MechanicalConstraint, RigidBodyDynamics, RobotConstraints};
 pub use models::tightened::TightenedConstraints;
+pub use models::time_varying::{TimeExtendedSystem, TimeVaryingConstraints};
 pub use motion::{PiecewisePolynomial, MAX_MOTION_DEGREE};
 pub use outputs::{check_gamma, ConstraintModel, ConstraintOutputs, MIN_GAMMA_MAGNITUDE};
 pub use polynomial::MAX_RELATIVE_DEGREE;

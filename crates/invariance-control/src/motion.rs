@@ -10,6 +10,7 @@
 //! `T_A^r / r! * max |m^(r)(t) - m^(r)(t_k)|` over the interval (SPEC 11).
 
 use crate::error::Error;
+use crate::models::autodiff::Scalar;
 
 /// Highest degree of a piece: enough for a jerk-limited (degree 3) or a smooth
 /// quintic profile with room to spare, and small enough that a piece is a few
@@ -162,6 +163,31 @@ impl PiecewisePolynomial {
         }
     }
 
+    /// `m(t)` for a time `t` that is a [`Scalar`] (a dual number of automatic
+    /// differentiation, or `f64`), so that a constraint `h(x, tau)` on the
+    /// time-extended state (SPEC 11) can use the motion of its time state: the
+    /// piece is chosen by the real part of `t` and evaluated by Horner's rule in
+    /// `D`, so the dual parts carry `m'(t)`, `m''(t)`, ... as [`Self::derivatives`]
+    /// gives them (zero before the first knot and from the last one on). No
+    /// allocation.
+    pub fn at<D: Scalar>(&self, t: D) -> D {
+        let real = t.re();
+        let pieces = self.knots.len() - 1;
+        if real.is_nan() {
+            return D::from(f64::NAN);
+        }
+        if real < self.knots[0] {
+            return D::from(self.start_value);
+        }
+        if real >= self.knots[pieces] {
+            return D::from(self.end_value);
+        }
+        let piece = self.knots[..pieces].partition_point(|&k| k <= real) - 1;
+        let s = t - self.knots[piece];
+        let c = &self.coefficients[piece * self.width..(piece + 1) * self.width];
+        c.iter().rev().fold(D::from(0.0), |acc, &v| acc * s + v)
+    }
+
     fn piece_value(&self, piece: usize, s: f64) -> f64 {
         let c = &self.coefficients[piece * self.width..(piece + 1) * self.width];
         c.iter().rev().fold(0.0, |acc, &v| acc * s + v)
@@ -205,6 +231,31 @@ mod tests {
         assert_eq!(d[0], 6.0);
         assert_eq!(m.degree(), 3);
         assert_eq!(m.value(3.5), 6.5);
+    }
+
+    #[test]
+    fn the_value_on_dual_numbers_carries_the_derivatives() {
+        use num_dual::{Dual2_64, Dual3_64};
+        let m = PiecewisePolynomial::new(
+            vec![1.0, 3.0, 4.0],
+            &[vec![2.0, 3.0, -1.0, 0.5], vec![7.0, -1.0, 0.25, 0.0, 2.0]],
+        )
+        .unwrap();
+        let mut d = [0.0; 4];
+        // Inside both pieces, on a knot (right piece), and on the held ends.
+        for t in [1.0, 1.5, 2.999, 3.0, 3.7, 0.2, 4.0, 9.0] {
+            m.derivatives(t, &mut d);
+            let third = m.at(Dual3_64::new(t, 1.0, 0.0, 0.0));
+            let second = m.at(Dual2_64::new(t, 1.0, 0.0));
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-13 * b.abs().max(1.0);
+            assert!(close(m.at(t), d[0]), "{t}");
+            assert!(close(third.re, d[0]), "{t}");
+            assert!(close(third.v1, d[1]), "{t}: {} {}", third.v1, d[1]);
+            assert!(close(third.v2, d[2]), "{t}: {} {}", third.v2, d[2]);
+            assert!(close(third.v3, d[3]), "{t}: {} {}", third.v3, d[3]);
+            assert!(close(second.v2, d[2]), "{t}");
+        }
+        assert!(m.at(f64::NAN).is_nan());
     }
 
     #[test]

@@ -2,7 +2,9 @@
 //! offset is a piecewise polynomial of time, `r` = 1 to 3, with the novel law, on
 //! the exact zero-order-hold simulation of the fixtures; and the bound on the
 //! prediction error when the `r`-th derivative of the motion changes inside an
-//! interval.
+//! interval. The module `time_as_a_state` checks the library's time adapter
+//! (`TimeVaryingConstraints`) against the moving plane, finite differences and the
+//! closed-form prediction error of a sphere at constant speed.
 //!
 //! The plant is a chain of integrators `x^(r) = g^T u` (drift-free, so the only
 //! time dependence of the pseudo input is the motion's). The motion `m(t)` has a
@@ -368,7 +370,8 @@ fn the_moving_runs_are_not_vacuous() {
 /// the plant `q'' = u / 15` becomes `(q, q', tau)` with `tau' = 1`, and the moving
 /// wall `q - 0.7 + m(tau) <= 0` with `m(tau) = 0.02 tau^2 - 0.01 tau^3` is a
 /// time-invariant constraint of that plant. Its outputs equal those of the moving
-/// linear constraint at `t = tau`.
+/// linear constraint at `t = tau`. (Written by hand: the library's adapter
+/// `TimeVaryingConstraints` does the same, see `time_as_a_state`.)
 #[test]
 fn automatic_differentiation_with_time_as_a_state_equals_the_moving_plane() {
     use invariance_control::{
@@ -462,4 +465,246 @@ fn step_at_rejects_a_non_finite_time_and_equals_step_without_motion() {
         .to_vec();
     assert_eq!(at_time, plain);
     assert!(at_time[0] < 100.0);
+}
+
+mod time_as_a_state {
+    //! The library's time adapter (`TimeVaryingConstraints`, SPEC 11) against the
+    //! moving linear constraints, against finite differences along exact
+    //! trajectories, and against the closed form of the prediction error for a
+    //! sphere that moves at constant speed.
+
+    use super::*;
+    use invariance_control::{
+        ConstraintFunctions, MechanicalSystem, RelativeDegreeSearch, Scalar, TimeVaryingConstraints,
+    };
+
+    const MASS: [f64; 2] = [15.0, 9.0];
+
+    fn mass() -> DMatrix<f64> {
+        DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&MASS))
+    }
+
+    /// A wall with normal `(1, 0.5)` whose offset moves by a two-piece cubic.
+    fn wall_motion() -> PiecewisePolynomial {
+        PiecewisePolynomial::new(
+            vec![0.5, 1.5, 3.0],
+            &[vec![0.0, 0.1, -0.3, 0.2], vec![0.0, 0.05, 0.4]],
+        )
+        .unwrap()
+    }
+
+    struct MovingWall(PiecewisePolynomial);
+    impl ConstraintFunctions for MovingWall {
+        fn count(&self) -> usize {
+            1
+        }
+        fn constraint<D: Scalar>(&self, _i: usize, x: &[D]) -> D {
+            x[0] + x[1] * 0.5 - 0.7 + self.0.at(x[4])
+        }
+    }
+
+    #[test]
+    fn the_time_adapter_equals_the_moving_plane() {
+        let motion = wall_motion();
+        let by_ad = TimeVaryingConstraints::new(
+            MechanicalSystem::new(&mass()).unwrap(),
+            MovingWall(motion.clone()),
+            &[-18.0],
+            &[0.5, 0.2, 0.0, 0.0],
+            0.0,
+            RelativeDegreeSearch::default(),
+        )
+        .unwrap();
+        assert_eq!(by_ad.relative_degrees(), &[2]);
+        assert_eq!(by_ad.state_dim(), 4);
+        let by_plane = LinearConstraints::mechanical(
+            &mass(),
+            &[LinearConstraint::new(vec![1.0, 0.5], -0.7, -18.0)],
+        )
+        .unwrap()
+        .with_motion(0, motion)
+        .unwrap();
+        let (mut ad, mut plane) = (by_ad.outputs().unwrap(), by_plane.outputs().unwrap());
+        let x = [0.63, 0.21, -0.4, 0.7];
+        // Before the first knot, inside both pieces, on the middle knot, after the last.
+        for t in [0.0, 0.5, 0.77, 1.5, 2.2, 2.999, 3.0, 7.0] {
+            by_ad.evaluate_at(t, &x, &mut ad).unwrap();
+            by_plane.evaluate_at(t, &x, &mut plane).unwrap();
+            for j in 0..2 {
+                assert!((ad.xi(0)[j] - plane.xi(0)[j]).abs() < 1e-12, "{t}: {j}");
+            }
+            for k in 0..2 {
+                assert!((ad.a(0)[k] - plane.a(0)[k]).abs() < 1e-12, "{t}: a{k}");
+            }
+            assert!((ad.b(0) - plane.b(0)).abs() < 1e-12, "{t}: b");
+        }
+        // `evaluate` is the time 0.
+        by_ad.evaluate(&x, &mut ad).unwrap();
+        by_plane.evaluate_at(0.0, &x, &mut plane).unwrap();
+        assert!((ad.xi(0)[0] - plane.xi(0)[0]).abs() < 1e-12);
+    }
+
+    /// The obstacle `rho^2 - |q - c(t)|^2 <= 0` with `c(t) = c0 + m(t)` per axis.
+    struct MovingSphere {
+        centre: [f64; 2],
+        radius: f64,
+        motion: [PiecewisePolynomial; 2],
+    }
+
+    impl MovingSphere {
+        fn centre_at(&self, t: f64, derivative: usize) -> [f64; 2] {
+            let mut out = [0.0; 2];
+            for (axis, slot) in out.iter_mut().enumerate() {
+                let mut d = [0.0; 3];
+                self.motion[axis].derivatives(t, &mut d);
+                *slot = d[derivative]
+                    + if derivative == 0 {
+                        self.centre[axis]
+                    } else {
+                        0.0
+                    };
+            }
+            out
+        }
+    }
+
+    impl ConstraintFunctions for MovingSphere {
+        fn count(&self) -> usize {
+            1
+        }
+        fn constraint<D: Scalar>(&self, _i: usize, x: &[D]) -> D {
+            let tau = x[4];
+            let mut d2 = D::from(0.0);
+            for axis in 0..2 {
+                let e = x[axis] - self.motion[axis].at(tau) - self.centre[axis];
+                d2 += e * e;
+            }
+            -d2 + self.radius * self.radius
+        }
+    }
+
+    fn sphere(motion: [PiecewisePolynomial; 2]) -> MovingSphere {
+        MovingSphere {
+            centre: [0.75, 0.3],
+            radius: 0.05,
+            motion,
+        }
+    }
+
+    fn sphere_model(
+        functions: MovingSphere,
+    ) -> TimeVaryingConstraints<MechanicalSystem, MovingSphere> {
+        TimeVaryingConstraints::new(
+            MechanicalSystem::new(&mass()).unwrap(),
+            functions,
+            &[-18.0],
+            &[0.5, 0.25, 0.0, 0.0],
+            0.0,
+            RelativeDegreeSearch::default(),
+        )
+        .unwrap()
+    }
+
+    /// `q(t)` of `M q'' = u` with `u` constant from `(q0, v0)` at time 0.
+    fn trajectory(q0: [f64; 2], v0: [f64; 2], u: [f64; 2], t: f64) -> [f64; 4] {
+        let w = [u[0] / MASS[0], u[1] / MASS[1]];
+        [
+            q0[0] + v0[0] * t + 0.5 * w[0] * t * t,
+            q0[1] + v0[1] * t + 0.5 * w[1] * t * t,
+            v0[0] + w[0] * t,
+            v0[1] + w[1] * t,
+        ]
+    }
+
+    #[test]
+    fn a_moving_sphere_matches_finite_differences_along_an_exact_trajectory() {
+        // A cubic drift in x1 and a constant speed in x2: c'' is not constant.
+        let functions = sphere([
+            PiecewisePolynomial::new(vec![0.0, 4.0], &[vec![0.0, -0.1, 0.05, 0.02]]).unwrap(),
+            PiecewisePolynomial::new(vec![0.0, 4.0], &[vec![0.0, 0.08]]).unwrap(),
+        ]);
+        let model = sphere_model(functions);
+        assert_eq!(model.relative_degrees(), &[2]);
+        let mut out = model.outputs().unwrap();
+        let (q0, v0, u) = ([0.5, 0.25], [0.3, -0.1], [4.0, -2.5]);
+        let y = |t: f64| {
+            let x = trajectory(q0, v0, u, t);
+            let mut o = model.outputs().unwrap();
+            model.evaluate_at(t, &x, &mut o).unwrap();
+            o.xi(0)[0]
+        };
+        let h = 1e-4;
+        let mut checked = 0;
+        for t in [0.3, 1.1, 2.5] {
+            let x = trajectory(q0, v0, u, t);
+            model.evaluate_at(t, &x, &mut out).unwrap();
+            // The closed form of y at t, independently of the model.
+            let centre = sphere_centre(&model, t);
+            let e = [x[0] - centre[0], x[1] - centre[1]];
+            assert!((out.xi(0)[0] - (0.05f64.powi(2) - e[0] * e[0] - e[1] * e[1])).abs() < 1e-15);
+            let first = (y(t + h) - y(t - h)) / (2.0 * h);
+            let second = (y(t + h) - 2.0 * y(t) + y(t - h)) / (h * h);
+            assert!(
+                (first - out.xi(0)[1]).abs() < 1e-8,
+                "{t}: {first} {}",
+                out.xi(0)[1]
+            );
+            let z = out.pseudo_input(0, &u);
+            assert!((second - z).abs() < 1e-5, "{t}: {second} {z}");
+            checked += 1;
+        }
+        assert_eq!(checked, 3);
+    }
+
+    fn sphere_centre(
+        model: &TimeVaryingConstraints<MechanicalSystem, MovingSphere>,
+        t: f64,
+    ) -> [f64; 2] {
+        model.extended().functions().centre_at(t, 0)
+    }
+
+    /// SPEC 11 for a sphere: with `M q'' = u` held and a centre moving at constant
+    /// speed, the relative position `e = q - c` has `e'' = w = M^-1 u`, so
+    /// `y = rho^2 - |e|^2` is a quartic in `s` and leaves the prediction (10) by
+    /// exactly `-(e'.w) s^3 - |w|^2 s^4 / 4`: what a static sphere with the
+    /// relative velocity gives. The motion adds no error; the curvature of `h` does.
+    #[test]
+    fn a_sphere_at_constant_speed_leaves_the_prediction_by_the_closed_form() {
+        let speed = [-0.4, 0.1];
+        let functions = sphere([
+            PiecewisePolynomial::new(vec![0.0, 10.0], &[vec![0.0, speed[0]]]).unwrap(),
+            PiecewisePolynomial::new(vec![0.0, 10.0], &[vec![0.0, speed[1]]]).unwrap(),
+        ]);
+        let model = sphere_model(functions);
+        let mut out = model.outputs().unwrap();
+        let t_a = 1e-3;
+        let (q0, v0, u) = ([0.62, 0.27], [0.35, 0.05], [-120.0, 40.0]);
+        let w = [u[0] / MASS[0], u[1] / MASS[1]];
+        let mut worst: f64 = 0.0;
+        for start in [0.0, 0.1234, 0.3] {
+            // Start each interval on the trajectory at its own time.
+            let x = trajectory(q0, v0, u, start);
+            model.evaluate_at(start, &x, &mut out).unwrap();
+            let xi = out.xi(0).to_vec();
+            let z = out.pseudo_input(0, &u);
+            let ev = [x[2] - speed[0], x[3] - speed[1]];
+            for j in 1..=10 {
+                let s = t_a * j as f64 / 10.0;
+                let later = trajectory(q0, v0, u, start + s);
+                let c = sphere_centre(&model, start + s);
+                let e = [later[0] - c[0], later[1] - c[1]];
+                let y = 0.05f64.powi(2) - e[0] * e[0] - e[1] * e[1];
+                let error = y - prediction_polynomial(&xi, z, s);
+                let closed = -(ev[0] * w[0] + ev[1] * w[1]) * s.powi(3)
+                    - 0.25 * (w[0] * w[0] + w[1] * w[1]) * s.powi(4);
+                assert!(
+                    (error - closed).abs() < 1e-15,
+                    "{start} {s}: {error} {closed}"
+                );
+                worst = worst.max(error.abs());
+            }
+        }
+        // Far above rounding: the test can fail.
+        assert!(worst > 1e-9, "{worst}");
+    }
 }

@@ -10,14 +10,11 @@
 //! The relative degree of each constraint is the smallest `r` with
 //! `max_k |L_gk L_f^(r-1) h(x_probe)| > tolerance`, found once at construction.
 //!
-//! Constraints that move, `h(x, t)` (SPEC 11), take time as one more state: extend
-//! the plant's state by `tau` with `tau' = 1` in the drift and `0` in every input
-//! field, and write `h` on the extended state. The Lie derivatives then carry the
-//! time derivatives (`L_f h = dh/dx f + dh/dtau`); pass `x = (x, t)` to the
-//! model at time `t`. The test
-//! `automatic_differentiation_with_time_as_a_state_equals_the_moving_plane` in
-//! `tests/moving_constraints.rs` does this for a moving wall and checks it against
-//! the moving linear constraint.
+//! Constraints that move, `h(x, t)` (SPEC 11), take time as one more state: the
+//! module [`super::time_varying`] extends the plant's state by `tau` with
+//! `tau' = 1` in the drift and `0` in every input field, so that the Lie
+//! derivatives carry the time derivatives (`L_f h = dh/dx f + dh/dtau`), and
+//! evaluates the model at `(x, t)`.
 
 use super::DEFAULT_RELATIVE_DEGREE_TOLERANCE;
 use crate::error::Error;
@@ -291,6 +288,11 @@ impl<S: ControlAffineSystem, H: ConstraintFunctions> AutoDiffConstraints<S, H> {
     /// The plant.
     pub fn system(&self) -> &S {
         &self.system
+    }
+
+    /// The constraint functions.
+    pub fn functions(&self) -> &H {
+        &self.functions
     }
 }
 

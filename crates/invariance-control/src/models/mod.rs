@@ -9,6 +9,8 @@
 //!   the ready-made case of second-order mechanical systems `M q'' = u`;
 //! * [`mechanical`]: constraints on a rigid-body plant `M(q) q'' + c + g = tau`
 //!   whose dynamics a [`mechanical::RigidBodyDynamics`] implementation provides;
+//! * [`time_varying`]: constraints `h(x, t)` that move, by automatic
+//!   differentiation with time as one more state (SPEC 11);
 //! * [`tightened`]: any model with a margin on every constraint, for plants whose
 //!   pseudo input drifts inside the interval.
 
@@ -17,6 +19,7 @@ pub mod autodiff;
 pub mod linear;
 pub mod mechanical;
 pub mod tightened;
+pub mod time_varying;
 
 /// Default threshold on `max_k |a_ik|` below which a candidate relative degree is
 /// rejected: `a_i = L_G L_f^(r-1) h_i` counts as zero.
