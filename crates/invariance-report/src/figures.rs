@@ -173,16 +173,41 @@ fn plane_lines(constraints: &[Constraint]) -> Vec<(f64, f64, f64)> {
     lines
 }
 
-/// The balls and obstacles cut by the `x1`-`x2` plane through their centres:
-/// `(c1, c2, radius)`.
-fn boundary_circles(constraints: &[Constraint]) -> Vec<(f64, f64, f64)> {
-    constraints
-        .iter()
-        .filter_map(|c| match c.outline()? {
-            Outline::Circle { centre, radius } => Some((centre.0, centre.1, radius)),
-            Outline::Line { .. } => None,
-        })
-        .collect()
+/// A circle of a panel: centre `(c1, c2)`, radius, and for a sphere that moves
+/// the instant it is drawn at.
+type BoundaryCircle = (f64, f64, f64, Option<f64>);
+
+/// Instants between the first and the last knot at which a moving circle is drawn,
+/// besides the knots: enough to see its path, few enough to see the trajectories.
+const MOVING_CIRCLE_INSTANTS: usize = 7;
+
+/// The balls and obstacles cut by the `x1`-`x2` plane through their centres. A
+/// sphere that moves (SPEC 11) is drawn at its knots and at
+/// [`MOVING_CIRCLE_INSTANTS`] instants evenly between the first and the last, each
+/// distinct position once, with its time.
+fn boundary_circles(constraints: &[Constraint]) -> Vec<BoundaryCircle> {
+    let mut circles = Vec::new();
+    for constraint in constraints {
+        let knots = constraint.motion_instants();
+        let moves = constraint.shape.moves();
+        let mut instants = knots.clone();
+        if let (true, Some(&first), Some(&last)) = (moves, knots.first(), knots.last()) {
+            let between = MOVING_CIRCLE_INSTANTS + 1;
+            instants
+                .extend((1..between).map(|k| first + (last - first) * k as f64 / between as f64));
+            instants.sort_by(f64::total_cmp);
+        }
+        let mut drawn: Vec<(f64, f64)> = Vec::new();
+        for t in instants {
+            if let Some(Outline::Circle { centre, radius }) = constraint.outline_at(t) {
+                if !drawn.contains(&centre) {
+                    drawn.push(centre);
+                    circles.push((centre.0, centre.1, radius, moves.then_some(t)));
+                }
+            }
+        }
+    }
+    circles
 }
 
 /// The upper right corner of the admissible polygon: the feasible intersection of
@@ -235,8 +260,8 @@ pub(crate) fn plot_error(path: &Path) -> impl Fn(String) -> ReportError + '_ {
     }
 }
 
-/// Boundary lines `(n1, n2, offset)` and circles `(c1, c2, radius)` of a panel.
-type Boundaries<'a> = (&'a [(f64, f64, f64)], &'a [(f64, f64, f64)]);
+/// Boundary lines `(n1, n2, offset)` and circles of a panel.
+type Boundaries<'a> = (&'a [(f64, f64, f64)], &'a [BoundaryCircle]);
 
 /// Draws an `x1`-`x2` panel: boundaries, reference (dashed) and every run.
 fn xy_panel<DB: DrawingBackend>(
@@ -285,22 +310,44 @@ fn xy_panel<DB: DrawingBackend>(
         }
     }
     let spacing = span / 3000.0;
-    for &(cx, cy, r) in circles {
+    let mut moving_labelled = false;
+    for &(cx, cy, r, at) in circles {
         let points: Vec<(f64, f64)> = (0..=720)
             .map(|k| {
                 let th = k as f64 * std::f64::consts::PI / 360.0;
                 (cx + r * th.cos(), cy + r * th.sin())
             })
             .collect();
+        // A moving circle (SPEC 11) in grey at each instant, its time above it.
+        let style = match at {
+            Some(_) => RGBColor(110, 110, 110).stroke_width(1),
+            None => BLACK.stroke_width(2),
+        };
         for segment in visible_segments(&points, window.grown(0.01), 0.0) {
             let series = chart
-                .draw_series(LineSeries::new(segment, BLACK.stroke_width(2)))
+                .draw_series(LineSeries::new(segment, style))
                 .map_err(e)?;
-            if !labelled {
+            if at.is_some() && !moving_labelled {
+                moving_labelled = true;
+                series
+                    .label("moving boundary")
+                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], style));
+            } else if at.is_none() && !labelled {
                 labelled = true;
                 series.label("boundaries").legend(|(x, y)| {
                     PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(2))
                 });
+            }
+        }
+        if let Some(t) = at {
+            if window.contains((cx, cy + r)) {
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        format!("{t:.1} s"),
+                        (cx, cy + r),
+                        (FONT, 13).into_font().color(&RGBColor(80, 80, 80)),
+                    )))
+                    .map_err(e)?;
             }
         }
     }
@@ -562,7 +609,7 @@ enum Picture<'a> {
     Plane {
         title: String,
         lines: &'a [(f64, f64, f64)],
-        circles: &'a [(f64, f64, f64)],
+        circles: &'a [BoundaryCircle],
         runs: &'a [FigureRun],
         window: Window,
         legend: SeriesLabelPosition,
@@ -825,7 +872,7 @@ mod tests {
             let picture = Picture::Plane {
                 title: "TITLE".into(),
                 lines: &[(1.0, 0.0, -0.5)],
-                circles: &[(0.5, 0.5, 0.2)],
+                circles: &[(0.5, 0.5, 0.2, None), (0.4, 0.5, 0.1, Some(1.0))],
                 runs: std::slice::from_ref(&run),
                 window: Window {
                     x: (0.0, 1.0),

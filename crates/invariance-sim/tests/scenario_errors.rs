@@ -529,20 +529,30 @@ fn broken_motions_are_rejected_with_the_field() {
 }
 
 #[test]
-fn a_motion_needs_the_exact_linear_model() {
-    // A ball in the same variant: automatic differentiation, which has no time.
+fn a_moving_plane_beside_a_ball_goes_through_automatic_differentiation() {
+    // A ball in the same variant: no exact linear model, so the moving plane goes
+    // through automatic differentiation with time as a state (SPEC 11).
     let text = with_motion("{ knots = [0.0, 1.0], coefficients = [[0.0, 0.1]] }").replace(
         "[[variant]]\nname = \"base\"",
         "[[variant]]\nname = \"base\"\n[[variant.constraint]]\nkind = \"ball\"\ncentre = [0.7, 0.3]\nradius = 0.5",
     );
-    let e = error_of(&text);
-    assert_mentions(&e, &["`variant[0].constraint`", "planes only", "SPEC 10"]);
-    // A ball does not move.
+    let scenario = Scenario::from_toml(&text, "s.toml").unwrap();
+    let variant = &scenario.variants()[0];
+    let model = scenario.constraint_model(variant).unwrap();
+    let mut out = model.outputs().unwrap();
+    model
+        .evaluate_at(0.5, &[0.6, 0.3, 0.2, 0.0], &mut out)
+        .unwrap();
+    // y = x1 - 0.70 + 0.1 t, y' = x1' + 0.1.
+    assert!((out.xi(0)[0] - (0.6 - 0.7 + 0.05)).abs() < 1e-15);
+    assert!((out.xi(0)[1] - 0.3).abs() < 1e-15);
+    scenario.dry_run().unwrap();
+    // A ball's motion is one table per axis, not one table.
     let e = error_of(&VALID.replace(
         "[[variant]]\nname = \"base\"",
         "[[variant]]\nname = \"base\"\n[[variant.constraint]]\nkind = \"ball\"\ncentre = [0.7, 0.3]\nradius = 0.5\nmotion = { knots = [0.0, 1.0], coefficients = [[0.0]] }",
     ));
-    assert_mentions(&e, &["unknown field `motion`"]);
+    assert_mentions(&e, &["motion", "expected a sequence"]);
 }
 
 #[test]
@@ -566,4 +576,130 @@ fn a_negative_constraint_margin_is_rejected() {
         "gamma = -18.0\nconstraint_margin = 1e-8\n",
     );
     assert!(Scenario::from_toml(&text, "s.toml").is_ok());
+}
+
+/// `VALID` with an obstacle in the variant whose centre moves by `motion`.
+fn with_moving_obstacle(motion: &str) -> String {
+    VALID.replace(
+        "[[variant]]\nname = \"base\"",
+        &format!(
+            "[[variant]]\nname = \"base\"\n[[variant.constraint]]\nkind = \"obstacle\"\n\
+             centre = [0.6, 0.1]\nradius = 0.05\nmotion = {motion}"
+        ),
+    )
+}
+
+#[test]
+fn broken_sphere_motions_are_rejected_with_the_field() {
+    let good = "{ knots = [0.0, 1.0], coefficients = [[0.0, 0.1]] }";
+    let e = error_of(&with_moving_obstacle(&format!("[{good}]")));
+    assert_mentions(
+        &e,
+        &[
+            "scenarios/broken.toml",
+            "`variant[0].constraint[0].motion`",
+            "must have 2 entries (one motion of the centre per axis), got 1",
+        ],
+    );
+    for (broken, reason) in [
+        (
+            "{ knots = [1.0, 0.0], coefficients = [[0.0]] }",
+            "strictly increasing",
+        ),
+        ("{ knots = [0.0], coefficients = [] }", "at least two knots"),
+        (
+            "{ knots = [0.0, 1.0], coefficients = [[nan]] }",
+            "not finite",
+        ),
+        (
+            "{ knots = [0.0, 1.0, 2.0], coefficients = [[0.0]] }",
+            "expected length 2, got 1",
+        ),
+    ] {
+        let e = error_of(&with_moving_obstacle(&format!("[{good}, {broken}]")));
+        assert_mentions(&e, &["`variant[0].constraint[0].motion[1]`", reason]);
+    }
+    let e = error_of(&with_moving_obstacle(
+        "[{ knots = [0.0, 1.0], coefficients = [[0.0]] }, { knots = [0.0, 1.0], coef = [[0.0]] }]",
+    ));
+    assert_mentions(&e, &["unknown field `coef`", "knots", "coefficients"]);
+    let e = error_of(&with_moving_obstacle("[1.0, 2.0]"));
+    assert_mentions(&e, &["motion"]);
+}
+
+#[test]
+fn a_moving_obstacle_moves_its_outline_and_its_values_on_every_position_plant() {
+    let motion = "[{ knots = [0.0, 0.2], coefficients = [[0.0, 0.5]] }, \
+                  { knots = [0.0, 0.2], coefficients = [[0.0, 0.0, 1.0]] }]";
+    let text = with_moving_obstacle(motion);
+    let plants = [
+        "[plant]\nkind = \"cartesian_robot\"\nmass = [15.0, 15.0]",
+        "[plant]\nkind = \"damped_robot\"\nmass = [15.0, 15.0]\nviscous = [1.0, 1.0]\n\
+         cubic = [0.0, 0.0]\nsubsteps = 2",
+    ];
+    for plant in plants {
+        let text = text.replace(
+            "[plant]\nkind = \"cartesian_robot\"\nmass = [15.0, 15.0]",
+            plant,
+        );
+        let scenario = Scenario::from_toml(&text, "s.toml").unwrap();
+        let variant = &scenario.variants()[0];
+        assert!(variant.moves());
+        assert!(!variant.is_linear());
+        let obstacle = &variant.constraints[1];
+        match obstacle.outline_at(0.1) {
+            Some(invariance_sim::Outline::Circle { centre, radius }) => {
+                assert!((centre.0 - 0.65).abs() < 1e-15 && (centre.1 - 0.11).abs() < 1e-15);
+                assert_eq!(radius, 0.05);
+            }
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(obstacle.motion_instants(), vec![0.0, 0.2]);
+        let model = scenario.constraint_model(variant).unwrap();
+        assert_eq!(model.state_dim(), 4);
+        let mut out = model.outputs().unwrap();
+        // At t = 0.1 the centre is at (0.65, 0.11) moving at (0.5, 0.2).
+        let x = [0.7, 0.12, 0.1, -0.1];
+        model.evaluate_at(0.1, &x, &mut out).unwrap();
+        let e = [0.7 - 0.65, 0.12 - 0.11];
+        let ev = [0.1 - 0.5, -0.1 - 0.2];
+        assert!((out.xi(1)[0] - (0.0025 - e[0] * e[0] - e[1] * e[1])).abs() < 1e-15);
+        assert!((out.xi(1)[1] + 2.0 * (e[0] * ev[0] + e[1] * ev[1])).abs() < 1e-15);
+        // The shared wall does not move: its outputs are those at rest.
+        assert!((out.xi(0)[0] - (0.7 - 0.7)).abs() < 1e-15);
+        let mut at_rest = model.outputs().unwrap();
+        model.evaluate(&x, &mut at_rest).unwrap();
+        assert_eq!(at_rest.xi(0), out.xi(0));
+        assert!(at_rest.xi(1)[0] != out.xi(1)[0]);
+        scenario.dry_run().unwrap();
+    }
+}
+
+#[test]
+fn a_moving_ball_on_an_integrator_chain_goes_through_automatic_differentiation() {
+    let text = VALID
+        .replace(
+            "[plant]\nkind = \"cartesian_robot\"\nmass = [15.0, 15.0]",
+            "[plant]\nkind = \"integrator_chain\"\naxes = 2\norder = 1",
+        )
+        .replace(
+            "[nominal]\nkind = \"impedance\"\nstiffness = [600.0, 600.0]\ndamping = [80.0, 80.0]",
+            "[nominal]\nkind = \"state_feedback\"\ngains = [1.0]",
+        )
+        .replace(
+            "[[variant]]\nname = \"base\"",
+            "[[variant]]\nname = \"base\"\n[[variant.constraint]]\nkind = \"ball\"\n\
+             centre = [0.6, 0.3]\nradius = 0.3\nmotion = [{ knots = [0.0, 1.0], \
+             coefficients = [[0.0, 0.2]] }, { knots = [0.0, 1.0], coefficients = [[0.0]] }]",
+        );
+    let scenario = Scenario::from_toml(&text, "s.toml").unwrap();
+    let variant = &scenario.variants()[0];
+    let model = scenario.constraint_model(variant).unwrap();
+    assert_eq!(model.relative_degrees(), &[1, 1]);
+    let mut out = model.outputs().unwrap();
+    // h = |q - c(t)|^2 - r^2 with c(0.5) = (0.7, 0.3); b = dh/dt = -2 (q - c) c'.
+    model.evaluate_at(0.5, &[0.8, 0.3], &mut out).unwrap();
+    assert!((out.xi(1)[0] - (0.01 - 0.09)).abs() < 1e-15);
+    assert!((out.b(1) - (-2.0 * 0.1 * 0.2)).abs() < 1e-15);
+    scenario.dry_run().unwrap();
 }

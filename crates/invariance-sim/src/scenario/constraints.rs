@@ -24,9 +24,21 @@ pub trait ConstraintKind {
     }
     /// Its boundary in the `x1`-`x2` plane, for the figures.
     fn outline(&self) -> Option<Outline>;
-    /// Its motion, for a constraint that moves (SPEC 11).
+    /// Its motion, for a plane whose offset moves (SPEC 11).
     fn motion(&self) -> Option<&Motion> {
         None
+    }
+    /// The displacement of its centre, one motion per axis, for a sphere that
+    /// moves (SPEC 11).
+    fn centre_motion(&self) -> Option<&[Motion]> {
+        None
+    }
+    /// `h(q, t)` of a kind that moves, with its motions built once: the offset's
+    /// for a plane, one per axis for a sphere (as [`Shape::motions`]); a kind that
+    /// does not move ignores them and `t`.
+    fn h_at<D: Scalar>(&self, q: &[D], motions: &[PiecewisePolynomial], t: D) -> D {
+        let _ = (motions, t);
+        self.h(q)
     }
 }
 
@@ -118,6 +130,13 @@ impl ConstraintKind for Plane {
         Some((&self.normal, self.offset))
     }
 
+    fn h_at<D: Scalar>(&self, q: &[D], motions: &[PiecewisePolynomial], t: D) -> D {
+        match motions.first() {
+            Some(m) => self.h(q) + m.at(t),
+            None => self.h(q),
+        }
+    }
+
     fn motion(&self) -> Option<&Motion> {
         self.motion.as_ref()
     }
@@ -141,6 +160,10 @@ pub struct Ball {
     pub centre: Vec<f64>,
     /// Radius > 0, m.
     pub radius: f64,
+    /// The centre moves: `centre_j + m_j(t)` on axis `j`, one [`Motion`] per axis
+    /// (SPEC 11).
+    #[serde(default)]
+    pub motion: Option<Vec<Motion>>,
 }
 
 /// Stay outside the ball `||q - centre|| >= radius` (an obstacle):
@@ -152,6 +175,10 @@ pub struct Obstacle {
     pub centre: Vec<f64>,
     /// Radius > 0, m.
     pub radius: f64,
+    /// The centre moves: `centre_j + m_j(t)` on axis `j`, one [`Motion`] per axis
+    /// (SPEC 11); a constant speed `v` is one piece `[0, v]`.
+    #[serde(default)]
+    pub motion: Option<Vec<Motion>>,
 }
 
 fn squared_distance<D: Scalar>(q: &[D], centre: &[f64]) -> D {
@@ -163,9 +190,29 @@ fn squared_distance<D: Scalar>(q: &[D], centre: &[f64]) -> D {
     d2
 }
 
+/// `||q - c(t)||^2` with `c_j(t) = centre_j + m_j(t)` for the motions given (none:
+/// the centre at rest).
+fn squared_distance_at<D: Scalar>(
+    q: &[D],
+    centre: &[f64],
+    motions: &[PiecewisePolynomial],
+    t: D,
+) -> D {
+    if motions.is_empty() {
+        return squared_distance(q, centre);
+    }
+    let mut d2 = D::from(0.0);
+    for ((&x, &c), m) in q.iter().zip(centre).zip(motions) {
+        let e = x - m.at(t) - c;
+        d2 += e * e;
+    }
+    d2
+}
+
 fn check_sphere(
     centre: &[f64],
     radius: f64,
+    motion: Option<&[Motion]>,
     axes: usize,
     at: &str,
     check: &Check<'_>,
@@ -174,7 +221,34 @@ fn check_sphere(
     if !(radius.is_finite() && radius > 0.0) {
         return Err(check.invalid(format!("{at}.radius"), radius, "must be finite and > 0"));
     }
+    if let Some(motion) = motion {
+        if motion.len() != axes {
+            return Err(check.invalid(
+                format!("{at}.motion"),
+                motion,
+                format!(
+                    "must have {axes} entries (one motion of the centre per axis), got {}",
+                    motion.len()
+                ),
+            ));
+        }
+        for (j, m) in motion.iter().enumerate() {
+            m.polynomial()
+                .map_err(|e| check.invalid(format!("{at}.motion[{j}]"), m, e.to_string()))?;
+        }
+    }
     Ok(())
+}
+
+/// The outline of a sphere at time `t`, its centre moved by its motions.
+fn moved_circle(outline: Outline, motions: &[PiecewisePolynomial], t: f64) -> Outline {
+    match (outline, motions) {
+        (Outline::Circle { centre, radius }, [m1, m2, ..]) => Outline::Circle {
+            centre: (centre.0 + m1.value(t), centre.1 + m2.value(t)),
+            radius,
+        },
+        (outline, _) => outline,
+    }
 }
 
 fn circle(centre: &[f64], radius: f64) -> Option<Outline> {
@@ -189,8 +263,17 @@ impl ConstraintKind for Ball {
         squared_distance(q, &self.centre) - self.radius * self.radius
     }
 
+    fn h_at<D: Scalar>(&self, q: &[D], motions: &[PiecewisePolynomial], t: D) -> D {
+        squared_distance_at(q, &self.centre, motions, t) - self.radius * self.radius
+    }
+
     fn check(&self, axes: usize, at: &str, check: &Check<'_>) -> Result<(), ScenarioError> {
-        check_sphere(&self.centre, self.radius, axes, at, check)
+        let motion = self.motion.as_deref();
+        check_sphere(&self.centre, self.radius, motion, axes, at, check)
+    }
+
+    fn centre_motion(&self) -> Option<&[Motion]> {
+        self.motion.as_deref()
     }
 
     fn outline(&self) -> Option<Outline> {
@@ -203,8 +286,17 @@ impl ConstraintKind for Obstacle {
         -squared_distance(q, &self.centre) + self.radius * self.radius
     }
 
+    fn h_at<D: Scalar>(&self, q: &[D], motions: &[PiecewisePolynomial], t: D) -> D {
+        -squared_distance_at(q, &self.centre, motions, t) + self.radius * self.radius
+    }
+
     fn check(&self, axes: usize, at: &str, check: &Check<'_>) -> Result<(), ScenarioError> {
-        check_sphere(&self.centre, self.radius, axes, at, check)
+        let motion = self.motion.as_deref();
+        check_sphere(&self.centre, self.radius, motion, axes, at, check)
+    }
+
+    fn centre_motion(&self) -> Option<&[Motion]> {
+        self.motion.as_deref()
     }
 
     fn outline(&self) -> Option<Outline> {
@@ -306,9 +398,40 @@ impl Shape {
         each_shape!(self, kind => kind.outline())
     }
 
-    /// The motion, for a kind that moves.
+    /// The motion of a plane's offset, for a plane that moves.
     pub fn motion(&self) -> Option<&Motion> {
         each_shape!(self, kind => kind.motion())
+    }
+
+    /// The motion of a sphere's centre, one per axis, for a sphere that moves.
+    pub fn centre_motion(&self) -> Option<&[Motion]> {
+        each_shape!(self, kind => kind.centre_motion())
+    }
+
+    /// True when the kind moves (SPEC 11): a plane's offset or a sphere's centre.
+    pub fn moves(&self) -> bool {
+        self.motion().is_some() || self.centre_motion().is_some()
+    }
+
+    /// Every motion of the kind, built: the offset's for a plane, one per axis for
+    /// a sphere; empty for a kind that does not move (and for a motion the checks
+    /// would reject).
+    pub fn motions(&self) -> Vec<PiecewisePolynomial> {
+        let written = match (self.motion(), self.centre_motion()) {
+            (Some(m), _) => std::slice::from_ref(m),
+            (None, Some(ms)) => ms,
+            (None, None) => &[],
+        };
+        written
+            .iter()
+            .map(Motion::polynomial)
+            .collect::<Result<_, _>>()
+            .unwrap_or_default()
+    }
+
+    /// `h(q, t)` with the kind's motions built once ([`Shape::motions`]).
+    pub fn h_at<D: Scalar>(&self, q: &[D], motions: &[PiecewisePolynomial], t: D) -> D {
+        each_shape!(self, kind => kind.h_at(q, motions, t))
     }
 }
 
@@ -375,7 +498,7 @@ impl Constraint {
     }
 
     /// The boundary at time `t`: a moving plane's line with the offset
-    /// `offset + m(t)`.
+    /// `offset + m(t)`, a moving sphere's circle about its centre at `t`.
     pub fn outline_at(&self, t: f64) -> Option<Outline> {
         match (self.outline()?, self.motion()) {
             (Outline::Line { a, b, c }, Some(m)) => Some(Outline::Line {
@@ -383,17 +506,60 @@ impl Constraint {
                 b,
                 c: c + m.value(t),
             }),
+            (outline @ Outline::Circle { .. }, _) => {
+                Some(moved_circle(outline, &self.shape.motions(), t))
+            }
             (outline, _) => Some(outline),
         }
+    }
+
+    /// The instants at which the figures draw a moving boundary: the knots of the
+    /// motions that change it in the `x1`-`x2` plane (where a motion starts,
+    /// changes and stops; a motion of one constant piece, and a sphere's motion
+    /// beyond the second axis, count as at rest), in increasing order, each once;
+    /// `[0]` for a constraint that does not move.
+    pub fn motion_instants(&self) -> Vec<f64> {
+        let mut instants: Vec<f64> = self
+            .shape
+            .motions()
+            .iter()
+            .take(2)
+            .filter(|m| m.degree() > 0 || m.knots().len() > 2)
+            .flat_map(|m| m.knots().to_vec())
+            .collect();
+        instants.sort_by(f64::total_cmp);
+        instants.dedup();
+        if instants.is_empty() {
+            instants.push(0.0);
+        }
+        instants
     }
 }
 
 /// Position constraints written once for automatic differentiation: the first
-/// `axes` states are the position `q`.
+/// `axes` states are the position `q`; for constraints that move (SPEC 11) the
+/// state `clock` is the time (the state the library's `TimeExtendedSystem`
+/// appends), and the motions are built once here.
 #[derive(Clone, Debug)]
 pub(crate) struct PositionConstraints {
-    pub(crate) axes: usize,
-    pub(crate) constraints: Vec<Constraint>,
+    axes: usize,
+    constraints: Vec<Constraint>,
+    motions: Vec<Vec<PiecewisePolynomial>>,
+    clock: Option<usize>,
+}
+
+impl PositionConstraints {
+    /// The constraints on the first `axes` states; `clock`: the index of the time
+    /// state, for constraints that move.
+    pub(crate) fn new(axes: usize, constraints: Vec<Constraint>, clock: Option<usize>) -> Self {
+        let motions = constraints.iter().map(|c| c.shape.motions()).collect();
+        Self {
+            axes,
+            constraints,
+            motions,
+            clock,
+        }
+    }
 }
 
 impl ConstraintFunctions for PositionConstraints {
@@ -402,7 +568,11 @@ impl ConstraintFunctions for PositionConstraints {
     }
 
     fn constraint<D: Scalar>(&self, i: usize, x: &[D]) -> D {
-        self.constraints[i].shape.h(&x[..self.axes.min(x.len())])
+        let q = &x[..self.axes.min(x.len())];
+        match self.clock.and_then(|k| x.get(k)) {
+            Some(&t) => self.constraints[i].shape.h_at(q, &self.motions[i], t),
+            None => self.constraints[i].shape.h(q),
+        }
     }
 }
 

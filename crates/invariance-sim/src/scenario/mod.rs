@@ -23,7 +23,9 @@
 //!   on a `robot`: `plane` (on the tool point), `box`, `keep_out_sphere`,
 //!   `keep_out_spheres`, `joint_limits`, `joint_velocity_limits`,
 //!   `orientation_cone` (the library's `RobotConstraints`);
-//!   a plane may move with `motion = { knots, coefficients }` (SPEC 11);
+//!   a plane may move with `motion = { knots, coefficients }`, a ball or an
+//!   obstacle with one such motion of its centre per axis, `motion = [{ ... }, ...]`
+//!   (SPEC 11; not on a `robot`);
 //! * `[[law]]`: `nominal`, `standard`, `euler`, `novel`, `cbf_qp`, `smooth`.
 //!
 //! An optional `[sweep]` table holds the axes of a sweep ([`crate::sweep`]); a
@@ -36,7 +38,8 @@
 //! `gamma` and [`Scenario::warnings`] says where it cannot.
 //!
 //! Planes on the Cartesian robot use the exact linear model; every other
-//! combination goes through the library's automatic differentiation.
+//! combination goes through the library's automatic differentiation, with time as
+//! one more state when a constraint moves.
 //!
 //! The module is split by concern: [`schema`] (the file as written), [`plants`]
 //! and [`constraints`] (one type per kind with its checks and its models),
@@ -144,9 +147,9 @@ impl Variant {
         self.constraints.iter().map(Constraint::motion).collect()
     }
 
-    /// True when some constraint moves.
+    /// True when some constraint moves (a plane's offset or a sphere's centre).
     pub fn moves(&self) -> bool {
-        self.constraints.iter().any(|c| c.shape.motion().is_some())
+        self.constraints.iter().any(|c| c.shape.moves())
     }
 }
 
@@ -558,23 +561,17 @@ impl Scenario {
     }
 }
 
-/// Motions (SPEC 11) are built into the exact linear models: a variant with a
-/// moving plane must consist of planes on a plant with one (`cartesian_robot`,
-/// `integrator_chain`).
+/// Motions (SPEC 11): planes alone on a `cartesian_robot` or an
+/// `integrator_chain` use the exact linear model, every other variant on those and
+/// on a `damped_robot` automatic differentiation with time as a state. The robot
+/// arm's constraints do not move.
 fn check_motions(
     check: &Check<'_>,
     f: &ScenarioFile,
     index: usize,
     variant: &Variant,
 ) -> Result<(), ScenarioError> {
-    if !variant.moves() {
-        return Ok(());
-    }
-    let linear_plant = matches!(
-        f.plant,
-        PlantSpec::CartesianRobot(_) | PlantSpec::IntegratorChain(_)
-    );
-    if variant.is_linear() && linear_plant {
+    if !variant.moves() || !matches!(f.plant, PlantSpec::Robot(_)) {
         return Ok(());
     }
     Err(check.invalid(
@@ -582,10 +579,10 @@ fn check_motions(
         variant
             .constraints
             .iter()
-            .map(|c| c.shape.motion().is_some())
+            .map(|c| c.shape.moves())
             .collect::<Vec<_>>(),
-        "a plane with a `motion` needs a variant of planes only on a cartesian_robot or \
-         integrator_chain plant (the exact linear model; SPEC 10)",
+        "a constraint with a `motion` needs a cartesian_robot, damped_robot or \
+         integrator_chain plant (SPEC 11)",
     ))
 }
 

@@ -9,7 +9,8 @@ use crate::error::{ScenarioError, SimError};
 use crate::monitor::{ConstraintMonitor, ModelMonitor, PlaneMonitor};
 use crate::plant::{CartesianRobot, ControlAffinePlant, DampedRobot, IntegratorChain, Plant};
 use invariance_control::{
-    AutoDiffConstraints, ConstraintModel, LinearConstraints, MechanicalSystem, RelativeDegreeSearch,
+    AutoDiffConstraints, ConstraintModel, LinearConstraints, MechanicalSystem,
+    RelativeDegreeSearch, TimeVaryingConstraints,
 };
 use nalgebra::{DMatrix, DVector};
 use serde::Deserialize;
@@ -116,24 +117,27 @@ fn check_masses(check: &Check<'_>, mass: &[f64]) -> Result<(), ScenarioError> {
     Ok(())
 }
 
-/// Constraints of a position-output plant through automatic differentiation.
+/// Constraints of a position-output plant through automatic differentiation; a
+/// variant that moves (SPEC 11) takes time as one more state
+/// ([`TimeVaryingConstraints`]), its constraints evaluated at `(x, t)`.
 fn autodiff_model<S: invariance_control::ControlAffineSystem + 'static>(
     system: S,
     axes: usize,
     variant: &Variant,
     probe: &[f64],
 ) -> Result<Box<dyn ConstraintModel>, SimError> {
-    let functions = PositionConstraints {
-        axes,
-        constraints: variant.constraints.clone(),
-    };
     let gammas: Vec<f64> = variant.constraints.iter().map(|c| c.gamma).collect();
+    let search = RelativeDegreeSearch::default();
+    if variant.moves() {
+        let clock = Some(system.state_dim());
+        let functions = PositionConstraints::new(axes, variant.constraints.clone(), clock);
+        return Ok(Box::new(TimeVaryingConstraints::new(
+            system, functions, &gammas, probe, 0.0, search,
+        )?));
+    }
+    let functions = PositionConstraints::new(axes, variant.constraints.clone(), None);
     Ok(Box::new(AutoDiffConstraints::new(
-        system,
-        functions,
-        &gammas,
-        probe,
-        RelativeDegreeSearch::default(),
+        system, functions, &gammas, probe, search,
     )?))
 }
 
