@@ -575,8 +575,8 @@ mod time_as_a_state {
         fn constraint<D: Scalar>(&self, _i: usize, x: &[D]) -> D {
             let tau = x[4];
             let mut d2 = D::from(0.0);
-            for axis in 0..2 {
-                let e = x[axis] - self.motion[axis].at(tau) - self.centre[axis];
+            for ((&q, m), &c) in x.iter().zip(&self.motion).zip(&self.centre) {
+                let e = q - m.at(tau) - c;
                 d2 += e * e;
             }
             -d2 + self.radius * self.radius

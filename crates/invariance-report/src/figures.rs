@@ -815,6 +815,44 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_moving_circle_is_drawn_at_its_knots_and_between_with_its_time() {
+        use invariance_sim::scenario::{Motion, Obstacle, Shape};
+        let motion = |coefficients: Vec<f64>| Motion {
+            knots: vec![16.0, 32.0],
+            coefficients: vec![coefficients],
+        };
+        let moving = Constraint {
+            shape: Shape::Obstacle(Obstacle {
+                centre: vec![1.0, 0.3, 0.0],
+                radius: 0.05,
+                motion: Some(vec![
+                    motion(vec![0.0, -0.05]),
+                    motion(vec![0.0]),
+                    motion(vec![0.0]),
+                ]),
+            }),
+            gamma: -18.0,
+        };
+        let resting = Constraint {
+            shape: Shape::Obstacle(Obstacle {
+                centre: vec![0.6, 0.3, 0.0],
+                radius: 0.1,
+                motion: None,
+            }),
+            gamma: -18.0,
+        };
+        let circles = boundary_circles(&[moving, resting]);
+        // Knots 16 and 32 s and 7 instants between, every 2 s; then the one at rest.
+        assert_eq!(circles.len(), 2 + MOVING_CIRCLE_INSTANTS + 1);
+        for (k, &(cx, cy, r, at)) in circles[..9].iter().enumerate() {
+            let t = 16.0 + 2.0 * k as f64;
+            assert_eq!(at, Some(t));
+            assert!((cx - (1.0 - 0.05 * (t - 16.0))).abs() < 1e-15 && cy == 0.3 && r == 0.05);
+        }
+        assert_eq!(circles[9], (0.6, 0.3, 0.1, None));
+    }
+
+    #[test]
     fn corner_of_the_paper_variants_is_where_the_tilted_plane_meets_x1_max() {
         let common = [(-1.0, 0.0, 0.57), (0.0, -1.0, 0.13), (1.0, 0.0, -0.70)];
         for (tilted, expected_y) in [

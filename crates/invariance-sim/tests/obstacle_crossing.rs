@@ -89,7 +89,14 @@ fn the_nominal_robot_is_run_over_and_the_novel_law_keeps_out_to_the_curvature_bo
     // The curved boundary's remainder is the only error (the motion adds none):
     // measured 6.3e-9 m^2 (63 nm at the boundary) over the full run.
     let bound = curvature_bound(&trace, &values);
-    eprintln!("novel: max violation {:e}, curvature bound {bound:e}", novel.max_violation);
-    assert!(novel.max_violation <= bound, "{} > {bound}", novel.max_violation);
+    eprintln!(
+        "novel: max violation {:e}, curvature bound {bound:e}",
+        novel.max_violation
+    );
+    assert!(
+        novel.max_violation <= bound,
+        "{} > {bound}",
+        novel.max_violation
+    );
     assert!(bound < 5e-8, "{bound}");
 }
