@@ -703,3 +703,48 @@ fn a_moving_ball_on_an_integrator_chain_goes_through_automatic_differentiation()
     assert!((out.b(1) - (-2.0 * 0.1 * 0.2)).abs() < 1e-15);
     scenario.dry_run().unwrap();
 }
+
+#[test]
+fn a_moving_plane_and_a_moving_obstacle_are_monitored_at_their_own_times() {
+    // The wall x1 - 0.70 + 0.5 t^2 <= 0 and the obstacle centred at (0.6 + t, 0.1).
+    let text = with_moving_obstacle(
+        "[{ knots = [0.0, 1.0], coefficients = [[0.0, 1.0]] }, \
+         { knots = [0.0, 1.0], coefficients = [[0.0]] }]",
+    )
+    .replacen(
+        "offset = -0.70\n",
+        "offset = -0.70\nmotion = { knots = [0.0, 1.0], coefficients = [[0.0, 0.0, 0.5]] }\n",
+        1,
+    );
+    let scenario = Scenario::from_toml(&text, "s.toml").unwrap();
+    let variant = &scenario.variants()[0];
+    let model = scenario.constraint_model(variant).unwrap();
+    let mut out = model.outputs().unwrap();
+    let x = [0.62, 0.12, 0.3, 0.0];
+    model.evaluate_at(0.25, &x, &mut out).unwrap();
+    // The plane through automatic differentiation: y' = x1' + t, b = m'' = 1.
+    assert!((out.xi(0)[0] - (0.62 - 0.70 + 0.5 * 0.0625)).abs() < 1e-15);
+    assert!((out.xi(0)[1] - (0.3 + 0.25)).abs() < 1e-15);
+    assert!((out.b(0) - 1.0).abs() < 1e-15);
+    // The monitor: each inter-sample point at its own time.
+    let mut monitor = scenario.monitor(variant).unwrap();
+    let points = 10;
+    let states: Vec<f64> = (0..points).flat_map(|_| x).collect();
+    let (start, interval) = (0.25, 0.011);
+    let (mut scratch, mut max) = ([0.0; 2], [f64::NEG_INFINITY; 2]);
+    monitor
+        .raise_max_at(start, interval, &states, &mut scratch, &mut max)
+        .unwrap();
+    let times = (1..=points).map(|j| start + interval * j as f64 / (points as f64 + 1.0));
+    let (mut wall, mut obstacle) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    for t in times {
+        wall = wall.max(0.62 - 0.70 + 0.5 * t * t);
+        let e = [0.62 - (0.6 + t), 0.12 - 0.1];
+        obstacle = obstacle.max(0.0025 - e[0] * e[0] - e[1] * e[1]);
+    }
+    assert!((max[0] - wall).abs() < 1e-15, "{} {wall}", max[0]);
+    assert!((max[1] - obstacle).abs() < 1e-15, "{} {obstacle}", max[1]);
+    // Not the values at the start of the interval.
+    monitor.values_at(start, &x, &mut scratch).unwrap();
+    assert!(max[0] > scratch[0] && max[1] != scratch[1]);
+}
