@@ -707,4 +707,60 @@ mod time_as_a_state {
         // Far above rounding: the test can fail.
         assert!(worst > 1e-9, "{worst}");
     }
+
+    proptest! {
+        #![proptest_config(config(64, REGRESSIONS))]
+
+        /// (11.2) for any obstacle whose centre moves with a constant second
+        /// derivative over the interval (a degree-2 piece): the relative position
+        /// has `e'' = w = M^-1 u - c''`, and the output leaves the prediction by
+        /// `-(e'.w) s^3 - |w|^2 s^4 / 4`, evaluated by the time adapter at the
+        /// interval's start and compared along the exact flow.
+        #[test]
+        fn the_prediction_error_of_a_moving_sphere_is_the_relative_quartic(
+            start in 0.0f64..2.0,
+            t_a in 1e-4f64..1e-2,
+            velocity in proptest::array::uniform2(-0.5f64..0.5),
+            acceleration in proptest::array::uniform2(-3.0f64..3.0),
+            q0 in proptest::array::uniform2(0.55f64..0.95),
+            v0 in proptest::array::uniform2(-1.0f64..1.0),
+            u in proptest::array::uniform2(-300.0f64..300.0),
+        ) {
+            // The centre: c_j(t) = centre_j + v_j (t - 0) + a_j / 2 t^2 on [0, 5).
+            let piece = |j: usize| {
+                PiecewisePolynomial::new(
+                    vec![0.0, 5.0],
+                    &[vec![0.0, velocity[j], 0.5 * acceleration[j]]],
+                )
+                .unwrap()
+            };
+            let model = sphere_model(sphere([piece(0), piece(1)]));
+            let mut out = model.outputs().unwrap();
+            // The plant state at `start` is (q0, v0); it is a state, not a flow from 0.
+            let x = [q0[0], q0[1], v0[0], v0[1]];
+            model.evaluate_at(start, &x, &mut out).unwrap();
+            let xi = out.xi(0).to_vec();
+            let z = out.pseudo_input(0, &u);
+            let c0 = sphere_centre(&model, start);
+            let c1 = model.extended().functions().centre_at(start, 1);
+            let w = [u[0] / MASS[0] - acceleration[0], u[1] / MASS[1] - acceleration[1]];
+            let ev = [v0[0] - c1[0], v0[1] - c1[1]];
+            let e0 = [q0[0] - c0[0], q0[1] - c0[1]];
+            let scale = 1.0 + e0[0].abs() + e0[1].abs() + ev[0].abs() + ev[1].abs();
+            for j in 1..=10 {
+                let s = t_a * j as f64 / 10.0;
+                let later = trajectory(q0, v0, u, s);
+                let c = sphere_centre(&model, start + s);
+                let e = [later[0] - c[0], later[1] - c[1]];
+                let y = 0.05f64.powi(2) - e[0] * e[0] - e[1] * e[1];
+                let error = y - prediction_polynomial(&xi, z, s);
+                let closed = -(ev[0] * w[0] + ev[1] * w[1]) * s.powi(3)
+                    - 0.25 * (w[0] * w[0] + w[1] * w[1]) * s.powi(4);
+                prop_assert!(
+                    (error - closed).abs() <= 1e-14 * scale * scale,
+                    "s = {s}: {error} against {closed}"
+                );
+            }
+        }
+    }
 }
