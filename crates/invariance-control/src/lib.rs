@@ -126,7 +126,9 @@ pub use models::autodiff::{
     RelativeDegreeSearch, Scalar, MAX_AD_STATE_DIM,
 };
 pub use models::linear::{LinearConstraint, LinearConstraints};
-pub use models::mechanical::{MechanicalConstraint, RigidBodyDynamics, RobotConstraints};
+pub use models::mechanical::{
+    MechanicalConstraint, ObstacleMotion, RigidBodyDynamics, RobotConstraints,
+};
 pub use models::tightened::TightenedConstraints;
 pub use models::time_varying::{TimeExtendedSystem, TimeVaryingConstraints};
 pub use motion::{PiecewisePolynomial, MAX_MOTION_DEGREE};
