@@ -90,12 +90,18 @@ fn colour(law: &str, index: usize) -> RGBColor {
 /// `a u + b v + c = 0` in the projection onto axes `(i, j)`, the third axis at `at`.
 type Line = (f64, f64, f64);
 
-/// The tool-point planes (and box faces) cut at `at` on the dropped axis `k`.
+/// A circle of a tool panel: centre `(u, v)`, radius and, for an obstacle that
+/// moves (SPEC 11), the instant it is drawn at.
+type SectionCircle = (f64, f64, f64, Option<f64>);
+
+/// The tool-point planes (and box faces) cut at `at` on the dropped axis `k`; a
+/// tool sphere's obstacle that moves at the instants of
+/// [`crate::figures::moving_circle_instants`], where its section is not empty.
 fn sections(
     constraints: &[Constraint],
     (i, j, k): (usize, usize, usize),
     at: f64,
-) -> (Vec<Line>, Vec<(f64, f64, f64)>) {
+) -> (Vec<Line>, Vec<SectionCircle>) {
     let mut lines = Vec::new();
     let mut circles = Vec::new();
     for c in constraints {
@@ -122,13 +128,31 @@ fn sections(
             }
             Shape::KeepOutSphere(s) if s.link.is_none() => {
                 let r = s.radius + s.obstacle_radius;
-                let d = s.obstacle_centre[k] - at;
-                if r > d.abs() {
-                    circles.push((
-                        s.obstacle_centre[i],
-                        s.obstacle_centre[j],
-                        (r * r - d * d).sqrt(),
-                    ));
+                // Checked when the file was read; a motion that fails to build
+                // is drawn at rest.
+                let motion: Option<Vec<_>> = s
+                    .obstacle_motion
+                    .as_ref()
+                    .and_then(|m| m.iter().map(|a| a.polynomial().ok()).collect());
+                let instants = match &motion {
+                    // An axis of one constant piece does not move the obstacle.
+                    Some(m) => crate::figures::moving_circle_instants(
+                        m.iter()
+                            .filter(|a| a.degree() > 0 || a.knots().len() > 2)
+                            .flat_map(|a| a.knots().to_vec())
+                            .collect(),
+                    ),
+                    None => vec![0.0],
+                };
+                for t in instants {
+                    let centre: [f64; 3] = std::array::from_fn(|a| {
+                        s.obstacle_centre[a] + motion.as_ref().map_or(0.0, |m| m[a].value(t))
+                    });
+                    let d = centre[k] - at;
+                    if r > d.abs() {
+                        let when = motion.is_some().then_some(t);
+                        circles.push((centre[i], centre[j], (r * r - d * d).sqrt(), when));
+                    }
                 }
             }
             _ => {}
@@ -226,14 +250,35 @@ fn tool_panel<DB: DrawingBackend>(
                 .map_err(to_string)?;
         }
     }
-    for (a, b, r) in circles {
+    let inside = |(u, v): (f64, f64)| {
+        (window.0 .0..=window.0 .1).contains(&u) && (window.1 .0..=window.1 .1).contains(&v)
+    };
+    for (a, b, r, when) in circles {
+        // An obstacle on its way in or out is drawn only where the panel shows it.
+        if when.is_some() && !inside((a, b)) {
+            continue;
+        }
         let outline = (0..=100).map(|s| {
             let t = s as f64 / 100.0 * std::f64::consts::TAU;
             (a + r * t.cos(), b + r * t.sin())
         });
+        // A moving obstacle (SPEC 11) in grey at each instant, its time above it.
+        let style = match when {
+            Some(_) => RGBColor(110, 110, 110).stroke_width(1),
+            None => BLACK.stroke_width(2),
+        };
         chart
-            .draw_series(LineSeries::new(outline, BLACK.stroke_width(2)))
+            .draw_series(LineSeries::new(outline, style))
             .map_err(to_string)?;
+        if let Some(t) = when {
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    format!("{t:.1} s"),
+                    (a, b + r),
+                    (FONT, 12).into_font().color(&RGBColor(110, 110, 110)),
+                )))
+                .map_err(to_string)?;
+        }
     }
     chart
         .draw_series(LineSeries::new(
@@ -416,4 +461,59 @@ pub fn draw_arm_figures(
     let filtered: Vec<ArmFigureRun> = runs.to_vec();
     both!("torques", (1000, 1100), root => joint_panels(root, &filtered, |r| &r.u, &efforts, "tau [N m]"));
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use invariance_sim::scenario::{KeepOutSphere, Motion};
+
+    fn sphere(obstacle_motion: Option<[Motion; 3]>) -> Constraint {
+        Constraint {
+            shape: Shape::KeepOutSphere(KeepOutSphere {
+                link: None,
+                point: None,
+                radius: 0.03,
+                obstacle_centre: [0.6, 0.15, 0.4],
+                obstacle_radius: 0.05,
+                obstacle_motion,
+            }),
+            gamma: -10.0,
+        }
+    }
+
+    #[test]
+    fn a_moving_obstacle_is_cut_at_its_instants_and_one_at_rest_once() {
+        // x moves at -0.1 m/s from 0 to 4 s; y and z stay.
+        let still = || Motion {
+            knots: vec![0.0, 1.0],
+            coefficients: vec![vec![0.0]],
+        };
+        let along_x = Motion {
+            knots: vec![0.0, 4.0],
+            coefficients: vec![vec![0.0, -0.1]],
+        };
+        let moving = sphere(Some([along_x, still(), still()]));
+        // The x-y panel cut at z = 0.4 through the centre: radius 0.08 at every
+        // instant, centres along x.
+        let (_, circles) = sections(std::slice::from_ref(&moving), (0, 1, 2), 0.4);
+        let instants = crate::figures::moving_circle_instants(vec![0.0, 4.0]);
+        assert_eq!(instants.len(), 2 + 7);
+        assert_eq!(circles.len(), instants.len());
+        for (&(u, v, r, when), t) in circles.iter().zip(&instants) {
+            assert_eq!(when, Some(*t));
+            assert!((u - (0.6 - 0.1 * t)).abs() < 1e-15, "{u} at {t}");
+            assert_eq!(v, 0.15);
+            assert!((r - 0.08).abs() < 1e-15);
+        }
+        // Cut 0.06 m off the centre on the dropped axis: sqrt(0.08^2 - 0.06^2).
+        let (_, off) = sections(&[moving], (0, 2, 1), 0.21);
+        assert!(off
+            .iter()
+            .all(|c| (c.2 - (0.0064f64 - 0.0036).sqrt()).abs() < 1e-12));
+        // At rest: one circle, no instant; missed by a cut beyond its radius.
+        let (_, rest) = sections(&[sphere(None)], (0, 1, 2), 0.4);
+        assert_eq!(rest, vec![(0.6, 0.15, 0.08, None)]);
+        assert!(sections(&[sphere(None)], (0, 1, 2), 0.5).1.is_empty());
+    }
 }

@@ -181,6 +181,20 @@ type BoundaryCircle = (f64, f64, f64, Option<f64>);
 /// besides the knots: enough to see its path, few enough to see the trajectories.
 const MOVING_CIRCLE_INSTANTS: usize = 7;
 
+/// The instants at which a moving circle is drawn: the `knots` of its motions
+/// and [`MOVING_CIRCLE_INSTANTS`] instants evenly between the first and the last,
+/// in increasing order.
+pub(crate) fn moving_circle_instants(mut knots: Vec<f64>) -> Vec<f64> {
+    knots.sort_by(f64::total_cmp);
+    knots.dedup();
+    if let (Some(&first), Some(&last)) = (knots.first(), knots.last()) {
+        let between = MOVING_CIRCLE_INSTANTS + 1;
+        knots.extend((1..between).map(|k| first + (last - first) * k as f64 / between as f64));
+        knots.sort_by(f64::total_cmp);
+    }
+    knots
+}
+
 /// The balls and obstacles cut by the `x1`-`x2` plane through their centres. A
 /// sphere that moves (SPEC 11) is drawn at its knots and at
 /// [`MOVING_CIRCLE_INSTANTS`] instants evenly between the first and the last, each
@@ -188,15 +202,12 @@ const MOVING_CIRCLE_INSTANTS: usize = 7;
 fn boundary_circles(constraints: &[Constraint]) -> Vec<BoundaryCircle> {
     let mut circles = Vec::new();
     for constraint in constraints {
-        let knots = constraint.motion_instants();
         let moves = constraint.shape.moves();
-        let mut instants = knots.clone();
-        if let (true, Some(&first), Some(&last)) = (moves, knots.first(), knots.last()) {
-            let between = MOVING_CIRCLE_INSTANTS + 1;
-            instants
-                .extend((1..between).map(|k| first + (last - first) * k as f64 / between as f64));
-            instants.sort_by(f64::total_cmp);
-        }
+        let instants = if moves {
+            moving_circle_instants(constraint.motion_instants())
+        } else {
+            vec![0.0]
+        };
         let mut drawn: Vec<(f64, f64)> = Vec::new();
         for t in instants {
             if let Some(Outline::Circle { centre, radius }) = constraint.outline_at(t) {
