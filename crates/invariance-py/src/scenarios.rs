@@ -86,7 +86,11 @@ fn run(path: &Path, out: Option<Outputs<'_>>) -> Result<Vec<RunRecord>, RunError
                 write_run_csv(&file, &trace)?;
             }
             if figures {
-                runs.push(FigureRun::from_trace(law.name(), &trace));
+                let run = FigureRun::from_trace(law.name(), &trace);
+                runs.push(match scenario.file().plant.robot() {
+                    Some(_) => run.with_joint_torques(),
+                    None => run,
+                });
             }
         }
         if let Some(out) = out.as_ref().filter(|o| o.figures) {

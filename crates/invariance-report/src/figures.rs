@@ -40,9 +40,18 @@ pub struct FigureRun {
     pub input_dim: usize,
     /// Corrective flag of every sample (SPEC 8).
     pub corrective: Vec<bool>,
+    /// The command's symbol and unit on the force axes: `("u", "N")` for the
+    /// Cartesian plants, `("tau", "N m")` for a robot arm's joint torques.
+    pub command: (&'static str, &'static str),
 }
 
 impl FigureRun {
+    /// The command is a robot arm's joint torques: `tau_j [N m]` on the axes.
+    pub fn with_joint_torques(mut self) -> Self {
+        self.command = ("tau", "N m");
+        self
+    }
+
     /// Extracts the plotted series of `trace`, run with `law`.
     pub fn from_trace(law: &str, trace: &Trace) -> Self {
         let p = trace.output_dim;
@@ -64,6 +73,7 @@ impl FigureRun {
             u: trace.u.clone(),
             input_dim: trace.input_dim,
             corrective: trace.corrective_flags(),
+            command: ("u", "N"),
         }
     }
 }
@@ -574,7 +584,12 @@ fn force_panel<DB: DrawingBackend>(
     chart
         .configure_mesh()
         .x_desc("t [s]")
-        .y_desc(format!("u{} [N]", component + 1))
+        .y_desc(format!(
+            "{}{} [{}]",
+            first.command.0,
+            component + 1,
+            first.command.1
+        ))
         .x_labels(7)
         .y_labels(6)
         .x_label_formatter(&|v| format!("{v:.2}"))
@@ -664,8 +679,12 @@ impl Picture<'_> {
                 caption,
             } => {
                 let panels = area.split_evenly((2, 1));
+                let (what, symbol) = match runs.first().map(|r| r.command.0) {
+                    Some("tau") => ("joint torque", "tau"),
+                    _ => ("control force", "u"),
+                };
                 for (component, panel) in panels.iter().enumerate() {
-                    let title = format!("{variant}: control force u{} {caption}", component + 1);
+                    let title = format!("{variant}: {what} {symbol}{} {caption}", component + 1);
                     force_panel(panel, &title, runs, laws, component, *range)?;
                 }
                 Ok(())
@@ -915,6 +934,7 @@ mod tests {
             u: vec![0.0, 0.0],
             input_dim: 1,
             corrective: vec![false],
+            command: ("u", "N"),
         };
         {
             let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
@@ -970,6 +990,7 @@ mod tests {
                 u,
                 input_dim: 1,
                 corrective: vec![false; 2000],
+                command: ("u", "N"),
             }
         };
         let runs = [

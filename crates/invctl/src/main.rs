@@ -188,9 +188,12 @@ fn run(path: &Path, out: &Path, csv: bool, figures: bool, quiet: bool) -> Result
                 written.push(file);
             }
             if figures {
-                runs.push(FigureRun::from_trace(law.name(), &trace));
+                let run = FigureRun::from_trace(law.name(), &trace);
                 if scenario.file().plant.robot().is_some() {
+                    runs.push(run.with_joint_torques());
                     arm_runs.push(ArmFigureRun::from_trace(law.name(), &trace));
+                } else {
+                    runs.push(run);
                 }
             }
         }
