@@ -4,6 +4,7 @@
 //! the obstacle's closed-form path, a constant motion equal to the static sphere
 //! bit for bit, and a filter sample with a moving obstacle allocating nothing.
 
+mod common;
 use invariance_control::{
     ConstraintModel, ConstraintOutputs, PiecewisePolynomial, RigidBodyDynamics, RobotConstraints,
 };
@@ -263,34 +264,14 @@ fn a_sample_with_a_moving_obstacle_allocates_nothing() {
     assert!(invariance_fixtures::allocations() > 0 && v.capacity() >= 3);
 }
 
-/// `scenarios/panda-moving-obstacle.toml` up to `end_time` with only `laws`.
-fn shortened(end_time: &str, laws: &[&str]) -> invariance_sim::Scenario {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios");
-    let path = format!("{dir}/panda-moving-obstacle.toml");
-    let text = std::fs::read_to_string(&path).unwrap();
-    let mut text = text
-        .lines()
-        .map(|l| {
-            if l.starts_with("end_time") {
-                format!("end_time = {end_time}")
-            } else {
-                l.to_string()
-            }
-        })
-        .collect::<Vec<_>>()
-        .join("\n");
-    let at = text.find("[[law]]").unwrap();
-    text.truncate(at);
-    for law in laws {
-        text.push_str(&format!("[[law]]\nkind = \"{law}\"\n"));
-    }
-    invariance_sim::Scenario::from_toml(&text, path).unwrap_or_else(|e| panic!("{e}"))
-}
-
 #[test]
 fn the_obstacle_crossing_the_circle_hits_the_nominal_tool_and_not_the_filtered_one() {
     // The first encounter, at x = 0.61 m, is at t = 3.6 s.
-    let scenario = shortened("4.0", &["nominal", "novel", "smooth"]);
+    let scenario = common::shortened(
+        "panda-moving-obstacle.toml",
+        "4.0",
+        &["nominal", "novel", "smooth"],
+    );
     let variant = &scenario.variants()[0];
     let laws = scenario.laws();
     let runs: Vec<_> = laws

@@ -8,46 +8,14 @@ use invariance_sim::{Controller, Scenario};
 
 invariance_fixtures::install_counting_allocator!();
 
-const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios");
-
-fn shipped(name: &str) -> String {
-    std::fs::read_to_string(format!("{DIR}/{name}")).unwrap()
-}
-
-/// A shipped scenario with `end_time` replaced (the test-only override that keeps
-/// the suite short) and only the laws `laws`.
-fn shortened(name: &str, end_time: &str, laws: &[&str]) -> Scenario {
-    shortened_text(name, shipped(name), end_time, laws)
-}
+mod common;
+use common::{shipped, shortened, shortened_text, SCENARIOS as DIR};
 
 /// As [`shortened`], without the default input box of the URDF efforts.
 fn shortened_unbounded(name: &str, end_time: &str, laws: &[&str]) -> Scenario {
     let text = shipped(name).replacen("[plant]\n", "[plant]\neffort_limits = false\n", 1);
     assert!(text.contains("effort_limits = false"));
     shortened_text(name, text, end_time, laws)
-}
-
-fn shortened_text(name: &str, text: String, end_time: &str, laws: &[&str]) -> Scenario {
-    let mut text = text
-        .lines()
-        .map(|l| {
-            if l.starts_with("end_time") {
-                format!("end_time = {end_time}")
-            } else {
-                l.to_string()
-            }
-        })
-        .collect::<Vec<_>>()
-        .join("\n");
-    let at = text.find("[[law]]").unwrap();
-    text.truncate(at);
-    for law in laws {
-        text.push_str(&format!("[[law]]\nkind = \"{law}\"\n"));
-        if *law == "cbf_qp" {
-            text.push_str("lambda = 20.0\n");
-        }
-    }
-    Scenario::from_toml(&text, format!("{DIR}/{name}")).unwrap_or_else(|e| panic!("{e}"))
 }
 
 #[test]
