@@ -164,15 +164,12 @@ fn dist(a: (f64, f64), b: (f64, f64)) -> f64 {
 }
 
 /// The planes that are lines of the `x1`-`x2` plane: `(n1, n2, offset)`. A plane
-/// that moves (SPEC 11) is drawn at each of its knots, the instants where its
-/// motion changes (at rest, farthest in, back), each distinct position once.
+/// that moves or turns (SPEC 11) is drawn at each of its knots, the instants where
+/// its motion changes (at rest, farthest in, back), each distinct position once.
 fn plane_lines(constraints: &[Constraint]) -> Vec<(f64, f64, f64)> {
     let mut lines = Vec::new();
     for constraint in constraints {
-        let instants = constraint
-            .motion()
-            .map_or_else(|| vec![0.0], |m| m.knots().to_vec());
-        for t in instants {
+        for t in constraint.motion_instants() {
             if let Some(Outline::Line { a, b, c }) = constraint.outline_at(t) {
                 if !lines.contains(&(a, b, c)) {
                     lines.push((a, b, c));

@@ -883,3 +883,99 @@ fn a_moving_plane_and_a_moving_obstacle_are_monitored_at_their_own_times() {
     monitor.values_at(start, &x, &mut scratch).unwrap();
     assert!(max[0] > scratch[0] && max[1] != scratch[1]);
 }
+
+/// `VALID` whose wall `x1 <= 0.70` turns by `normal_motion` (and moves by `motion`).
+fn with_turning_wall(normal_motion: &str, motion: Option<&str>) -> String {
+    let offset = match motion {
+        Some(m) => format!("offset = -0.70\nmotion = {m}\nnormal_motion = {normal_motion}\n"),
+        None => format!("offset = -0.70\nnormal_motion = {normal_motion}\n"),
+    };
+    VALID.replacen("offset = -0.70\n", &offset, 1)
+}
+
+#[test]
+fn a_turning_plane_goes_through_automatic_differentiation_with_its_normal_at_t() {
+    // n(t) = (1, 0) + (0, 0.5 t^2) and the offset -0.70 + 0.1 t on [0, 1].
+    let text = with_turning_wall(
+        "[{ knots = [0.0, 1.0], coefficients = [[0.0]] }, \
+         { knots = [0.0, 1.0], coefficients = [[0.0, 0.0, 0.5]] }]",
+        Some("{ knots = [0.0, 1.0], coefficients = [[0.0, 0.1]] }"),
+    );
+    let scenario = Scenario::from_toml(&text, "s.toml").unwrap_or_else(|e| panic!("{e}"));
+    let variant = &scenario.variants()[0];
+    assert!(variant.moves() && !variant.is_linear() && variant.planes.is_empty());
+    let model = scenario.constraint_model(variant).unwrap();
+    assert_eq!(model.relative_degrees(), &[2]);
+    let mut out = model.outputs().unwrap();
+    let (q, v, t) = ([0.62, 0.12], [0.3, -0.2], 0.4);
+    let x = [q[0], q[1], v[0], v[1]];
+    model.evaluate_at(t, &x, &mut out).unwrap();
+    // y = n(t).q + d(t), y' = n.q' + n'.q + d', b = 2 n'.q' + n''.q + d'',
+    // a = n(t) / 15 with n = (1, 0.5 t^2), n' = (0, t), n'' = (0, 1).
+    let n = [1.0, 0.5 * t * t];
+    let y = n[0] * q[0] + n[1] * q[1] - 0.70 + 0.1 * t;
+    let dy = n[0] * v[0] + n[1] * v[1] + t * q[1] + 0.1;
+    let b = 2.0 * t * v[1] + q[1];
+    assert!((out.xi(0)[0] - y).abs() < 1e-15, "{} {y}", out.xi(0)[0]);
+    assert!((out.xi(0)[1] - dy).abs() < 1e-15, "{} {dy}", out.xi(0)[1]);
+    assert!((out.b(0) - b).abs() < 1e-14, "{} {b}", out.b(0));
+    assert!((out.a(0)[0] - n[0] / 15.0).abs() < 1e-15);
+    assert!((out.a(0)[1] - n[1] / 15.0).abs() < 1e-15);
+    // The figures draw the wall turned, at the knots of every motion.
+    let wall = &variant.constraints[0];
+    assert_eq!(wall.motion_instants(), vec![0.0, 1.0]);
+    match wall.outline_at(t) {
+        Some(invariance_sim::Outline::Line { a, b, c }) => {
+            assert_eq!((a, b), (n[0], n[1]));
+            assert!((c - (-0.70 + 0.1 * t)).abs() < 1e-15);
+        }
+        other => panic!("{other:?}"),
+    }
+    // The monitor judges the wall at the time it is given.
+    let mut monitor = scenario.monitor(variant).unwrap();
+    let mut value = [0.0];
+    monitor.values_at(t, &x, &mut value).unwrap();
+    assert!((value[0] - y).abs() < 1e-15);
+    scenario.dry_run().unwrap();
+    // Only the normal turning: the offset is at rest.
+    let text = with_turning_wall(
+        "[{ knots = [0.0, 1.0], coefficients = [[0.0]] }, \
+         { knots = [0.0, 1.0], coefficients = [[0.0, 0.2]] }]",
+        None,
+    );
+    let scenario = Scenario::from_toml(&text, "s.toml").unwrap_or_else(|e| panic!("{e}"));
+    let variant = &scenario.variants()[0];
+    let model = scenario.constraint_model(variant).unwrap();
+    let mut out = model.outputs().unwrap();
+    model.evaluate_at(0.5, &x, &mut out).unwrap();
+    assert!((out.xi(0)[0] - (q[0] + 0.1 * q[1] - 0.70)).abs() < 1e-15);
+    assert!((out.b(0) - 2.0 * 0.2 * v[1]).abs() < 1e-15);
+}
+
+#[test]
+fn broken_normal_motions_are_rejected_with_the_field() {
+    let good = "{ knots = [0.0, 1.0], coefficients = [[0.0, 0.1]] }";
+    let e = error_of(&with_turning_wall(&format!("[{good}]"), None));
+    assert_mentions(
+        &e,
+        &[
+            "`constraint[0].normal_motion`",
+            "must have 2 entries (one motion of the normal per axis), got 1",
+        ],
+    );
+    for (broken, reason) in [
+        (
+            "{ knots = [1.0, 0.0], coefficients = [[0.0]] }",
+            "strictly increasing",
+        ),
+        (
+            "{ knots = [0.0, 1.0], coefficients = [[inf]] }",
+            "not finite",
+        ),
+    ] {
+        let e = error_of(&with_turning_wall(&format!("[{good}, {broken}]"), None));
+        assert_mentions(&e, &["`constraint[0].normal_motion[1]`", reason]);
+    }
+    let e = error_of(&with_turning_wall("[1.0, 2.0]", None));
+    assert_mentions(&e, &["normal_motion"]);
+}

@@ -33,9 +33,13 @@ pub trait ConstraintKind {
     fn centre_motion(&self) -> Option<&[Motion]> {
         None
     }
+    /// The motion of its normal, one per axis, for a plane that turns (SPEC 11).
+    fn normal_motion(&self) -> Option<&[Motion]> {
+        None
+    }
     /// `h(q, t)` of a kind that moves, with its motions built once: the offset's
-    /// for a plane, one per axis for a sphere (as [`Shape::motions`]); a kind that
-    /// does not move ignores them and `t`.
+    /// (and the normal's) for a plane, one per axis for a sphere (as
+    /// [`Shape::motions`]); a kind that does not move ignores them and `t`.
     fn h_at<D: Scalar>(&self, q: &[D], motions: &[PiecewisePolynomial], t: D) -> D {
         let _ = (motions, t);
         self.h(q)
@@ -98,6 +102,11 @@ pub struct Plane {
     /// The plane moves: `normal^T q + offset + m(t) <= 0` (SPEC 11).
     #[serde(default)]
     pub motion: Option<Motion>,
+    /// The plane turns: its normal is `normal_j + n_j(t)` on axis `j`, one
+    /// [`Motion`] per axis (SPEC 11); such a plane goes through automatic
+    /// differentiation with time as a state, not the exact linear model.
+    #[serde(default)]
+    pub normal_motion: Option<Vec<Motion>>,
 }
 
 impl ConstraintKind for Plane {
@@ -123,22 +132,40 @@ impl ConstraintKind for Plane {
                 .polynomial()
                 .map_err(|e| check.invalid(format!("{at}.motion"), motion, e.to_string()))?;
         }
+        if let Some(motion) = &self.normal_motion {
+            check_axis_motions(motion, axes, &format!("{at}.normal_motion"), check)?;
+        }
         Ok(())
     }
 
     fn linear(&self) -> Option<(&[f64], f64)> {
-        Some((&self.normal, self.offset))
+        self.normal_motion
+            .is_none()
+            .then_some((&self.normal, self.offset))
     }
 
+    /// `motions`: the offset's first (a constant 0 when only the normal turns),
+    /// then one per axis of the normal when it turns ([`Shape::motions`]).
     fn h_at<D: Scalar>(&self, q: &[D], motions: &[PiecewisePolynomial], t: D) -> D {
-        match motions.first() {
-            Some(m) => self.h(q) + m.at(t),
-            None => self.h(q),
+        let Some((offset, normal)) = motions.split_first() else {
+            return self.h(q);
+        };
+        let mut h = D::from(self.offset) + offset.at(t);
+        for (j, (&x, &n)) in q.iter().zip(&self.normal).enumerate() {
+            h += match normal.get(j) {
+                Some(m) => x * (m.at(t) + n),
+                None => x * n,
+            };
         }
+        h
     }
 
     fn motion(&self) -> Option<&Motion> {
         self.motion.as_ref()
+    }
+
+    fn normal_motion(&self) -> Option<&[Motion]> {
+        self.normal_motion.as_deref()
     }
 
     fn outline(&self) -> Option<Outline> {
@@ -222,20 +249,33 @@ fn check_sphere(
         return Err(check.invalid(format!("{at}.radius"), radius, "must be finite and > 0"));
     }
     if let Some(motion) = motion {
-        if motion.len() != axes {
-            return Err(check.invalid(
-                format!("{at}.motion"),
-                motion,
-                format!(
-                    "must have {axes} entries (one motion of the centre per axis), got {}",
-                    motion.len()
-                ),
-            ));
-        }
-        for (j, m) in motion.iter().enumerate() {
-            m.polynomial()
-                .map_err(|e| check.invalid(format!("{at}.motion[{j}]"), m, e.to_string()))?;
-        }
+        check_axis_motions(motion, axes, &format!("{at}.motion"), check)?;
+    }
+    Ok(())
+}
+
+/// One valid motion per axis at `field` (a sphere's centre, a plane's normal).
+fn check_axis_motions(
+    motion: &[Motion],
+    axes: usize,
+    field: &str,
+    check: &Check<'_>,
+) -> Result<(), ScenarioError> {
+    if motion.len() != axes {
+        let what = if field.ends_with("normal_motion") {
+            "one motion of the normal per axis"
+        } else {
+            "one motion of the centre per axis"
+        };
+        return Err(check.invalid(
+            field,
+            motion,
+            format!("must have {axes} entries ({what}), got {}", motion.len()),
+        ));
+    }
+    for (j, m) in motion.iter().enumerate() {
+        m.polynomial()
+            .map_err(|e| check.invalid(format!("{field}[{j}]"), m, e.to_string()))?;
     }
     Ok(())
 }
@@ -408,25 +448,47 @@ impl Shape {
         each_shape!(self, kind => kind.centre_motion())
     }
 
-    /// True when the kind moves (SPEC 11): a plane's offset or a sphere's centre.
-    pub fn moves(&self) -> bool {
-        self.motion().is_some() || self.centre_motion().is_some()
+    /// The motion of a plane's normal, one per axis, for a plane that turns.
+    pub fn normal_motion(&self) -> Option<&[Motion]> {
+        each_shape!(self, kind => kind.normal_motion())
     }
 
-    /// Every motion of the kind, built: the offset's for a plane, one per axis for
-    /// a sphere; empty for a kind that does not move (and for a motion the checks
-    /// would reject).
+    /// True when the kind moves (SPEC 11): a plane's offset or normal, or a
+    /// sphere's centre.
+    pub fn moves(&self) -> bool {
+        self.motion().is_some() || self.centre_motion().is_some() || self.normal_motion().is_some()
+    }
+
+    /// Every motion of the kind, built: for a plane the offset's, then one per
+    /// axis of its normal when it turns (the offset's a constant 0 when only the
+    /// normal turns); one per axis for a sphere; empty for a kind that does not
+    /// move (and for a motion the checks would reject).
     pub fn motions(&self) -> Vec<PiecewisePolynomial> {
-        let written = match (self.motion(), self.centre_motion()) {
-            (Some(m), _) => std::slice::from_ref(m),
-            (None, Some(ms)) => ms,
-            (None, None) => &[],
+        let build = |written: &[Motion]| -> Vec<PiecewisePolynomial> {
+            written
+                .iter()
+                .map(Motion::polynomial)
+                .collect::<Result<_, _>>()
+                .unwrap_or_default()
         };
-        written
-            .iter()
-            .map(Motion::polynomial)
-            .collect::<Result<_, _>>()
-            .unwrap_or_default()
+        match (self.motion(), self.centre_motion(), self.normal_motion()) {
+            (offset, _, Some(normal)) => {
+                let offset = match offset {
+                    Some(m) => m.polynomial().ok(),
+                    None => PiecewisePolynomial::constant(0.0).ok(),
+                };
+                let normal = build(normal);
+                match offset {
+                    Some(offset) if !normal.is_empty() => {
+                        std::iter::once(offset).chain(normal).collect()
+                    }
+                    _ => Vec::new(),
+                }
+            }
+            (Some(m), _, None) => build(std::slice::from_ref(m)),
+            (None, Some(ms), None) => build(ms),
+            (None, None, None) => Vec::new(),
+        }
     }
 
     /// `h(q, t)` with the kind's motions built once ([`Shape::motions`]).
@@ -500,6 +562,17 @@ impl Constraint {
     /// The boundary at time `t`: a moving plane's line with the offset
     /// `offset + m(t)`, a moving sphere's circle about its centre at `t`.
     pub fn outline_at(&self, t: f64) -> Option<Outline> {
+        if let (Shape::Plane(plane), true) = (&self.shape, self.shape.normal_motion().is_some()) {
+            // A turning plane: offset and normal at `t`.
+            let motions = self.shape.motions();
+            let value = |j: usize| motions.get(j).map_or(0.0, |m| m.value(t));
+            let n = &plane.normal;
+            return (n.len() >= 2 && n.iter().skip(2).all(|&v| v == 0.0)).then(|| Outline::Line {
+                a: n[0] + value(1),
+                b: n[1] + value(2),
+                c: plane.offset + value(0),
+            });
+        }
         match (self.outline()?, self.motion()) {
             (Outline::Line { a, b, c }, Some(m)) => Some(Outline::Line {
                 a,
@@ -519,11 +592,17 @@ impl Constraint {
     /// beyond the second axis, count as at rest), in increasing order, each once;
     /// `[0]` for a constraint that does not move.
     pub fn motion_instants(&self) -> Vec<f64> {
+        // A plane's offset and the first two entries of its normal; a sphere's
+        // first two axes.
+        let shown = match self.shape {
+            Shape::Plane(_) => 3,
+            _ => 2,
+        };
         let mut instants: Vec<f64> = self
             .shape
             .motions()
             .iter()
-            .take(2)
+            .take(shown)
             .filter(|m| m.degree() > 0 || m.knots().len() > 2)
             .flat_map(|m| m.knots().to_vec())
             .collect();
