@@ -151,3 +151,22 @@ def test_the_smooth_law_by_name_and_class_with_its_fitted_pole(paper_model):
     f = ic.Filter(ic.mechanical(MASS, NORMALS, OFFSETS, GAMMA), ic.SmoothBrakingLaw([20.0] * 3))
     with pytest.raises(ValueError):
         f.step(x, [100.0, 0.0, 0.0], 1e-3)
+
+
+def test_the_urdf_effort_box_bounds_the_torques_and_is_reported(panda):
+    model = ic.RobotConstraints(panda).joint_limits(position_gamma=-50.0, velocity_gamma=-200.0)
+    effort = panda.effort_limits
+    np.testing.assert_array_equal(effort, [87.0] * 4 + [12.0] * 3)
+    f = ic.Filter(model, ic.SmoothBrakingLaw(20.0), input_limits=(-effort, effort))
+    q = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785])
+    x = np.concatenate([q, np.zeros(7)])
+    # Inside the box the command is the law's, bit for bit.
+    small = np.full(7, 1.0)
+    unbounded = ic.Filter(model, ic.SmoothBrakingLaw(20.0))
+    np.testing.assert_array_equal(f.step(x, small, 1e-3), unbounded.step(x, small, 1e-3))
+    assert not f.report().input_saturated
+    # 50 N m on every joint is beyond the wrist's 12 N m: the box binds there.
+    u = f.step(x, np.full(7, 50.0), 1e-3)
+    assert np.all(np.abs(u) <= effort * (1 + 1e-12))
+    assert f.report().input_saturated
+    np.testing.assert_allclose(u[4:6], 12.0)
