@@ -23,9 +23,11 @@
 //!   on a `robot`: `plane` (on the tool point), `box`, `keep_out_sphere`,
 //!   `keep_out_spheres`, `joint_limits`, `joint_velocity_limits`,
 //!   `orientation_cone` (the library's `RobotConstraints`);
-//!   a plane may move with `motion = { knots, coefficients }`, a ball or an
-//!   obstacle with one such motion of its centre per axis, `motion = [{ ... }, ...]`
-//!   (SPEC 11; not on a `robot`);
+//!   a plane may move with `motion = { knots, coefficients }` and turn with one
+//!   such motion of its normal per axis, `normal_motion = [{ ... }, ...]`, a ball
+//!   or an obstacle move with one motion of its centre per axis, `motion = [{ ...
+//!   }, ...]` (SPEC 11; not on a `robot`, whose keep-out spheres' obstacles move
+//!   with `obstacle_motion` instead);
 //! * `[[law]]`: `nominal`, `standard`, `euler`, `novel`, `cbf_qp`, `smooth`.
 //!
 //! An optional `[sweep]` table holds the axes of a sweep ([`crate::sweep`]); a
@@ -35,7 +37,8 @@
 //! `[[variant]]` (which then replaces the file's) bounds the command of every law
 //! (SPEC 10); the unfiltered run is clipped to it. For planes on the Cartesian
 //! robot or on chains, building the scenario checks whether the box can brake at
-//! `gamma` and [`Scenario::warnings`] says where it cannot.
+//! `gamma` and [`Scenario::warnings`] says where it cannot. A `robot`'s box is its
+//! URDF effort limits unless the file sets one or `effort_limits = false`.
 //!
 //! Planes on the Cartesian robot use the exact linear model; every other
 //! combination goes through the library's automatic differentiation, with time as
