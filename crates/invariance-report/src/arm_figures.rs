@@ -94,8 +94,9 @@ type Line = (f64, f64, f64);
 /// moves (SPEC 11), the instant it is drawn at.
 type SectionCircle = (f64, f64, f64, Option<f64>);
 
-/// The tool-point planes (and box faces) cut at `at` on the dropped axis `k`; a
-/// tool sphere's obstacle that moves at the instants of
+/// The tool-point planes (and box faces) cut at `at` on the dropped axis `k`, a
+/// moving plane at the knots of its motion; a tool sphere's obstacle that moves at
+/// the instants of
 /// [`crate::figures::moving_circle_instants`], where its section is not empty.
 fn sections(
     constraints: &[Constraint],
@@ -107,8 +108,16 @@ fn sections(
     for c in constraints {
         match &c.shape {
             Shape::Plane(p) if p.normal.len() == 3 => {
+                // A plane that moves (SPEC 11) at the knots of its motion.
                 let n = &p.normal;
-                lines.push((n[i], n[j], n[k] * at + p.offset));
+                let motion = c.motion();
+                for t in c.motion_instants() {
+                    let m = motion.as_ref().map_or(0.0, |m| m.value(t));
+                    let line = (n[i], n[j], n[k] * at + p.offset + m);
+                    if !lines.contains(&line) {
+                        lines.push(line);
+                    }
+                }
             }
             Shape::BoxFaces(b) if b.link.is_none() => {
                 for (face, name) in BOX_FACES.iter().enumerate() {
@@ -511,6 +520,23 @@ mod tests {
         assert!(off
             .iter()
             .all(|c| (c.2 - (0.0064f64 - 0.0036).sqrt()).abs() < 1e-12));
+        // A tool plane moving by m(t) = -0.2 t on [0, 1]: drawn at both knots.
+        let plane = Constraint {
+            shape: Shape::Plane(invariance_sim::scenario::Plane {
+                normal: vec![1.0, 0.0, 0.0],
+                offset: -0.7,
+                motion: Some(Motion {
+                    knots: vec![0.0, 1.0],
+                    coefficients: vec![vec![0.0, -0.2]],
+                }),
+                normal_motion: None,
+            }),
+            gamma: -10.0,
+        };
+        let (lines, _) = sections(&[plane], (0, 1, 2), 0.4);
+        assert_eq!(lines.len(), 2);
+        assert_eq!(lines[0], (1.0, 0.0, -0.7));
+        assert!((lines[1].2 + 0.9).abs() < 1e-15 && (lines[1].0, lines[1].1) == (1.0, 0.0));
         // At rest: one circle, no instant; missed by a cut beyond its radius.
         let (_, rest) = sections(&[sphere(None)], (0, 1, 2), 0.4);
         assert_eq!(rest, vec![(0.6, 0.15, 0.08, None)]);

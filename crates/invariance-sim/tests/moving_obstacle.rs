@@ -1,5 +1,5 @@
 //! Keep-out spheres against a moving obstacle on the shipped Panda (SPEC 11,
-//! "moving obstacle spheres on a robot"): the outputs against central differences
+//! "moving planes and obstacle spheres on a robot"): the outputs against central differences
 //! in time of `h(q(t), t)` along the exact motion (RK4 of the arm's dynamics) with
 //! the obstacle's closed-form path, a constant motion equal to the static sphere
 //! bit for bit, and a filter sample with a moving obstacle allocating nothing.

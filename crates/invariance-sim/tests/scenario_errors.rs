@@ -979,3 +979,47 @@ fn broken_normal_motions_are_rejected_with_the_field() {
     let e = error_of(&with_turning_wall("[1.0, 2.0]", None));
     assert_mentions(&e, &["normal_motion"]);
 }
+
+#[test]
+fn a_robot_plane_moves_along_its_normal_and_cannot_turn() {
+    let still3 = three(STILL);
+    let base = moving_sphere(&still3, &format!("[{still3}, {still3}]"));
+    // The tool plane 2 x - 1.6 <= 0 (x <= 0.8), its h moved by m(t) = 0.2 t.
+    let moving = "motion = { knots = [0.0, 1.0], coefficients = [[0.0, 0.2]] }";
+    let plane = format!(
+        "[[constraint]]\nkind = \"plane\"\nnormal = [2.0, 0.0, 0.0]\noffset = -1.6\n{moving}\n\n"
+    );
+    let text = base.replacen("[[variant]]", &format!("{plane}[[variant]]"), 1);
+    let scenario = Scenario::from_toml(&text, "s.toml").unwrap_or_else(|e| panic!("{e}"));
+    let variant = &scenario.variants()[0];
+    let model = scenario.constraint_model(variant).unwrap();
+    // 1 sphere + 2 links x 2 obstacles + the plane, last.
+    let rows = model.relative_degrees().len();
+    assert_eq!(rows, 6);
+    let x = scenario.simulation().unwrap().initial_state;
+    let (mut at0, mut at1) = (model.outputs().unwrap(), model.outputs().unwrap());
+    model.evaluate_at(0.0, &x, &mut at0).unwrap();
+    model.evaluate_at(0.5, &x, &mut at1).unwrap();
+    // The library's plane is the unit one, x - 0.8 + m(t) / 2: 0.05 m closer at
+    // 0.5 s; at rest (q' = 0) y' is m' / 2 = 0.1 at both times; a and b
+    // unchanged (m'' = 0).
+    let last = rows - 1;
+    assert!((at1.xi(last)[0] - at0.xi(last)[0] - 0.05).abs() < 1e-15);
+    assert!(x[7..].iter().all(|&v| v == 0.0));
+    assert!((at0.xi(last)[1] - 0.1).abs() < 1e-15 && (at1.xi(last)[1] - 0.1).abs() < 1e-15);
+    assert_eq!((at1.a(last), at1.b(last)), (at0.a(last), at0.b(last)));
+    // The monitor judges it at the time it is given.
+    let mut monitor = scenario.monitor(variant).unwrap();
+    let (mut v0, mut v1) = (vec![0.0; rows], vec![0.0; rows]);
+    monitor.values_at(0.0, &x, &mut v0).unwrap();
+    monitor.values_at(0.5, &x, &mut v1).unwrap();
+    assert!((v1[last] - v0[last] - 0.05).abs() < 1e-15);
+    scenario.dry_run().unwrap();
+    // A turning plane needs automatic differentiation, which the arm does not use.
+    let turning = text.replacen(moving, &format!("normal_motion = {still3}"), 1);
+    let e = error_of(&turning);
+    assert_mentions(
+        &e,
+        &["`variant[0].constraint`", "cannot turn", "normal_motion"],
+    );
+}

@@ -23,9 +23,11 @@
 //!
 //! A keep-out sphere's obstacle may move, `o(t) = o + m(t)` with one
 //! [`PiecewisePolynomial`] per base axis ([`RobotConstraints::with_obstacle_motion`],
-//! SPEC 11, "moving obstacle spheres on a robot"): with the relative velocity
+//! SPEC 11, "moving planes and obstacle spheres on a robot"): with the relative velocity
 //! `v = J_p q' - o'(t)`, `y' = -u^T v` and `b` gains `u^T o''(t)` and the relative
-//! velocity's share of the curvature; `a` does not change.
+//! velocity's share of the curvature; `a` does not change. A plane may move along
+//! its normal ([`RobotConstraints::with_plane_motion`]): `y`, `y'` and `b` gain
+//! `m`, `m'` and `m''`.
 
 use std::sync::{Mutex, PoisonError, TryLockError};
 
@@ -209,6 +211,9 @@ pub struct RobotConstraints<D> {
     /// Per constraint, the motion `m(t)` of its obstacle centre, one polynomial
     /// per base axis (keep-out spheres only; SPEC 11).
     obstacle_motions: Vec<Option<Box<ObstacleMotion>>>,
+    /// Per constraint, the motion `m(t)` of a plane along its unit normal (planes
+    /// only; SPEC 11).
+    offset_motions: Vec<Option<PiecewisePolynomial>>,
     evaluation: Mutex<Evaluation<D>>,
 }
 
@@ -235,6 +240,7 @@ impl<D: Clone> Clone for RobotConstraints<D> {
             point_of: self.point_of.clone(),
             has_joint_constraints: self.has_joint_constraints,
             obstacle_motions: self.obstacle_motions.clone(),
+            offset_motions: self.offset_motions.clone(),
             evaluation: Mutex::new(evaluation),
         }
     }
@@ -284,6 +290,7 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
             point_of: Vec::new(),
             has_joint_constraints: false,
             obstacle_motions: Vec::new(),
+            offset_motions: Vec::new(),
             evaluation: Mutex::new(Evaluation {
                 dynamics,
                 free_acceleration: vec![0.0; dof],
@@ -351,6 +358,7 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
         }
         self.relative_degrees.push(constraint.relative_degree());
         self.obstacle_motions.push(None);
+        self.offset_motions.push(None);
         self.gammas.push(gamma);
         self.constraints.push(constraint);
         Ok(self)
@@ -548,9 +556,45 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
         self.obstacle_motions.get(i)?.as_deref()
     }
 
-    /// True when some obstacle moves.
+    /// Makes the plane in row `row` (a plane or a box face) move along its unit
+    /// normal: `h = n^T p - d + m(t)`, `m` in metres (SPEC 11), replacing any
+    /// motion it had. `y'` gains `m'(t)` and `b` gains `m''(t)`; the row `a` does
+    /// not change.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] for a row out of range,
+    /// [`Error::InvalidModel`] for a row that is not a plane.
+    pub fn with_plane_motion(
+        mut self,
+        row: usize,
+        motion: PiecewisePolynomial,
+    ) -> Result<Self, Error> {
+        match self.constraints.get(row) {
+            None => Err(Error::DimensionMismatch {
+                what: "constraint row of a plane motion (expected below the row count)",
+                expected: self.constraints.len(),
+                got: row,
+            }),
+            Some(MechanicalConstraint::Plane { .. }) => {
+                self.offset_motions[row] = Some(motion);
+                Ok(self)
+            }
+            Some(_) => Err(Error::InvalidModel {
+                what: "plane motion",
+                reason: "only a plane (or a box face) can move along its normal; the row is another kind",
+            }),
+        }
+    }
+
+    /// The motion of the plane of row `i` along its unit normal, if it moves.
+    pub fn plane_motion(&self, i: usize) -> Option<&PiecewisePolynomial> {
+        self.offset_motions.get(i)?.as_ref()
+    }
+
+    /// True when some obstacle or plane moves.
     pub fn is_time_varying(&self) -> bool {
         self.obstacle_motions.iter().any(Option::is_some)
+            || self.offset_motions.iter().any(Option::is_some)
     }
 
     /// The obstacle centre `o + m(t)` of the keep-out sphere in row `i` at time
@@ -886,6 +930,14 @@ impl<D: RigidBodyDynamics> ConstraintModel for RobotConstraints<D> {
             xi[0] = h;
             xi[1] = dot3(&row, &velocity, offset);
             *b = curvature + dot3(&row, &ev.free_point_acceleration[k], offset);
+            // SPEC 11: a plane moving along its normal adds m, m' and m''.
+            if let Some(Some(motion)) = self.offset_motions.get(i) {
+                let mut m = [0.0; 3];
+                motion.derivatives(t, &mut m);
+                xi[0] += m[0];
+                xi[1] += m[1];
+                *b += m[2];
+            }
         }
         out.validate()
     }
@@ -1009,6 +1061,51 @@ mod tests {
         assert!((out.xi(0)[0] + 1.0).abs() < 1e-15);
         assert!((out.xi(0)[1] + 0.4 - 0.5).abs() < 1e-15);
         assert_eq!(out.b(0), 3.5);
+    }
+
+    #[test]
+    fn a_plane_moving_along_its_normal_adds_m_and_its_derivatives() {
+        // The plane 2 x <= 1 (unit normal: x - 0.5 <= 0) moving by
+        // m(t) = 0.1 t + 0.3 t^2 in metres along the normal.
+        let slider = || Slider {
+            mass: 2.0,
+            g0: 6.0,
+            q: 0.0,
+        };
+        let at_rest = RobotConstraints::new(slider())
+            .unwrap()
+            .with_plane(0, [0.0; 3], [2.0, 0.0, 0.0], 1.0, -1.0)
+            .unwrap();
+        let motion = polynomial(vec![0.0, 2.0], &[vec![0.0, 0.1, 0.3]]);
+        let moving = at_rest
+            .clone()
+            .with_plane_motion(0, motion.clone())
+            .unwrap();
+        assert!(moving.is_time_varying() && !at_rest.is_time_varying());
+        assert_eq!(moving.plane_motion(0), Some(&motion));
+        let (mut still, mut out) = (at_rest.outputs().unwrap(), moving.outputs().unwrap());
+        let (t, x) = (0.5, [0.3, 0.4]);
+        at_rest.evaluate(&x, &mut still).unwrap();
+        moving.evaluate_at(t, &x, &mut out).unwrap();
+        // h = x - 0.5 + m, y' = x' + m', a = 1/2, b = -g0/M + m'' = -3 + 0.6.
+        assert!((out.xi(0)[0] - (0.3 - 0.5 + 0.05 + 0.075)).abs() < 1e-15);
+        assert!((out.xi(0)[1] - (0.4 + 0.1 + 0.3)).abs() < 1e-15);
+        assert_eq!(out.a(0), still.a(0));
+        assert!((out.b(0) - (still.b(0) + 0.6)).abs() < 1e-15);
+        assert_eq!(still.b(0), -3.0);
+        // Only planes move along a normal.
+        let sphere = RobotConstraints::new(slider())
+            .unwrap()
+            .with_keep_out_sphere(0, [0.0; 3], 0.1, [-1.0, 0.0, 0.0], 0.2, -1.0)
+            .unwrap();
+        assert!(matches!(
+            sphere.with_plane_motion(0, motion.clone()),
+            Err(Error::InvalidModel { .. })
+        ));
+        assert!(matches!(
+            at_rest.with_plane_motion(1, motion),
+            Err(Error::DimensionMismatch { got: 1, .. })
+        ));
     }
 
     #[test]

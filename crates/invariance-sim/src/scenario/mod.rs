@@ -26,8 +26,8 @@
 //!   a plane may move with `motion = { knots, coefficients }` and turn with one
 //!   such motion of its normal per axis, `normal_motion = [{ ... }, ...]`, a ball
 //!   or an obstacle move with one motion of its centre per axis, `motion = [{ ...
-//!   }, ...]` (SPEC 11; not on a `robot`, whose keep-out spheres' obstacles move
-//!   with `obstacle_motion` instead);
+//!   }, ...]` (SPEC 11; on a `robot` a plane's `motion` and a keep-out sphere's
+//!   `obstacle_motion`, no `normal_motion`);
 //! * `[[law]]`: `nominal`, `standard`, `euler`, `novel`, `cbf_qp`, `smooth`.
 //!
 //! An optional `[sweep]` table holds the axes of a sweep ([`crate::sweep`]); a
@@ -571,29 +571,29 @@ impl Scenario {
 
 /// Motions (SPEC 11): planes alone on a `cartesian_robot` or an
 /// `integrator_chain` use the exact linear model, every other variant on those and
-/// on a `damped_robot` automatic differentiation with time as a state. A robot
-/// arm's planes and spheres' `motion` are refused; a keep-out sphere's
-/// `obstacle_motion` is not a `motion` of its kind: it needs a `robot` plant (the
-/// kind's check), whose `RobotConstraints` evaluate it at each time, and passes here.
+/// on a `damped_robot` automatic differentiation with time as a state. On a robot
+/// arm a plane's `motion` moves it along its normal and a keep-out sphere's
+/// `obstacle_motion` moves its obstacle (the library's `RobotConstraints` evaluate
+/// both at each time); a turning plane (`normal_motion`) is refused there.
 fn check_motions(
     check: &Check<'_>,
     f: &ScenarioFile,
     index: usize,
     variant: &Variant,
 ) -> Result<(), ScenarioError> {
-    if !variant.moves() || !matches!(f.plant, PlantSpec::Robot(_)) {
+    // On a robot a plane's offset may move (the library's `with_plane_motion`);
+    // a turning normal may not (balls and obstacles are refused by their kind).
+    let turns =
+        |c: &Constraint| c.shape.normal_motion().is_some() || c.shape.centre_motion().is_some();
+    if !matches!(f.plant, PlantSpec::Robot(_)) || !variant.constraints.iter().any(turns) {
         return Ok(());
     }
     Err(check.invalid(
         format!("variant[{index}].constraint"),
-        variant
-            .constraints
-            .iter()
-            .map(|c| c.shape.moves())
-            .collect::<Vec<_>>(),
-        "a constraint with a `motion` needs a cartesian_robot, damped_robot or \
-         integrator_chain plant (SPEC 11); on a robot, a keep_out_sphere's obstacle \
-         may move (`obstacle_motion`)",
+        variant.constraints.iter().map(turns).collect::<Vec<_>>(),
+        "on a robot a plane moves with `motion` but cannot turn (`normal_motion` needs a \
+         cartesian_robot, damped_robot or integrator_chain plant, SPEC 11); a \
+         keep_out_sphere's obstacle moves with `obstacle_motion`",
     ))
 }
 

@@ -131,7 +131,25 @@ impl RobotSpec {
             set = match &c.shape {
                 Shape::Plane(plane) => {
                     let normal = three(&plane.normal)?;
-                    set.with_plane(self.tool()?.index(), [0.0; 3], normal, -plane.offset, g)?
+                    let set =
+                        set.with_plane(self.tool()?.index(), [0.0; 3], normal, -plane.offset, g)?;
+                    match &plane.motion {
+                        // The library's plane is `normal / |normal|`: its motion
+                        // is the file's divided by |normal| (SPEC 11).
+                        Some(motion) => {
+                            let scale = plane.normal.iter().map(|v| v * v).sum::<f64>().sqrt();
+                            let coefficients: Vec<Vec<f64>> = motion
+                                .coefficients
+                                .iter()
+                                .map(|c| c.iter().map(|v| v / scale).collect())
+                                .collect();
+                            let along =
+                                PiecewisePolynomial::new(motion.knots.clone(), &coefficients)?;
+                            let row = set.relative_degrees().len() - 1;
+                            set.with_plane_motion(row, along)?
+                        }
+                        None => set,
+                    }
                 }
                 Shape::BoxFaces(b) => {
                     let (link, point) = (self.link(&b.link)?, b.point.unwrap_or([0.0; 3]));
