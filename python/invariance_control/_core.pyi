@@ -300,7 +300,12 @@ class RobotConstraints:
         offset: float,
         gamma: float,
         point: ArrayLike | None = None,
-    ) -> RobotConstraints: ...
+        motion: MotionSpec | None = None,
+    ) -> RobotConstraints:
+        """normal . p <= offset for a point of `link`; `motion` moves the plane
+        along its unit normal by m(t) metres."""
+    def plane_motion_at(self, i: int, t: float = 0.0) -> tuple[float, float, float]:
+        """(m, m', m'') of the plane in row i at time t."""
     def box(
         self,
         link: str,

@@ -231,3 +231,35 @@ def test_bad_indices_times_and_shapes_raise(panda):
     with pytest.raises(ValueError, match="time must be finite"):
         model.obstacle_center_at(0, math.nan)
     assert not model.is_time_varying
+
+
+def test_a_robot_plane_moves_along_its_unit_normal(panda):
+    # The tool plane 2 z >= 0.2 (unit normal (0, 0, -1), h = -z + 0.1 + m(t)),
+    # moving by m(t) = 0.05 t + 0.1 t^2 metres along its normal.
+    motion = ([0.0, 2.0], [[0.0, 0.05, 0.1]])
+    tool = panda.tool
+    still = ic.RobotConstraints(panda).plane(tool, [0, 0, -2.0], -0.2, -20.0)
+    moving = ic.RobotConstraints(panda).plane(tool, [0, 0, -2.0], -0.2, -20.0, motion=motion)
+    x = np.concatenate([[0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785], np.linspace(0.1, 0.4, 7)])
+    t = 0.5
+    m, dm, ddm = 0.05 * t + 0.1 * t * t, 0.05 + 0.2 * t, 0.2
+    assert moving.plane_motion_at(0, t) == pytest.approx((m, dm, ddm), abs=1e-15)
+    assert still.plane_motion_at(0, t) == (0.0, 0.0, 0.0)
+    xi0, a0, b0 = still.evaluate(x)
+    xi, a, b = moving.evaluate(x, t)
+    np.testing.assert_allclose(xi - xi0, [m, dm], atol=1e-15)
+    np.testing.assert_array_equal(a, a0)
+    np.testing.assert_allclose(b - b0, [ddm], atol=1e-13)
+    # The same plane given as a dict; bad motions and rows raise.
+    as_dict = ic.RobotConstraints(panda).plane(
+        tool, [0, 0, -2.0], -0.2, -20.0, motion={"knots": motion[0], "coefficients": motion[1]}
+    )
+    np.testing.assert_array_equal(as_dict.evaluate(x, t)[0], xi)
+    with pytest.raises(ValueError, match="strictly increasing"):
+        ic.RobotConstraints(panda).plane(tool, [0, 0, 1.0], 0.5, -20.0, motion=([1.0, 0.0], [[0.0]]))
+    with pytest.raises(ValueError, match="motion must be"):
+        ic.RobotConstraints(panda).plane(tool, [0, 0, 1.0], 0.5, -20.0, motion="up")
+    with pytest.raises(ValueError, match="not a plane"):
+        moving.plane_motion_at(1)
+    with pytest.raises(ValueError, match="finite"):
+        moving.plane_motion_at(0, math.nan)

@@ -111,6 +111,29 @@ fn optional_three(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<[f64; 
     obj.map_or(Ok([0.0; 3]), |obj| three(obj, name))
 }
 
+/// One motion given as a pair `(knots, coefficients)` or a dict with those keys,
+/// named `what` in its errors; `shape_error` when it is neither.
+fn motion_of(
+    item: &Bound<'_, PyAny>,
+    what: &str,
+    shape_error: &dyn Fn() -> PyErr,
+) -> PyResult<PiecewisePolynomial> {
+    let (knots, coefficients) = if let Ok(dict) = item.cast::<PyDict>() {
+        match (dict.get_item("knots")?, dict.get_item("coefficients")?) {
+            (Some(k), Some(c)) if dict.len() == 2 => (k, c),
+            _ => return Err(shape_error()),
+        }
+    } else if !item.is_instance_of::<PyString>() && item.len().ok() == Some(2) {
+        (
+            item.get_item(0).map_err(|_| shape_error())?,
+            item.get_item(1).map_err(|_| shape_error())?,
+        )
+    } else {
+        return Err(shape_error());
+    };
+    motion(&knots, &coefficients, what)?.map_err(|e| PyValueError::new_err(format!("{what}: {e}")))
+}
+
 /// The three per-axis motions of `keep_out_sphere(obstacle_motion=...)`: each a
 /// pair `(knots, coefficients)` or a dict with those keys.
 fn obstacle_motion_of(obj: &Bound<'_, PyAny>) -> PyResult<[PiecewisePolynomial; 3]> {
@@ -126,23 +149,11 @@ fn obstacle_motion_of(obj: &Bound<'_, PyAny>) -> PyResult<[PiecewisePolynomial; 
     let mut axes = Vec::with_capacity(3);
     for axis in 0..3 {
         let item = obj.get_item(axis).map_err(|_| shape_error())?;
-        let (knots, coefficients) = if let Ok(dict) = item.cast::<PyDict>() {
-            match (dict.get_item("knots")?, dict.get_item("coefficients")?) {
-                (Some(k), Some(c)) if dict.len() == 2 => (k, c),
-                _ => return Err(shape_error()),
-            }
-        } else if !item.is_instance_of::<PyString>() && item.len().ok() == Some(2) {
-            (
-                item.get_item(0).map_err(|_| shape_error())?,
-                item.get_item(1).map_err(|_| shape_error())?,
-            )
-        } else {
-            return Err(shape_error());
-        };
-        let what = format!("obstacle_motion[{axis}]");
-        let motion = motion(&knots, &coefficients, &what)?
-            .map_err(|e| PyValueError::new_err(format!("{what}: {e}")))?;
-        axes.push(motion);
+        axes.push(motion_of(
+            &item,
+            &format!("obstacle_motion[{axis}]"),
+            &shape_error,
+        )?);
     }
     <[PiecewisePolynomial; 3]>::try_from(axes).map_err(|_| shape_error())
 }
@@ -213,7 +224,16 @@ impl PyRobotConstraints {
 
     /// normal . p <= offset for the point `point` (default the link origin) of
     /// `link`; the normal is normalised and the offset scaled with it.
-    #[pyo3(signature = (link, normal, offset, gamma, point = None))]
+    ///
+    /// The plane may move along its unit normal (SPEC 11): `motion` is a pair
+    /// `(knots, coefficients)` or a dict with those keys, as for
+    /// `LinearConstraints.with_motion`, in metres: h = n . p - offset / |normal|
+    /// + m(t) with n the unit normal. Evaluate and filter it at the sample time.
+    ///
+    /// Raises ValueError for an unknown link, a zero or non-finite normal,
+    /// non-finite values, gamma >= 0 or a motion the library rejects.
+    #[pyo3(signature = (link, normal, offset, gamma, point = None, motion = None))]
+    #[allow(clippy::too_many_arguments)]
     fn plane<'py>(
         mut slf: PyRefMut<'py, Self>,
         link: &str,
@@ -221,12 +241,55 @@ impl PyRobotConstraints {
         offset: f64,
         gamma: f64,
         point: Option<&Bound<'py, PyAny>>,
+        motion: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<PyRefMut<'py, Self>> {
         let link = slf.link(link)?;
         let normal = three(normal, "normal")?;
         let point = optional_three(point, "point")?;
-        slf.add(|m| m.with_plane(link, point, normal, offset, gamma))?;
+        let shape_error = || {
+            PyValueError::new_err(
+                "motion must be (knots, coefficients) or a dict with the keys \"knots\" \
+                 and \"coefficients\"",
+            )
+        };
+        let motion = motion
+            .map(|m| motion_of(m, "motion", &shape_error))
+            .transpose()?;
+        slf.add(|m| {
+            let m = m.with_plane(link, point, normal, offset, gamma)?;
+            match motion {
+                Some(motion) => {
+                    let row = m.constraints().len() - 1;
+                    m.with_plane_motion(row, motion)
+                }
+                None => Ok(m),
+            }
+        })?;
         Ok(slf)
+    }
+
+    /// The motion of the plane in row i along its unit normal at time t:
+    /// (m, m', m'') (zeros for a plane at rest).
+    ///
+    /// Raises ValueError for a row that is not a plane or a non-finite t.
+    #[pyo3(signature = (i, t = 0.0))]
+    fn plane_motion_at(&self, i: usize, t: f64) -> PyResult<(f64, f64, f64)> {
+        if !t.is_finite() {
+            return Err(PyValueError::new_err(format!("t must be finite, got {t}")));
+        }
+        match self.inner.constraints().get(i) {
+            Some(MechanicalConstraint::Plane { .. }) => {
+                let mut d = [0.0; 3];
+                if let Some(m) = self.inner.plane_motion(i) {
+                    m.derivatives(t, &mut d);
+                }
+                Ok((d[0], d[1], d[2]))
+            }
+            _ => Err(PyValueError::new_err(format!(
+                "row {i} is not a plane (the model has {} rows)",
+                self.inner.constraints().len()
+            ))),
+        }
     }
 
     /// lower <= p <= upper componentwise for the point of `link`: six planes in
