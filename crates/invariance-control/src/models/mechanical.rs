@@ -534,20 +534,34 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
         row: usize,
         motion: ObstacleMotion,
     ) -> Result<Self, Error> {
+        self.check_motion_row(
+            row,
+            |c| matches!(c, MechanicalConstraint::KeepOutSphere { .. }),
+            "constraint row of an obstacle motion (expected below the row count)",
+            "obstacle motion",
+            "only a keep-out sphere's obstacle can move; the row is another kind",
+        )?;
+        self.obstacle_motions[row] = Some(Box::new(motion));
+        Ok(self)
+    }
+
+    /// That `row` exists and is of the kind a motion needs.
+    fn check_motion_row(
+        &self,
+        row: usize,
+        kind: fn(&MechanicalConstraint) -> bool,
+        out_of_range: &'static str,
+        what: &'static str,
+        reason: &'static str,
+    ) -> Result<(), Error> {
         match self.constraints.get(row) {
             None => Err(Error::DimensionMismatch {
-                what: "constraint row of an obstacle motion (expected below the row count)",
+                what: out_of_range,
                 expected: self.constraints.len(),
                 got: row,
             }),
-            Some(MechanicalConstraint::KeepOutSphere { .. }) => {
-                self.obstacle_motions[row] = Some(Box::new(motion));
-                Ok(self)
-            }
-            Some(_) => Err(Error::InvalidModel {
-                what: "obstacle motion",
-                reason: "only a keep-out sphere's obstacle can move; the row is another kind",
-            }),
+            Some(c) if kind(c) => Ok(()),
+            Some(_) => Err(Error::InvalidModel { what, reason }),
         }
     }
 
@@ -569,21 +583,15 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
         row: usize,
         motion: PiecewisePolynomial,
     ) -> Result<Self, Error> {
-        match self.constraints.get(row) {
-            None => Err(Error::DimensionMismatch {
-                what: "constraint row of a plane motion (expected below the row count)",
-                expected: self.constraints.len(),
-                got: row,
-            }),
-            Some(MechanicalConstraint::Plane { .. }) => {
-                self.offset_motions[row] = Some(motion);
-                Ok(self)
-            }
-            Some(_) => Err(Error::InvalidModel {
-                what: "plane motion",
-                reason: "only a plane (or a box face) can move along its normal; the row is another kind",
-            }),
-        }
+        self.check_motion_row(
+            row,
+            |c| matches!(c, MechanicalConstraint::Plane { .. }),
+            "constraint row of a plane motion (expected below the row count)",
+            "plane motion",
+            "only a plane (or a box face) can move along its normal; the row is another kind",
+        )?;
+        self.offset_motions[row] = Some(motion);
+        Ok(self)
     }
 
     /// The motion of the plane of row `i` along its unit normal, if it moves.
