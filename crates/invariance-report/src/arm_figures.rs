@@ -382,45 +382,6 @@ fn joint_panels<DB: DrawingBackend>(
     Ok(())
 }
 
-/// A figure's drawing on a PNG area.
-type PngDraw<'a> = &'a dyn Fn(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String>;
-/// The same on an SVG area.
-type SvgDraw<'a> = &'a dyn Fn(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String>;
-
-fn write(
-    stem: &Path,
-    size: (u32, u32),
-    draw: PngDraw<'_>,
-    draw_svg: SvgDraw<'_>,
-) -> Result<Vec<PathBuf>, ReportError> {
-    let png = stem.with_extension("png");
-    let svg = stem.with_extension("svg");
-    let error = |path: &Path| {
-        let path = path.to_path_buf();
-        move |message| ReportError::Plot {
-            path: path.clone(),
-            message,
-        }
-    };
-    {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
-        root.fill(&WHITE)
-            .map_err(to_string)
-            .and_then(|_| draw(&root))
-            .and_then(|_| root.present().map_err(to_string))
-            .map_err(error(&png))?;
-    }
-    {
-        let root = SVGBackend::new(&svg, size).into_drawing_area();
-        root.fill(&WHITE)
-            .map_err(to_string)
-            .and_then(|_| draw_svg(&root))
-            .and_then(|_| root.present().map_err(to_string))
-            .map_err(error(&svg))?;
-    }
-    Ok(vec![png, svg])
-}
-
 /// Draws the three arm figures of one variant into `dir` and returns their paths.
 ///
 /// # Errors
@@ -436,7 +397,7 @@ pub fn draw_arm_figures(
     let mut written = Vec::new();
     macro_rules! both {
         ($stem:expr, $size:expr, $root:ident => $body:expr) => {
-            written.extend(write(
+            written.extend(crate::figures::write_png_and_svg(
                 &dir.join(format!("{variant}-{}", $stem)),
                 $size,
                 &|$root| $body,
@@ -467,8 +428,7 @@ pub fn draw_arm_figures(
             }
         })
         .collect();
-    let filtered: Vec<ArmFigureRun> = runs.to_vec();
-    both!("torques", (1000, 1100), root => joint_panels(root, &filtered, |r| &r.u, &efforts, "tau [N m]"));
+    both!("torques", (1000, 1100), root => joint_panels(root, runs, |r| &r.u, &efforts, "tau [N m]"));
     Ok(written)
 }
 

@@ -7,7 +7,7 @@
 //! Metric columns come from serialising the metrics, not from a list here, so a
 //! metric added to the struct appears in every output without a change.
 
-use crate::figures::{law_colour, plot_error, register_font, FONT};
+use crate::figures::{law_colour, register_font, write_png_and_svg, FONT};
 use crate::ReportError;
 use invariance_sim::sweep::SweepRow;
 use invariance_sim::Metrics;
@@ -471,43 +471,30 @@ pub fn draw_sweep_figure(
     }
     let title = format!("{} against {}", figure.metric, x_desc(&figure.x));
     let size = (520 * panels.len().max(1) as u32, 460);
-    let png = dir.join(format!("{}.png", figure.stem));
-    let svg = dir.join(format!("{}.svg", figure.stem));
-    {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
-        root.fill(&WHITE)
-            .map_err(|e| e.to_string())
-            .and_then(|_| {
-                draw_panels(
-                    &root,
-                    &title,
-                    &panels,
-                    (x_range, y_range),
-                    (x_scale, y_scale),
-                    (&x_label, &y_desc),
-                )
-            })
-            .and_then(|_| root.present().map_err(|e| e.to_string()))
-            .map_err(plot_error(&png))?;
-    }
-    {
-        let root = SVGBackend::new(&svg, size).into_drawing_area();
-        root.fill(&WHITE)
-            .map_err(|e| e.to_string())
-            .and_then(|_| {
-                draw_panels(
-                    &root,
-                    &title,
-                    &panels,
-                    (x_range, y_range),
-                    (x_scale, y_scale),
-                    (&x_label, &y_desc),
-                )
-            })
-            .and_then(|_| root.present().map_err(|e| e.to_string()))
-            .map_err(plot_error(&svg))?;
-    }
-    Ok(vec![png, svg])
+    write_png_and_svg(
+        &dir.join(&figure.stem),
+        size,
+        &|root| {
+            draw_panels(
+                root,
+                &title,
+                &panels,
+                (x_range, y_range),
+                (x_scale, y_scale),
+                (&x_label, &y_desc),
+            )
+        },
+        &|root| {
+            draw_panels(
+                root,
+                &title,
+                &panels,
+                (x_range, y_range),
+                (x_scale, y_scale),
+                (&x_label, &y_desc),
+            )
+        },
+    )
 }
 
 type Range = (f64, f64);
