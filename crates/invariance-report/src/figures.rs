@@ -40,15 +40,36 @@ pub struct FigureRun {
     pub input_dim: usize,
     /// Corrective flag of every sample (SPEC 8).
     pub corrective: Vec<bool>,
-    /// The command's symbol and unit on the force axes: `("u", "N")` for the
-    /// Cartesian plants, `("tau", "N m")` for a robot arm's joint torques.
-    pub command: (&'static str, &'static str),
+    /// What the command is, for the force figures' axes and titles.
+    pub command: Command,
+}
+
+/// What a run's command is: forces on the Cartesian plants, a robot arm's joint
+/// torques.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Command {
+    /// Forces `u_j` in N.
+    #[default]
+    Force,
+    /// Joint torques `tau_j` in N m.
+    JointTorque,
+}
+
+impl Command {
+    /// `(name, symbol, unit)`: "control force", "u", "N" or "joint torque",
+    /// "tau", "N m".
+    pub fn labels(self) -> (&'static str, &'static str, &'static str) {
+        match self {
+            Command::Force => ("control force", "u", "N"),
+            Command::JointTorque => ("joint torque", "tau", "N m"),
+        }
+    }
 }
 
 impl FigureRun {
     /// The command is a robot arm's joint torques: `tau_j [N m]` on the axes.
     pub fn with_joint_torques(mut self) -> Self {
-        self.command = ("tau", "N m");
+        self.command = Command::JointTorque;
         self
     }
 
@@ -73,7 +94,7 @@ impl FigureRun {
             u: trace.u.clone(),
             input_dim: trace.input_dim,
             corrective: trace.corrective_flags(),
-            command: ("u", "N"),
+            command: Command::Force,
         }
     }
 }
@@ -621,12 +642,10 @@ fn force_panel<DB: DrawingBackend>(
     chart
         .configure_mesh()
         .x_desc("t [s]")
-        .y_desc(format!(
-            "{}{} [{}]",
-            first.command.0,
-            component + 1,
-            first.command.1
-        ))
+        .y_desc({
+            let (_, symbol, unit) = first.command.labels();
+            format!("{symbol}{} [{unit}]", component + 1)
+        })
         .x_labels(7)
         .y_labels(6)
         .x_label_formatter(&|v| format!("{v:.2}"))
@@ -716,10 +735,7 @@ impl Picture<'_> {
                 caption,
             } => {
                 let panels = area.split_evenly((2, 1));
-                let (what, symbol) = match runs.first().map(|r| r.command.0) {
-                    Some("tau") => ("joint torque", "tau"),
-                    _ => ("control force", "u"),
-                };
+                let (what, symbol, _) = runs.first().map_or(Command::Force, |r| r.command).labels();
                 for (component, panel) in panels.iter().enumerate() {
                     let title = format!("{variant}: {what} {symbol}{} {caption}", component + 1);
                     force_panel(panel, &title, runs, laws, component, *range)?;
@@ -969,7 +985,7 @@ mod tests {
             u: vec![0.0, 0.0],
             input_dim: 1,
             corrective: vec![false],
-            command: ("u", "N"),
+            command: Command::Force,
         };
         {
             let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
@@ -1025,7 +1041,7 @@ mod tests {
                 u,
                 input_dim: 1,
                 corrective: vec![false; 2000],
-                command: ("u", "N"),
+                command: Command::Force,
             }
         };
         let runs = [

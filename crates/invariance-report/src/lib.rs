@@ -13,7 +13,7 @@ pub mod sweep;
 pub mod tables;
 
 pub use arm_figures::{draw_arm_figures, ArmFigureRun, JointBounds};
-pub use figures::{draw_fig3, draw_variant_figures, FigureRun, FigureVariant};
+pub use figures::{draw_fig3, draw_variant_figures, Command, FigureRun, FigureVariant};
 pub use tables::{summary_markdown, write_metrics_json, write_run_csv, write_summary, RunRecord};
 
 use std::path::PathBuf;
