@@ -7,7 +7,7 @@
 //! * `VARIANT-torques`: every joint torque over time with its URDF effort limit.
 
 use crate::ReportError;
-use invariance_sim::scenario::{Constraint, Shape, BOX_FACES};
+use invariance_sim::scenario::{moving_knots, Constraint, Shape, BOX_FACES};
 use invariance_sim::Trace;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -143,15 +143,16 @@ fn sections(
                     .obstacle_motion
                     .as_ref()
                     .and_then(|m| m.iter().map(|a| a.polynomial().ok()).collect());
-                let instants = match &motion {
-                    // An axis of one constant piece does not move the obstacle.
-                    Some(m) => crate::figures::moving_circle_instants(
-                        m.iter()
-                            .filter(|a| a.degree() > 0 || a.knots().len() > 2)
-                            .flat_map(|a| a.knots().to_vec())
-                            .collect(),
-                    ),
-                    None => vec![0.0],
+                // Motions of constant pieces only hold the obstacle still: drawn
+                // once, at rest where they hold it.
+                let knots = motion
+                    .as_ref()
+                    .map_or_else(Vec::new, |m| moving_knots(m.iter()));
+                let moves = !knots.is_empty();
+                let instants = if moves {
+                    crate::figures::moving_circle_instants(knots)
+                } else {
+                    vec![0.0]
                 };
                 for t in instants {
                     let centre: [f64; 3] = std::array::from_fn(|a| {
@@ -159,7 +160,7 @@ fn sections(
                     });
                     let d = centre[k] - at;
                     if r > d.abs() {
-                        let when = motion.is_some().then_some(t);
+                        let when = moves.then_some(t);
                         circles.push((centre[i], centre[j], (r * r - d * d).sqrt(), when));
                     }
                 }
@@ -497,6 +498,14 @@ mod tests {
         assert_eq!(lines.len(), 2);
         assert_eq!(lines[0], (1.0, 0.0, -0.7));
         assert!((lines[1].2 + 0.9).abs() < 1e-15 && (lines[1].0, lines[1].1) == (1.0, 0.0));
+        // Motions that hold it still draw it once, at rest where they hold it.
+        let held = Motion {
+            knots: vec![0.0, 1.0],
+            coefficients: vec![vec![0.02]],
+        };
+        let (_, once) = sections(&[sphere(Some([held, still(), still()]))], (0, 1, 2), 0.4);
+        assert_eq!(once.len(), 1);
+        assert!((once[0].0 - 0.62).abs() < 1e-15 && once[0].3.is_none());
         // At rest: one circle, no instant; missed by a cut beyond its radius.
         let (_, rest) = sections(&[sphere(None)], (0, 1, 2), 0.4);
         assert_eq!(rest, vec![(0.6, 0.15, 0.08, None)]);

@@ -133,7 +133,13 @@ impl ConstraintKind for Plane {
                 .map_err(|e| check.invalid(format!("{at}.motion"), motion, e.to_string()))?;
         }
         if let Some(motion) = &self.normal_motion {
-            check_axis_motions(motion, axes, &format!("{at}.normal_motion"), check)?;
+            check_axis_motions(
+                motion,
+                axes,
+                &format!("{at}.normal_motion"),
+                "of the normal",
+                check,
+            )?;
         }
         Ok(())
     }
@@ -249,28 +255,46 @@ fn check_sphere(
         return Err(check.invalid(format!("{at}.radius"), radius, "must be finite and > 0"));
     }
     if let Some(motion) = motion {
-        check_axis_motions(motion, axes, &format!("{at}.motion"), check)?;
+        check_axis_motions(
+            motion,
+            axes,
+            &format!("{at}.motion"),
+            "of the centre",
+            check,
+        )?;
     }
     Ok(())
 }
 
-/// One valid motion per axis at `field` (a sphere's centre, a plane's normal).
+/// The knots of the `motions` that move (a motion of one constant piece is at
+/// rest), in increasing order, each once: where the figures draw a boundary.
+pub fn moving_knots<'a>(motions: impl Iterator<Item = &'a PiecewisePolynomial>) -> Vec<f64> {
+    let mut knots: Vec<f64> = motions
+        .filter(|m| m.degree() > 0 || m.knots().len() > 2)
+        .flat_map(|m| m.knots().to_vec())
+        .collect();
+    knots.sort_by(f64::total_cmp);
+    knots.dedup();
+    knots
+}
+
+/// One valid motion per axis at `field` (`what`: of a sphere's centre, of a
+/// plane's normal).
 fn check_axis_motions(
     motion: &[Motion],
     axes: usize,
     field: &str,
+    what: &str,
     check: &Check<'_>,
 ) -> Result<(), ScenarioError> {
     if motion.len() != axes {
-        let what = if field.ends_with("normal_motion") {
-            "one motion of the normal per axis"
-        } else {
-            "one motion of the centre per axis"
-        };
         return Err(check.invalid(
             field,
             motion,
-            format!("must have {axes} entries ({what}), got {}", motion.len()),
+            format!(
+                "must have {axes} entries (one motion {what} per axis), got {}",
+                motion.len()
+            ),
         ));
     }
     for (j, m) in motion.iter().enumerate() {
@@ -562,28 +586,20 @@ impl Constraint {
     /// The boundary at time `t`: a moving plane's line with the offset
     /// `offset + m(t)`, a moving sphere's circle about its centre at `t`.
     pub fn outline_at(&self, t: f64) -> Option<Outline> {
-        if let (Shape::Plane(plane), true) = (&self.shape, self.shape.normal_motion().is_some()) {
-            // A turning plane: offset and normal at `t`.
-            let motions = self.shape.motions();
-            let value = |j: usize| motions.get(j).map_or(0.0, |m| m.value(t));
-            let n = &plane.normal;
-            return (n.len() >= 2 && n.iter().skip(2).all(|&v| v == 0.0)).then(|| Outline::Line {
-                a: n[0] + value(1),
-                b: n[1] + value(2),
-                c: plane.offset + value(0),
-            });
-        }
-        match (self.outline()?, self.motion()) {
-            (Outline::Line { a, b, c }, Some(m)) => Some(Outline::Line {
-                a,
-                b,
-                c: c + m.value(t),
-            }),
-            (outline @ Outline::Circle { .. }, _) => {
-                Some(moved_circle(outline, &self.shape.motions(), t))
+        let motions = self.shape.motions();
+        Some(match self.outline()? {
+            // Only a plane has a line: its motions are the offset's, then the
+            // normal's per axis ([`Shape::motions`]).
+            Outline::Line { a, b, c } => {
+                let value = |j: usize| motions.get(j).map_or(0.0, |m| m.value(t));
+                Outline::Line {
+                    a: a + value(1),
+                    b: b + value(2),
+                    c: c + value(0),
+                }
             }
-            (outline, _) => Some(outline),
-        }
+            circle => moved_circle(circle, &motions, t),
+        })
     }
 
     /// The instants at which the figures draw a moving boundary: the knots of the
@@ -598,16 +614,7 @@ impl Constraint {
             Shape::Plane(_) => 3,
             _ => 2,
         };
-        let mut instants: Vec<f64> = self
-            .shape
-            .motions()
-            .iter()
-            .take(shown)
-            .filter(|m| m.degree() > 0 || m.knots().len() > 2)
-            .flat_map(|m| m.knots().to_vec())
-            .collect();
-        instants.sort_by(f64::total_cmp);
-        instants.dedup();
+        let mut instants = moving_knots(self.shape.motions().iter().take(shown));
         if instants.is_empty() {
             instants.push(0.0);
         }

@@ -87,6 +87,7 @@ pub mod robot;
 pub mod schema;
 pub mod validate;
 
+pub use constraints::moving_knots;
 pub use constraints::{
     Ball, BoxFaces, Constraint, ConstraintKind, ConstraintSpec, JointLimits, JointVelocityLimits,
     KeepOutSphere, KeepOutSpheres, Motion, Obstacle, OrientationCone, Outline, Plane, Shape,
