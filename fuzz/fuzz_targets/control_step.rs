@@ -88,7 +88,7 @@ enum Problem {
         input: Vec<Num>,
         planes: Vec<Plane>,
     },
-    /// `M q'' = u` with planes (LinearConstraints::mechanical).
+    /// `M q'' = u` with planes (LinearConstraints::cartesian_robot).
     Mechanical {
         p: u8,
         mass: Vec<Num>,
@@ -267,7 +267,7 @@ fuzz_target!(|input: Input| {
                 // fuzzer reaches the stepping code and not only the rejection.
                 mass = &mass * mass.transpose() + DMatrix::identity(p, p);
             }
-            if let Ok(model) = LinearConstraints::mechanical(&mass, &planes(pl, p)) {
+            if let Ok(model) = LinearConstraints::cartesian_robot(&mass, &planes(pl, p)) {
                 let mut g = DMatrix::zeros(2 * p, p);
                 if let Some(inverse) = mass.clone().try_inverse() {
                     g.view_mut((p, 0), (p, p)).copy_from(&inverse);

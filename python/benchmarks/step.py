@@ -52,7 +52,7 @@ def main():
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
 
-    model = ic.mechanical(MASS, NORMALS, OFFSETS, -18.0)
+    model = ic.cartesian_robot(MASS, NORMALS, OFFSETS, -18.0)
     f = ic.Filter(model, ic.ChatteringReductionLaw())
     low = ic.OutputFilter.for_model(model, ic.ChatteringReductionLaw())
     out = np.empty(3)

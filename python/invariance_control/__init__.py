@@ -8,8 +8,8 @@ hold at the samples and between them. The numbers are computed by the Rust crate
 
 >>> import numpy as np
 >>> import invariance_control as ic
->>> model = ic.mechanical(mass=[15.0, 15.0, 15.0], normals=[[1.0, 0.0, 0.0]],
-...                       offsets=[-0.70], gammas=-18.0)
+>>> model = ic.cartesian_robot(mass=[15.0, 15.0, 15.0], normals=[[1.0, 0.0, 0.0]],
+...                            offsets=[-0.70], gammas=-18.0)
 >>> f = ic.Filter(model, "novel")
 >>> u = f.step([0.6974, 0.3, 0.0, 0.3, 0.0, 0.0], [100.0, 0.0, 0.0], 1e-3)
 >>> bool(u[0] < 0.0), f.report().active, f.report().cases
@@ -17,13 +17,15 @@ hold at the samples and between them. The numbers are computed by the Rust crate
 
 Contents:
 
-* constraint models: ``mechanical`` (planes on ``M q'' = u``, the paper's
-  case), ``linear`` (linear constraints on ``x' = F x + B u``),
+* constraint models: ``cartesian_robot`` (planes on the Cartesian robot
+  ``M q'' = u``, the paper's case; ``mechanical`` is its deprecated name),
+  ``linear`` (linear constraints on ``x' = F x + B u``),
   ``RobotConstraints(robot)`` (planes, boxes, keep-out spheres, joint limits
   and orientation cones on a URDF arm);
 * laws: ``ChatteringReductionLaw`` ("novel"), ``StandardLaw`` ("standard"),
   ``EulerLookAheadLaw`` ("euler"), ``CbfQpLaw`` ("cbf_qp"),
-  ``SmoothBrakingLaw`` ("smooth", with ``fitted_pole``); ``law(name, **p)``;
+  ``SmoothBrakingLaw`` ("smooth", with ``fitted_pole``); ``law(name, **p)``
+  for every law the library registers, ``laws()`` to list them;
 * ``Filter(model, law)`` with ``step(x, u_nominal, dt)`` and ``report()``;
   ``OutputFilter(relative_degrees, gammas, input_dim, law)`` with
   ``step_outputs(xi, a, b, u_nominal, dt)`` for your own dynamics;
@@ -38,6 +40,8 @@ Contents:
   ``ValueError``) for invalid scenario files, ``InvarianceError`` for the rest.
 """
 
+import warnings
+
 from ._core import (
     CbfQpLaw,
     ChatteringReductionLaw,
@@ -46,6 +50,7 @@ from ._core import (
     InvarianceError,
     LinearConstraints,
     OutputFilter,
+    RegisteredLaw,
     Report,
     Robot,
     RobotConstraints,
@@ -55,35 +60,22 @@ from ._core import (
     __version__,
     check_scenario,
     fitted_pole,
+    cartesian_robot,
+    law,
+    laws,
     linear,
-    mechanical,
     run_scenario,
 )
 from ._sweep import as_dataframe, sweep, sweep_runs
 
-_LAWS = {
-    "standard": StandardLaw,
-    "euler": EulerLookAheadLaw,
-    "novel": ChatteringReductionLaw,
-    "cbf_qp": CbfQpLaw,
-    "smooth": SmoothBrakingLaw,
-}
-
-
-def law(name, **parameters):
-    """The law called ``name`` in scenario files ("standard", "euler", "novel",
-    "cbf_qp", "smooth") with its parameters: ``law("euler", alpha_1=0.3)``,
-    ``law("cbf_qp", lam=20.0)``.
-
-    Raises ValueError for an unknown name and the law's own errors for bad
-    parameters."""
-    try:
-        cls = _LAWS[name]
-    except (KeyError, TypeError):
-        raise ValueError(
-            f"unknown law {name!r}: expected one of {', '.join(map(repr, _LAWS))}"
-        ) from None
-    return cls(**parameters)
+def mechanical(mass, normals, offsets, gammas):
+    """Deprecated name of ``cartesian_robot`` (until 0.2)."""
+    warnings.warn(
+        "invariance_control.mechanical is deprecated: use cartesian_robot",
+        DeprecationWarning,
+        stacklevel=2,
+    )
+    return cartesian_robot(mass, normals, offsets, gammas)
 
 
 __all__ = [
@@ -94,6 +86,7 @@ __all__ = [
     "InvarianceError",
     "LinearConstraints",
     "OutputFilter",
+    "RegisteredLaw",
     "Report",
     "Robot",
     "RobotConstraints",
@@ -103,7 +96,9 @@ __all__ = [
     "__version__",
     "check_scenario",
     "fitted_pole",
+    "cartesian_robot",
     "law",
+    "laws",
     "linear",
     "mechanical",
     "run_scenario",

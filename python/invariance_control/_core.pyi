@@ -17,6 +17,7 @@ Law = Union[
     "ChatteringReductionLaw",
     "CbfQpLaw",
     "SmoothBrakingLaw",
+    "RegisteredLaw",
     str,
 ]
 Model = Union["LinearConstraints", "RobotConstraints"]
@@ -60,10 +61,11 @@ class LinearConstraints:
         ``with_motion(i, [t0, t1], [[0.0, v]])``. Raises ValueError for a bad
         index or motion."""
 
-def mechanical(
+def cartesian_robot(
     mass: ArrayLike, normals: ArrayLike, offsets: ArrayLike, gammas: ArrayLike | float
 ) -> LinearConstraints:
-    """Planes normals[i] . q + offsets[i] <= 0 on M q'' = u, state x = (q, q')."""
+    """Planes normals[i] . q + offsets[i] <= 0 on the Cartesian robot M q'' = u,
+    state x = (q, q')."""
 
 def linear(
     drift: ArrayLike,
@@ -122,6 +124,20 @@ def fitted_pole(
     gamma: float, relative_degree: int, distance: float, sampling_interval: float
 ) -> float:
     """The barrier pole that fits gamma (SPEC 9.5)."""
+
+class RegisteredLaw:
+    """A law of the library's registry with its parameters (`law(...)`)."""
+
+    @property
+    def name(self) -> str: ...
+
+def law(name: str, **parameters: float | bool | Sequence[float]) -> RegisteredLaw:
+    """The law called `name` in scenario files with its parameters by keyword
+    (`lam` for `lambda`)."""
+
+def laws() -> dict[str, tuple[str, list[tuple[str, str, bool, str]]]]:
+    """Every registered law: name -> (summary, [(parameter, kind, required,
+    doc), ...])."""
 
 class Report:
     """What the law did at one sample."""
@@ -199,9 +215,17 @@ class OutputFilter:
         gammas: ArrayLike | float,
         input_dim: int,
         law: Law,
+        *,
+        input_limits: tuple[ArrayLike, ArrayLike] | None = None,
     ) -> None: ...
     @staticmethod
     def for_model(model: Model, law: Law) -> OutputFilter: ...
+    def set_input_limits(
+        self, lower: ArrayLike | None = None, upper: ArrayLike | None = None
+    ) -> None:
+        """The box lower <= u <= upper on the command, or none."""
+    @property
+    def input_limits(self) -> tuple[Vector, Vector] | None: ...
     def step_outputs(
         self,
         xi: ArrayLike,
@@ -284,9 +308,12 @@ class RobotConstraints:
     """Constraints on a robot arm M(q) q'' + c + g = tau, state x = (q, q')."""
 
     def __init__(self, robot: Robot) -> None: ...
-    def joint_limits(
-        self, position_gamma: float, velocity_gamma: float
-    ) -> RobotConstraints: ...
+    def joint_limits(self, gamma: float, *, margin: float = 0.0) -> RobotConstraints:
+        """Every finite URDF position limit, narrowed by `margin` on each side."""
+    def joint_velocity_limits(
+        self, gamma: float, *, fraction: float = 1.0
+    ) -> RobotConstraints:
+        """|q'_j| <= fraction * v_j for every URDF velocity limit v_j > 0."""
     def joint_position_limit(
         self, joint: int | str, lower: float, upper: float, gamma: float
     ) -> RobotConstraints: ...
@@ -317,6 +344,7 @@ class RobotConstraints:
     def keep_out_sphere(
         self,
         link: str,
+        *,
         radius: float,
         obstacle_center: ArrayLike,
         obstacle_radius: float,
@@ -324,7 +352,8 @@ class RobotConstraints:
         center: ArrayLike | None = None,
         obstacle_motion: Sequence[MotionSpec] | None = None,
     ) -> RobotConstraints:
-        """A sphere on `link` outside the obstacle sphere; `obstacle_motion`
+        """A sphere (radius >= 0; 0 for a point) on `link` outside the obstacle
+        sphere; every argument after `link` by name; `obstacle_motion`
         (three motions, x, y, z) moves the obstacle's centre to
         obstacle_center + m(t)."""
     def obstacle_center_at(self, i: int, t: float = 0.0) -> Vector:

@@ -21,7 +21,7 @@ GAMMA = -18.0
 
 @pytest.fixture
 def paper_model():
-    return ic.mechanical(MASS, NORMALS, OFFSETS, GAMMA)
+    return ic.cartesian_robot(MASS, NORMALS, OFFSETS, GAMMA)
 
 
 @pytest.fixture

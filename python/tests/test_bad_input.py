@@ -67,25 +67,25 @@ def test_bad_nominal_commands_and_out(f):
 
 def test_bad_models():
     with pytest.raises(ValueError, match="gamma must be finite and <="):
-        ic.mechanical(MASS, NORMALS, OFFSETS, 1.0)
+        ic.cartesian_robot(MASS, NORMALS, OFFSETS, 1.0)
     with pytest.raises(ValueError, match="gammas must be a number or have one entry"):
-        ic.mechanical(MASS, NORMALS, OFFSETS, [-1.0, -1.0])
+        ic.cartesian_robot(MASS, NORMALS, OFFSETS, [-1.0, -1.0])
     with pytest.raises(ValueError, match="symmetric positive definite"):
-        ic.mechanical([[1.0, 2.0], [0.0, 1.0]], [[1.0, 0.0]], [0.0], -1.0)
+        ic.cartesian_robot([[1.0, 2.0], [0.0, 1.0]], [[1.0, 0.0]], [0.0], -1.0)
     with pytest.raises(ValueError, match="symmetric positive definite"):
-        ic.mechanical([-1.0, 1.0], [[1.0, 0.0]], [0.0], -1.0)
+        ic.cartesian_robot([-1.0, 1.0], [[1.0, 0.0]], [0.0], -1.0)
     with pytest.raises(ValueError, match="plane normal: expected length 3, got 2"):
-        ic.mechanical(MASS, [[1.0, 0.0]], [0.0], -1.0)
+        ic.cartesian_robot(MASS, [[1.0, 0.0]], [0.0], -1.0)
     with pytest.raises(ValueError, match="must not be zero"):
-        ic.mechanical(MASS, [[0.0, 0.0, 0.0]], [0.0], -1.0)
+        ic.cartesian_robot(MASS, [[0.0, 0.0, 0.0]], [0.0], -1.0)
     with pytest.raises(ValueError, match="admissible set of the linear constraints is empty"):
-        ic.mechanical([1.0], [[1.0], [-1.0]], [-1.0, 2.0], -1.0)
+        ic.cartesian_robot([1.0], [[1.0], [-1.0]], [-1.0, 2.0], -1.0)
     with pytest.raises(ValueError, match="not finite"):
-        ic.mechanical(MASS, [[np.nan, 0.0, 0.0]], [0.0], -1.0)
+        ic.cartesian_robot(MASS, [[np.nan, 0.0, 0.0]], [0.0], -1.0)
     with pytest.raises(ValueError, match="normals must be two-dimensional"):
-        ic.mechanical(MASS, [1.0, 0.0, 0.0], [0.0], -1.0)
+        ic.cartesian_robot(MASS, [1.0, 0.0, 0.0], [0.0], -1.0)
     with pytest.raises(ValueError, match="mass must be a"):
-        ic.mechanical(np.ones((1, 1, 1)), [[1.0]], [0.0], -1.0)
+        ic.cartesian_robot(np.ones((1, 1, 1)), [[1.0]], [0.0], -1.0)
     with pytest.raises(ValueError, match="no relative degree"):
         ic.linear([[0.0]], [[0.0]], [[1.0]], [0.0], -1.0)
     with pytest.raises(ValueError, match="drift matrix F columns"):
@@ -95,12 +95,19 @@ def test_bad_models():
 
 
 def test_bad_laws(paper_model):
-    with pytest.raises(ValueError, match='unknown law "fast"'):
+    known = "known: standard, euler, novel, cbf_qp, smooth"
+    with pytest.raises(ValueError, match=f"law fast: no law of that name; {known}"):
         ic.Filter(paper_model, "fast")
     with pytest.raises(TypeError, match="law must be a law name"):
         ic.Filter(paper_model, 3)
-    with pytest.raises(ValueError, match="unknown law 'fast'"):
+    with pytest.raises(ValueError, match=f"law fast: no law of that name; {known}"):
         ic.law("fast")
+    with pytest.raises(ValueError, match="law novel: unknown parameter lambda; the law takes none"):
+        ic.law("novel", lam=3.0)
+    with pytest.raises(ValueError, match="law euler: parameter k takes a number"):
+        ic.law("euler", k=[1.0, 2.0])
+    with pytest.raises(ValueError, match="law cbf_qp: parameter reuse_solver takes true or false"):
+        ic.law("cbf_qp", reuse_solver=1.0)
     with pytest.raises(ValueError, match="parameter k = -1 is invalid"):
         ic.EulerLookAheadLaw(k=-1.0)
     with pytest.raises(ValueError, match="alpha_1 \\+ alpha_2"):
@@ -155,7 +162,7 @@ def test_an_overflowing_command_raises_the_project_exception():
             low.step_outputs(np.zeros(3), a, b, [1e305, 0.0], 1e-3)
     # A correction finer than the spacing of a huge nominal command
     # (tests/hardening.rs): the target cannot be met by any float command.
-    wall = ic.mechanical([15.0] * 3, [[1.0, 1.0, 1.0]], [-0.70], -18.0)
+    wall = ic.cartesian_robot([15.0] * 3, [[1.0, 1.0, 1.0]], [-0.70], -18.0)
     f = ic.Filter(wall, "novel")
     with pytest.raises(ic.InvarianceError, match="misses its target pseudo input"):
         f.step([0.6974, 0.0, 0.0, 0.3, 0.0, 0.0], [1e18, -1e18, 3e17], 1e-3)
@@ -168,7 +175,7 @@ def test_sizes_that_would_exhaust_the_memory_are_refused():
         ic.OutputFilter([1], -1.0, 10**12, "novel")
     with pytest.raises(ValueError, match="at most 100000 are supported"):
         ic.OutputFilter([1] * 100_001, -1.0, 1, "novel")
-    big = ic.mechanical(np.ones(300), np.eye(300)[:1], [-1.0], -1.0)
+    big = ic.cartesian_robot(np.ones(300), np.eye(300)[:1], [-1.0], -1.0)
     with pytest.raises(ValueError, match="input_dim = 300"):
         ic.Filter(big, "novel")
     with pytest.raises(ValueError, match="input_dim = 300"):

@@ -13,7 +13,7 @@ PUSH = [100.0, 0.0, 0.0]
 
 def wall():
     # x1 <= 0.70 on M = 15 kg I3, gamma = -18.
-    return ic.mechanical([15.0, 15.0, 15.0], [[1.0, 0.0, 0.0]], [-0.70], -18.0)
+    return ic.cartesian_robot([15.0, 15.0, 15.0], [[1.0, 0.0, 0.0]], [-0.70], -18.0)
 
 
 def test_the_library_example_brakes_in_case_2b():
@@ -157,7 +157,7 @@ def test_output_filter_with_mixed_relative_degrees():
 
 def test_general_linear_model_matches_the_mechanical_one():
     # M q'' = u with M = 2: x' = [[0, 1], [0, 0]] x + [[0], [0.5]] u.
-    mech = ic.mechanical([2.0], [[1.0]], [-1.0], -3.0)
+    mech = ic.cartesian_robot([2.0], [[1.0]], [-1.0], -3.0)
     lin = ic.linear([[0.0, 1.0], [0.0, 0.0]], [[0.0], [0.5]], [[1.0, 0.0]], [-1.0], -3.0)
     assert lin.relative_degrees == [2] and lin.state_dim == 2 and lin.input_dim == 1
     # Equal up to the rounding of M^-1 through a Cholesky factor.

@@ -16,7 +16,7 @@ OUTSIDE = [-0.01, 1.0]
 
 
 def wall():
-    return ic.mechanical([1.0], [[1.0]], [0.0], -18.0)
+    return ic.cartesian_robot([1.0], [[1.0]], [0.0], -18.0)
 
 
 def test_a_box_exactly_enough_changes_nothing_bit_for_bit():

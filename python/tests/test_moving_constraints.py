@@ -29,7 +29,7 @@ def cubic(s):
 
 def wall():
     """The paper's wall x1 <= 0.70 on M q'' = u, M = 15 kg I2."""
-    return ic.mechanical([MASS, MASS], [[1.0, 0.0]], [-0.70], -18.0)
+    return ic.cartesian_robot([MASS, MASS], [[1.0, 0.0]], [-0.70], -18.0)
 
 
 def test_a_moving_wall_has_the_closed_form_outputs():
@@ -94,15 +94,12 @@ def test_step_at_keeps_a_moving_wall_in_a_simulation():
     assert simulate(None, SMOOTH_IN) > 0.1
     # The novel law keeps it at all times (Proposition 2 on the exact flow).
     assert simulate("novel", SMOOTH_IN) <= 1e-12
-    # A filter stepped with step(), blind to the time, sees the wall at rest at
-    # 0.70 and lets the tool through the moved wall.
+    # A filter stepped with step(), blind to the time, would see the wall at
+    # rest and let the tool through the moved wall: it refuses instead.
     model = wall().with_motion(0, *SMOOTH_IN)
     f = ic.Filter(model, "novel")
-    x, v = 0.6, 0.0
-    for _ in range(3000):
-        u = f.step([x, 0.0, v, 0.0], [600.0 * (0.8 - x) - 80.0 * v, 0.0], 1e-3)
-        x, v = zoh(x, v, u[0], 1e-3)
-    assert x - 0.65 > 0.04
+    with pytest.raises(ValueError, match="evaluate them at the sample's time"):
+        f.step([0.6, 0.0, 0.0, 0.0], [0.0, 0.0], 1e-3)
 
 
 @pytest.fixture(scope="module")
@@ -124,11 +121,16 @@ def test_a_moving_obstacle_sphere_has_the_relative_velocity_and_acceleration(pan
     do = np.array([0.1 + 0.1 * t, -0.2, 0.0])
     ddo = np.array([0.1, 0.0, 0.0])
     moving = ic.RobotConstraints(panda).keep_out_sphere(
-        panda.tool, 0.03, REST, 0.05, gamma=-10.0, obstacle_motion=MOTION
+        panda.tool,
+        radius=0.03,
+        obstacle_center=REST,
+        obstacle_radius=0.05,
+        gamma=-10.0,
+        obstacle_motion=MOTION,
     )
     assert moving.is_time_varying
     np.testing.assert_allclose(moving.obstacle_center_at(0, t), o, rtol=0, atol=1e-15)
-    still = ic.RobotConstraints(panda).keep_out_sphere(panda.tool, 0.03, o, 0.05, gamma=-10.0)
+    still = ic.RobotConstraints(panda).keep_out_sphere(panda.tool, radius=0.03, obstacle_center=o, obstacle_radius=0.05, gamma=-10.0)
     x = np.concatenate([Q, QD])
     xi_m, a_m, b_m = moving.evaluate(x, t)
     xi_s, a_s, b_s = still.evaluate(x)
@@ -146,16 +148,30 @@ def test_a_moving_obstacle_sphere_has_the_relative_velocity_and_acceleration(pan
     # Dicts work as pairs; a constant motion is the static sphere bit for bit.
     as_dicts = [{"knots": k, "coefficients": c} for k, c in MOTION]
     same = ic.RobotConstraints(panda).keep_out_sphere(
-        panda.tool, 0.03, REST, 0.05, gamma=-10.0, obstacle_motion=as_dicts
+        panda.tool,
+        radius=0.03,
+        obstacle_center=REST,
+        obstacle_radius=0.05,
+        gamma=-10.0,
+        obstacle_motion=as_dicts,
     )
     np.testing.assert_array_equal(same.evaluate(x, t)[0], xi_m)
     offset = [0.01, -0.02, 0.005]
     constant = [([0.0, 1.0], [[c]]) for c in offset]
     fixed = ic.RobotConstraints(panda).keep_out_sphere(
-        panda.tool, 0.03, REST, 0.05, gamma=-10.0, obstacle_motion=constant
+        panda.tool,
+        radius=0.03,
+        obstacle_center=REST,
+        obstacle_radius=0.05,
+        gamma=-10.0,
+        obstacle_motion=constant,
     )
     there = ic.RobotConstraints(panda).keep_out_sphere(
-        panda.tool, 0.03, [r + c for r, c in zip(REST, offset)], 0.05, gamma=-10.0
+        panda.tool,
+        radius=0.03,
+        obstacle_center=[r + c for r, c in zip(REST, offset)],
+        obstacle_radius=0.05,
+        gamma=-10.0,
     )
     for got, want in zip(fixed.evaluate(x, 7.0), there.evaluate(x)):
         np.testing.assert_array_equal(got, want)
@@ -186,7 +202,11 @@ def test_bad_motions_raise_value_error(panda, knots, coefficients, message):
     model = ic.RobotConstraints(panda)
     with pytest.raises(ValueError, match=f"obstacle_motion\\[1\\].*{message}"):
         model.keep_out_sphere(
-            panda.tool, 0.03, REST, 0.05, -10.0,
+            panda.tool,
+            radius=0.03,
+            obstacle_center=REST,
+            obstacle_radius=0.05,
+            gamma=-10.0,
             obstacle_motion=[still, (knots, coefficients), still],
         )
     assert len(model) == 0
@@ -220,11 +240,11 @@ def test_bad_indices_times_and_shapes_raise(panda):
         3.0,
     ]:
         with pytest.raises(ValueError, match="three motions"):
-            model.keep_out_sphere(panda.tool, 0.03, REST, 0.05, -10.0, obstacle_motion=bad)
+            model.keep_out_sphere(panda.tool, radius=0.03, obstacle_center=REST, obstacle_radius=0.05, gamma=-10.0, obstacle_motion=bad)
     assert len(model) == 0
     with pytest.raises(ValueError, match="not a keep-out sphere"):
         model.obstacle_center_at(0)
-    model.keep_out_sphere(panda.tool, 0.03, REST, 0.05, -10.0)
+    model.keep_out_sphere(panda.tool, radius=0.03, obstacle_center=REST, obstacle_radius=0.05, gamma=-10.0)
     np.testing.assert_array_equal(model.obstacle_center_at(0, 3.0), REST)
     with pytest.raises(ValueError, match="not a keep-out sphere"):
         model.obstacle_center_at(-1)

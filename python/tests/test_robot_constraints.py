@@ -41,7 +41,12 @@ def test_a_plane_on_the_tool_has_the_outputs_of_the_dynamics(panda):
 def test_a_keep_out_sphere_measures_the_distance_between_the_spheres(panda):
     obstacle = np.array([0.5, 0.1, 0.4])
     model = ic.RobotConstraints(panda).keep_out_sphere(
-        "panda_link7", 0.08, obstacle, 0.1, gamma=-20.0, center=[0.0, 0.0, 0.05]
+        "panda_link7",
+        radius=0.08,
+        obstacle_center=obstacle,
+        obstacle_radius=0.1,
+        gamma=-20.0,
+        center=[0.0, 0.0, 0.05],
     )
     xi, _, _ = model.evaluate(np.concatenate([Q, QD]))
     position, rotation = panda.frame_pose(Q, "panda_link7")
@@ -50,7 +55,7 @@ def test_a_keep_out_sphere_measures_the_distance_between_the_spheres(panda):
 
 
 def test_the_urdf_joint_limits_are_two_per_joint_and_bound(panda):
-    model = ic.RobotConstraints(panda).joint_limits(-50.0, -200.0)
+    model = ic.RobotConstraints(panda).joint_limits(-50.0).joint_velocity_limits(-200.0)
     n = panda.dof
     assert len(model) == 4 * n
     assert model.kinds == ["joint_position"] * 2 * n + ["joint_velocity"] * 2 * n
@@ -72,7 +77,7 @@ def test_the_filter_keeps_the_tool_off_the_plane_through_both_entry_points(panda
     model = (
         ic.RobotConstraints(panda)
         .plane(panda.tool, [0.0, 0.0, 1.0], position[2] + 0.02, gamma=-20.0)
-        .joint_limits(-50.0, -200.0)
+        .joint_limits(-50.0).joint_velocity_limits(-200.0)
     )
     jacobian = panda.jacobian(Q, panda.tool)[:3]
     qd = np.linalg.pinv(jacobian) @ np.array([0.0, 0.0, 1.2])
@@ -91,7 +96,7 @@ def test_the_filter_keeps_the_tool_off_the_plane_through_both_entry_points(panda
 
 
 def test_bad_robot_constraints_raise_and_leave_the_model_as_it_was(panda):
-    model = ic.RobotConstraints(panda).joint_limits(-50.0, -200.0)
+    model = ic.RobotConstraints(panda).joint_limits(-50.0).joint_velocity_limits(-200.0)
     before = len(model)
     with pytest.raises(ValueError, match='no link named "nope"'):
         model.plane("nope", [0, 0, 1], 0.0, gamma=-1.0)
@@ -110,7 +115,7 @@ def test_bad_robot_constraints_raise_and_leave_the_model_as_it_was(panda):
     with pytest.raises(ValueError):
         model.joint_position_limit("panda_joint1", 1.0, -1.0, gamma=-1.0)
     with pytest.raises(ValueError):
-        model.keep_out_sphere(panda.tool, -0.1, [0, 0, 0], 0.1, gamma=-1.0)
+        model.keep_out_sphere(panda.tool, radius=-0.1, obstacle_center=[0, 0, 0], obstacle_radius=0.1, gamma=-1.0)
     with pytest.raises(ValueError):
         model.orientation_cone(panda.tool, [0, 0, 1], [0, 0, 1], 4.0, gamma=-1.0)
     with pytest.raises(ValueError):
@@ -137,7 +142,7 @@ def test_the_smooth_law_by_name_and_class_with_its_fitted_pole(paper_model):
     for bad in (0.0, -1.0, math.nan, [20.0, -1.0]):
         with pytest.raises(ValueError):
             ic.SmoothBrakingLaw(bad)
-    assert repr(ic.law("smooth", lam=5.0)) == "SmoothBrakingLaw(lam=5.0)"
+    assert repr(ic.law("smooth", lam=5.0)) == 'law("smooth", lam=5.0)'
     assert ic.SmoothBrakingLaw().name == "smooth"
     # The slot of the Rust test on the paper's planes: 2.6 mm from x1 <= 0.70 at
     # 0.3 m/s; the opposite wall's barrier bound gives way to the one-step brake.
@@ -148,13 +153,13 @@ def test_the_smooth_law_by_name_and_class_with_its_fitted_pole(paper_model):
     np.testing.assert_allclose(u, novel.step(x, [100.0, 0.0, 0.0], 1e-3), atol=1e-9)
     assert smooth.report().cases[2] == "2b" and smooth.report().command_source == "pinv"
     # Per-constraint poles must match the constraints.
-    f = ic.Filter(ic.mechanical(MASS, NORMALS, OFFSETS, GAMMA), ic.SmoothBrakingLaw([20.0] * 3))
+    f = ic.Filter(ic.cartesian_robot(MASS, NORMALS, OFFSETS, GAMMA), ic.SmoothBrakingLaw([20.0] * 3))
     with pytest.raises(ValueError):
         f.step(x, [100.0, 0.0, 0.0], 1e-3)
 
 
 def test_the_urdf_effort_box_bounds_the_torques_and_is_reported(panda):
-    model = ic.RobotConstraints(panda).joint_limits(position_gamma=-50.0, velocity_gamma=-200.0)
+    model = ic.RobotConstraints(panda).joint_limits(-50.0).joint_velocity_limits(-200.0)
     effort = panda.effort_limits
     np.testing.assert_array_equal(effort, [87.0] * 4 + [12.0] * 3)
     f = ic.Filter(model, ic.SmoothBrakingLaw(20.0), input_limits=(-effort, effort))

@@ -72,7 +72,7 @@ def test_the_python_filter_replays_recorded_paper_runs_bit_for_bit(fast_paper_sc
     tilted = {"h1": ([0.86, 1.0, 0.0], -1.0), "h2": ([0.0, 1.0, 0.0], -0.4), "h3": ([-2.0, 1.0, 0.0], 1.0)}
     corrected = 0
     for variant, (normal, offset) in tilted.items():
-        model = ic.mechanical([15.0] * 3, shared[0] + [normal], shared[1] + [offset], -18.0)
+        model = ic.cartesian_robot([15.0] * 3, shared[0] + [normal], shared[1] + [offset], -18.0)
         for law in ["standard", "euler", "novel"]:
             rows = read_run(tmp_path / f"{variant}-{law}.csv")
             f = ic.Filter(model, law)

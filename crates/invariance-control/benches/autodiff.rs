@@ -63,10 +63,13 @@ fn assert_same(a: &ConstraintOutputs, b: &ConstraintOutputs) {
 
 fn bench_model<M: ConstraintModel>(c: &mut Criterion, name: &str, model: M, x: &[f64]) {
     let mut out = model.outputs().expect("valid outputs");
+    let mut data = model.new_data();
     c.benchmark_group("autodiff_evaluate")
         .bench_function(name, |b| {
             b.iter(|| {
-                model.evaluate(black_box(x), &mut out).expect("valid state");
+                model
+                    .evaluate(black_box(x), &mut data, &mut out)
+                    .expect("valid state");
                 black_box(out.b(0))
             })
         });
@@ -96,14 +99,18 @@ fn paths(c: &mut Criterion) {
     let reference = {
         let model = paper_model();
         let mut out = model.outputs().expect("valid outputs");
-        model.evaluate(&x, &mut out).expect("valid state");
+        model.evaluate(&x, &mut (), &mut out).expect("valid state");
         out
     };
-    for model in [&autodiff_model() as &dyn ConstraintModel, &analytic_model()] {
-        let mut out = model.outputs().expect("valid outputs");
-        model.evaluate(&x, &mut out).expect("valid state");
-        assert_same(&reference, &out);
-    }
+    let mut out = reference.clone();
+    autodiff_model()
+        .evaluate(&x, &mut (), &mut out)
+        .expect("valid state");
+    assert_same(&reference, &out);
+    analytic_model()
+        .evaluate(&x, &mut (), &mut out)
+        .expect("valid state");
+    assert_same(&reference, &out);
     bench_model(c, "autodiff", autodiff_model(), &x);
     bench_model(c, "analytic", analytic_model(), &x);
     bench_model(c, "linear", paper_model(), &x);

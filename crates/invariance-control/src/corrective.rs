@@ -80,6 +80,10 @@ pub enum CommandSource {
     /// how much per constraint. The guarantee does not hold at this sample
     /// (SPEC 10).
     TargetsMissed,
+    /// A law that post-processes another law's command replaced it
+    /// ([`crate::Workspace::override_command`]); [`crate::Report::shortfall`] says
+    /// which constraint's bound the new command breaks.
+    Overridden,
 }
 
 impl CommandSource {
@@ -102,7 +106,7 @@ impl CommandSource {
     }
 
     /// Short label for logs and CSV files: `nominal`, `pinv`, `qp`, `lsq`, `clip`,
-    /// `qp_box`, `missed`.
+    /// `qp_box`, `missed`, `override`.
     pub fn label(self) -> &'static str {
         match self {
             CommandSource::PassThrough => "nominal",
@@ -112,6 +116,7 @@ impl CommandSource {
             CommandSource::Clipped => "clip",
             CommandSource::BoundedQuadraticProgram => "qp_box",
             CommandSource::TargetsMissed => "missed",
+            CommandSource::Overridden => "override",
         }
     }
 }

@@ -126,18 +126,18 @@ mod tests {
     use super::*;
     use crate::laws::{CorrectiveLaw, Workspace};
     use crate::models::linear::LinearConstraint;
-    use crate::outputs::ConstraintModel;
     use crate::ChatteringReductionLaw;
+    use crate::ConstraintModel;
 
     /// The paper's robot at 1 um from the wall `x1 <= 0.70` and the plane
     /// `x1 - x2 <= 0.30` (normal (1, -1)), pushed into both.
     fn corner(planes: &[LinearConstraint]) -> (LinearConstraints, ConstraintOutputs, Workspace) {
         let model =
-            LinearConstraints::mechanical(&DMatrix::from_diagonal_element(3, 3, 15.0), planes)
+            LinearConstraints::cartesian_robot(&DMatrix::from_diagonal_element(3, 3, 15.0), planes)
                 .unwrap();
         let mut outputs = model.outputs().unwrap();
         model
-            .evaluate(&[0.699999, 0.4, 0.0, 0.0, 0.0, 0.0], &mut outputs)
+            .evaluate(&[0.699999, 0.4, 0.0, 0.0, 0.0, 0.0], &mut (), &mut outputs)
             .unwrap();
         let mut workspace = Workspace::new(&outputs);
         let mut u = [0.0; 3];

@@ -137,6 +137,19 @@ pub enum Error {
         /// Its upper bound.
         upper: f64,
     },
+    /// A model whose constraints move (`h(x, t)`, SPEC 11) was evaluated without a
+    /// time: call `evaluate_at` (or the filter's `step_at`) with the sample's time.
+    #[error("the constraints move (h depends on time): evaluate them at the sample's time (evaluate_at, step_at)")]
+    TimeRequired,
+    /// A law asked for by name (scenario files, bindings) is not registered, or its
+    /// parameters do not fit it.
+    #[error("law {law}: {reason}")]
+    InvalidLaw {
+        /// The name asked for.
+        law: String,
+        /// What is wrong, with the names that are known.
+        reason: String,
+    },
     /// The user's model produced a non-finite output state, row or drift term.
     #[error("constraint {constraint}: the model evaluated to a non-finite {what}")]
     NonFiniteModel {

@@ -1,17 +1,21 @@
-//! The invariance filter: a constraint model, a corrective law and their buffers,
-//! one call per sample.
+//! The filters: [`OutputFilter`], a corrective law with its buffers and the input
+//! limits, run on constraint outputs the caller fills (its own dynamics, another
+//! library); and [`InvarianceFilter`], the same on a [`ConstraintModel`] that fills
+//! the outputs from the plant state. Both correct the command through one path: the
+//! law, then the input limits (SPEC 10).
 
+use crate::constraint_model::{check_time, ConstraintModel};
 use crate::error::Error;
 use crate::input_limits::InputLimits;
 use crate::laws::{CorrectiveLaw, Report, Workspace};
-use crate::outputs::{ConstraintModel, ConstraintOutputs};
+use crate::outputs::ConstraintOutputs;
 
-/// A safety filter between a nominal controller and the plant: at every sample it
-/// evaluates the constraints at the measured state and lets the law turn `u_no`
-/// into the command. All buffers are allocated in [`InvarianceFilter::new`].
+/// A safety filter on constraint outputs the caller provides: at every sample fill
+/// [`OutputFilter::outputs_mut`] (`xi_i`, `a_i`, `b_i` of every constraint, SPEC 1)
+/// and call [`OutputFilter::step`]. All buffers are allocated in
+/// [`OutputFilter::new`].
 #[derive(Debug)]
-pub struct InvarianceFilter<M, L> {
-    model: M,
+pub struct OutputFilter<L> {
     law: L,
     outputs: ConstraintOutputs,
     workspace: Workspace,
@@ -19,24 +23,21 @@ pub struct InvarianceFilter<M, L> {
     limits: Option<InputLimits>,
 }
 
-impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
-    /// A filter for `model` running `law`.
-    ///
-    /// # Errors
-    /// As [`ConstraintOutputs::new`] for an inconsistent model.
-    pub fn new(model: M, mut law: L) -> Result<Self, Error> {
-        let outputs = model.outputs()?;
+impl<L: CorrectiveLaw> OutputFilter<L> {
+    /// A filter running `law` on outputs of the layout of `outputs` (their
+    /// relative degrees, `gamma` and input dimension); the values are the
+    /// caller's to fill before every step.
+    pub fn new(outputs: ConstraintOutputs, mut law: L) -> Self {
         law.prepare(&outputs);
         let workspace = Workspace::new(&outputs);
-        let command = vec![0.0; model.input_dim()];
-        Ok(Self {
-            model,
+        let command = vec![0.0; outputs.input_dim()];
+        Self {
             law,
             outputs,
             workspace,
             command,
             limits: None,
-        })
+        }
     }
 
     /// The filter with input limits `u_min <= u <= u_max` (SPEC 10): a command of
@@ -75,29 +76,24 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
         self.limits.as_ref()
     }
 
-    /// One sample: state `x`, nominal command `u_no`, sampling interval `T_A`.
-    /// Returns the command to hold over the next interval, inside the input limits
-    /// if there are any. No allocation unless the QP fallback runs or the limits
-    /// change the command; never a non-finite command.
-    ///
-    /// The model is evaluated without a time ([`ConstraintModel::evaluate`]): for
-    /// constraints that move, that is the time `0`; call
-    /// [`InvarianceFilter::step_at`] with the sample's time instead.
-    ///
-    /// # Errors
-    /// Wrong dimensions, non-finite inputs or model values, `T_A <= 0`.
-    pub fn step(
-        &mut self,
-        x: &[f64],
-        u_no: &[f64],
-        sampling_interval: f64,
-    ) -> Result<&[f64], Error> {
-        self.model.evaluate(x, &mut self.outputs)?;
-        self.correct(u_no, sampling_interval)
+    /// The outputs the next step reads.
+    pub fn outputs(&self) -> &ConstraintOutputs {
+        &self.outputs
     }
 
-    /// The law on the outputs just evaluated, then the input limits.
-    fn correct(&mut self, u_no: &[f64], sampling_interval: f64) -> Result<&[f64], Error> {
+    /// The outputs, to fill before a step.
+    pub fn outputs_mut(&mut self) -> &mut ConstraintOutputs {
+        &mut self.outputs
+    }
+
+    /// One sample on the outputs as filled: nominal command `u_no`, sampling
+    /// interval `T_A`. Returns the command to hold over the next interval, inside
+    /// the input limits if there are any. Allocates nothing unless a fallback that
+    /// allocates runs; never a non-finite command.
+    ///
+    /// # Errors
+    /// As [`CorrectiveLaw::correct`].
+    pub fn step(&mut self, u_no: &[f64], sampling_interval: f64) -> Result<&[f64], Error> {
         self.law.correct(
             &self.outputs,
             u_no,
@@ -118,7 +114,23 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
         Ok(&self.command)
     }
 
-    /// `u` must have the command's length.
+    /// As [`OutputFilter::step`], writing the command into `u` (length `m`) and
+    /// returning the report of the sample, so that both can be read at once.
+    ///
+    /// # Errors
+    /// As [`OutputFilter::step`], and [`Error::DimensionMismatch`] for `u`.
+    pub fn step_into(
+        &mut self,
+        u_no: &[f64],
+        sampling_interval: f64,
+        u: &mut [f64],
+    ) -> Result<&Report, Error> {
+        self.check_command_buffer(u)?;
+        self.step(u_no, sampling_interval)?;
+        u.copy_from_slice(&self.command);
+        Ok(self.workspace.report())
+    }
+
     fn check_command_buffer(&self, u: &[f64]) -> Result<(), Error> {
         if u.len() != self.command.len() {
             return Err(Error::DimensionMismatch {
@@ -128,6 +140,106 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
             });
         }
         Ok(())
+    }
+
+    /// What the law did at the last sample.
+    pub fn report(&self) -> &Report {
+        self.workspace.report()
+    }
+
+    /// The last command.
+    pub fn command(&self) -> &[f64] {
+        &self.command
+    }
+
+    /// The law.
+    pub fn law(&self) -> &L {
+        &self.law
+    }
+
+    /// The law, to change its parameters between samples.
+    pub fn law_mut(&mut self) -> &mut L {
+        &mut self.law
+    }
+}
+
+/// A safety filter between a nominal controller and the plant: at every sample it
+/// evaluates the constraint model at the measured state and runs an
+/// [`OutputFilter`] on the outputs. The model's data and every buffer are
+/// allocated in [`InvarianceFilter::new`].
+pub struct InvarianceFilter<M: ConstraintModel, L> {
+    model: M,
+    data: M::Data,
+    filter: OutputFilter<L>,
+}
+
+impl<M: ConstraintModel + std::fmt::Debug, L: std::fmt::Debug> std::fmt::Debug
+    for InvarianceFilter<M, L>
+{
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("InvarianceFilter")
+            .field("model", &self.model)
+            .field("filter", &self.filter)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
+    /// A filter for `model` running `law`.
+    ///
+    /// # Errors
+    /// As [`ConstraintOutputs::new`] for an inconsistent model.
+    pub fn new(model: M, law: L) -> Result<Self, Error> {
+        let outputs = model.outputs()?;
+        let data = model.new_data();
+        Ok(Self {
+            model,
+            data,
+            filter: OutputFilter::new(outputs, law),
+        })
+    }
+
+    /// The filter with input limits (see [`OutputFilter::with_input_limits`]).
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] unless the box has one pair per input.
+    pub fn with_input_limits(mut self, limits: InputLimits) -> Result<Self, Error> {
+        self.filter.set_input_limits(Some(limits))?;
+        Ok(self)
+    }
+
+    /// Sets or removes (`None`) the input limits between samples.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] unless the box has one pair per input; the
+    /// limits are then left as they were.
+    pub fn set_input_limits(&mut self, limits: Option<InputLimits>) -> Result<(), Error> {
+        self.filter.set_input_limits(limits)
+    }
+
+    /// The input limits, if any.
+    pub fn input_limits(&self) -> Option<&InputLimits> {
+        self.filter.input_limits()
+    }
+
+    /// One sample: state `x`, nominal command `u_no`, sampling interval `T_A`.
+    /// Returns the command to hold over the next interval, inside the input limits
+    /// if there are any. Allocates nothing unless a fallback that allocates runs;
+    /// never a non-finite command.
+    ///
+    /// # Errors
+    /// Wrong dimensions, non-finite inputs or model values, `T_A <= 0`;
+    /// [`Error::TimeRequired`] for a model whose constraints move (call
+    /// [`InvarianceFilter::step_at`] with the sample's time).
+    pub fn step(
+        &mut self,
+        x: &[f64],
+        u_no: &[f64],
+        sampling_interval: f64,
+    ) -> Result<&[f64], Error> {
+        self.model
+            .evaluate(x, &mut self.data, self.filter.outputs_mut())?;
+        self.filter.step(u_no, sampling_interval)
     }
 
     /// One sample at time `t` (SPEC 11): as [`InvarianceFilter::step`], with the
@@ -144,15 +256,10 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
         u_no: &[f64],
         sampling_interval: f64,
     ) -> Result<&[f64], Error> {
-        if !t.is_finite() {
-            return Err(Error::NonFinite {
-                what: "time",
-                index: 0,
-                value: t,
-            });
-        }
-        self.model.evaluate_at(t, x, &mut self.outputs)?;
-        self.correct(u_no, sampling_interval)
+        check_time(t)?;
+        self.model
+            .evaluate_at(t, x, &mut self.data, self.filter.outputs_mut())?;
+        self.filter.step(u_no, sampling_interval)
     }
 
     /// As [`InvarianceFilter::step_into`] at time `t` (see
@@ -168,10 +275,10 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
         sampling_interval: f64,
         u: &mut [f64],
     ) -> Result<&Report, Error> {
-        self.check_command_buffer(u)?;
+        self.filter.check_command_buffer(u)?;
         self.step_at(t, x, u_no, sampling_interval)?;
-        u.copy_from_slice(&self.command);
-        Ok(self.workspace.report())
+        u.copy_from_slice(self.filter.command());
+        Ok(self.filter.report())
     }
 
     /// As [`InvarianceFilter::step`], writing the command into `u` (length `m`) and
@@ -186,25 +293,25 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
         sampling_interval: f64,
         u: &mut [f64],
     ) -> Result<&Report, Error> {
-        self.check_command_buffer(u)?;
+        self.filter.check_command_buffer(u)?;
         self.step(x, u_no, sampling_interval)?;
-        u.copy_from_slice(&self.command);
-        Ok(self.workspace.report())
+        u.copy_from_slice(self.filter.command());
+        Ok(self.filter.report())
     }
 
     /// What the law did at the last sample.
     pub fn report(&self) -> &Report {
-        self.workspace.report()
+        self.filter.report()
     }
 
     /// The constraints' outputs at the last sample.
     pub fn outputs(&self) -> &ConstraintOutputs {
-        &self.outputs
+        self.filter.outputs()
     }
 
     /// The last command.
     pub fn command(&self) -> &[f64] {
-        &self.command
+        self.filter.command()
     }
 
     /// The constraint model.
@@ -212,13 +319,31 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
         &self.model
     }
 
+    /// The constraint model, to set parameters that change between samples (a
+    /// measured obstacle, say). Its layout (constraints, relative degrees, input
+    /// dimension) must stay the one the filter was built for: a step checks it and
+    /// fails otherwise.
+    pub fn model_mut(&mut self) -> &mut M {
+        &mut self.model
+    }
+
+    /// The model's data at the last sample (the robot's kinematics, say).
+    pub fn model_data(&self) -> &M::Data {
+        &self.data
+    }
+
     /// The law.
     pub fn law(&self) -> &L {
-        &self.law
+        self.filter.law()
     }
 
     /// The law, to change its parameters between samples.
     pub fn law_mut(&mut self) -> &mut L {
-        &mut self.law
+        self.filter.law_mut()
+    }
+
+    /// The output-level filter inside.
+    pub fn output_filter(&self) -> &OutputFilter<L> {
+        &self.filter
     }
 }

@@ -37,7 +37,7 @@
 
 use crate::corrective::{residual, CommandSource, ACTIVE_TOLERANCE, QP_TARGET_TOLERANCE};
 use crate::error::Error;
-use crate::laws::{Case, CorrectiveLaw, Report};
+use crate::laws::{CorrectiveLaw, Report, TargetQuery};
 use crate::outputs::ConstraintOutputs;
 use crate::qp::{bounded_projection, box_rows, slack_projection, BoundedProjection, Projection};
 use crate::TARGET_TOLERANCE;
@@ -379,28 +379,6 @@ impl InputLimits {
     }
 }
 
-/// What a law answers when the input limits ask it about one constraint at a
-/// pseudo input ([`CorrectiveLaw::constraint_target`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum TargetQuery {
-    /// The law cannot say: the filter bounds the constraint by its pseudo input
-    /// under the law's command.
-    Unknown,
-    /// No correction is needed at that pseudo input.
-    NoCorrection,
-    /// A correction is needed: the case and the target `z_c,i`.
-    Target(Case, f64),
-}
-
-impl From<Option<(Case, f64)>> for TargetQuery {
-    fn from(target: Option<(Case, f64)>) -> Self {
-        match target {
-            Some((case, target)) => TargetQuery::Target(case, target),
-            None => TargetQuery::NoCorrection,
-        }
-    }
-}
-
 /// A set of constraints that the box cannot brake at their `gamma` together
 /// (SPEC 10.3).
 #[derive(Clone, Debug, PartialEq)]
@@ -443,6 +421,7 @@ impl BrakingReachability {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::laws::Case;
 
     #[test]
     fn limits_are_validated() {
@@ -499,7 +478,7 @@ mod tests {
     /// `q'' = u` (unit mass) against the wall `q <= 0`, `gamma = -18`.
     fn wall_1d() -> LinearConstraints {
         let wall = LinearConstraint::new(vec![1.0], 0.0, -18.0);
-        LinearConstraints::mechanical(&DMatrix::identity(1, 1), &[wall]).unwrap()
+        LinearConstraints::cartesian_robot(&DMatrix::identity(1, 1), &[wall]).unwrap()
     }
 
     /// 1 cm from the wall at 1 m/s: `Phi(gamma) = -0.01 + 1/36 > 0`, case 1 of
@@ -628,7 +607,7 @@ mod tests {
             LinearConstraint::new(vec![1.0, 0.0], 0.0, -18.0),
             LinearConstraint::new(vec![0.0, -1.0], -1.0, -18.0),
         ];
-        LinearConstraints::mechanical(&DMatrix::identity(2, 2), &planes).unwrap()
+        LinearConstraints::cartesian_robot(&DMatrix::identity(2, 2), &planes).unwrap()
     }
 
     /// Standard invariance control that does not answer the filter's question.

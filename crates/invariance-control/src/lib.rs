@@ -37,6 +37,32 @@
 //! would turn into an enormous command ([`MAX_CORRECTION_RATIO`],
 //! [`Report::unenforced`]).
 //!
+//! ## The public traits, and why they have these shapes
+//!
+//! * [`ConstraintModel`] is split into an immutable **model** and its **data**
+//!   ([`ConstraintModel::Data`], made once by [`ConstraintModel::new_data`] and
+//!   lent to every evaluation), as rigid-body libraries split a robot model from
+//!   its per-state data. Every method takes `&self`, so one model serves several
+//!   filters, a monitor and several threads (`Arc<M>` is a model) without a lock,
+//!   and an evaluation allocates nothing. Parameters that change between samples
+//!   are set through `&mut self` methods of the model type between evaluations
+//!   ([`InvarianceFilter::model_mut`]). [`DynConstraintModel`] erases the type for
+//!   models chosen at run time. A model that moves must be evaluated at a time:
+//!   [`ConstraintModel::evaluate`] on it is [`Error::TimeRequired`], never a
+//!   silent `t = 0`.
+//! * [`RigidBodyDynamics`], what [`RobotConstraints`] needs of a robot, has the
+//!   same split (the robot crate's `Model` with its `Workspace` as data).
+//! * [`CorrectiveLaw`] is one call per sample on filled outputs with a
+//!   [`Workspace`] that owns the [`Report`]; a law of the active-set kind only
+//!   implements [`TargetRule`] (a blanket implementation makes it a law), a law
+//!   that post-processes another's command hands it to
+//!   [`Workspace::override_command`], which keeps the report honest. Laws are
+//!   found by name in [`laws::registry::LAWS`] ([`build_law`]): scenario files and
+//!   the bindings read that one list.
+//! * [`OutputFilter`] is the corrector on outputs the caller fills (a law, its
+//!   workspace and the input limits); [`InvarianceFilter`] is a model with its
+//!   data in front of one. Both correct through the same path.
+//!
 //! ## Choosing `gamma`
 //!
 //! `gamma_i < 0` is, per constraint, the value of the `r_i`-th derivative of the
@@ -61,7 +87,7 @@
 //! // M q'' = u with M = 15 kg I3; the wall x1 <= 0.70 as -0.70 + x1 <= 0.
 //! let mass = DMatrix::from_diagonal_element(3, 3, 15.0);
 //! let wall = LinearConstraint::new(vec![1.0, 0.0, 0.0], -0.70, -18.0);
-//! let model = LinearConstraints::mechanical(&mass, &[wall])?;
+//! let model = LinearConstraints::cartesian_robot(&mass, &[wall])?;
 //! let mut filter = InvarianceFilter::new(model, ChatteringReductionLaw::new())?;
 //!
 //! // 2.6 mm from the wall, moving towards it at 0.3 m/s, pushed on by 100 N:
@@ -76,6 +102,7 @@
 #![deny(missing_docs)]
 
 pub mod barrier;
+pub mod constraint_model;
 pub mod corrective;
 pub mod diagnostics;
 pub mod error;
@@ -89,6 +116,7 @@ pub mod outputs;
 mod polynomial;
 mod projection;
 mod qp;
+mod scalar;
 
 /// The automatic-differentiation crate whose dual numbers implement [`Scalar`].
 pub use num_dual;
@@ -101,12 +129,12 @@ pub use num_dual;
 pub struct ReadmeExample;
 
 pub use barrier::{barrier_bound, barrier_gains, DEFAULT_POLE};
+pub use constraint_model::{check_time, ConstraintModel, DynConstraintModel, DynModelData};
 pub use corrective::{CommandSource, QP_TARGET_TOLERANCE, RANK_TOLERANCE, TARGET_TOLERANCE};
 pub use error::Error;
-pub use filter::InvarianceFilter;
+pub use filter::{InvarianceFilter, OutputFilter};
 pub use input_limits::{
-    BrakingReachability, InputLimits, TargetQuery, UnreachableBraking, PROPOSAL_MARGIN,
-    SLACK_WEIGHT,
+    BrakingReachability, InputLimits, UnreachableBraking, PROPOSAL_MARGIN, SLACK_WEIGHT,
 };
 pub use invariance_function::{
     invariance_function, max_over_interval, prediction_polynomial, taylor_step, z_c1, z_c2,
@@ -117,20 +145,22 @@ pub use laws::novel::{corrective_pseudo_input, guaranteeing_pseudo_input, Chatte
 pub use laws::smooth::{barrier_peak_braking, fitted_pole, SmoothBrakingLaw};
 pub use laws::standard::StandardLaw;
 pub use laws::{
-    run_active_set, ActiveSetRounds, Case, CorrectiveLaw, Report, TargetRule, Workspace,
-    MAX_CORRECTION_RATIO,
+    build_law, law_entry, run_active_set, ActiveSetRounds, Case, CorrectiveLaw, DynLaw,
+    LawArguments, LawEntry, LawParameter, ParameterKind, ParameterValue, Report, TargetQuery,
+    TargetRule, Workspace, MAX_CORRECTION_RATIO,
 };
 pub use models::analytic::AnalyticConstraints;
 pub use models::autodiff::{
-    AutoDiffConstraints, ConstraintFunctions, ControlAffineSystem, MechanicalSystem,
+    AutoDiffConstraints, CartesianRobotSystem, ConstraintFunctions, ControlAffineSystem,
     RelativeDegreeSearch, Scalar, MAX_AD_STATE_DIM,
 };
 pub use models::linear::{LinearConstraint, LinearConstraints};
-pub use models::mechanical::{
-    MechanicalConstraint, ObstacleMotion, RigidBodyDynamics, RobotConstraints,
+pub use models::robot::{
+    LinkSphere, ObstacleMotion, ObstacleSphere, RigidBodyDynamics, RobotConstraint,
+    RobotConstraints, RobotConstraintsData,
 };
 pub use models::tightened::TightenedConstraints;
 pub use models::time_varying::{TimeExtendedSystem, TimeVaryingConstraints};
 pub use motion::{PiecewisePolynomial, MAX_MOTION_DEGREE};
-pub use outputs::{check_gamma, ConstraintModel, ConstraintOutputs, MIN_GAMMA_MAGNITUDE};
+pub use outputs::{check_gamma, ConstraintOutputs, MIN_GAMMA_MAGNITUDE};
 pub use polynomial::MAX_RELATIVE_DEGREE;

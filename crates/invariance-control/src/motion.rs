@@ -10,7 +10,7 @@
 //! `T_A^r / r! * max |m^(r)(t) - m^(r)(t_k)|` over the interval (SPEC 11).
 
 use crate::error::Error;
-use crate::models::autodiff::Scalar;
+use crate::scalar::Scalar;
 
 /// Highest degree of a piece: enough for a jerk-limited (degree 3) or a smooth
 /// quintic profile with room to spare, and small enough that a piece is a few

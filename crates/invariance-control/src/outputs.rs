@@ -3,9 +3,9 @@
 //! pseudo input `z_i = a_i^T u + b_i` (SPEC 1, equation (8)), and its controller
 //! parameter `gamma_i < 0`.
 //!
-//! A [`ConstraintModel`] fills a [`ConstraintOutputs`] from the plant state at every
-//! sample; a user with their own derivatives can also fill it directly and call a
-//! law on it.
+//! A [`crate::ConstraintModel`] fills a [`ConstraintOutputs`] from the plant state at
+//! every sample; a user with their own derivatives can also fill it directly and run
+//! a law on it through [`crate::OutputFilter`].
 
 use crate::error::Error;
 use crate::polynomial::MAX_RELATIVE_DEGREE;
@@ -256,73 +256,6 @@ pub fn check_gamma(constraint: usize, gamma: f64) -> Result<(), Error> {
         Ok(())
     } else {
         Err(Error::InvalidGamma { constraint, gamma })
-    }
-}
-
-/// A source of [`ConstraintOutputs`] from the plant state: analytic, automatic
-/// differentiation, or ready-made linear constraints (see [`crate::models`]).
-pub trait ConstraintModel {
-    /// Dimension `n` of the plant state.
-    fn state_dim(&self) -> usize;
-    /// Number `m` of plant inputs.
-    fn input_dim(&self) -> usize;
-    /// Relative degree `r_i` of every constraint.
-    fn relative_degrees(&self) -> &[usize];
-    /// Controller parameter `gamma_i` of every constraint.
-    fn gammas(&self) -> &[f64];
-    /// Fills `out` at state `x`. Must not allocate.
-    ///
-    /// # Errors
-    /// [`Error::DimensionMismatch`] for a state of the wrong length; models may also
-    /// report non-finite results.
-    fn evaluate(&self, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error>;
-
-    /// Fills `out` at state `x` and time `t`, for constraints `h(x, t)` that move
-    /// (SPEC 11): the output derivatives then include the time derivatives.
-    /// Time-invariant models need not implement it: the default ignores `t` and
-    /// calls [`ConstraintModel::evaluate`], so their outputs are the same at every
-    /// time. Models that move implement both, `evaluate(x)` being the time `0`.
-    /// Must not allocate.
-    ///
-    /// # Errors
-    /// As [`ConstraintModel::evaluate`].
-    fn evaluate_at(&self, t: f64, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
-        let _ = t;
-        self.evaluate(x, out)
-    }
-
-    /// Buffers sized for this model.
-    ///
-    /// # Errors
-    /// As [`ConstraintOutputs::new`].
-    fn outputs(&self) -> Result<ConstraintOutputs, Error> {
-        ConstraintOutputs::new(self.input_dim(), self.relative_degrees(), self.gammas())
-    }
-}
-
-impl<M: ConstraintModel + ?Sized> ConstraintModel for Box<M> {
-    fn state_dim(&self) -> usize {
-        (**self).state_dim()
-    }
-
-    fn input_dim(&self) -> usize {
-        (**self).input_dim()
-    }
-
-    fn relative_degrees(&self) -> &[usize] {
-        (**self).relative_degrees()
-    }
-
-    fn gammas(&self) -> &[f64] {
-        (**self).gammas()
-    }
-
-    fn evaluate(&self, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
-        (**self).evaluate(x, out)
-    }
-
-    fn evaluate_at(&self, t: f64, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
-        (**self).evaluate_at(t, x, out)
     }
 }
 

@@ -4,9 +4,9 @@
 //! with no, one and two active constraints are all covered.
 
 use invariance_control::{
-    AutoDiffConstraints, ChatteringReductionLaw, ConstraintModel, CorrectiveLaw, EulerLookAheadLaw,
-    InputLimits, InvarianceFilter, MechanicalSystem, RelativeDegreeSearch, SmoothBrakingLaw,
-    StandardLaw,
+    AutoDiffConstraints, CartesianRobotSystem, ChatteringReductionLaw, ConstraintModel,
+    CorrectiveLaw, EulerLookAheadLaw, InputLimits, InvarianceFilter, RelativeDegreeSearch,
+    SmoothBrakingLaw, StandardLaw,
 };
 use invariance_fixtures::allocations;
 use invariance_fixtures::paper::{
@@ -15,9 +15,9 @@ use invariance_fixtures::paper::{
 
 invariance_fixtures::install_counting_allocator!();
 
-fn autodiff() -> AutoDiffConstraints<MechanicalSystem, PaperPlanes> {
+fn autodiff() -> AutoDiffConstraints<CartesianRobotSystem, PaperPlanes> {
     AutoDiffConstraints::new(
-        MechanicalSystem::new(&mass_matrix()).unwrap(),
+        CartesianRobotSystem::new(&mass_matrix()).unwrap(),
         PaperPlanes,
         &[GAMMA; 4],
         &START,

@@ -3,8 +3,8 @@
 //! constraint.
 
 use invariance_control::{
-    AnalyticConstraints, AutoDiffConstraints, ConstraintFunctions, ConstraintModel,
-    ControlAffineSystem, Error, LinearConstraints, MechanicalSystem, RelativeDegreeSearch, Scalar,
+    AnalyticConstraints, AutoDiffConstraints, CartesianRobotSystem, ConstraintFunctions,
+    ConstraintModel, ControlAffineSystem, Error, LinearConstraints, RelativeDegreeSearch, Scalar,
 };
 use invariance_fixtures::paper::{
     constraints, linear_model, mass_matrix, PaperPlanes, Variant, GAMMA, START,
@@ -33,7 +33,7 @@ fn paper_plant_matches_the_linear_model() {
     let probe = START;
     let mass = mass_matrix();
     let ad = AutoDiffConstraints::new(
-        MechanicalSystem::new(&mass).unwrap(),
+        CartesianRobotSystem::new(&mass).unwrap(),
         PaperPlanes,
         &gammas,
         &probe,
@@ -48,8 +48,8 @@ fn paper_plant_matches_the_linear_model() {
         [0.69, 0.39, 0.01, 0.2, -0.1, 0.05],
         [0.58, 0.2, -0.3, -1.0, 2.0, 0.5],
     ] {
-        ad.evaluate(&x, &mut a).unwrap();
-        linear.evaluate(&x, &mut b).unwrap();
+        ad.evaluate(&x, &mut (), &mut a).unwrap();
+        linear.evaluate(&x, &mut (), &mut b).unwrap();
         assert_close(&a, &b);
     }
 }
@@ -121,8 +121,8 @@ fn pendulum_with_nonlinear_constraint_matches_hand_derivation() {
     assert_eq!(ad.relative_degrees(), &[2]);
     let (mut a, mut b) = (ad.outputs().unwrap(), analytic.outputs().unwrap());
     for x in [[0.3, 0.0], [0.7, 1.5], [-1.2, -3.0], [2.5, 0.4]] {
-        ad.evaluate(&x, &mut a).unwrap();
-        analytic.evaluate(&x, &mut b).unwrap();
+        ad.evaluate(&x, &mut (), &mut a).unwrap();
+        analytic.evaluate(&x, &mut (), &mut b).unwrap();
         assert_close(&a, &b);
     }
     // L_f^3 h as a further check of the nesting against a central difference of
@@ -177,7 +177,7 @@ fn relative_degree_not_found_at_a_singular_probe() {
 fn coupled_mass_matrix_matches_the_linear_model() {
     let mass = DMatrix::from_row_slice(3, 3, &[4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0]);
     let ad = AutoDiffConstraints::new(
-        MechanicalSystem::new(&mass).unwrap(),
+        CartesianRobotSystem::new(&mass).unwrap(),
         PaperPlanes,
         &[-18.0; 4],
         &[0.6, 0.15, 0.0, 0.0, 0.0, 0.0],
@@ -185,14 +185,14 @@ fn coupled_mass_matrix_matches_the_linear_model() {
     )
     .unwrap();
     // The paper's planes on a coupled mass matrix: not the paper's plant.
-    let linear = LinearConstraints::mechanical(&mass, &constraints(Variant::H1)).unwrap();
+    let linear = LinearConstraints::cartesian_robot(&mass, &constraints(Variant::H1)).unwrap();
     let (mut a, mut b) = (ad.outputs().unwrap(), linear.outputs().unwrap());
     let x = [0.69, 0.39, 0.01, 0.2, -0.1, 0.05];
-    ad.evaluate(&x, &mut a).unwrap();
-    linear.evaluate(&x, &mut b).unwrap();
+    ad.evaluate(&x, &mut (), &mut a).unwrap();
+    linear.evaluate(&x, &mut (), &mut b).unwrap();
     assert_close(&a, &b);
     assert!(matches!(
-        MechanicalSystem::new(&DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0])),
+        CartesianRobotSystem::new(&DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0])),
         Err(Error::InvalidModel { .. })
     ));
 }

@@ -17,7 +17,7 @@ const T_A: f64 = 1e-3;
 /// The paper's robot `15 kg * I3` with the wall `x1 <= 0.70`.
 fn wall_model() -> LinearConstraints {
     let mass = DMatrix::from_diagonal_element(3, 3, 15.0);
-    LinearConstraints::mechanical(
+    LinearConstraints::cartesian_robot(
         &mass,
         &[LinearConstraint::new(vec![1.0, 0.0, 0.0], -0.70, -18.0)],
     )
@@ -114,7 +114,7 @@ fn non_positive_or_non_finite_sampling_interval_is_rejected() {
 fn law_called_directly_with_wrong_buffers_is_rejected() {
     let model = wall_model();
     let mut outputs = model.outputs().unwrap();
-    model.evaluate(&X_OK, &mut outputs).unwrap();
+    model.evaluate(&X_OK, &mut (), &mut outputs).unwrap();
     let other = ConstraintOutputs::new(3, &[2, 2], &[-1.0, -1.0]).unwrap();
     for mut law in laws() {
         let mut workspace = Workspace::new(&outputs);
@@ -172,7 +172,7 @@ fn gamma_zero_positive_or_non_finite_is_rejected_everywhere() {
             LinearConstraint::new(vec![-1.0], -1.0, bad),
         ];
         assert!(is_bad(
-            LinearConstraints::mechanical(&mass, &planes).unwrap_err(),
+            LinearConstraints::cartesian_robot(&mass, &planes).unwrap_err(),
             1
         ));
         assert!(is_bad(
@@ -431,13 +431,13 @@ fn empty_admissible_set_is_detected_at_construction() {
         LinearConstraint::new(vec![0.0, -1.0], 1.0, -1.0),
     ];
     assert_eq!(
-        LinearConstraints::mechanical(&mass, &planes).unwrap_err(),
+        LinearConstraints::cartesian_robot(&mass, &planes).unwrap_err(),
         Error::EmptyAdmissibleSet
     );
     // Moving the first plane out to q1 + q2 <= 3 makes the set non-empty.
     let mut planes = planes;
     planes[0].offset = -3.0;
-    assert!(LinearConstraints::mechanical(&mass, &planes).is_ok());
+    assert!(LinearConstraints::cartesian_robot(&mass, &planes).is_ok());
 }
 
 /// The same for constraints of a general linear plant: emptiness of
@@ -465,14 +465,14 @@ fn mass_matrix_must_be_symmetric_positive_definite() {
         DMatrix::zeros(2, 2),
     ] {
         assert_eq!(
-            LinearConstraints::mechanical(&mass, &plane).unwrap_err(),
+            LinearConstraints::cartesian_robot(&mass, &plane).unwrap_err(),
             Error::InvalidModel {
                 what: "mass matrix",
                 reason: "must be symmetric positive definite"
             }
         );
     }
-    let err = LinearConstraints::mechanical(&DMatrix::zeros(2, 3), &plane).unwrap_err();
+    let err = LinearConstraints::cartesian_robot(&DMatrix::zeros(2, 3), &plane).unwrap_err();
     assert_eq!(
         err,
         Error::DimensionMismatch {
@@ -484,7 +484,7 @@ fn mass_matrix_must_be_symmetric_positive_definite() {
     let mut nan = DMatrix::identity(2, 2);
     nan[(1, 1)] = f64::NAN;
     assert!(matches!(
-        LinearConstraints::mechanical(&nan, &plane).unwrap_err(),
+        LinearConstraints::cartesian_robot(&nan, &plane).unwrap_err(),
         Error::NonFinite {
             what: "mass matrix",
             index: 3,
@@ -497,7 +497,7 @@ fn mass_matrix_must_be_symmetric_positive_definite() {
 fn plane_normals_must_fit_and_not_vanish() {
     let mass = DMatrix::identity(2, 2);
     assert_eq!(
-        LinearConstraints::mechanical(&mass, &[LinearConstraint::new(vec![1.0], -1.0, -1.0)])
+        LinearConstraints::cartesian_robot(&mass, &[LinearConstraint::new(vec![1.0], -1.0, -1.0)])
             .unwrap_err(),
         Error::DimensionMismatch {
             what: "plane normal",
@@ -506,15 +506,18 @@ fn plane_normals_must_fit_and_not_vanish() {
         }
     );
     assert_eq!(
-        LinearConstraints::mechanical(&mass, &[LinearConstraint::new(vec![0.0, 0.0], -1.0, -1.0)])
-            .unwrap_err(),
+        LinearConstraints::cartesian_robot(
+            &mass,
+            &[LinearConstraint::new(vec![0.0, 0.0], -1.0, -1.0)]
+        )
+        .unwrap_err(),
         Error::InvalidModel {
             what: "plane normal",
             reason: "must not be zero"
         }
     );
     assert!(matches!(
-        LinearConstraints::mechanical(
+        LinearConstraints::cartesian_robot(
             &mass,
             &[LinearConstraint::new(vec![0.0, f64::INFINITY], -1.0, -1.0)]
         )
@@ -526,7 +529,7 @@ fn plane_normals_must_fit_and_not_vanish() {
         }
     ));
     assert!(matches!(
-        LinearConstraints::mechanical(
+        LinearConstraints::cartesian_robot(
             &mass,
             &[LinearConstraint::new(vec![1.0, 0.0], f64::NAN, -1.0)]
         )
@@ -649,7 +652,7 @@ fn analytic_model_with_non_finite_values_is_rejected_at_the_step() {
         }
         let mut outputs = model.outputs().unwrap();
         assert_eq!(
-            model.evaluate(&[0.0], &mut outputs).unwrap_err(),
+            model.evaluate(&[0.0], &mut (), &mut outputs).unwrap_err(),
             Error::NonFiniteModel {
                 constraint: 1,
                 what
@@ -678,7 +681,7 @@ fn empty_problems_are_rejected() {
         }
     );
     assert_eq!(
-        LinearConstraints::mechanical(&DMatrix::identity(2, 2), &[]).unwrap_err(),
+        LinearConstraints::cartesian_robot(&DMatrix::identity(2, 2), &[]).unwrap_err(),
         Error::Empty {
             what: "constraint set"
         }
@@ -728,7 +731,7 @@ fn euler_law_parameters_are_checked() {
 fn duplicate_constraints_fall_back_to_the_qp_with_a_finite_command() {
     let mass = DMatrix::from_diagonal_element(2, 2, 15.0);
     let wall = LinearConstraint::new(vec![1.0, 0.0], -0.70, -18.0);
-    let model = LinearConstraints::mechanical(&mass, &[wall.clone(), wall]).unwrap();
+    let model = LinearConstraints::cartesian_robot(&mass, &[wall.clone(), wall]).unwrap();
     for law in laws() {
         let mut filter = InvarianceFilter::new(model.clone(), law).unwrap();
         // On the wall, moving out of it, pushed further out.
@@ -762,7 +765,7 @@ fn more_active_constraints_than_inputs_fall_back_to_the_qp() {
         LinearConstraint::new(vec![1.0], -1.0, -1.0),
         LinearConstraint::new(vec![2.0], -2.000001, -1.0),
     ];
-    let model = LinearConstraints::mechanical(&mass, &planes).unwrap();
+    let model = LinearConstraints::cartesian_robot(&mass, &planes).unwrap();
     let mut filter = InvarianceFilter::new(model, ChatteringReductionLaw::new()).unwrap();
     let u = filter.step(&[0.999, 1.0], &[5.0], T_A).unwrap().to_vec();
     assert!(u[0].is_finite() && u[0] < 0.0, "{u:?}");
@@ -806,7 +809,7 @@ fn input_matrix_losing_rank_gives_a_finite_command_and_reports_the_constraint_un
         assert!(!report.guarantee_holds());
     }
     let mut outputs = model.outputs().unwrap();
-    model.evaluate(&[0.0, 1.01], &mut outputs).unwrap();
+    model.evaluate(&[0.0, 1.01], &mut (), &mut outputs).unwrap();
     assert_eq!(outputs.a(0), &[0.0]);
 }
 
@@ -917,7 +920,7 @@ fn diagnostics_reject_mismatched_arguments() {
         }
     ));
     let mass = DMatrix::from_diagonal_element(3, 3, 15.0);
-    let two = LinearConstraints::mechanical(
+    let two = LinearConstraints::cartesian_robot(
         &mass,
         &[
             LinearConstraint::new(vec![1.0, 0.0, 0.0], -0.70, -18.0),

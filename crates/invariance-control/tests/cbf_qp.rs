@@ -19,7 +19,7 @@ fn run(
     u_no: &[f64],
 ) -> (Vec<f64>, Workspace, ConstraintOutputs) {
     let mut out = model.outputs().unwrap();
-    model.evaluate(x, &mut out).unwrap();
+    model.evaluate(x, &mut model.new_data(), &mut out).unwrap();
     let mut ws = Workspace::new(&out);
     let mut u = vec![f64::NAN; u_no.len()];
     law.correct(&out, u_no, 1e-3, &mut ws, &mut u).unwrap();
@@ -75,9 +75,11 @@ fn relative_degree_one_plane_is_a_projection() {
 fn relative_degree_two_plane_is_a_projection() {
     // M q'' = u, M = 2 I2, plane q1 + q2 - 1 <= 0: a = (0.5, 0.5), b = 0.
     let mass = DMatrix::from_diagonal_element(2, 2, 2.0);
-    let model =
-        LinearConstraints::mechanical(&mass, &[LinearConstraint::new(vec![1.0, 1.0], -1.0, -1.0)])
-            .unwrap();
+    let model = LinearConstraints::cartesian_robot(
+        &mass,
+        &[LinearConstraint::new(vec![1.0, 1.0], -1.0, -1.0)],
+    )
+    .unwrap();
     let lambda = 4.0;
     let mut law = CbfQpLaw::new(lambda).unwrap();
     let x = [0.4, 0.5, 0.2, 0.1]; // y = -0.1, y' = 0.3
@@ -99,7 +101,7 @@ fn relative_degree_two_plane_is_a_projection() {
 fn corner_model() -> LinearConstraints {
     // M = I3, q1 <= 0.7 and q2 <= 0.5: orthogonal planes, so the projection onto
     // both half-spaces acts on each coordinate alone.
-    LinearConstraints::mechanical(
+    LinearConstraints::cartesian_robot(
         &DMatrix::identity(3, 3),
         &[
             LinearConstraint::new(vec![1.0, 0.0, 0.0], -0.7, -18.0),
@@ -158,7 +160,7 @@ fn inactive_case_returns_the_nominal_command_exactly() {
 fn duplicated_planes_are_handled_by_the_qp() {
     // Dependent rows defeat the pseudo-inverse (17) but not the QP.
     let plane = LinearConstraint::new(vec![1.0, 0.0], -0.7, -18.0);
-    let model = LinearConstraints::mechanical(
+    let model = LinearConstraints::cartesian_robot(
         &DMatrix::identity(2, 2),
         &[plane.clone(), plane.clone(), plane],
     )
@@ -214,7 +216,7 @@ fn bad_arguments_are_typed_errors() {
     let model = corner_model();
     let mut out = model.outputs().unwrap();
     model
-        .evaluate(&[0.3, 0.2, 0.0, 0.0, 0.0, 0.0], &mut out)
+        .evaluate(&[0.3, 0.2, 0.0, 0.0, 0.0, 0.0], &mut (), &mut out)
         .unwrap();
     let mut ws = Workspace::new(&out);
     let mut u = [0.0; 3];
@@ -270,7 +272,7 @@ fn per_constraint_poles_set_each_bound() {
 /// points per interval. Returns (max h at samples, max h between, corrective
 /// samples, final q).
 fn closed_loop(lambda: f64, q0: f64, v0: f64) -> (f64, f64, usize, f64) {
-    let model = LinearConstraints::mechanical(
+    let model = LinearConstraints::cartesian_robot(
         &DMatrix::identity(1, 1),
         &[LinearConstraint::new(vec![1.0], -0.7, -18.0)],
     )
@@ -352,7 +354,7 @@ fn a_reused_solver_gives_the_same_commands_as_a_new_one() {
         ([0.695, 0.49, 0.0, 0.3, 0.3, 0.0], [50.0, 40.0, 0.0]),
     ];
     for (x, u_no) in states {
-        model.evaluate(&x, &mut out).unwrap();
+        model.evaluate(&x, &mut (), &mut out).unwrap();
         fresh
             .correct(&out, &u_no, 1e-3, &mut ws_fresh, &mut u_fresh)
             .unwrap();

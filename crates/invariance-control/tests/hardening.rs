@@ -52,7 +52,7 @@ fn exact_residual(a: &[f64], u: &[f64], b: f64, target: f64) -> f64 {
 // --- 1. a huge nominal command must not cancel the correction ---------------
 
 fn unit_wall() -> LinearConstraints {
-    LinearConstraints::mechanical(
+    LinearConstraints::cartesian_robot(
         &DMatrix::from_element(1, 1, 1.0),
         &[LinearConstraint::new(vec![1.0], 0.0, -18.0)],
     )
@@ -82,7 +82,7 @@ fn a_correction_that_cannot_be_represented_is_an_error_not_a_wrong_command() {
     // other two components keep u_no = 1e18, whose spacing (128) is far coarser
     // than the correction needs; the target cannot be met by any float command.
     let mass = DMatrix::from_diagonal_element(3, 3, 15.0);
-    let model = LinearConstraints::mechanical(
+    let model = LinearConstraints::cartesian_robot(
         &mass,
         &[LinearConstraint::new(vec![1.0, 1.0, 1.0], -0.70, -18.0)],
     )
@@ -104,7 +104,7 @@ fn check_huge_command(law_index: usize, sign: f64, exponent: i32, seed: u64) {
         LinearConstraint::new(vec![0.86, 1.0, 0.0], -1.0, -18.0),
         LinearConstraint::new(vec![0.0, -1.0, 0.0], 0.13, -18.0),
     ];
-    let model = LinearConstraints::mechanical(&mass, &planes).unwrap();
+    let model = LinearConstraints::cartesian_robot(&mass, &planes).unwrap();
     let mut law = every_law().swap_remove(law_index);
     let mut outputs = model.outputs().unwrap();
     let mut workspace = invariance_control::Workspace::new(&outputs);
@@ -116,7 +116,7 @@ fn check_huge_command(law_index: usize, sign: f64, exponent: i32, seed: u64) {
         rng.uniform(-0.5, 0.5),
         0.0,
     ];
-    model.evaluate(&x, &mut outputs).unwrap();
+    model.evaluate(&x, &mut (), &mut outputs).unwrap();
     let magnitude = 10f64.powi(exponent);
     let u_no = [
         sign * magnitude * rng.uniform(0.5, 1.0),
@@ -256,7 +256,7 @@ fn arm_at_singular_pose() -> (AnalyticConstraints, [f64; 4]) {
 fn the_arms_singular_pose_gives_no_enormous_command() {
     let (model, x) = arm_at_singular_pose();
     let mut outputs = model.outputs().unwrap();
-    model.evaluate(&x, &mut outputs).unwrap();
+    model.evaluate(&x, &mut (), &mut outputs).unwrap();
     let row = outputs.a(0);
     assert!(row.iter().all(|a| a.abs() < 1e-15), "{row:?}");
     // Outside the constraint (height 1.0 > 0.999): case 1 wants z = gamma = -18,
@@ -273,7 +273,7 @@ fn the_arms_singular_pose_gives_no_enormous_command() {
 #[test]
 fn a_gamma_below_the_supported_magnitude_is_refused_with_the_range() {
     for gamma in [-1e-300, -1e-13, -f64::MIN_POSITIVE, -0.0] {
-        let err = LinearConstraints::mechanical(
+        let err = LinearConstraints::cartesian_robot(
             &DMatrix::from_element(1, 1, 1.0),
             &[LinearConstraint::new(vec![1.0], 0.0, gamma)],
         )

@@ -416,7 +416,7 @@ fn automatic_differentiation_with_time_as_a_state_equals_the_moving_plane() {
     .unwrap();
     assert_eq!(by_ad.relative_degrees(), &[2]);
     let motion = PiecewisePolynomial::new(vec![0.0, 10.0], &[vec![0.0, 0.0, 0.02, -0.01]]).unwrap();
-    let by_plane = LinearConstraints::mechanical(
+    let by_plane = LinearConstraints::cartesian_robot(
         &DMatrix::from_element(1, 1, 15.0),
         &[LinearConstraint::new(vec![1.0], -0.7, -18.0)],
     )
@@ -425,8 +425,10 @@ fn automatic_differentiation_with_time_as_a_state_equals_the_moving_plane() {
     .unwrap();
     let (mut ad, mut plane) = (by_ad.outputs().unwrap(), by_plane.outputs().unwrap());
     for (q, v, t) in [(0.6, 0.3, 0.0), (0.65, -0.2, 0.7), (0.69, 0.1, 2.5)] {
-        by_ad.evaluate(&[q, v, t], &mut ad).unwrap();
-        by_plane.evaluate_at(t, &[q, v], &mut plane).unwrap();
+        by_ad.evaluate(&[q, v, t], &mut (), &mut ad).unwrap();
+        by_plane
+            .evaluate_at(t, &[q, v], &mut (), &mut plane)
+            .unwrap();
         for j in 0..2 {
             assert!((ad.xi(0)[j] - plane.xi(0)[j]).abs() < 1e-14, "{t}: {j}");
         }
@@ -443,7 +445,7 @@ fn automatic_differentiation_with_time_as_a_state_equals_the_moving_plane() {
 
 #[test]
 fn step_at_rejects_a_non_finite_time_and_equals_step_without_motion() {
-    let model = LinearConstraints::mechanical(
+    let model = LinearConstraints::cartesian_robot(
         &DMatrix::from_element(1, 1, 15.0),
         &[LinearConstraint::new(vec![1.0], -0.7, -18.0)],
     )
@@ -475,7 +477,8 @@ mod time_as_a_state {
 
     use super::*;
     use invariance_control::{
-        ConstraintFunctions, MechanicalSystem, RelativeDegreeSearch, Scalar, TimeVaryingConstraints,
+        CartesianRobotSystem, ConstraintFunctions, RelativeDegreeSearch, Scalar,
+        TimeVaryingConstraints,
     };
 
     const MASS: [f64; 2] = [15.0, 9.0];
@@ -507,7 +510,7 @@ mod time_as_a_state {
     fn the_time_adapter_equals_the_moving_plane() {
         let motion = wall_motion();
         let by_ad = TimeVaryingConstraints::new(
-            MechanicalSystem::new(&mass()).unwrap(),
+            CartesianRobotSystem::new(&mass()).unwrap(),
             MovingWall(motion.clone()),
             &[-18.0],
             &[0.5, 0.2, 0.0, 0.0],
@@ -517,7 +520,7 @@ mod time_as_a_state {
         .unwrap();
         assert_eq!(by_ad.relative_degrees(), &[2]);
         assert_eq!(by_ad.state_dim(), 4);
-        let by_plane = LinearConstraints::mechanical(
+        let by_plane = LinearConstraints::cartesian_robot(
             &mass(),
             &[LinearConstraint::new(vec![1.0, 0.5], -0.7, -18.0)],
         )
@@ -528,8 +531,8 @@ mod time_as_a_state {
         let x = [0.63, 0.21, -0.4, 0.7];
         // Before the first knot, inside both pieces, on the middle knot, after the last.
         for t in [0.0, 0.5, 0.77, 1.5, 2.2, 2.999, 3.0, 7.0] {
-            by_ad.evaluate_at(t, &x, &mut ad).unwrap();
-            by_plane.evaluate_at(t, &x, &mut plane).unwrap();
+            by_ad.evaluate_at(t, &x, &mut (), &mut ad).unwrap();
+            by_plane.evaluate_at(t, &x, &mut (), &mut plane).unwrap();
             for j in 0..2 {
                 assert!((ad.xi(0)[j] - plane.xi(0)[j]).abs() < 1e-12, "{t}: {j}");
             }
@@ -538,10 +541,15 @@ mod time_as_a_state {
             }
             assert!((ad.b(0) - plane.b(0)).abs() < 1e-12, "{t}: b");
         }
-        // `evaluate` is the time 0.
-        by_ad.evaluate(&x, &mut ad).unwrap();
-        by_plane.evaluate_at(0.0, &x, &mut plane).unwrap();
-        assert!((ad.xi(0)[0] - plane.xi(0)[0]).abs() < 1e-12);
+        // Without a time both moving models refuse to guess one.
+        assert_eq!(
+            by_ad.evaluate(&x, &mut (), &mut ad),
+            Err(invariance_control::Error::TimeRequired)
+        );
+        assert_eq!(
+            by_plane.evaluate(&x, &mut (), &mut plane),
+            Err(invariance_control::Error::TimeRequired)
+        );
     }
 
     /// The obstacle `rho^2 - |q - c(t)|^2 <= 0` with `c(t) = c0 + m(t)` per axis.
@@ -593,9 +601,9 @@ mod time_as_a_state {
 
     fn sphere_model(
         functions: MovingSphere,
-    ) -> TimeVaryingConstraints<MechanicalSystem, MovingSphere> {
+    ) -> TimeVaryingConstraints<CartesianRobotSystem, MovingSphere> {
         TimeVaryingConstraints::new(
-            MechanicalSystem::new(&mass()).unwrap(),
+            CartesianRobotSystem::new(&mass()).unwrap(),
             functions,
             &[-18.0],
             &[0.5, 0.25, 0.0, 0.0],
@@ -630,14 +638,14 @@ mod time_as_a_state {
         let y = |t: f64| {
             let x = trajectory(q0, v0, u, t);
             let mut o = model.outputs().unwrap();
-            model.evaluate_at(t, &x, &mut o).unwrap();
+            model.evaluate_at(t, &x, &mut (), &mut o).unwrap();
             o.xi(0)[0]
         };
         let h = 1e-4;
         let mut checked = 0;
         for t in [0.3, 1.1, 2.5] {
             let x = trajectory(q0, v0, u, t);
-            model.evaluate_at(t, &x, &mut out).unwrap();
+            model.evaluate_at(t, &x, &mut (), &mut out).unwrap();
             // The closed form of y at t, independently of the model.
             let centre = sphere_centre(&model, t);
             let e = [x[0] - centre[0], x[1] - centre[1]];
@@ -657,7 +665,7 @@ mod time_as_a_state {
     }
 
     fn sphere_centre(
-        model: &TimeVaryingConstraints<MechanicalSystem, MovingSphere>,
+        model: &TimeVaryingConstraints<CartesianRobotSystem, MovingSphere>,
         t: f64,
     ) -> [f64; 2] {
         model.extended().functions().centre_at(t, 0)
@@ -684,7 +692,7 @@ mod time_as_a_state {
         for start in [0.0, 0.1234, 0.3] {
             // Start each interval on the trajectory at its own time.
             let x = trajectory(q0, v0, u, start);
-            model.evaluate_at(start, &x, &mut out).unwrap();
+            model.evaluate_at(start, &x, &mut (), &mut out).unwrap();
             let xi = out.xi(0).to_vec();
             let z = out.pseudo_input(0, &u);
             let ev = [x[2] - speed[0], x[3] - speed[1]];
@@ -738,7 +746,7 @@ mod time_as_a_state {
             let mut out = model.outputs().unwrap();
             // The plant state at `start` is (q0, v0); it is a state, not a flow from 0.
             let x = [q0[0], q0[1], v0[0], v0[1]];
-            model.evaluate_at(start, &x, &mut out).unwrap();
+            model.evaluate_at(start, &x, &mut (), &mut out).unwrap();
             let xi = out.xi(0).to_vec();
             let z = out.pseudo_input(0, &u);
             let c0 = sphere_centre(&model, start);

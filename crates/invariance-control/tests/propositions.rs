@@ -564,7 +564,8 @@ fn simulate_corner(spec: &CornerSpec, law: Box<dyn CorrectiveLaw>) -> CornerOutc
     let mut rng = Rng::new(spec.seed);
     let plant = corner(spec, &mut rng);
     let p = spec.positions;
-    let model = LinearConstraints::mechanical(&plant.mass, &plant.planes).expect("valid planes");
+    let model =
+        LinearConstraints::cartesian_robot(&plant.mass, &plant.planes).expect("valid planes");
     let mut filter = InvarianceFilter::new(model, law).expect("valid filter");
     let t = spec.sampling_interval;
     let x0: Vec<f64> = plant.q0.iter().chain(&plant.v0).copied().collect();
@@ -722,7 +723,8 @@ fn simulate_impedance(spec: &CornerSpec, law: Box<dyn CorrectiveLaw>) -> Lyapuno
             0.0
         }
     });
-    let model = LinearConstraints::mechanical(&plant.mass, &plant.planes).expect("valid planes");
+    let model =
+        LinearConstraints::cartesian_robot(&plant.mass, &plant.planes).expect("valid planes");
     let mut filter = InvarianceFilter::new(model, law).expect("valid filter");
     let mut input_matrix = DMatrix::zeros(2 * p, p);
     input_matrix
@@ -981,7 +983,7 @@ fn fallback_run(extras: &[Extra], log_t: f64, seed: u64) -> Result<(), TestCaseE
             }
         }
     }
-    let model = LinearConstraints::mechanical(&mass, &planes).expect("non-empty corner");
+    let model = LinearConstraints::cartesian_robot(&mass, &planes).expect("non-empty corner");
     let mut filter = InvarianceFilter::new(model, ChatteringReductionLaw::new()).unwrap();
     // Start just inside the corner, at rest; push into it.
     let mid = 0.5 * (angle0 + angle1);

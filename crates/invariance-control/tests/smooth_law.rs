@@ -7,9 +7,9 @@ mod common;
 use common::{check_points, config, Rng};
 use invariance_control::diagnostics::invariance_condition;
 use invariance_control::{
-    barrier_bound, barrier_gains, fitted_pole, run_active_set, ActiveSetRounds, Case,
-    ChatteringReductionLaw, CommandSource, ConstraintOutputs, CorrectiveLaw, Error,
-    InvarianceFilter, LinearConstraint, LinearConstraints, SmoothBrakingLaw, TargetRule, Workspace,
+    barrier_bound, barrier_gains, fitted_pole, ActiveSetRounds, Case, ChatteringReductionLaw,
+    CommandSource, ConstraintOutputs, CorrectiveLaw, InvarianceFilter, LinearConstraint,
+    LinearConstraints, SmoothBrakingLaw, TargetRule,
 };
 use nalgebra::DMatrix;
 use proptest::prelude::*;
@@ -19,7 +19,8 @@ const REGRESSIONS: &str = "tests/smooth_law.proptest-regressions";
 /// `M q'' = u` with one position, mass 1, and the wall `q <= 1`, `gamma = -18`.
 fn wall() -> LinearConstraints {
     let mass = DMatrix::from_element(1, 1, 1.0);
-    LinearConstraints::mechanical(&mass, &[LinearConstraint::new(vec![1.0], -1.0, -18.0)]).unwrap()
+    LinearConstraints::cartesian_robot(&mass, &[LinearConstraint::new(vec![1.0], -1.0, -18.0)])
+        .unwrap()
 }
 
 #[test]
@@ -60,7 +61,7 @@ fn barrier_bounds_give_way_to_the_novel_targets_they_contradict() {
     // gives way (SPEC 9.3): the command is the novel law's, -300, and the
     // guarantee holds, with no least-squares compromise between the two.
     let mass = DMatrix::from_element(1, 1, 1.0);
-    let slot = LinearConstraints::mechanical(
+    let slot = LinearConstraints::cartesian_robot(
         &mass,
         &[
             LinearConstraint::new(vec![1.0], -1.0, -18.0),
@@ -251,6 +252,9 @@ proptest! {
 struct MaxInsteadOfMin(f64);
 
 impl TargetRule for MaxInsteadOfMin {
+    const NAME: &'static str = "max_instead_of_min";
+    const ROUNDS: ActiveSetRounds = ActiveSetRounds::UntilSettled;
+
     fn target(
         &self,
         outputs: &ConstraintOutputs,
@@ -268,32 +272,6 @@ impl TargetRule for MaxInsteadOfMin {
         let barrier = barrier_bound(outputs.xi(i), self.0);
         let target = novel.map_or(barrier, |(_, t)| t.max(barrier));
         (z > target).then_some((Case::Barrier, target))
-    }
-}
-
-impl CorrectiveLaw for MaxInsteadOfMin {
-    fn name(&self) -> &'static str {
-        "max_instead_of_min"
-    }
-
-    fn correct(
-        &mut self,
-        outputs: &ConstraintOutputs,
-        u_no: &[f64],
-        sampling_interval: f64,
-        workspace: &mut Workspace,
-        u: &mut [f64],
-    ) -> Result<(), Error> {
-        let rounds = ActiveSetRounds::UntilSettled;
-        run_active_set(
-            &*self,
-            rounds,
-            outputs,
-            u_no,
-            sampling_interval,
-            workspace,
-            u,
-        )
     }
 }
 
@@ -458,7 +436,7 @@ fn corner_run(positions: usize, planes: usize, t: f64, lambda: f64, seed: u64) -
         })
         .collect();
     let m = DMatrix::identity(positions, positions) * mass;
-    let model = LinearConstraints::mechanical(&m, &constraints).unwrap();
+    let model = LinearConstraints::cartesian_robot(&m, &constraints).unwrap();
     let mut filter = InvarianceFilter::new(model, SmoothBrakingLaw::new(lambda).unwrap()).unwrap();
     // Beyond the corner: along the sum of the normals.
     let target: Vec<f64> = (0..positions)

@@ -5,7 +5,7 @@
 //! moves towards it.
 
 use invariance_control::{
-    ChatteringReductionLaw, ConstraintFunctions, InvarianceFilter, MechanicalSystem,
+    CartesianRobotSystem, ChatteringReductionLaw, ConstraintFunctions, InvarianceFilter,
     PiecewisePolynomial, RelativeDegreeSearch, Scalar, TimeVaryingConstraints,
 };
 use invariance_fixtures::allocations;
@@ -31,7 +31,7 @@ impl ConstraintFunctions for MovingObstacle {
 fn steps_on_time_varying_constraints_do_not_allocate() {
     let motion = PiecewisePolynomial::new(vec![0.0, 10.0], &[vec![0.0, -0.05]]).unwrap();
     let model = TimeVaryingConstraints::new(
-        MechanicalSystem::new(&DMatrix::from_diagonal_element(2, 2, 15.0)).unwrap(),
+        CartesianRobotSystem::new(&DMatrix::from_diagonal_element(2, 2, 15.0)).unwrap(),
         MovingObstacle(motion),
         &[-18.0],
         &[0.5, 0.29, 0.0, 0.0],

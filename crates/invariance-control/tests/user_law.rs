@@ -1,11 +1,13 @@
-//! A law written outside the library, in both ways the library offers: a
-//! [`TargetRule`] run by the shared active-set driver, and a law that fills the
-//! workspace step by step. Checked against hand-computed commands.
+//! A law written outside the library, in the three ways the library offers: a
+//! [`TargetRule`] run by the shared active-set driver, a law that fills the
+//! workspace step by step, and a decorator that post-processes another law's
+//! command through [`Workspace::override_command`]. Checked against hand-computed
+//! commands.
 
 use invariance_control::{
-    invariance_function, run_active_set, ActiveSetRounds, Case, CommandSource, ConstraintModel,
-    ConstraintOutputs, CorrectiveLaw, Error, InvarianceFilter, LinearConstraint, LinearConstraints,
-    TargetRule, Workspace,
+    invariance_function, ActiveSetRounds, Case, ChatteringReductionLaw, CommandSource,
+    ConstraintModel, ConstraintOutputs, CorrectiveLaw, Error, InvarianceFilter, LinearConstraint,
+    LinearConstraints, TargetRule, Workspace,
 };
 use nalgebra::DMatrix;
 
@@ -16,6 +18,9 @@ const T_A: f64 = 1e-3;
 struct HalfBraking;
 
 impl TargetRule for HalfBraking {
+    const NAME: &'static str = "half_braking";
+    const ROUNDS: ActiveSetRounds = ActiveSetRounds::Single;
+
     fn target(
         &self,
         outputs: &ConstraintOutputs,
@@ -29,9 +34,18 @@ impl TargetRule for HalfBraking {
     }
 }
 
-impl CorrectiveLaw for HalfBraking {
+/// A decorator: the inner law's command scaled by `gain` (a crude actuator model
+/// a user might bolt on), handed out through the workspace so that the report
+/// says what it breaks.
+struct Scaled<L> {
+    inner: L,
+    gain: f64,
+    command: Vec<f64>,
+}
+
+impl<L: CorrectiveLaw> CorrectiveLaw for Scaled<L> {
     fn name(&self) -> &'static str {
-        "half_braking"
+        "scaled"
     }
 
     fn correct(
@@ -42,16 +56,13 @@ impl CorrectiveLaw for HalfBraking {
         workspace: &mut Workspace,
         u: &mut [f64],
     ) -> Result<(), Error> {
-        let rounds = ActiveSetRounds::Single;
-        run_active_set(
-            &*self,
-            rounds,
-            outputs,
-            u_no,
-            sampling_interval,
-            workspace,
-            u,
-        )
+        self.inner
+            .correct(outputs, u_no, sampling_interval, workspace, u)?;
+        self.command.clear();
+        self.command.extend(u.iter().map(|v| v * self.gain));
+        workspace.override_command(outputs, &self.command)?;
+        u.copy_from_slice(&self.command);
+        Ok(())
     }
 }
 
@@ -90,7 +101,7 @@ impl CorrectiveLaw for Cushion {
 }
 
 fn wall() -> LinearConstraints {
-    LinearConstraints::mechanical(
+    LinearConstraints::cartesian_robot(
         &DMatrix::from_diagonal_element(2, 2, 15.0),
         &[
             LinearConstraint::new(vec![1.0, 0.0], -0.70, -18.0),
@@ -136,4 +147,64 @@ fn a_law_can_fill_the_workspace_itself() {
     assert_eq!(filter.law().calls, 0);
     // The model and the outputs stay reachable for a law's diagnostics.
     assert_eq!(filter.model().relative_degrees(), &[2, 2]);
+}
+
+#[test]
+fn a_decorator_overrides_the_command_and_the_report_says_what_it_breaks() {
+    let scaled = |gain| Scaled {
+        inner: ChatteringReductionLaw::new(),
+        gain,
+        command: Vec::with_capacity(2),
+    };
+    // Wall 0 threatened (2.6 mm away at 0.3 m/s, pushed by 100 N): the novel law
+    // brakes (case 2b) with target z_c < 0; wall 1 far away.
+    let x = [0.6974, 0.0, 0.3, 0.0];
+    let u_no = [100.0, 5.0];
+    let mut plain = InvarianceFilter::new(wall(), ChatteringReductionLaw::new()).unwrap();
+    let braking = plain.step(&x, &u_no, T_A).unwrap().to_vec();
+    let target = plain.report().targets()[0];
+    assert!(braking[0] < 0.0 && target < 0.0);
+
+    // Scaling by 1 changes nothing but the source: every bound holds.
+    let mut same = InvarianceFilter::new(wall(), scaled(1.0)).unwrap();
+    let u = same.step(&x, &u_no, T_A).unwrap().to_vec();
+    assert_eq!(u, braking);
+    let report = same.report();
+    assert_eq!(report.command_source(), CommandSource::Overridden);
+    assert_eq!(report.max_shortfall(), 0.0);
+    assert!(report.guarantee_holds());
+
+    // Halving the brake misses wall 0's target by half of it (z = a u, a = 1/15):
+    // the shortfall says so and the guarantee is not claimed. Wall 1's pseudo
+    // input shrinks with its command: within its bound.
+    let mut weak = InvarianceFilter::new(wall(), scaled(0.5)).unwrap();
+    let u = weak.step(&x, &u_no, T_A).unwrap().to_vec();
+    assert_eq!(u, [0.5 * braking[0], 2.5]);
+    let report = weak.report();
+    let z = u[0] / 15.0;
+    assert!(
+        (report.shortfall()[0] - (z - target)).abs() < 1e-12,
+        "{report:?}"
+    );
+    assert!((z - target - -0.5 * target).abs() < 1e-12);
+    assert_eq!(report.shortfall()[1], 0.0);
+    assert!((report.targets()[1] - 2.5 / 15.0).abs() < 1e-15);
+    assert_eq!(report.targets()[0], target, "the active target stays");
+    assert!(!report.guarantee_holds());
+
+    // Doubling the command raises wall 1's pseudo input above what the inner law
+    // checked (5 / 15): that is a broken bound too.
+    let mut strong = InvarianceFilter::new(wall(), scaled(2.0)).unwrap();
+    strong.step(&x, &u_no, T_A).unwrap();
+    let report = strong.report();
+    assert!(
+        (report.shortfall()[1] - 5.0 / 15.0).abs() < 1e-12,
+        "{report:?}"
+    );
+    assert_eq!(
+        report.shortfall()[0],
+        0.0,
+        "more braking keeps wall 0's bound"
+    );
+    assert!(!report.guarantee_holds());
 }

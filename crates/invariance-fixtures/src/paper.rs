@@ -91,7 +91,7 @@ pub fn constraints(variant: Variant) -> Vec<LinearConstraint> {
 
 /// The variant's plant as [`LinearConstraints`].
 pub fn linear_model(variant: Variant) -> LinearConstraints {
-    LinearConstraints::mechanical(&mass_matrix(), &constraints(variant))
+    LinearConstraints::cartesian_robot(&mass_matrix(), &constraints(variant))
         .expect("the paper's model is valid")
 }
 
@@ -208,7 +208,7 @@ mod tests {
             let model = linear_model(variant);
             assert_eq!(model.relative_degrees(), &[2, 2, 2, 2]);
             let mut out = model.outputs().expect("valid outputs");
-            model.evaluate(&x, &mut out).expect("valid state");
+            model.evaluate(&x, &mut (), &mut out).expect("valid state");
             for (i, (n, c)) in variant.planes().iter().enumerate() {
                 let y = n[0] * x[0] + n[1] * x[1] + n[2] * x[2] + c;
                 let dy = n[0] * x[3] + n[1] * x[4] + n[2] * x[5];
@@ -227,8 +227,8 @@ mod tests {
             let b = linear.outputs().expect("valid outputs");
             (linear, a, b)
         };
-        analytic.evaluate(&x, &mut a).expect("valid state");
-        linear.evaluate(&x, &mut b).expect("valid state");
+        analytic.evaluate(&x, &mut (), &mut a).expect("valid state");
+        linear.evaluate(&x, &mut (), &mut b).expect("valid state");
         for i in 0..4 {
             let pairs = a.xi(i).iter().zip(b.xi(i)).chain(a.a(i).iter().zip(b.a(i)));
             for (p, q) in pairs {
@@ -242,7 +242,9 @@ mod tests {
         let one = &samples()[1];
         let model = linear_model(Variant::H1);
         let mut out = model.outputs().expect("valid outputs");
-        model.evaluate(&one.x, &mut out).expect("valid state");
+        model
+            .evaluate(&one.x, &mut (), &mut out)
+            .expect("valid state");
         let xi = out.xi(2);
         assert!((xi[0] - -0.002).abs() < 1e-15 && (xi[1] - 0.3).abs() < 1e-15);
         let phi = invariance_function(xi, GAMMA);

@@ -44,6 +44,8 @@ pub fn control(error: Error) -> PyErr {
         | Error::InvalidMotion { .. }
         | Error::EmptyAdmissibleSet
         | Error::InvalidInputLimits { .. }
+        | Error::InvalidLaw { .. }
+        | Error::TimeRequired
         | Error::NonFiniteModel { .. } => PyValueError::new_err(message),
         Error::CommandOverflow { .. } | Error::TargetNotMet { .. } => {
             InvarianceError::new_err(message)

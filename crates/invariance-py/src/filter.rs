@@ -9,7 +9,8 @@ use crate::models::{DynModel, PyLinearConstraints};
 use crate::report::PyReport;
 use crate::robot_constraints::PyRobotConstraints;
 use invariance_control::{
-    ConstraintModel, ConstraintOutputs, InputLimits, InvarianceFilter, Workspace,
+    ConstraintModel, ConstraintOutputs, DynConstraintModel, InputLimits, InvarianceFilter,
+    OutputFilter,
 };
 use numpy::PyArray1;
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -44,16 +45,16 @@ fn model_from_python(model: &Bound<'_, PyAny>) -> PyResult<DynModel> {
     if let Ok(linear) = model.cast::<PyLinearConstraints>() {
         let inner = &linear.get().inner;
         check_size(inner.input_dim(), inner.len())?;
-        return Ok(Box::new(inner.clone()));
+        return Ok(DynConstraintModel::new(inner.clone()));
     }
     if let Ok(robot) = model.cast::<PyRobotConstraints>() {
         let robot = robot.try_borrow()?;
         let inner = robot.model()?;
         check_size(inner.input_dim(), inner.constraints().len())?;
-        return Ok(Box::new(inner.clone()));
+        return Ok(DynConstraintModel::new(inner.clone()));
     }
     Err(PyTypeError::new_err(format!(
-        "model must be a constraint model (LinearConstraints from mechanical() or \
+        "model must be a constraint model (LinearConstraints from cartesian_robot() or \
          linear(), or RobotConstraints), got {}",
         model.get_type().name()?
     )))
@@ -63,8 +64,10 @@ fn model_from_python(model: &Bound<'_, PyAny>) -> PyResult<DynModel> {
 /// buffers, one call per sample.
 ///
 /// `law` is a law object (`ChatteringReductionLaw()`, `StandardLaw()`,
-/// `EulerLookAheadLaw(...)`, `CbfQpLaw(...)`, `SmoothBrakingLaw(...)`) or a name
-/// with default parameters: "novel", "standard", "euler", "cbf_qp", "smooth".
+/// `EulerLookAheadLaw(...)`, `CbfQpLaw(...)`, `SmoothBrakingLaw(...)`, or
+/// `law(name, **parameters)` for any law the library registers) or a name with
+/// default parameters ("novel", "standard", "euler", "cbf_qp", "smooth"; `laws()`
+/// lists them).
 /// `input_limits=(lower, upper)` bounds the command (see `set_input_limits`).
 /// The filter keeps its own copy of the model and the law.
 #[pyclass(name = "Filter", module = "invariance_control")]
@@ -136,8 +139,8 @@ impl PyFilter {
         })
     }
 
-    /// One sample at time t (s), for constraints that move (SPEC 11); otherwise
-    /// as `step`, which evaluates the constraints at time 0.
+    /// One sample at time t (s), for constraints that move (SPEC 11); for a
+    /// model that does not move, the same as `step`.
     ///
     /// Raises ValueError as `step`, and for a non-finite t.
     #[pyo3(signature = (t, x, u_nominal, dt, out = None))]
@@ -166,7 +169,8 @@ impl PyFilter {
     /// length m) when given.
     ///
     /// Raises ValueError for wrong lengths, non-finite values or dt <= 0, and
-    /// InvarianceError if the corrective command overflows.
+    /// InvarianceError if the corrective command overflows or the constraints
+    /// move (call `step_at` with the sample's time then).
     #[pyo3(signature = (x, u_nominal, dt, out = None))]
     fn step<'py>(
         &mut self,
@@ -231,24 +235,29 @@ impl PyFilter {
 /// degrees r_i and parameters gamma_i on a plant with `input_dim` inputs; at
 /// every sample you pass the output states xi_i = (y_i, ..., y_i^(r_i - 1)) and
 /// the pseudo input z_i = a_i^T u + b_i (8) by its rows a_i and drift terms b_i.
+/// `input_limits=(lower, upper)` bounds the command through the same correction
+/// as `Filter` (see `set_input_limits`).
+///
+/// The layout of `xi` for mixed relative degrees: the output states one after
+/// the other in constraint order. For constraints of relative degrees
+/// (1, 2, 2), xi = [y_0, y_1, y_1', y_2, y_2'] (length 5); a is (3, m), b has
+/// length 3.
 #[pyclass(name = "OutputFilter", module = "invariance_control")]
 pub struct PyOutputFilter {
-    law: DynLaw,
-    outputs: ConstraintOutputs,
-    workspace: Workspace,
-    command: Vec<f64>,
+    inner: OutputFilter<DynLaw>,
     uniform_degree: Option<usize>,
 }
 
 #[pymethods]
 impl PyOutputFilter {
     #[new]
-    #[pyo3(signature = (relative_degrees, gammas, input_dim, law))]
+    #[pyo3(signature = (relative_degrees, gammas, input_dim, law, *, input_limits = None))]
     fn new(
         relative_degrees: Vec<i64>,
         gammas: &Bound<'_, PyAny>,
         input_dim: i64,
         law: &Bound<'_, PyAny>,
+        input_limits: Option<(Bound<'_, PyAny>, Bound<'_, PyAny>)>,
     ) -> PyResult<Self> {
         let degrees = relative_degrees
             .iter()
@@ -268,7 +277,47 @@ impl PyOutputFilter {
         let gammas = crate::arrays::per_constraint(gammas, "gammas", degrees.len())?;
         let outputs =
             ConstraintOutputs::new(input_dim, &degrees, &gammas).map_err(errors::control)?;
-        Ok(Self::with_outputs(law_from_python(law)?, outputs))
+        let mut filter = Self::with_outputs(law_from_python(law)?, outputs);
+        if let Some((lower, upper)) = input_limits {
+            filter
+                .inner
+                .set_input_limits(Some(self::input_limits(&lower, &upper)?))
+                .map_err(errors::control)?;
+        }
+        Ok(filter)
+    }
+
+    /// Sets the box lower <= u <= upper on the command, or removes it when both
+    /// are None, as `Filter.set_input_limits`.
+    ///
+    /// Raises ValueError for wrong lengths, NaN or lower > upper.
+    #[pyo3(signature = (lower = None, upper = None))]
+    fn set_input_limits(
+        &mut self,
+        lower: Option<&Bound<'_, PyAny>>,
+        upper: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let limits = match (lower, upper) {
+            (None, None) => None,
+            (Some(lower), Some(upper)) => Some(input_limits(lower, upper)?),
+            _ => {
+                return Err(PyValueError::new_err(
+                    "give both lower and upper, or neither to remove the limits",
+                ))
+            }
+        };
+        self.inner.set_input_limits(limits).map_err(errors::control)
+    }
+
+    /// The input limits as (lower, upper) arrays, or None.
+    #[getter]
+    fn input_limits<'py>(&self, py: Python<'py>) -> Option<Bounds<'py>> {
+        self.inner.input_limits().map(|limits| {
+            (
+                PyArray1::from_slice(py, limits.lower()),
+                PyArray1::from_slice(py, limits.upper()),
+            )
+        })
     }
 
     /// An output filter with the layout (relative degrees, gammas, inputs) of
@@ -303,58 +352,54 @@ impl PyOutputFilter {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.fill(xi, a, b)?;
         let u_nominal = vector(u_nominal, "u_nominal")?;
-        self.law
-            .correct(
-                &self.outputs,
-                u_nominal.as_slice(),
-                dt,
-                &mut self.workspace,
-                &mut self.command,
-            )
+        let command = self
+            .inner
+            .step(u_nominal.as_slice(), dt)
             .map_err(errors::control)?;
         drop(u_nominal);
-        write_command(py, &self.command, out)
+        write_command(py, command, out)
     }
 
     /// What the law did at the last sample.
     fn report(&self) -> PyReport {
-        PyReport::from(self.workspace.report())
+        PyReport::from(self.inner.report())
     }
 
     /// The last command (zeros before the first step).
     #[getter]
     fn command<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.command)
+        PyArray1::from_slice(py, self.inner.command())
     }
 
     /// The law's name: "standard", "euler", "novel", "cbf_qp" or "smooth".
     #[getter]
     fn law(&self) -> &'static str {
-        self.law.name()
+        self.inner.law().name()
     }
 
     /// Relative degree r_i of every constraint.
     #[getter]
     fn relative_degrees(&self) -> Vec<usize> {
-        self.outputs.relative_degrees().to_vec()
+        self.inner.outputs().relative_degrees().to_vec()
     }
 
     /// Number m of plant inputs.
     #[getter]
     fn input_dim(&self) -> usize {
-        self.outputs.input_dim()
+        self.inner.outputs().input_dim()
     }
 
     fn __len__(&self) -> usize {
-        self.outputs.len()
+        self.inner.outputs().len()
     }
 
     fn __repr__(&self) -> String {
+        let outputs = self.inner.outputs();
         format!(
             "OutputFilter(law={:?}, relative_degrees={:?}, input_dim={})",
-            self.law.name(),
-            self.outputs.relative_degrees(),
-            self.outputs.input_dim()
+            self.inner.law().name(),
+            outputs.relative_degrees(),
+            outputs.input_dim()
         )
     }
 }
@@ -367,10 +412,7 @@ impl PyOutputFilter {
             .copied()
             .filter(|&r| degrees.iter().all(|&s| s == r));
         Self {
-            law,
-            workspace: Workspace::new(&outputs),
-            command: vec![0.0; outputs.input_dim()],
-            outputs,
+            inner: OutputFilter::new(outputs, law),
             uniform_degree,
         }
     }
@@ -383,9 +425,10 @@ impl PyOutputFilter {
         a: &Bound<'_, PyAny>,
         b: &Bound<'_, PyAny>,
     ) -> PyResult<()> {
-        let (l, m) = (self.outputs.len(), self.outputs.input_dim());
+        let outputs = self.inner.outputs();
+        let (l, m) = (outputs.len(), outputs.input_dim());
         let xi = crate::arrays::convert(xi, "xi")?;
-        let total: usize = self.outputs.relative_degrees().iter().sum();
+        let total: usize = outputs.relative_degrees().iter().sum();
         let xi_fits = match (xi.shape(), self.uniform_degree) {
             ([len], _) => *len == total,
             ([rows, r], Some(uniform)) => *rows == l && *r == uniform,
@@ -416,7 +459,7 @@ impl PyOutputFilter {
                 b.as_slice().len()
             )));
         }
-        copy_rows(&mut self.outputs, &xi, &a, &b);
+        copy_rows(self.inner.outputs_mut(), &xi, &a, &b);
         Ok(())
     }
 }

@@ -1,16 +1,19 @@
 //! The corrective laws as Python classes, each holding the library's law with its
-//! parameters; a filter takes one of them or a law's name.
+//! parameters, and every law of the library's registry by name (`law(name,
+//! **parameters)`, `laws()`); a filter takes a law object or a law's name.
 
 use crate::errors;
 use invariance_control::{
-    fitted_pole as library_fitted_pole, CbfQpLaw, ChatteringReductionLaw, CorrectiveLaw,
-    EulerLookAheadLaw, SmoothBrakingLaw, StandardLaw,
+    build_law, fitted_pole as library_fitted_pole, laws::registry::LAWS, CbfQpLaw,
+    ChatteringReductionLaw, CorrectiveLaw, EulerLookAheadLaw, ParameterKind, ParameterValue,
+    SmoothBrakingLaw, StandardLaw,
 };
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict};
 
 /// The law type every filter runs.
-pub type DynLaw = Box<dyn CorrectiveLaw + Send + Sync>;
+pub use invariance_control::DynLaw;
 
 /// Standard invariance control (13)(17)(18) (SPEC 3): the baseline, which
 /// chatters at the boundaries.
@@ -238,23 +241,152 @@ pub fn fitted_pole(
         .map_err(errors::control)
 }
 
+/// A law of the library's registry with its parameters, as `law(name,
+/// **parameters)` makes it: a filter builds its own copy of the law from it.
+#[pyclass(name = "RegisteredLaw", module = "invariance_control", frozen)]
+pub struct PyLaw {
+    name: String,
+    arguments: Vec<(String, ParameterValue)>,
+}
+
+impl PyLaw {
+    fn build(&self) -> PyResult<DynLaw> {
+        let arguments: Vec<(&str, ParameterValue)> = self
+            .arguments
+            .iter()
+            .map(|(name, value)| (name.as_str(), value.clone()))
+            .collect();
+        build_law(&self.name, &arguments).map_err(errors::control)
+    }
+}
+
+#[pymethods]
+impl PyLaw {
+    /// The law's name in scenario files and reports.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn __repr__(&self) -> String {
+        let arguments: Vec<String> = self
+            .arguments
+            .iter()
+            .map(|(name, value)| match value {
+                ParameterValue::Number(v) => format!("{}={v:?}", parameter_python_name(name)),
+                ParameterValue::Numbers(v) => format!("{}={v:?}", parameter_python_name(name)),
+                ParameterValue::Flag(v) => format!(
+                    "{}={}",
+                    parameter_python_name(name),
+                    if *v { "True" } else { "False" }
+                ),
+            })
+            .collect();
+        format!(
+            "law({:?}{}{})",
+            self.name,
+            if arguments.is_empty() { "" } else { ", " },
+            arguments.join(", ")
+        )
+    }
+}
+
+/// A Python keyword as the registry's parameter name: `lam` stands for `lambda`,
+/// which is a Python keyword.
+fn parameter_name(keyword: &str) -> &str {
+    if keyword == "lam" {
+        "lambda"
+    } else {
+        keyword
+    }
+}
+
+/// A keyword argument's value: a bool is a flag, a number a number, anything
+/// else a sequence of numbers.
+fn parameter_value(value: &Bound<'_, PyAny>, name: &str) -> PyResult<ParameterValue> {
+    if value.is_instance_of::<PyBool>() {
+        return Ok(ParameterValue::Flag(value.extract()?));
+    }
+    if let Ok(number) = value.extract::<f64>() {
+        return Ok(ParameterValue::Number(number));
+    }
+    Ok(ParameterValue::Numbers(
+        crate::arrays::vector(value, name)?.as_slice().to_vec(),
+    ))
+}
+
+/// The law called `name` in scenario files, with its parameters by keyword:
+/// `law("euler", alpha_1=0.3)`, `law("cbf_qp", lam=20.0)`, `law("smooth",
+/// lam=[3.0, 1.7])` (`lam` is the `lambda` of scenario files). Every law the
+/// library registers is available by name; `laws()` lists them with their
+/// parameters.
+///
+/// Raises ValueError for an unknown name or parameter, a value of the wrong kind
+/// or out of range, with the library's message.
+#[pyfunction]
+#[pyo3(signature = (name, **parameters))]
+pub fn law(name: &str, parameters: Option<&Bound<'_, PyDict>>) -> PyResult<PyLaw> {
+    let mut arguments = Vec::new();
+    if let Some(parameters) = parameters {
+        for (key, value) in parameters.iter() {
+            let key: String = key.extract()?;
+            let name = parameter_name(&key).to_string();
+            let value = parameter_value(&value, &key)?;
+            arguments.push((name, value));
+        }
+    }
+    let law = PyLaw {
+        name: name.to_string(),
+        arguments,
+    };
+    // Built once here, so that a bad argument fails where it is written.
+    law.build()?;
+    Ok(law)
+}
+
+/// The laws of the library's registry: a dict from each name to its one-line
+/// summary and its parameters, `{name: (summary, [(parameter, kind, required,
+/// doc), ...])}`, kind one of "number", "per_constraint", "flag".
+#[pyfunction]
+pub fn laws(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let out = PyDict::new(py);
+    for entry in LAWS {
+        let parameters: Vec<(&str, &str, bool, &str)> = entry
+            .parameters
+            .iter()
+            .map(|p| {
+                let kind = match p.kind {
+                    ParameterKind::Number => "number",
+                    ParameterKind::PerConstraint => "per_constraint",
+                    ParameterKind::Flag => "flag",
+                };
+                (parameter_python_name(p.name), kind, p.required, p.doc)
+            })
+            .collect();
+        out.set_item(entry.name, (entry.summary, parameters))?;
+    }
+    Ok(out)
+}
+
+/// The Python keyword of a registry parameter (`lambda` is written `lam`).
+fn parameter_python_name(name: &str) -> &str {
+    if name == "lambda" {
+        "lam"
+    } else {
+        name
+    }
+}
+
 /// The law of a filter from a law object or a name with default parameters.
 ///
 /// # Errors
 /// `ValueError` for an unknown name, `TypeError` for anything else.
 pub fn law_from_python(law: &Bound<'_, PyAny>) -> PyResult<DynLaw> {
     if let Ok(name) = law.extract::<String>() {
-        return match name.as_str() {
-            "standard" => Ok(Box::new(StandardLaw::new())),
-            "euler" => Ok(Box::new(EulerLookAheadLaw::new())),
-            "novel" => Ok(Box::new(ChatteringReductionLaw::new())),
-            "cbf_qp" => Ok(Box::new(CbfQpLaw::default())),
-            "smooth" => Ok(Box::new(SmoothBrakingLaw::default())),
-            other => Err(PyValueError::new_err(format!(
-                "unknown law {other:?}: expected \"standard\", \"euler\", \"novel\", \"cbf_qp\" \
-                 or \"smooth\""
-            ))),
-        };
+        return build_law(&name, &[]).map_err(errors::control);
+    }
+    if let Ok(l) = law.cast::<PyLaw>() {
+        return l.get().build();
     }
     if let Ok(l) = law.cast::<PyStandardLaw>() {
         return Ok(Box::new(l.get().0));
@@ -272,7 +404,7 @@ pub fn law_from_python(law: &Bound<'_, PyAny>) -> PyResult<DynLaw> {
         return Ok(Box::new(l.get().law.clone()));
     }
     Err(PyTypeError::new_err(format!(
-        "law must be a law name or one of StandardLaw, EulerLookAheadLaw, \
+        "law must be a law name, law(name, ...) or one of StandardLaw, EulerLookAheadLaw, \
          ChatteringReductionLaw, CbfQpLaw, SmoothBrakingLaw; got {}",
         law.get_type().name()?
     )))

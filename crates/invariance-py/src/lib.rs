@@ -27,7 +27,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InvarianceError", py.get_type::<errors::InvarianceError>())?;
     m.add("ScenarioError", py.get_type::<errors::ScenarioError>())?;
     m.add_class::<models::PyLinearConstraints>()?;
-    m.add_function(wrap_pyfunction!(models::mechanical, m)?)?;
+    m.add_function(wrap_pyfunction!(models::cartesian_robot, m)?)?;
     m.add_function(wrap_pyfunction!(models::linear, m)?)?;
     m.add_class::<laws::PyStandardLaw>()?;
     m.add_class::<laws::PyEulerLookAheadLaw>()?;
@@ -35,6 +35,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<laws::PyCbfQpLaw>()?;
     m.add_class::<laws::PySmoothBrakingLaw>()?;
     m.add_function(wrap_pyfunction!(laws::fitted_pole, m)?)?;
+    m.add_class::<laws::PyLaw>()?;
+    m.add_function(wrap_pyfunction!(laws::law, m)?)?;
+    m.add_function(wrap_pyfunction!(laws::laws, m)?)?;
     m.add_class::<filter::PyFilter>()?;
     m.add_class::<filter::PyOutputFilter>()?;
     m.add_class::<report::PyReport>()?;

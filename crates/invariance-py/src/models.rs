@@ -1,10 +1,10 @@
-//! Constraint models from Python: linear constraints on `M q'' = u` (the paper's
-//! planes) and on a general linear plant `x' = F x + B u`.
+//! Constraint models from Python: linear constraints on the Cartesian robot
+//! `M q'' = u` (the paper's planes) and on a general linear plant `x' = F x + B u`.
 
 use crate::arrays::{matrix, per_constraint, vector, Real};
 use crate::errors;
 use invariance_control::{
-    ConstraintModel, LinearConstraint, LinearConstraints, PiecewisePolynomial,
+    ConstraintModel, DynConstraintModel, LinearConstraint, LinearConstraints, PiecewisePolynomial,
 };
 use nalgebra::DMatrix;
 use numpy::{PyArray1, PyArrayMethods};
@@ -12,7 +12,7 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
 /// The model type a filter holds.
-pub type DynModel = Box<dyn ConstraintModel + Send + Sync>;
+pub type DynModel = DynConstraintModel;
 
 /// `(xi, a, b)` as NumPy arrays.
 pub(crate) type Outputs<'py> = (
@@ -23,7 +23,7 @@ pub(crate) type Outputs<'py> = (
 
 /// Linear constraints c_i^T x + d_i <= 0 on a linear plant x' = F x + B u, with
 /// exact Lie derivatives (relative degree, a_i, b_i). Build it with
-/// `mechanical(...)` or `linear(...)`.
+/// `cartesian_robot(...)` or `linear(...)`.
 #[pyclass(name = "LinearConstraints", module = "invariance_control", frozen)]
 pub struct PyLinearConstraints {
     pub(crate) inner: LinearConstraints,
@@ -111,7 +111,7 @@ impl PyLinearConstraints {
     /// True when some constraint moves.
     #[getter]
     fn is_time_varying(&self) -> bool {
-        self.inner.is_time_varying()
+        ConstraintModel::is_time_varying(&self.inner)
     }
 
     fn __repr__(&self) -> String {
@@ -126,9 +126,9 @@ impl PyLinearConstraints {
 
 /// A model's outputs at state `x` as `(xi, a, b)` NumPy arrays, the layout of
 /// `OutputFilter.step_outputs`.
-pub(crate) fn evaluate_model<'py>(
+pub(crate) fn evaluate_model<'py, M: ConstraintModel>(
     py: Python<'py>,
-    model: &dyn ConstraintModel,
+    model: &M,
     x: &Bound<'py, PyAny>,
     t: f64,
 ) -> PyResult<Outputs<'py>> {
@@ -140,7 +140,7 @@ pub(crate) fn evaluate_model<'py>(
     let x = vector(x, "x")?;
     let mut outputs = model.outputs().map_err(errors::control)?;
     model
-        .evaluate_at(t, x.as_slice(), &mut outputs)
+        .evaluate_at(t, x.as_slice(), &mut model.new_data(), &mut outputs)
         .map_err(errors::control)?;
     // A model that does not check its outputs itself must not hand NaN to Python.
     outputs.validate().map_err(errors::control)?;
@@ -215,9 +215,9 @@ fn constraints(
         .collect())
 }
 
-/// Planes normals[i] . q + offsets[i] <= 0 on the mechanical system M q'' = u
-/// with state x = (q, q'): the paper's case (section V), relative degree 2,
-/// a_i = M^-1 n_i, b_i = 0.
+/// Planes normals[i] . q + offsets[i] <= 0 on the Cartesian robot M q'' = u
+/// with state x = (q, q'): the paper's case (section V, (44)), relative degree
+/// 2, a_i = M^-1 n_i, b_i = 0.
 ///
 /// mass: the symmetric positive definite (p, p) matrix M, or its diagonal
 /// (length p). normals: shape (l, p). offsets: length l. gammas: one number
@@ -228,7 +228,7 @@ fn constraints(
 /// that admit no position.
 #[pyfunction]
 #[pyo3(signature = (mass, normals, offsets, gammas))]
-pub fn mechanical(
+pub fn cartesian_robot(
     mass: &Bound<'_, PyAny>,
     normals: &Bound<'_, PyAny>,
     offsets: &Bound<'_, PyAny>,
@@ -245,7 +245,7 @@ pub fn mechanical(
         }
     };
     let planes = constraints(normals, offsets, gammas)?;
-    LinearConstraints::mechanical(&mass, &planes)
+    LinearConstraints::cartesian_robot(&mass, &planes)
         .map(|inner| PyLinearConstraints { inner })
         .map_err(errors::control)
 }

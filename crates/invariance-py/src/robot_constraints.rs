@@ -1,18 +1,20 @@
-//! [`PyRobotConstraints`]: the library's `RobotConstraints` on a URDF robot
-//! (`invariance_robot::RobotDynamics`), built constraint by constraint from Python.
+//! [`PyRobotConstraints`]: the library's `RobotConstraints` on a URDF robot (the
+//! shared `invariance_robot::Model`), built constraint by constraint from Python.
 
 use crate::arrays::vector;
 use crate::errors;
 use crate::models::{evaluate_model, motion, Outputs};
 use crate::robot::PyRobot;
 use invariance_control::{
-    ConstraintModel, Error, MechanicalConstraint, PiecewisePolynomial, RobotConstraints,
+    ConstraintModel, Error, LinkSphere, ObstacleSphere, PiecewisePolynomial, RobotConstraint,
+    RobotConstraints,
 };
-use invariance_robot::{with_joint_limits, Model, RobotDynamics};
+use invariance_robot::{with_joint_position_limits, with_joint_velocity_limits, Model};
 use numpy::PyArray1;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
+use std::sync::Arc;
 
 /// Constraints on a robot arm M(q) q'' + c(q, q') + g(q) = tau, state
 /// x = (q, q') (length 2 dof), input tau (length dof): planes and boxes on a
@@ -28,21 +30,22 @@ use pyo3::types::{PyDict, PyString};
 ///
 ///     robot = Robot.from_urdf("robots/panda/panda.urdf")
 ///     model = (RobotConstraints(robot)
-///              .joint_limits(position_gamma=-50.0, velocity_gamma=-200.0)
+///              .joint_limits(-50.0)
+///              .joint_velocity_limits(-200.0)
 ///              .plane("panda_hand", [0, 0, -1], -0.1, gamma=-20.0))
 ///     f = Filter(model, "novel")
 ///     tau = f.step(np.concatenate([q, qd]), tau_nominal, 1e-3)
 #[pyclass(name = "RobotConstraints", module = "invariance_control")]
 pub struct PyRobotConstraints {
-    inner: RobotConstraints<RobotDynamics>,
-    /// The robot's model, for names and limits (the dynamics sit inside `inner`).
-    robot: Model,
+    inner: RobotConstraints<Arc<Model>>,
+    /// The robot's model, for names and limits (shared with `inner`).
+    robot: Arc<Model>,
     joint_names: Vec<String>,
 }
 
 impl PyRobotConstraints {
-    /// The model a filter copies.
-    pub(crate) fn model(&self) -> PyResult<&RobotConstraints<RobotDynamics>> {
+    /// The model a filter copies (the robot model itself is shared).
+    pub(crate) fn model(&self) -> PyResult<&RobotConstraints<Arc<Model>>> {
         Ok(&self.inner)
     }
 
@@ -86,9 +89,7 @@ impl PyRobotConstraints {
     /// methods of the library consume the model, so a failure must not.
     fn add(
         &mut self,
-        add: impl FnOnce(
-            RobotConstraints<RobotDynamics>,
-        ) -> Result<RobotConstraints<RobotDynamics>, Error>,
+        add: impl FnOnce(RobotConstraints<Arc<Model>>) -> Result<RobotConstraints<Arc<Model>>, Error>,
     ) -> PyResult<()> {
         self.inner = add(self.inner.clone()).map_err(errors::control)?;
         Ok(())
@@ -158,13 +159,13 @@ fn obstacle_motion_of(obj: &Bound<'_, PyAny>) -> PyResult<[PiecewisePolynomial; 
     <[PiecewisePolynomial; 3]>::try_from(axes).map_err(|_| shape_error())
 }
 
-fn kind(constraint: &MechanicalConstraint) -> &'static str {
+fn kind(constraint: &RobotConstraint) -> &'static str {
     match constraint {
-        MechanicalConstraint::Plane { .. } => "plane",
-        MechanicalConstraint::KeepOutSphere { .. } => "keep_out_sphere",
-        MechanicalConstraint::JointPosition { .. } => "joint_position",
-        MechanicalConstraint::JointVelocity { .. } => "joint_velocity",
-        MechanicalConstraint::OrientationCone { .. } => "orientation_cone",
+        RobotConstraint::Plane { .. } => "plane",
+        RobotConstraint::KeepOutSphere { .. } => "keep_out_sphere",
+        RobotConstraint::JointPosition { .. } => "joint_position",
+        RobotConstraint::JointVelocity { .. } => "joint_velocity",
+        RobotConstraint::OrientationCone { .. } => "orientation_cone",
     }
 }
 
@@ -173,10 +174,9 @@ impl PyRobotConstraints {
     /// An empty constraint set on a copy of `robot`'s model.
     #[new]
     fn new(robot: PyRef<'_, PyRobot>) -> PyResult<Self> {
-        let model = robot.model.clone();
+        let model = Arc::new(robot.model.clone());
         let joint_names = model.joints().iter().map(|j| j.name.clone()).collect();
-        let inner =
-            RobotConstraints::new(RobotDynamics::new(model.clone())).map_err(errors::control)?;
+        let inner = RobotConstraints::new(Arc::clone(&model)).map_err(errors::control)?;
         Ok(Self {
             inner,
             robot: model,
@@ -184,16 +184,36 @@ impl PyRobotConstraints {
         })
     }
 
-    /// The URDF's joint limits: every finite position limit (relative degree 2,
-    /// `position_gamma`) and, where the URDF gives a velocity limit,
-    /// |q'_j| <= limit (relative degree 1, `velocity_gamma`).
+    /// The URDF's joint position limits, as the scenario files' `joint_limits`:
+    /// every finite limit narrowed by `margin` (rad or m, default 0) on each
+    /// side, lower + margin <= q_j <= upper - margin, relative degree 2.
+    ///
+    /// Raises ValueError for gamma >= 0 or a margin that is negative, not finite
+    /// or leaves no room between the limits of some joint.
+    #[pyo3(signature = (gamma, *, margin = 0.0))]
     fn joint_limits(
         mut slf: PyRefMut<'_, Self>,
-        position_gamma: f64,
-        velocity_gamma: f64,
+        gamma: f64,
+        margin: f64,
     ) -> PyResult<PyRefMut<'_, Self>> {
-        let limits: Vec<_> = slf.robot.joints().iter().map(|j| j.limits).collect();
-        slf.add(|model| with_joint_limits(model, &limits, position_gamma, velocity_gamma))?;
+        let robot = Arc::clone(&slf.robot);
+        slf.add(|model| with_joint_position_limits(model, &robot, gamma, margin))?;
+        Ok(slf)
+    }
+
+    /// The URDF's joint velocity limits, as the scenario files'
+    /// `joint_velocity_limits`: |q'_j| <= fraction * v_j for every joint whose
+    /// URDF gives v_j > 0, relative degree 1 (two rows per joint).
+    ///
+    /// Raises ValueError for gamma >= 0 or a fraction outside (0, 1].
+    #[pyo3(signature = (gamma, *, fraction = 1.0))]
+    fn joint_velocity_limits(
+        mut slf: PyRefMut<'_, Self>,
+        gamma: f64,
+        fraction: f64,
+    ) -> PyResult<PyRefMut<'_, Self>> {
+        let robot = Arc::clone(&slf.robot);
+        slf.add(|model| with_joint_velocity_limits(model, &robot, gamma, fraction))?;
         Ok(slf)
     }
 
@@ -278,7 +298,7 @@ impl PyRobotConstraints {
             return Err(PyValueError::new_err(format!("t must be finite, got {t}")));
         }
         match self.inner.constraints().get(i) {
-            Some(MechanicalConstraint::Plane { .. }) => {
+            Some(RobotConstraint::Plane { .. }) => {
                 let mut d = [0.0; 3];
                 if let Some(m) = self.inner.plane_motion(i) {
                     m.derivatives(t, &mut d);
@@ -310,9 +330,11 @@ impl PyRobotConstraints {
         Ok(slf)
     }
 
-    /// A sphere of `radius` centred at `center` (link coordinates, default the
-    /// origin) on `link`, kept outside the obstacle sphere (`obstacle_center`,
-    /// `obstacle_radius`).
+    /// A sphere of `radius` (>= 0; 0 for a point such as the tool centre point)
+    /// centred at `center` (link coordinates, default the origin) on `link`, kept
+    /// outside the obstacle sphere (`obstacle_center`, `obstacle_radius` >= 0).
+    /// Every argument after `link` is given by name, so the two radii cannot be
+    /// swapped.
     ///
     /// The obstacle may move (SPEC 11): `obstacle_motion` is three motions, one
     /// per base axis x, y, z, each a pair `(knots, coefficients)` or a dict with
@@ -322,10 +344,10 @@ impl PyRobotConstraints {
     /// ([0, 1], [[0.0]])]`. Evaluate and filter it at the sample time:
     /// `evaluate(x, t)`, `Filter.step_at(t, ...)`.
     ///
-    /// Raises ValueError for an unknown link, radius <= 0, obstacle_radius < 0,
+    /// Raises ValueError for an unknown link, a negative radius,
     /// non-finite values, gamma >= 0, not three motions or a motion the library
     /// rejects (the message names the axis); TypeError for non-numeric values.
-    #[pyo3(signature = (link, radius, obstacle_center, obstacle_radius, gamma, center = None, obstacle_motion = None))]
+    #[pyo3(signature = (link, *, radius, obstacle_center, obstacle_radius, gamma, center = None, obstacle_motion = None))]
     #[allow(clippy::too_many_arguments)]
     fn keep_out_sphere<'py>(
         mut slf: PyRefMut<'py, Self>,
@@ -342,8 +364,18 @@ impl PyRobotConstraints {
         let center = optional_three(center, "center")?;
         let motion = obstacle_motion.map(obstacle_motion_of).transpose()?;
         slf.add(|m| {
-            let m =
-                m.with_keep_out_sphere(link, center, radius, obstacle, obstacle_radius, gamma)?;
+            let m = m.with_keep_out_sphere(
+                LinkSphere {
+                    link,
+                    center,
+                    radius,
+                },
+                ObstacleSphere {
+                    center: obstacle,
+                    radius: obstacle_radius,
+                },
+                gamma,
+            )?;
             match motion {
                 Some(motion) => {
                     let row = m.constraints().len() - 1;
@@ -382,7 +414,7 @@ impl PyRobotConstraints {
     /// True when some obstacle moves.
     #[getter]
     fn is_time_varying(&self) -> bool {
-        self.inner.is_time_varying()
+        ConstraintModel::is_time_varying(&self.inner)
     }
 
     /// The axis `axis` (link coordinates) of `link` within `angle` radians,

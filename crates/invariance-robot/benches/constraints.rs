@@ -5,10 +5,10 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use invariance_control::{
-    CbfQpLaw, ChatteringReductionLaw, ConstraintModel, CorrectiveLaw, RobotConstraints, Workspace,
-    DEFAULT_POLE,
+    CbfQpLaw, ChatteringReductionLaw, ConstraintModel, CorrectiveLaw, LinkSphere, ObstacleSphere,
+    RobotConstraints, Workspace, DEFAULT_POLE,
 };
-use invariance_robot::{Model, RobotDynamics};
+use invariance_robot::{link_index, with_joint_position_limits, with_joint_velocity_limits, Model};
 use std::hint::black_box;
 
 const LINKS: [&str; 8] = [
@@ -41,19 +41,15 @@ fn uniform(state: &mut u64, lo: f64, hi: f64) -> f64 {
     lo + (hi - lo) * ((z >> 11) as f64 / (1u64 << 53) as f64)
 }
 
-fn constraints(model: &Model, x: &[f64]) -> RobotConstraints<RobotDynamics> {
-    let dynamics = RobotDynamics::new(model.clone());
+fn constraints(model: &Model, x: &[f64]) -> RobotConstraints<Model> {
     let links: Vec<usize> = LINKS
         .iter()
-        .map(|name| {
-            dynamics
-                .link(name)
-                .unwrap_or_else(|e| panic!("{name}: {e}"))
-        })
+        .map(|name| link_index(model, name).unwrap_or_else(|e| panic!("{name}: {e}")))
         .collect();
-    let mut set = dynamics
-        .constraints_with_joint_limits(-5.0, -20.0)
-        .unwrap_or_else(|e| panic!("{e}"));
+    let set = RobotConstraints::new(model.clone()).unwrap_or_else(|e| panic!("{e}"));
+    let set = with_joint_position_limits(set, model, -5.0, 0.0).unwrap_or_else(|e| panic!("{e}"));
+    let mut set =
+        with_joint_velocity_limits(set, model, -20.0, 1.0).unwrap_or_else(|e| panic!("{e}"));
     let mut seed = 17_u64;
     let mut obstacles = 0;
     // Obstacles in the workspace, each kept clear of every link sphere at the bench
@@ -65,21 +61,42 @@ fn constraints(model: &Model, x: &[f64]) -> RobotConstraints<RobotDynamics> {
             uniform(&mut seed, 0.0, 1.2),
         ];
         let radius = uniform(&mut seed, 0.03, 0.1);
-        let mut candidate = RobotConstraints::new(RobotDynamics::new(model.clone()))
-            .unwrap_or_else(|e| panic!("{e}"));
+        let mut candidate = RobotConstraints::new(model.clone()).unwrap_or_else(|e| panic!("{e}"));
         for &link in &links {
             candidate = candidate
-                .with_keep_out_sphere(link, [0.0; 3], 0.08, centre, radius, -5.0)
+                .with_keep_out_sphere(
+                    LinkSphere {
+                        link,
+                        center: [0.0; 3],
+                        radius: 0.08,
+                    },
+                    ObstacleSphere {
+                        center: centre,
+                        radius,
+                    },
+                    -5.0,
+                )
                 .unwrap_or_else(|e| panic!("{e}"));
         }
         let mut out = candidate.outputs().unwrap_or_else(|e| panic!("{e}"));
         candidate
-            .evaluate(x, &mut out)
+            .evaluate(x, &mut candidate.new_data(), &mut out)
             .unwrap_or_else(|e| panic!("{e}"));
         if (0..out.len()).all(|i| out.xi(i)[0] <= -0.05) {
             for &link in &links {
                 set = set
-                    .with_keep_out_sphere(link, [0.0; 3], 0.08, centre, radius, -5.0)
+                    .with_keep_out_sphere(
+                        LinkSphere {
+                            link,
+                            center: [0.0; 3],
+                            radius: 0.08,
+                        },
+                        ObstacleSphere {
+                            center: centre,
+                            radius,
+                        },
+                        -5.0,
+                    )
                     .unwrap_or_else(|e| panic!("{e}"));
             }
             obstacles += 1;
@@ -95,17 +112,18 @@ fn sample(c: &mut Criterion) {
     let x: Vec<f64> = q.iter().chain(&qd).copied().collect();
     let model_set = constraints(&model, &x);
     let mut outputs = model_set.outputs().unwrap_or_else(|e| panic!("{e}"));
+    let mut data = model_set.new_data();
     println!("constraints: {}", outputs.len());
     let u_no = [5.0, -3.0, 2.0, 4.0, -1.0, 1.0, 0.5];
     let mut u = [0.0; 7];
     let mut workspace = Workspace::new(&outputs);
     c.bench_function("panda 428 constraints: evaluate", |b| {
-        b.iter(|| model_set.evaluate(black_box(&x), &mut outputs))
+        b.iter(|| model_set.evaluate(black_box(&x), &mut data, &mut outputs))
     });
     let mut novel = ChatteringReductionLaw::new();
     c.bench_function("panda 428 constraints: evaluate + novel law", |b| {
         b.iter(|| {
-            model_set.evaluate(black_box(&x), &mut outputs)?;
+            model_set.evaluate(black_box(&x), &mut data, &mut outputs)?;
             novel.correct(&outputs, black_box(&u_no), 1e-3, &mut workspace, &mut u)
         })
     });
@@ -114,7 +132,7 @@ fn sample(c: &mut Criterion) {
     let mut workspace = Workspace::new(&outputs);
     c.bench_function("panda 428 constraints: evaluate + CBF-QP", |b| {
         b.iter(|| {
-            model_set.evaluate(black_box(&x), &mut outputs)?;
+            model_set.evaluate(black_box(&x), &mut data, &mut outputs)?;
             cbf.correct(&outputs, black_box(&u_no), 1e-3, &mut workspace, &mut u)
         })
     });

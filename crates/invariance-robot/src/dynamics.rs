@@ -1,22 +1,17 @@
-//! The robot as the control library's [`RigidBodyDynamics`]: a [`Model`] and its
-//! [`Workspace`], so that `invariance_control::RobotConstraints` can put planes, boxes,
-//! keep-out spheres, joint limits and orientation cones on a URDF robot.
+//! The robot as the control library's [`RigidBodyDynamics`]: the [`Model`] is the
+//! immutable model and its [`Workspace`] the data of one state (the library's
+//! model/data split), so that `invariance_control::RobotConstraints` can put planes,
+//! boxes, keep-out spheres, joint limits and orientation cones on a URDF robot, and
+//! one model (`Arc<Model>`) can serve several constraint sets and plants.
 //!
 //! A link of the library's trait is a frame index ([`FrameId::index`], one per URDF
-//! link); [`RobotDynamics::link`] finds it by name.
+//! link); [`link_index`] finds it by name.
 
 use crate::error::RobotError;
-use crate::model::{FrameId, JointLimits, Model};
+use crate::model::{FrameId, Model};
 use crate::workspace::Workspace;
 use invariance_control::{Error, RigidBodyDynamics, RobotConstraints};
 use nalgebra::{DVectorViewMut, MatrixViewMut, Vector3, U6};
-
-/// A robot model with its per-state workspace.
-#[derive(Debug, Clone)]
-pub struct RobotDynamics {
-    model: Model,
-    workspace: Workspace,
-}
 
 /// The library error for a robot error: the library's errors carry static text, so a
 /// joint name in the robot error is dropped.
@@ -50,129 +45,145 @@ fn to_control(error: RobotError) -> Error {
     }
 }
 
-impl RobotDynamics {
-    /// The model with a fresh workspace (every buffer allocated here, once).
-    pub fn new(model: Model) -> RobotDynamics {
-        let workspace = Workspace::new(&model);
-        RobotDynamics { model, workspace }
-    }
-
-    /// The model.
-    pub fn model(&self) -> &Model {
-        &self.model
-    }
-
-    /// The workspace at the last update.
-    pub fn workspace(&self) -> &Workspace {
-        &self.workspace
-    }
-
-    /// The link index of the named URDF link.
-    ///
-    /// # Errors
-    /// [`RobotError`] for an unknown name.
-    pub fn link(&self, name: &str) -> Result<usize, RobotError> {
-        Ok(self.model.frame_id(name)?.index())
-    }
-
-    /// A constraint set on this robot holding its URDF joint limits
-    /// ([`with_joint_limits`]).
-    ///
-    /// # Errors
-    /// As [`with_joint_limits`].
-    pub fn constraints_with_joint_limits(
-        self,
-        position_gamma: f64,
-        velocity_gamma: f64,
-    ) -> Result<RobotConstraints<RobotDynamics>, Error> {
-        let limits: Vec<_> = self.model.joints().iter().map(|j| j.limits).collect();
-        with_joint_limits(
-            RobotConstraints::new(self)?,
-            &limits,
-            position_gamma,
-            velocity_gamma,
-        )
-    }
-
-    fn frame(&self, link: usize) -> Result<FrameId, Error> {
-        if link < self.model.frames().len() {
-            Ok(FrameId(link))
-        } else {
-            Err(Error::DimensionMismatch {
-                what: "link index (expected below the link count)",
-                expected: self.model.frames().len(),
-                got: link,
-            })
-        }
-    }
-}
-
-/// `constraints` with the joint limits `limits` (one per joint, in chain order, as
-/// the URDF gives them) added: for every joint its finite position limits
-/// (relative degree 2, parameter `position_gamma`), then, for every joint with a
-/// velocity limit (`velocity > 0`), `|q'_j| <= velocity` (relative degree 1,
-/// `velocity_gamma`).
+/// The link index of the named URDF link, as [`RigidBodyDynamics`] counts links.
 ///
 /// # Errors
-/// As the library's `with_joint_position_limits` and `with_joint_velocity_limit`.
-pub fn with_joint_limits<D: RigidBodyDynamics>(
+/// [`RobotError`] for an unknown name.
+pub fn link_index(model: &Model, name: &str) -> Result<usize, RobotError> {
+    Ok(model.frame_id(name)?.index())
+}
+
+/// `constraints` with every finite URDF position limit of `model` added, narrowed
+/// by `margin >= 0` on each side: `lower + margin <= q_j <= upper - margin`
+/// (relative degree 2, parameter `gamma`). A continuous joint adds nothing.
+///
+/// # Errors
+/// As the library's `with_joint_position_limits`, and
+/// [`Error::InvalidParameter`] for a negative or non-finite margin or one that
+/// leaves no room between the limits of some joint.
+pub fn with_joint_position_limits<D: RigidBodyDynamics>(
     mut constraints: RobotConstraints<D>,
-    limits: &[JointLimits],
-    position_gamma: f64,
-    velocity_gamma: f64,
+    model: &Model,
+    gamma: f64,
+    margin: f64,
 ) -> Result<RobotConstraints<D>, Error> {
-    for (joint, l) in limits.iter().enumerate() {
-        if l.lower.is_finite() || l.upper.is_finite() {
-            constraints =
-                constraints.with_joint_position_limits(joint, l.lower, l.upper, position_gamma)?;
-        }
+    if !(margin >= 0.0 && margin.is_finite()) {
+        return Err(Error::InvalidParameter {
+            name: "joint limit margin",
+            value: margin,
+            reason: "must be finite and >= 0",
+        });
     }
-    for (joint, l) in limits.iter().enumerate() {
-        if l.velocity > 0.0 {
-            constraints =
-                constraints.with_joint_velocity_limit(joint, l.velocity, velocity_gamma)?;
+    for (joint, j) in model.joints().iter().enumerate() {
+        let (lower, upper) = (j.limits.lower, j.limits.upper);
+        if !(lower.is_finite() || upper.is_finite()) {
+            continue;
+        }
+        if upper - lower <= 2.0 * margin {
+            return Err(Error::InvalidParameter {
+                name: "joint limit margin",
+                value: margin,
+                reason: "leaves no room between the URDF limits of some joint",
+            });
+        }
+        constraints =
+            constraints.with_joint_position_limits(joint, lower + margin, upper - margin, gamma)?;
+    }
+    Ok(constraints)
+}
+
+/// `constraints` with `|q'_j| <= fraction * v_j` added for every joint whose URDF
+/// gives a velocity limit `v_j > 0` (relative degree 1, parameter `gamma`).
+///
+/// # Errors
+/// As the library's `with_joint_velocity_limit`, and [`Error::InvalidParameter`]
+/// unless `0 < fraction <= 1`.
+pub fn with_joint_velocity_limits<D: RigidBodyDynamics>(
+    mut constraints: RobotConstraints<D>,
+    model: &Model,
+    gamma: f64,
+    fraction: f64,
+) -> Result<RobotConstraints<D>, Error> {
+    if !(fraction > 0.0 && fraction <= 1.0) {
+        return Err(Error::InvalidParameter {
+            name: "joint velocity limit fraction",
+            value: fraction,
+            reason: "must lie in (0, 1]",
+        });
+    }
+    for (joint, j) in model.joints().iter().enumerate() {
+        if j.limits.velocity > 0.0 {
+            constraints = constraints.with_joint_velocity_limit(
+                joint,
+                fraction * j.limits.velocity,
+                gamma,
+            )?;
         }
     }
     Ok(constraints)
 }
 
-impl RigidBodyDynamics for RobotDynamics {
+fn frame(model: &Model, link: usize) -> Result<FrameId, Error> {
+    if link < model.frames().len() {
+        Ok(FrameId(link))
+    } else {
+        Err(Error::DimensionMismatch {
+            what: "link index (expected below the link count)",
+            expected: model.frames().len(),
+            got: link,
+        })
+    }
+}
+
+impl RigidBodyDynamics for Model {
+    type Data = Workspace;
+
+    fn new_data(&self) -> Workspace {
+        Workspace::new(self)
+    }
+
     fn dof(&self) -> usize {
-        self.model.dof()
+        Model::dof(self)
     }
 
     fn link_count(&self) -> usize {
-        self.model.frames().len()
+        self.frames().len()
     }
 
-    fn update(&mut self, q: &[f64], qd: &[f64]) -> Result<(), Error> {
-        self.workspace
-            .update(&self.model, q, qd)
-            .map_err(to_control)
+    fn update(&self, data: &mut Workspace, q: &[f64], qd: &[f64]) -> Result<(), Error> {
+        data.update(self, q, qd).map_err(to_control)
     }
 
-    fn solve_mass(&self, rhs: &mut [f64]) -> Result<(), Error> {
+    fn solve_mass(&self, data: &Workspace, rhs: &mut [f64]) -> Result<(), Error> {
         let n = rhs.len();
         let mut view = DVectorViewMut::from_slice(rhs, n);
-        self.workspace
-            .solve_mass_in_place(&mut view)
-            .map_err(to_control)
+        data.solve_mass_in_place(&mut view).map_err(to_control)
     }
 
-    fn bias(&self) -> Result<&[f64], Error> {
-        Ok(self.workspace.bias().map_err(to_control)?.as_slice())
+    fn bias<'d>(&self, data: &'d Workspace) -> Result<&'d [f64], Error> {
+        Ok(data.bias().map_err(to_control)?.as_slice())
     }
 
-    fn point_position(&self, link: usize, point: &[f64; 3]) -> Result<[f64; 3], Error> {
-        let p = self
-            .workspace
-            .point_position(&self.model, self.frame(link)?, &Vector3::from(*point))
+    fn point_position(
+        &self,
+        data: &Workspace,
+        link: usize,
+        point: &[f64; 3],
+    ) -> Result<[f64; 3], Error> {
+        let p = data
+            .point_position(self, frame(self, link)?, &Vector3::from(*point))
             .map_err(to_control)?;
         Ok([p.x, p.y, p.z])
     }
 
-    fn point_jacobian(&self, link: usize, point: &[f64; 3], out: &mut [f64]) -> Result<(), Error> {
-        let n = self.model.dof();
+    fn point_jacobian(
+        &self,
+        data: &Workspace,
+        link: usize,
+        point: &[f64; 3],
+        out: &mut [f64],
+    ) -> Result<(), Error> {
+        let n = Model::dof(self);
         if out.len() != 6 * n {
             return Err(Error::DimensionMismatch {
                 what: "point Jacobian buffer",
@@ -182,28 +193,30 @@ impl RigidBodyDynamics for RobotDynamics {
         }
         // nalgebra views are column-major: entry (r, j) at 6 j + r, the trait's layout.
         let mut view = MatrixViewMut::<f64, U6, nalgebra::Dyn>::from_slice(out, n);
-        self.workspace
-            .point_jacobian(
-                &self.model,
-                self.frame(link)?,
-                &Vector3::from(*point),
-                &mut view,
-            )
+        data.point_jacobian(self, frame(self, link)?, &Vector3::from(*point), &mut view)
             .map_err(to_control)
     }
 
-    fn point_bias_acceleration(&self, link: usize, point: &[f64; 3]) -> Result<[f64; 6], Error> {
-        let a = self
-            .workspace
-            .point_jdot_qdot(&self.model, self.frame(link)?, &Vector3::from(*point))
+    fn point_bias_acceleration(
+        &self,
+        data: &Workspace,
+        link: usize,
+        point: &[f64; 3],
+    ) -> Result<[f64; 6], Error> {
+        let a = data
+            .point_jdot_qdot(self, frame(self, link)?, &Vector3::from(*point))
             .map_err(to_control)?;
         Ok([a[0], a[1], a[2], a[3], a[4], a[5]])
     }
 
-    fn frame_axis(&self, link: usize, axis: &[f64; 3]) -> Result<[f64; 3], Error> {
-        let pose = self
-            .workspace
-            .frame_pose(&self.model, self.frame(link)?)
+    fn frame_axis(
+        &self,
+        data: &Workspace,
+        link: usize,
+        axis: &[f64; 3],
+    ) -> Result<[f64; 3], Error> {
+        let pose = data
+            .frame_pose(self, frame(self, link)?)
             .map_err(to_control)?;
         let w = pose.rot * Vector3::from(*axis);
         Ok([w.x, w.y, w.z])

@@ -23,7 +23,8 @@
 //! * [`workspace`] is the per-state cache; [`kinematics`], [`jacobian`], [`crba`], [`rnea`]
 //!   and [`forward_dynamics`] are the algorithms, one per module.
 //!
-//! [`dynamics`] provides the robot to the control library's `RobotConstraints`.
+//! [`dynamics`] makes the [`Model`] (with the [`Workspace`] as its data) the control
+//! library's `RigidBodyDynamics`, for its `RobotConstraints`.
 //!
 //! Nothing allocates after [`Workspace::new`]. Joint damping and friction are read from
 //! the URDF and exposed, but the dynamics are those of the frictionless chain.
@@ -42,7 +43,7 @@ pub mod spatial;
 pub mod urdf;
 pub mod workspace;
 
-pub use dynamics::{with_joint_limits, RobotDynamics};
+pub use dynamics::{link_index, with_joint_position_limits, with_joint_velocity_limits};
 pub use error::RobotError;
 pub use model::{Body, Frame, FrameId, Joint, JointKind, JointLimits, Model, DEFAULT_GRAVITY};
 pub use spatial::{ForceVector, MotionVector, SpatialInertia, Transform};

@@ -7,10 +7,12 @@
 mod common;
 
 use invariance_control::{
-    ChatteringReductionLaw, ConstraintModel, InvarianceFilter, MechanicalConstraint,
-    RobotConstraints,
+    ChatteringReductionLaw, ConstraintModel, InvarianceFilter, LinkSphere, ObstacleSphere,
+    RobotConstraint, RobotConstraints,
 };
-use invariance_robot::{Model, RobotDynamics, Workspace};
+use invariance_robot::{
+    link_index, with_joint_position_limits, with_joint_velocity_limits, Model, Workspace,
+};
 use nalgebra::{Matrix6xX, Vector3};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -57,22 +59,44 @@ fn counted<T>(f: impl FnOnce() -> T) -> (T, usize) {
 
 /// Every constraint kind on the Panda: URDF joint limits, a plane and a box on the
 /// tool point, keep-out spheres on two links, an orientation cone on the hand.
-fn all_kinds(model: &Model) -> RobotConstraints<RobotDynamics> {
-    let dynamics = RobotDynamics::new(model.clone());
+fn all_kinds(model: &Model) -> RobotConstraints<Model> {
     let tool = model.default_tool().index();
-    let link5 = dynamics.link("panda_link5").unwrap();
-    let link7 = dynamics.link("panda_link7").unwrap();
-    let hand = dynamics.link("panda_hand").unwrap();
-    dynamics
-        .constraints_with_joint_limits(-5.0, -20.0)
+    let link5 = link_index(model, "panda_link5").unwrap();
+    let link7 = link_index(model, "panda_link7").unwrap();
+    let hand = link_index(model, "panda_hand").unwrap();
+    let set = RobotConstraints::new(model.clone()).unwrap();
+    let set = with_joint_position_limits(set, model, -5.0, 0.0).unwrap();
+    with_joint_velocity_limits(set, model, -20.0, 1.0)
         .unwrap()
         .with_plane(tool, [0.01, -0.02, 0.03], [1.0, 0.5, -0.2], 0.4, -5.0)
         .unwrap()
         .with_box(tool, [0.0; 3], [-0.8, -0.8, 0.05], [0.8, 0.8, 1.2], -5.0)
         .unwrap()
-        .with_keep_out_sphere(link5, [0.0, 0.05, -0.1], 0.08, [0.4, 0.2, 0.5], 0.1, -5.0)
+        .with_keep_out_sphere(
+            LinkSphere {
+                link: link5,
+                center: [0.0, 0.05, -0.1],
+                radius: 0.08,
+            },
+            ObstacleSphere {
+                center: [0.4, 0.2, 0.5],
+                radius: 0.1,
+            },
+            -5.0,
+        )
         .unwrap()
-        .with_keep_out_sphere(link7, [0.0; 3], 0.1, [-0.3, 0.3, 0.7], 0.05, -5.0)
+        .with_keep_out_sphere(
+            LinkSphere {
+                link: link7,
+                center: [0.0; 3],
+                radius: 0.1,
+            },
+            ObstacleSphere {
+                center: [-0.3, 0.3, 0.7],
+                radius: 0.05,
+            },
+            -5.0,
+        )
         .unwrap()
         .with_orientation_cone(hand, [0.0, 0.0, 1.0], [0.0, 0.3, -1.0], 0.6, -5.0)
         .unwrap()
@@ -82,7 +106,7 @@ fn all_kinds(model: &Model) -> RobotConstraints<RobotDynamics> {
 fn output(
     model: &Model,
     ws: &mut Workspace,
-    constraint: &MechanicalConstraint,
+    constraint: &RobotConstraint,
     q: &[f64],
     qd: &[f64],
 ) -> f64 {
@@ -93,13 +117,13 @@ fn output(
         ws.point_position(model, id, &Vector3::from(*p)).unwrap()
     };
     match *constraint {
-        MechanicalConstraint::Plane {
+        RobotConstraint::Plane {
             link,
             point,
             normal,
             offset,
         } => Vector3::from(normal).dot(&position(ws, link, &point)) - offset,
-        MechanicalConstraint::KeepOutSphere {
+        RobotConstraint::KeepOutSphere {
             link,
             center,
             radius,
@@ -109,9 +133,9 @@ fn output(
             radius + obstacle_radius
                 - (position(ws, link, &center) - Vector3::from(obstacle_center)).norm()
         }
-        MechanicalConstraint::JointPosition { joint, limit, sign } => sign * (q[joint] - limit),
-        MechanicalConstraint::JointVelocity { joint, limit, sign } => sign * qd[joint] - limit,
-        MechanicalConstraint::OrientationCone {
+        RobotConstraint::JointPosition { joint, limit, sign } => sign * (q[joint] - limit),
+        RobotConstraint::JointVelocity { joint, limit, sign } => sign * qd[joint] - limit,
+        RobotConstraint::OrientationCone {
             link,
             axis,
             direction,
@@ -176,6 +200,7 @@ fn outputs_match_finite_differences_along_the_exact_motion() {
     let constraints = all_kinds(&model);
     assert_eq!(constraints.constraints().len(), 14 + 14 + 1 + 6 + 2 + 1);
     let mut out = constraints.outputs().unwrap();
+    let mut data = constraints.new_data();
     let mut ws = Workspace::new(&model);
     let mut rng = common::Rng::new(41);
     let delta = 2e-4;
@@ -183,7 +208,7 @@ fn outputs_match_finite_differences_along_the_exact_motion() {
     for _ in 0..6 {
         let x = random_state(&model, &mut rng);
         let (q, qd) = x.split_at(n);
-        constraints.evaluate(&x, &mut out).unwrap();
+        constraints.evaluate(&x, &mut data, &mut out).unwrap();
         let torques = [vec![0.0; n], rng.vector(n, 20.0)];
         for tau in &torques {
             let (qf, qdf) = integrate(&model, &mut ws, q, qd, tau, delta, 20);
@@ -223,7 +248,7 @@ fn outputs_match_finite_differences_along_the_exact_motion() {
 #[test]
 fn invalid_constraints_are_typed_errors() {
     let model = common::panda();
-    let c = || RobotConstraints::new(RobotDynamics::new(model.clone())).unwrap();
+    let c = || RobotConstraints::new(model.clone()).unwrap();
     let tool = model.default_tool().index();
     let links = model.frames().len();
     assert!(c()
@@ -236,11 +261,34 @@ fn invalid_constraints_are_typed_errors() {
     assert!(c()
         .with_plane(tool, [0.0; 3], [1.0, 0.0, 0.0], 0.0, 1.0)
         .is_err());
+    // A point (radius 0, the tool centre point) is a sphere too.
     assert!(c()
-        .with_keep_out_sphere(tool, [0.0; 3], 0.0, [1.0; 3], 0.1, -1.0)
-        .is_err());
+        .with_keep_out_sphere(
+            LinkSphere {
+                link: tool,
+                center: [0.0; 3],
+                radius: 0.0
+            },
+            ObstacleSphere {
+                center: [1.0; 3],
+                radius: 0.1
+            },
+            -1.0
+        )
+        .is_ok());
     assert!(c()
-        .with_keep_out_sphere(tool, [0.0; 3], 0.1, [1.0; 3], -0.1, -1.0)
+        .with_keep_out_sphere(
+            LinkSphere {
+                link: tool,
+                center: [0.0; 3],
+                radius: 0.1
+            },
+            ObstacleSphere {
+                center: [1.0; 3],
+                radius: -0.1
+            },
+            -1.0
+        )
         .is_err());
     assert!(c().with_joint_position_limits(7, -1.0, 1.0, -1.0).is_err());
     assert!(c().with_joint_position_limits(0, 1.0, 1.0, -1.0).is_err());
@@ -262,10 +310,11 @@ fn invalid_constraints_are_typed_errors() {
         .is_err());
     let model_ok = all_kinds(&model);
     let mut out = model_ok.outputs().unwrap();
-    assert!(model_ok.evaluate(&[0.0; 13], &mut out).is_err());
+    let mut data = model_ok.new_data();
+    assert!(model_ok.evaluate(&[0.0; 13], &mut data, &mut out).is_err());
     let mut x = vec![0.0; 14];
     x[3] = f64::INFINITY;
-    assert!(model_ok.evaluate(&x, &mut out).is_err());
+    assert!(model_ok.evaluate(&x, &mut data, &mut out).is_err());
 }
 
 #[test]
@@ -273,12 +322,13 @@ fn evaluation_does_not_allocate() {
     let model = common::panda();
     let constraints = all_kinds(&model);
     let mut out = constraints.outputs().unwrap();
+    let mut data = constraints.new_data();
     let mut rng = common::Rng::new(5);
     let states: Vec<Vec<f64>> = (0..50).map(|_| random_state(&model, &mut rng)).collect();
     let (checksum, allocations) = counted(|| {
         let mut s = 0.0;
         for x in &states {
-            constraints.evaluate(x, &mut out).unwrap();
+            constraints.evaluate(x, &mut data, &mut out).unwrap();
             s += out.b(0);
         }
         s
@@ -302,7 +352,7 @@ fn closed_loop(filtered: bool) -> (f64, f64, usize, usize) {
         .unwrap();
     let wall = p0.x + 0.05;
     let target = p0 + Vector3::new(0.3, 0.0, 0.0);
-    let constraints = RobotConstraints::new(RobotDynamics::new(model.clone()))
+    let constraints = RobotConstraints::new(model.clone())
         .unwrap()
         .with_plane(tool, [0.0; 3], [1.0, 0.0, 0.0], wall, -5.0)
         .unwrap();

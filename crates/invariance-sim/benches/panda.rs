@@ -12,6 +12,7 @@
 //! `cargo bench -p invariance-sim --bench panda`
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use invariance_control::ConstraintModel;
 use invariance_sim::{Controller, LawSpec, Scenario};
 use std::hint::black_box;
 

@@ -24,7 +24,7 @@ fn scenario() -> Scenario {
 /// Runs `laws` on every variant; returns the sum of the maxima of the violation so
 /// the work cannot be optimised away.
 fn run(scenario: &Scenario, laws: &[LawSpec]) -> f64 {
-    let simulation = scenario.simulation().expect("valid simulation");
+    let mut simulation = scenario.simulation().expect("valid simulation");
     let mut total = 0.0;
     for variant in scenario.variants() {
         let mut monitor = scenario.monitor(&variant).expect("valid monitor");

@@ -11,14 +11,18 @@
 //! * [`CartesianImpedance`]: Cartesian impedance control of the tool point with
 //!   gravity compensation, an alignment of a tool axis with a direction and
 //!   null-space posture damping.
+//!
+//! All three share one immutable robot [`Model`] through an `Arc` (the plant, the
+//! nominal controller and every filter of a run, and the runs of a scenario); each
+//! holds the per-state buffers it needs itself, so nothing locks.
 
 use crate::error::SimError;
 use crate::nominal::NominalController;
 use crate::plant::{integrate_interval, rk4_step, Plant, Rk4Scratch};
 use invariance_control::{Error, RigidBodyDynamics};
-use invariance_robot::{FrameId, Model, RobotDynamics, Workspace};
+use invariance_robot::{FrameId, Model, Workspace};
 use nalgebra::{DMatrix, DVector, Matrix6xX, Vector3};
-use std::sync::Mutex;
+use std::sync::Arc;
 
 /// Viscous damping coefficients: one finite value `>= 0` per joint.
 fn check_damping(model: &Model, damping: &[f64]) -> Result<(), SimError> {
@@ -44,8 +48,14 @@ fn check_damping(model: &Model, damping: &[f64]) -> Result<(), SimError> {
 /// pseudo input `b(x)` of every constraint includes the damping (SPEC 1, (8)).
 #[derive(Debug, Clone)]
 pub struct ArmDynamics {
-    robot: RobotDynamics,
+    robot: Arc<Model>,
     damping: Vec<f64>,
+}
+
+/// The data of [`ArmDynamics`] at one state: the robot's and the damped bias.
+#[derive(Debug, Clone)]
+pub struct ArmData {
+    robot: Workspace,
     bias: Vec<f64>,
 }
 
@@ -55,60 +65,83 @@ impl ArmDynamics {
     /// # Errors
     /// [`SimError`] for a damping list of the wrong length or with a negative or
     /// non-finite entry.
-    pub fn new(model: Model, damping: Vec<f64>) -> Result<Self, SimError> {
+    pub fn new(model: Arc<Model>, damping: Vec<f64>) -> Result<Self, SimError> {
         check_damping(&model, &damping)?;
-        let n = model.dof();
         Ok(Self {
-            robot: RobotDynamics::new(model),
+            robot: model,
             damping,
-            bias: vec![0.0; n],
         })
     }
 
     /// The robot without damping.
-    pub fn robot(&self) -> &RobotDynamics {
+    pub fn robot(&self) -> &Model {
         &self.robot
     }
 }
 
 impl RigidBodyDynamics for ArmDynamics {
+    type Data = ArmData;
+
+    fn new_data(&self) -> ArmData {
+        ArmData {
+            robot: self.robot.new_data(),
+            bias: vec![0.0; self.robot.dof()],
+        }
+    }
     fn dof(&self) -> usize {
         self.robot.dof()
     }
     fn link_count(&self) -> usize {
-        self.robot.link_count()
+        RigidBodyDynamics::link_count(&*self.robot)
     }
-    fn update(&mut self, q: &[f64], qd: &[f64]) -> Result<(), Error> {
-        self.robot.update(q, qd)?;
-        for ((b, c), (d, v)) in self
+    fn update(&self, data: &mut ArmData, q: &[f64], qd: &[f64]) -> Result<(), Error> {
+        let robot = &*self.robot;
+        robot.update(&mut data.robot, q, qd)?;
+        for ((b, c), (d, v)) in data
             .bias
             .iter_mut()
-            .zip(self.robot.bias()?)
+            .zip(robot.bias(&data.robot)?)
             .zip(self.damping.iter().zip(qd))
         {
             *b = c + d * v;
         }
         Ok(())
     }
-    fn solve_mass(&self, rhs: &mut [f64]) -> Result<(), Error> {
-        self.robot.solve_mass(rhs)
+    fn solve_mass(&self, data: &ArmData, rhs: &mut [f64]) -> Result<(), Error> {
+        self.robot.solve_mass(&data.robot, rhs)
     }
-    fn bias(&self) -> Result<&[f64], Error> {
+    fn bias<'d>(&self, data: &'d ArmData) -> Result<&'d [f64], Error> {
         // The robot's own check that a state was computed.
-        self.robot.bias()?;
-        Ok(&self.bias)
+        self.robot.bias(&data.robot)?;
+        Ok(&data.bias)
     }
-    fn point_position(&self, link: usize, point: &[f64; 3]) -> Result<[f64; 3], Error> {
-        self.robot.point_position(link, point)
+    fn point_position(
+        &self,
+        data: &ArmData,
+        link: usize,
+        point: &[f64; 3],
+    ) -> Result<[f64; 3], Error> {
+        self.robot.point_position(&data.robot, link, point)
     }
-    fn point_jacobian(&self, link: usize, point: &[f64; 3], out: &mut [f64]) -> Result<(), Error> {
-        self.robot.point_jacobian(link, point, out)
+    fn point_jacobian(
+        &self,
+        data: &ArmData,
+        link: usize,
+        point: &[f64; 3],
+        out: &mut [f64],
+    ) -> Result<(), Error> {
+        self.robot.point_jacobian(&data.robot, link, point, out)
     }
-    fn point_bias_acceleration(&self, link: usize, point: &[f64; 3]) -> Result<[f64; 6], Error> {
-        self.robot.point_bias_acceleration(link, point)
+    fn point_bias_acceleration(
+        &self,
+        data: &ArmData,
+        link: usize,
+        point: &[f64; 3],
+    ) -> Result<[f64; 6], Error> {
+        self.robot.point_bias_acceleration(&data.robot, link, point)
     }
-    fn frame_axis(&self, link: usize, axis: &[f64; 3]) -> Result<[f64; 3], Error> {
-        self.robot.frame_axis(link, axis)
+    fn frame_axis(&self, data: &ArmData, link: usize, axis: &[f64; 3]) -> Result<[f64; 3], Error> {
+        self.robot.frame_axis(&data.robot, link, axis)
     }
 }
 
@@ -124,13 +157,11 @@ struct Scratch {
 /// interval, RK4 with `substeps` steps between consecutive inter-sample points.
 #[derive(Debug)]
 pub struct RobotArm {
-    model: Model,
+    model: Arc<Model>,
     tool: FrameId,
     damping: Vec<f64>,
     substeps: usize,
-    /// `step` takes `&self` (the plant is shared read-only by the loop); the
-    /// per-state buffers sit behind a lock taken once per interval.
-    scratch: Mutex<Scratch>,
+    scratch: Scratch,
 }
 
 impl RobotArm {
@@ -140,7 +171,7 @@ impl RobotArm {
     /// # Errors
     /// [`SimError`] for bad damping or `substeps == 0`.
     pub fn new(
-        model: Model,
+        model: Arc<Model>,
         tool: FrameId,
         damping: Vec<f64>,
         substeps: usize,
@@ -165,7 +196,7 @@ impl RobotArm {
             tool,
             damping,
             substeps,
-            scratch: Mutex::new(scratch),
+            scratch,
         })
     }
 
@@ -173,35 +204,28 @@ impl RobotArm {
     pub fn model(&self) -> &Model {
         &self.model
     }
+}
 
-    fn lock(&self) -> std::sync::MutexGuard<'_, Scratch> {
-        // A panic in another holder cannot leave the buffers inconsistent: every
-        // use overwrites them first.
-        self.scratch
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner)
+/// `x' = (q', M^-1 (tau - c - g - D q'))` into `dx`.
+fn arm_rate(
+    model: &Model,
+    damping: &[f64],
+    workspace: &mut Workspace,
+    torque: &mut [f64],
+    x: &[f64],
+    u: &[f64],
+    dx: &mut [f64],
+) -> Result<(), SimError> {
+    let n = model.dof();
+    let (q, qd) = x.split_at(n);
+    workspace.update(model, q, qd)?;
+    for ((t, ui), (d, v)) in torque.iter_mut().zip(u).zip(damping.iter().zip(qd)) {
+        *t = ui - d * v;
     }
-
-    /// `x' = (q', M^-1 (tau - c - g - D q'))` into `dx`.
-    fn rate(
-        &self,
-        workspace: &mut Workspace,
-        torque: &mut [f64],
-        x: &[f64],
-        u: &[f64],
-        dx: &mut [f64],
-    ) -> Result<(), SimError> {
-        let n = self.model.dof();
-        let (q, qd) = x.split_at(n);
-        workspace.update(&self.model, q, qd)?;
-        for ((t, ui), (d, v)) in torque.iter_mut().zip(u).zip(self.damping.iter().zip(qd)) {
-            *t = ui - d * v;
-        }
-        let (velocity, acceleration) = dx.split_at_mut(n);
-        velocity.copy_from_slice(qd);
-        workspace.forward_dynamics(torque, acceleration)?;
-        Ok(())
-    }
+    let (velocity, acceleration) = dx.split_at_mut(n);
+    velocity.copy_from_slice(qd);
+    workspace.forward_dynamics(torque, acceleration)?;
+    Ok(())
 }
 
 impl Plant for RobotArm {
@@ -217,9 +241,9 @@ impl Plant for RobotArm {
         3
     }
 
-    fn output(&self, x: &[f64], y: &mut [f64]) {
+    fn output(&mut self, x: &[f64], y: &mut [f64]) {
         let n = self.model.dof();
-        let mut s = self.lock();
+        let s = &mut self.scratch;
         let position = (x.len() == 2 * n)
             .then(|| {
                 let (q, qd) = x.split_at(n);
@@ -240,7 +264,7 @@ impl Plant for RobotArm {
     }
 
     fn step(
-        &self,
+        &mut self,
         x: &[f64],
         u: &[f64],
         dt: f64,
@@ -249,15 +273,15 @@ impl Plant for RobotArm {
     ) -> Result<(), SimError> {
         let n = self.state_dim();
         crate::plant::check_buffers(n, self.input_dim(), x, u, next, interior)?;
-        let mut s = self.lock();
         let Scratch {
             workspace,
             rk4,
             torque,
-        } = &mut *s;
+        } = &mut self.scratch;
+        let (model, damping) = (&*self.model, &self.damping[..]);
         integrate_interval(x, dt, self.substeps, next, interior, |state, h| {
             rk4_step(state, h, rk4, |at, dx| {
-                self.rate(workspace, torque, at, u, dx)
+                arm_rate(model, damping, workspace, torque, at, u, dx)
             })
         })
     }
@@ -326,13 +350,13 @@ struct ImpedanceScratch {
 /// and a pull to the posture `q_0` that do not move the tool).
 #[derive(Debug)]
 pub struct CartesianImpedance {
-    model: Model,
+    model: Arc<Model>,
     tool: FrameId,
     tool_axis: Vector3<f64>,
     direction: Vector3<f64>,
     posture: Vec<f64>,
     gains: ImpedanceGains,
-    scratch: Mutex<ImpedanceScratch>,
+    scratch: ImpedanceScratch,
 }
 
 /// Regularisation of `J J^T` in the null-space projection (near singular poses).
@@ -347,7 +371,7 @@ impl CartesianImpedance {
     /// [`SimError`] for negative or non-finite gains, zero or non-finite axes, or a
     /// posture of the wrong length.
     pub fn new(
-        model: Model,
+        model: Arc<Model>,
         tool: FrameId,
         tool_axis: [f64; 3],
         direction: [f64; 3],
@@ -380,11 +404,11 @@ impl CartesianImpedance {
         Ok(Self {
             tool_axis: unit(tool_axis)?,
             direction: unit(direction)?,
-            scratch: Mutex::new(ImpedanceScratch {
+            scratch: ImpedanceScratch {
                 workspace: Workspace::new(&model),
                 jacobian: Matrix6xX::zeros(n),
                 gravity: vec![0.0; n],
-            }),
+            },
             model,
             tool,
             posture,
@@ -392,14 +416,16 @@ impl CartesianImpedance {
         })
     }
 
-    fn torque(&self, x: &[f64], position: &[f64], velocity: &[f64], u: &mut [f64]) -> Option<()> {
+    fn torque(
+        &mut self,
+        x: &[f64],
+        position: &[f64],
+        velocity: &[f64],
+        u: &mut [f64],
+    ) -> Option<()> {
         let n = self.model.dof();
         let (q, qd) = x.split_at(n);
-        let mut guard = self
-            .scratch
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner);
-        let s = &mut *guard;
+        let s = &mut self.scratch;
         s.workspace.update_kinematics(&self.model, q, qd).ok()?;
         s.workspace
             .point_jacobian(&self.model, self.tool, &Vector3::zeros(), &mut s.jacobian)
@@ -447,7 +473,7 @@ impl NominalController for CartesianImpedance {
         2 * self.model.dof()
     }
 
-    fn command(&self, _t: f64, x: &[f64], position: &[f64], velocity: &[f64], u: &mut [f64]) {
+    fn command(&mut self, _t: f64, x: &[f64], position: &[f64], velocity: &[f64], u: &mut [f64]) {
         let n = self.model.dof();
         let fits = x.len() == 2 * n && u.len() == n && position.len() >= 3 && velocity.len() >= 3;
         if !fits || self.torque(x, position, velocity, u).is_none() {

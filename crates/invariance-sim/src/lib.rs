@@ -36,7 +36,7 @@
 //! kind = "novel"
 //! "#;
 //! let scenario = Scenario::from_toml(text, "wall.toml")?;
-//! let simulation = scenario.simulation()?;
+//! let mut simulation = scenario.simulation()?;
 //! let variant = &scenario.variants()[0];
 //! let mut controller = scenario.controller(variant, &scenario.laws()[0])?;
 //! let mut monitor = scenario.monitor(variant)?;

@@ -101,8 +101,9 @@ pub fn raise_max_at_times<M: ConstraintMonitor + ?Sized>(
 
 /// Constraint values from any constraint model.
 #[derive(Debug)]
-pub struct ModelMonitor<M> {
+pub struct ModelMonitor<M: ConstraintModel> {
     model: M,
+    data: M::Data,
     outputs: ConstraintOutputs,
 }
 
@@ -113,7 +114,12 @@ impl<M: ConstraintModel> ModelMonitor<M> {
     /// As [`ConstraintModel::outputs`].
     pub fn new(model: M) -> Result<Self, SimError> {
         let outputs = model.outputs()?;
-        Ok(Self { model, outputs })
+        let data = model.new_data();
+        Ok(Self {
+            model,
+            data,
+            outputs,
+        })
     }
 }
 
@@ -127,7 +133,7 @@ impl<M: ConstraintModel> ConstraintMonitor for ModelMonitor<M> {
     }
 
     fn values(&mut self, x: &[f64], values: &mut [f64]) -> Result<(), SimError> {
-        self.model.evaluate(x, &mut self.outputs)?;
+        self.model.evaluate(x, &mut self.data, &mut self.outputs)?;
         for (i, v) in values.iter_mut().enumerate() {
             *v = self.outputs.xi(i)[0];
         }
@@ -135,7 +141,8 @@ impl<M: ConstraintModel> ConstraintMonitor for ModelMonitor<M> {
     }
 
     fn values_at(&mut self, t: f64, x: &[f64], values: &mut [f64]) -> Result<(), SimError> {
-        self.model.evaluate_at(t, x, &mut self.outputs)?;
+        self.model
+            .evaluate_at(t, x, &mut self.data, &mut self.outputs)?;
         for (i, v) in values.iter_mut().enumerate() {
             *v = self.outputs.xi(i)[0];
         }
@@ -308,7 +315,7 @@ mod tests {
             LinearConstraint::new(vec![0.86, 1.0, 0.0], -1.0, -18.0),
         ];
         let model =
-            LinearConstraints::mechanical(&(DMatrix::identity(3, 3) * 15.0), &planes).unwrap();
+            LinearConstraints::cartesian_robot(&(DMatrix::identity(3, 3) * 15.0), &planes).unwrap();
         let mut by_model = ModelMonitor::new(model).unwrap();
         let mut by_planes = PlaneMonitor::new(3, &planes).unwrap();
         let x = [0.61, 0.42, 0.1, 0.3, -0.2, 0.0];

@@ -34,7 +34,7 @@ fn check_gains(what: &'static str, gains: &[f64], axes: usize) -> Result<(), Sim
 }
 
 /// A nominal controller.
-pub trait NominalController: Send + Sync {
+pub trait NominalController: Send {
     /// Number of axes `p`: the length of `u`, of the reference and of `q`.
     fn dim(&self) -> usize;
     /// The state dimension it reads: `2 p` for the mechanical state `(q, q')`.
@@ -43,7 +43,7 @@ pub trait NominalController: Send + Sync {
     }
     /// Writes `u_no` at time `t` for state `x = (q, q')` and reference position and
     /// velocity into `u`.
-    fn command(&self, t: f64, x: &[f64], position: &[f64], velocity: &[f64], u: &mut [f64]);
+    fn command(&mut self, t: f64, x: &[f64], position: &[f64], velocity: &[f64], u: &mut [f64]);
 }
 
 /// The external force `f_ext(t)` of the impedance law.
@@ -128,7 +128,7 @@ impl NominalController for Impedance {
         self.stiffness.len()
     }
 
-    fn command(&self, t: f64, x: &[f64], position: &[f64], velocity: &[f64], u: &mut [f64]) {
+    fn command(&mut self, t: f64, x: &[f64], position: &[f64], velocity: &[f64], u: &mut [f64]) {
         let p = u.len();
         for i in 0..p {
             u[i] = self.damping[i] * (velocity[i] - x[p + i])
@@ -166,7 +166,7 @@ impl NominalController for Pd {
         self.proportional.len()
     }
 
-    fn command(&self, _t: f64, x: &[f64], position: &[f64], _velocity: &[f64], u: &mut [f64]) {
+    fn command(&mut self, _t: f64, x: &[f64], position: &[f64], _velocity: &[f64], u: &mut [f64]) {
         let p = u.len();
         for i in 0..p {
             u[i] = self.proportional[i] * (position[i] - x[i]) - self.derivative[i] * x[p + i];
@@ -210,7 +210,7 @@ impl NominalController for StateFeedback {
         self.axes * self.gains.len()
     }
 
-    fn command(&self, _t: f64, x: &[f64], position: &[f64], _velocity: &[f64], u: &mut [f64]) {
+    fn command(&mut self, _t: f64, x: &[f64], position: &[f64], _velocity: &[f64], u: &mut [f64]) {
         let p = self.axes;
         for (j, uj) in u.iter_mut().enumerate().take(p) {
             let mut v = -self.gains[0] * (x[j] - position[j]);
@@ -229,7 +229,7 @@ mod tests {
     #[test]
     fn state_feedback_is_the_written_sum() {
         // r = 3: u = -27 (q - 2) - 27 q' - 9 q''.
-        let law = StateFeedback::new(1, vec![27.0, 27.0, 9.0]).unwrap();
+        let mut law = StateFeedback::new(1, vec![27.0, 27.0, 9.0]).unwrap();
         assert_eq!(law.state_dim(), 3);
         let mut u = [0.0];
         law.command(0.0, &[0.5, 0.1, -0.2], &[2.0], &[0.0], &mut u);
@@ -240,7 +240,7 @@ mod tests {
 
     #[test]
     fn impedance_law_is_equation_45() {
-        let law = Impedance::new(
+        let mut law = Impedance::new(
             vec![600.0, 600.0],
             vec![80.0, 80.0],
             ExternalForce::Constant(vec![1.0, -2.0]),
@@ -261,7 +261,7 @@ mod tests {
     #[test]
     fn piecewise_linear_force_is_interpolated() {
         let profile = PiecewiseLinear::new(vec![0.0, 2.0], vec![vec![0.0], vec![10.0]]).unwrap();
-        let law = Impedance::new(
+        let mut law = Impedance::new(
             vec![0.0],
             vec![0.0],
             ExternalForce::PiecewiseLinear(profile),
@@ -274,7 +274,7 @@ mod tests {
 
     #[test]
     fn pd_law_damps_the_velocity_not_the_error_rate() {
-        let law = Pd::new(vec![100.0], vec![20.0]).unwrap();
+        let mut law = Pd::new(vec![100.0], vec![20.0]).unwrap();
         let mut u = [0.0];
         law.command(0.0, &[0.1, 0.5], &[0.3], &[7.0], &mut u);
         assert!((u[0] - (100.0 * 0.2 - 20.0 * 0.5)).abs() < 1e-12);

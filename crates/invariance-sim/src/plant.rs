@@ -18,7 +18,7 @@ use nalgebra::DMatrix;
 /// The state has the mechanical layout `x = (q, q')` as far as the nominal
 /// controllers and the tracking metric are concerned: its first
 /// [`Plant::output_dim`] entries are the output `y_out` (44).
-pub trait Plant: Send + Sync {
+pub trait Plant: Send {
     /// State dimension `n`.
     fn state_dim(&self) -> usize;
     /// Input dimension `m`.
@@ -27,7 +27,7 @@ pub trait Plant: Send + Sync {
     fn output_dim(&self) -> usize;
     /// Writes the output `y_out` (length [`Plant::output_dim`]) at the state `x`:
     /// by default its leading entries; a robot arm computes its tool position.
-    fn output(&self, x: &[f64], y: &mut [f64]) {
+    fn output(&mut self, x: &[f64], y: &mut [f64]) {
         for (yi, xi) in y.iter_mut().zip(x) {
             *yi = *xi;
         }
@@ -39,7 +39,7 @@ pub trait Plant: Send + Sync {
     /// # Errors
     /// [`SimError::DimensionMismatch`] for buffers of the wrong length.
     fn step(
-        &self,
+        &mut self,
         x: &[f64],
         u: &[f64],
         dt: f64,
@@ -176,7 +176,7 @@ impl Plant for CartesianRobot {
     }
 
     fn step(
-        &self,
+        &mut self,
         x: &[f64],
         u: &[f64],
         dt: f64,
@@ -350,7 +350,7 @@ impl<S: ControlAffineSystem> Plant for ControlAffinePlant<S> {
     }
 
     fn step(
-        &self,
+        &mut self,
         x: &[f64],
         u: &[f64],
         dt: f64,
@@ -545,7 +545,7 @@ impl Plant for IntegratorChain {
     }
 
     fn step(
-        &self,
+        &mut self,
         x: &[f64],
         u: &[f64],
         dt: f64,
@@ -595,7 +595,7 @@ mod tests {
     #[test]
     fn chain_step_matches_the_closed_form_and_order_two_is_the_unit_mass_robot() {
         // r = 3, one axis: q(s) = q + q' s + q'' s^2/2 + u s^3/6.
-        let chain = IntegratorChain::new(1, 3).unwrap();
+        let mut chain = IntegratorChain::new(1, 3).unwrap();
         let (x, u, dt) = ([0.3, -0.5, 2.0], [6.0], 0.1);
         let mut next = [0.0; 3];
         let mut interior = [0.0; 3 * 10];
@@ -607,8 +607,8 @@ mod tests {
             assert!((got - want).abs() < 1e-15, "{got} {want}");
         }
         // r = 2 on three axes is the Cartesian robot with M = I.
-        let chain = IntegratorChain::new(3, 2).unwrap();
-        let robot = CartesianRobot::diagonal(&[1.0; 3]).unwrap();
+        let mut chain = IntegratorChain::new(3, 2).unwrap();
+        let mut robot = CartesianRobot::diagonal(&[1.0; 3]).unwrap();
         let x = [0.6, 0.15, 0.0, 0.2, -0.1, 0.05];
         let u = [30.0, -15.0, 4.5];
         let (mut a, mut b) = ([0.0; 6], [0.0; 6]);
@@ -634,7 +634,7 @@ mod tests {
 
     #[test]
     fn cartesian_step_matches_the_closed_form_and_the_interior_points_split_equally() {
-        let robot = CartesianRobot::diagonal(&[15.0, 15.0, 15.0]).unwrap();
+        let mut robot = CartesianRobot::diagonal(&[15.0, 15.0, 15.0]).unwrap();
         let x = [0.6, 0.15, 0.0, 0.2, -0.1, 0.05];
         let u = [30.0, -15.0, 4.5];
         let dt = 1e-3;
@@ -655,7 +655,7 @@ mod tests {
     #[test]
     fn cartesian_step_with_a_full_mass_matrix_uses_its_inverse() {
         let mass = DMatrix::from_row_slice(2, 2, &[2.0, 1.0, 1.0, 3.0]);
-        let robot = CartesianRobot::new(mass).unwrap();
+        let mut robot = CartesianRobot::new(mass).unwrap();
         let mut next = [0.0; 4];
         // M^-1 (5, 5) = (2, 1): q'(1) = (2, 1).
         robot
@@ -693,7 +693,7 @@ mod tests {
     }
 
     fn pendulum_step(substeps: usize, dt: f64, x: &[f64]) -> ([f64; 2], Vec<f64>) {
-        let plant = ControlAffinePlant::new(Pendulum, 1, substeps).unwrap();
+        let mut plant = ControlAffinePlant::new(Pendulum, 1, substeps).unwrap();
         let mut next = [0.0; 2];
         let mut interior = vec![0.0; 2 * 10];
         plant.step(x, &[0.4], dt, &mut next, &mut interior).unwrap();
@@ -741,8 +741,8 @@ mod tests {
                 g[1] = D::from(1.0 / 15.0);
             }
         }
-        let plant = ControlAffinePlant::new(DoubleIntegrator, 1, 1).unwrap();
-        let robot = CartesianRobot::diagonal(&[15.0]).unwrap();
+        let mut plant = ControlAffinePlant::new(DoubleIntegrator, 1, 1).unwrap();
+        let mut robot = CartesianRobot::diagonal(&[15.0]).unwrap();
         let (mut a, mut b) = ([0.0; 2], [0.0; 2]);
         let (mut ia, mut ib) = ([0.0; 20], [0.0; 20]);
         plant
@@ -767,7 +767,7 @@ mod damped_tests {
         // q(t) = u/d (t - m/d (1 - exp(-d t / m))).
         let (m, d, u) = (15.0, 30.0, 45.0);
         let robot = DampedRobot::new(vec![m], vec![d], vec![0.0]).unwrap();
-        let plant = ControlAffinePlant::new(robot, 1, 1).unwrap();
+        let mut plant = ControlAffinePlant::new(robot, 1, 1).unwrap();
         let dt = 0.05;
         let mut next = [0.0; 2];
         let mut interior = [0.0; 20];
@@ -782,7 +782,7 @@ mod damped_tests {
         assert!((next[1] - v).abs() < 5e-11, "{} vs {v}", next[1]);
         assert!((next[0] - q).abs() < 5e-11, "{} vs {q}", next[0]);
         // Ten times the steps: 1e5 times smaller error, down to rounding.
-        let fine = ControlAffinePlant::new(plant.system().clone(), 1, 10).unwrap();
+        let mut fine = ControlAffinePlant::new(plant.system().clone(), 1, 10).unwrap();
         fine.step(&[0.0, 0.0], &[u], dt, &mut next, &mut interior)
             .unwrap();
         assert!((next[1] - v).abs() < 1e-14 && (next[0] - q).abs() < 1e-14);

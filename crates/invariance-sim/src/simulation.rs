@@ -12,8 +12,8 @@ use crate::nominal::NominalController;
 use crate::plant::Plant;
 use crate::reference::Reference;
 use invariance_control::{
-    invariance_function, Case, CommandSource, ConstraintModel, CorrectiveLaw, InputLimits,
-    InvarianceFilter,
+    invariance_function, Case, CommandSource, ConstraintModel, DynConstraintModel, DynLaw,
+    InputLimits, InvarianceFilter,
 };
 use std::time::Instant;
 
@@ -53,7 +53,7 @@ pub const MAX_SAMPLES: usize = 10_000_000;
 pub const PROGRESS_CHUNK: usize = 1000;
 
 /// The filter type the simulation runs: any model, any law, chosen at run time.
-pub type DynFilter = InvarianceFilter<Box<dyn ConstraintModel>, Box<dyn CorrectiveLaw>>;
+pub type DynFilter = InvarianceFilter<DynConstraintModel, DynLaw>;
 
 /// What sits between the nominal controller and the plant.
 pub enum Controller {
@@ -263,7 +263,7 @@ impl Simulation {
     /// [`SimError`] for inconsistent dimensions or parameters, a failing filter
     /// step, or a non-finite state.
     pub fn run(
-        &self,
+        &mut self,
         controller: &mut Controller,
         monitor: &mut dyn ConstraintMonitor,
         progress: &mut dyn FnMut(usize),
@@ -417,7 +417,7 @@ mod tests {
     /// `q <= 0` with `q' = 1`: `q(t) = t - t^2` is 0 at both samples of the single
     /// interval `[0, 1]` and positive between them.
     fn thrown_at_the_wall(points: usize) -> Trace {
-        let simulation = Simulation {
+        let mut simulation = Simulation {
             plant: Box::new(CartesianRobot::diagonal(&[1.0]).unwrap()),
             nominal: Box::new(
                 Impedance::new(vec![0.0], vec![0.0], ExternalForce::Constant(vec![-2.0])).unwrap(),
@@ -469,7 +469,7 @@ mod tests {
 
     #[test]
     fn fewer_than_ten_inter_sample_points_are_rejected() {
-        let simulation = Simulation {
+        let mut simulation = Simulation {
             plant: Box::new(CartesianRobot::diagonal(&[1.0]).unwrap()),
             nominal: Box::new(Impedance::new(vec![0.0], vec![0.0], ExternalForce::Zero).unwrap()),
             reference: Box::new(Constant::new(vec![0.0])),
@@ -493,7 +493,7 @@ mod tests {
     #[test]
     fn tracking_error_is_measured_at_the_next_sample_and_progress_counts_every_sample() {
         // At rest 0.1 m from a constant reference, no force: the error stays 0.1.
-        let simulation = Simulation {
+        let mut simulation = Simulation {
             plant: Box::new(CartesianRobot::diagonal(&[1.0, 1.0]).unwrap()),
             nominal: Box::new(
                 Impedance::new(vec![0.0; 2], vec![0.0; 2], ExternalForce::Zero).unwrap(),

@@ -16,7 +16,7 @@ fn paper_with_plant(plant: &str) -> Scenario {
 }
 
 fn novel_on_h1(scenario: &Scenario) -> Metrics {
-    let simulation = scenario.simulation().unwrap();
+    let mut simulation = scenario.simulation().unwrap();
     let variant = &scenario.variants()[0];
     let law = scenario
         .laws()

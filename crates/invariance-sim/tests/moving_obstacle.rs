@@ -6,9 +6,35 @@
 
 mod common;
 use invariance_control::{
-    ConstraintModel, ConstraintOutputs, PiecewisePolynomial, RigidBodyDynamics, RobotConstraints,
+    ConstraintModel, ConstraintOutputs, Error, LinkSphere, ObstacleSphere, PiecewisePolynomial,
+    RigidBodyDynamics, RobotConstraint, RobotConstraints,
 };
-use invariance_robot::{Model, RobotDynamics};
+use invariance_robot::{link_index, Model, Workspace};
+
+/// The robot model with data of its own, for the direct computations of this file.
+struct RobotDynamics {
+    model: Model,
+    data: Workspace,
+}
+
+impl RobotDynamics {
+    fn new(model: Model) -> Self {
+        let data = model.new_data();
+        Self { model, data }
+    }
+    fn update(&mut self, q: &[f64], qd: &[f64]) -> Result<(), Error> {
+        self.model.update(&mut self.data, q, qd)
+    }
+    fn point_position(&self, link: usize, point: &[f64; 3]) -> Result<[f64; 3], Error> {
+        self.model.point_position(&self.data, link, point)
+    }
+    fn bias(&self) -> Result<&[f64], Error> {
+        self.model.bias(&self.data)
+    }
+    fn solve_mass(&self, rhs: &mut [f64]) -> Result<(), Error> {
+        self.model.solve_mass(&self.data, rhs)
+    }
+}
 
 invariance_fixtures::install_counting_allocator!();
 
@@ -39,23 +65,37 @@ fn motion() -> [PiecewisePolynomial; 3] {
 
 /// Two spheres on the tool and on link 5 against obstacles that follow
 /// [`motion`], the second one at rest, through the two builders.
-fn moving_spheres(model: &Model) -> RobotConstraints<RobotDynamics> {
-    let dynamics = RobotDynamics::new(model.clone());
+fn moving_spheres(model: &Model) -> RobotConstraints<Model> {
     let tool = model.default_tool().index();
-    let link5 = dynamics.link("panda_link5").unwrap();
-    RobotConstraints::new(dynamics)
+    let link5 = link_index(model, "panda_link5").unwrap();
+    RobotConstraints::new(model.clone())
         .unwrap()
         .with_moving_keep_out_sphere(
-            tool,
-            [0.0, 0.0, 0.02],
-            0.03,
-            [0.7, 0.15, 0.35],
-            0.05,
+            LinkSphere {
+                link: tool,
+                center: [0.0, 0.0, 0.02],
+                radius: 0.03,
+            },
+            ObstacleSphere {
+                center: [0.7, 0.15, 0.35],
+                radius: 0.05,
+            },
             motion(),
             -5.0,
         )
         .unwrap()
-        .with_keep_out_sphere(link5, [0.0, 0.05, -0.1], 0.08, [0.1, -0.4, 0.6], 0.1, -5.0)
+        .with_keep_out_sphere(
+            LinkSphere {
+                link: link5,
+                center: [0.0, 0.05, -0.1],
+                radius: 0.08,
+            },
+            ObstacleSphere {
+                center: [0.1, -0.4, 0.6],
+                radius: 0.1,
+            },
+            -5.0,
+        )
         .unwrap()
         .with_obstacle_motion(1, motion())
         .unwrap()
@@ -110,12 +150,9 @@ fn integrate(dynamics: &mut RobotDynamics, x: &[f64], tau: &[f64], duration: f64
     x
 }
 
-fn sphere_of(
-    model: &RobotConstraints<RobotDynamics>,
-    i: usize,
-) -> (usize, [f64; 3], f64, [f64; 3], f64) {
+fn sphere_of(model: &RobotConstraints<Model>, i: usize) -> (usize, [f64; 3], f64, [f64; 3], f64) {
     match model.constraints()[i] {
-        invariance_control::MechanicalConstraint::KeepOutSphere {
+        RobotConstraint::KeepOutSphere {
             link,
             center,
             radius,
@@ -138,7 +175,8 @@ fn moving_obstacle_outputs_match_time_differences_along_the_exact_motion() {
     let delta = 2e-4;
     let mut worst = [0.0_f64; 3];
     for t in [0.0, 0.35, 1.2] {
-        set.evaluate_at(t, &x, &mut out).unwrap();
+        set.evaluate_at(t, &x, &mut set.new_data(), &mut out)
+            .unwrap();
         for tau in [[0.0; 7], [8.0, -15.0, 4.0, 10.0, -2.0, 3.0, 1.0]] {
             let forward = integrate(&mut reference, &x, &tau, delta);
             let backward = integrate(&mut reference, &x, &tau, -delta);
@@ -167,20 +205,27 @@ fn moving_obstacle_outputs_match_time_differences_along_the_exact_motion() {
     }
     // The motion matters: at t = 0.35 the obstacle's velocity changes y' by more
     // than the tolerance (o'(0.35) has a norm of 0.34 m/s).
-    let still = RobotConstraints::new(RobotDynamics::new(model.clone()))
+    let still = RobotConstraints::new(model.clone())
         .unwrap()
         .with_keep_out_sphere(
-            model.default_tool().index(),
-            [0.0, 0.0, 0.02],
-            0.03,
-            set.obstacle_center_at(0, 0.35).unwrap(),
-            0.05,
+            LinkSphere {
+                link: model.default_tool().index(),
+                center: [0.0, 0.0, 0.02],
+                radius: 0.03,
+            },
+            ObstacleSphere {
+                center: set.obstacle_center_at(0, 0.35).unwrap(),
+                radius: 0.05,
+            },
             -5.0,
         )
         .unwrap();
     let mut fixed = still.outputs().unwrap();
-    still.evaluate(&x, &mut fixed).unwrap();
-    set.evaluate_at(0.35, &x, &mut out).unwrap();
+    still
+        .evaluate(&x, &mut still.new_data(), &mut fixed)
+        .unwrap();
+    set.evaluate_at(0.35, &x, &mut set.new_data(), &mut out)
+        .unwrap();
     assert_eq!(fixed.xi(0)[0], out.xi(0)[0]);
     assert!((fixed.xi(0)[1] - out.xi(0)[1]).abs() > 0.05);
     assert!((fixed.b(0) - out.b(0)).abs() > 0.05);
@@ -211,28 +256,77 @@ fn a_constant_obstacle_motion_is_the_static_sphere_bit_for_bit() {
         rest[1] + offset[1],
         rest[2] + offset[2],
     ];
-    let build = || RobotConstraints::new(RobotDynamics::new(model.clone())).unwrap();
+    let build = || RobotConstraints::new(model.clone()).unwrap();
     let moving = build()
-        .with_moving_keep_out_sphere(tool, [0.0; 3], 0.03, rest, 0.05, constant, -5.0)
+        .with_moving_keep_out_sphere(
+            LinkSphere {
+                link: tool,
+                center: [0.0; 3],
+                radius: 0.03,
+            },
+            ObstacleSphere {
+                center: rest,
+                radius: 0.05,
+            },
+            constant,
+            -5.0,
+        )
         .unwrap()
-        .with_keep_out_sphere(tool, [0.0; 3], 0.02, [0.2, 0.3, 0.4], 0.05, -5.0)
+        .with_keep_out_sphere(
+            LinkSphere {
+                link: tool,
+                center: [0.0; 3],
+                radius: 0.02,
+            },
+            ObstacleSphere {
+                center: [0.2, 0.3, 0.4],
+                radius: 0.05,
+            },
+            -5.0,
+        )
         .unwrap();
     let still = build()
-        .with_keep_out_sphere(tool, [0.0; 3], 0.03, moved, 0.05, -5.0)
+        .with_keep_out_sphere(
+            LinkSphere {
+                link: tool,
+                center: [0.0; 3],
+                radius: 0.03,
+            },
+            ObstacleSphere {
+                center: moved,
+                radius: 0.05,
+            },
+            -5.0,
+        )
         .unwrap()
-        .with_keep_out_sphere(tool, [0.0; 3], 0.02, [0.2, 0.3, 0.4], 0.05, -5.0)
+        .with_keep_out_sphere(
+            LinkSphere {
+                link: tool,
+                center: [0.0; 3],
+                radius: 0.02,
+            },
+            ObstacleSphere {
+                center: [0.2, 0.3, 0.4],
+                radius: 0.05,
+            },
+            -5.0,
+        )
         .unwrap();
     let (mut a, mut b) = (moving.outputs().unwrap(), still.outputs().unwrap());
     let q = [0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785];
     for qd in [[0.0; 7], [0.3, -0.2, 0.5, 0.1, -0.4, 0.6, -0.1]] {
         let x: Vec<f64> = q.iter().chain(&qd).copied().collect();
-        still.evaluate(&x, &mut b).unwrap();
+        still.evaluate(&x, &mut still.new_data(), &mut b).unwrap();
         for t in [-1.0, 0.0, 0.5, 3.0] {
-            moving.evaluate_at(t, &x, &mut a).unwrap();
+            moving
+                .evaluate_at(t, &x, &mut moving.new_data(), &mut a)
+                .unwrap();
             assert!(same_bits(&a, &b), "t {t}, qd {qd:?}");
         }
-        moving.evaluate(&x, &mut a).unwrap();
-        assert!(same_bits(&a, &b));
+        assert_eq!(
+            moving.evaluate(&x, &mut moving.new_data(), &mut a),
+            Err(Error::TimeRequired)
+        );
     }
 }
 

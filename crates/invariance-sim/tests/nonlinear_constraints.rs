@@ -50,7 +50,7 @@ kind = "novel"
 
 fn run(variant: &str, law: &str) -> Metrics {
     let scenario = Scenario::from_toml(SCENARIO, "nonlinear.toml").unwrap();
-    let simulation = scenario.simulation().unwrap();
+    let mut simulation = scenario.simulation().unwrap();
     let variant = scenario
         .variants()
         .into_iter()

@@ -21,7 +21,7 @@ fn shortened_unbounded(name: &str, end_time: &str, laws: &[&str]) -> Scenario {
 #[test]
 fn the_arm_integrator_matches_a_sixteen_times_finer_one() {
     let scenario = shortened("panda-workspace.toml", "0.001", &["novel"]);
-    let plant = scenario.simulation().unwrap().plant;
+    let mut plant = scenario.simulation().unwrap().plant;
     let mut x = scenario.simulation().unwrap().initial_state;
     x[7] = 0.8; // joint 1 swinging, joint 4 under gravity
     x[10] = -0.5;
@@ -55,7 +55,7 @@ fn the_arm_integrator_matches_a_sixteen_times_finer_one() {
 #[test]
 fn the_output_is_the_tool_position_and_the_circle_starts_there() {
     let scenario = shortened("panda-workspace.toml", "0.001", &["novel"]);
-    let simulation = scenario.simulation().unwrap();
+    let mut simulation = scenario.simulation().unwrap();
     let mut y = [0.0; 3];
     simulation.plant.output(&simulation.initial_state, &mut y);
     // invctl robot at the configuration: panda_grasptarget at (0.46348, 0, 0.40119).
@@ -166,7 +166,7 @@ fn panda_obstacles_has_over_400_constraints_and_a_full_sample_allocates_nothing(
         model.relative_degrees().len()
     );
     assert_eq!(model.relative_degrees().len(), 428);
-    let simulation = scenario.simulation().unwrap();
+    let mut simulation = scenario.simulation().unwrap();
     let x = simulation.initial_state.clone();
     let mut u_no = vec![0.0; 7];
     let (mut p, mut v) = (vec![0.0; 3], vec![0.0; 3]);

@@ -30,7 +30,7 @@ fn runs() -> &'static BTreeMap<(String, String), Run> {
             "/../../scenarios/paper-fig3.toml"
         );
         let scenario = Scenario::from_path(path).expect("the paper scenario parses");
-        let simulation = scenario.simulation().unwrap();
+        let mut simulation = scenario.simulation().unwrap();
         let mut out = BTreeMap::new();
         for variant in scenario.variants() {
             let mut monitor = scenario.monitor(&variant).unwrap();

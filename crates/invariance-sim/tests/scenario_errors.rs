@@ -1,6 +1,7 @@
 //! Scenario files: every mistake is rejected with a message naming the file, the
 //! field and the value.
 
+use invariance_control::ConstraintModel;
 use invariance_sim::{Scenario, ScenarioError};
 
 const VALID: &str = r#"
@@ -541,7 +542,7 @@ fn a_moving_plane_beside_a_ball_goes_through_automatic_differentiation() {
     let model = scenario.constraint_model(variant).unwrap();
     let mut out = model.outputs().unwrap();
     model
-        .evaluate_at(0.5, &[0.6, 0.3, 0.2, 0.0], &mut out)
+        .evaluate_at(0.5, &[0.6, 0.3, 0.2, 0.0], &mut model.new_data(), &mut out)
         .unwrap();
     // y = x1 - 0.70 + 0.1 t, y' = x1' + 0.1.
     assert!((out.xi(0)[0] - (0.6 - 0.7 + 0.05)).abs() < 1e-15);
@@ -795,7 +796,9 @@ fn a_moving_obstacle_moves_its_outline_and_its_values_on_every_position_plant() 
         let mut out = model.outputs().unwrap();
         // At t = 0.1 the centre is at (0.65, 0.11) moving at (0.5, 0.2).
         let x = [0.7, 0.12, 0.1, -0.1];
-        model.evaluate_at(0.1, &x, &mut out).unwrap();
+        model
+            .evaluate_at(0.1, &x, &mut model.new_data(), &mut out)
+            .unwrap();
         let e = [0.7 - 0.65, 0.12 - 0.11];
         let ev = [0.1 - 0.5, -0.1 - 0.2];
         assert!((out.xi(1)[0] - (0.0025 - e[0] * e[0] - e[1] * e[1])).abs() < 1e-15);
@@ -803,7 +806,9 @@ fn a_moving_obstacle_moves_its_outline_and_its_values_on_every_position_plant() 
         // The shared wall does not move: its outputs are those at rest.
         assert!((out.xi(0)[0] - (0.7 - 0.7)).abs() < 1e-15);
         let mut at_rest = model.outputs().unwrap();
-        model.evaluate(&x, &mut at_rest).unwrap();
+        model
+            .evaluate_at(0.0, &x, &mut model.new_data(), &mut at_rest)
+            .unwrap();
         assert_eq!(at_rest.xi(0), out.xi(0));
         assert!(at_rest.xi(1)[0] != out.xi(1)[0]);
         scenario.dry_run().unwrap();
@@ -833,7 +838,9 @@ fn a_moving_ball_on_an_integrator_chain_goes_through_automatic_differentiation()
     assert_eq!(model.relative_degrees(), &[1, 1]);
     let mut out = model.outputs().unwrap();
     // h = |q - c(t)|^2 - r^2 with c(0.5) = (0.7, 0.3); b = dh/dt = -2 (q - c) c'.
-    model.evaluate_at(0.5, &[0.8, 0.3], &mut out).unwrap();
+    model
+        .evaluate_at(0.5, &[0.8, 0.3], &mut model.new_data(), &mut out)
+        .unwrap();
     assert!((out.xi(1)[0] - (0.01 - 0.09)).abs() < 1e-15);
     assert!((out.b(1) - (-2.0 * 0.1 * 0.2)).abs() < 1e-15);
     scenario.dry_run().unwrap();
@@ -856,7 +863,9 @@ fn a_moving_plane_and_a_moving_obstacle_are_monitored_at_their_own_times() {
     let model = scenario.constraint_model(variant).unwrap();
     let mut out = model.outputs().unwrap();
     let x = [0.62, 0.12, 0.3, 0.0];
-    model.evaluate_at(0.25, &x, &mut out).unwrap();
+    model
+        .evaluate_at(0.25, &x, &mut model.new_data(), &mut out)
+        .unwrap();
     // The plane through automatic differentiation: y' = x1' + t, b = m'' = 1.
     assert!((out.xi(0)[0] - (0.62 - 0.70 + 0.5 * 0.0625)).abs() < 1e-15);
     assert!((out.xi(0)[1] - (0.3 + 0.25)).abs() < 1e-15);
@@ -909,7 +918,9 @@ fn a_turning_plane_goes_through_automatic_differentiation_with_its_normal_at_t()
     let mut out = model.outputs().unwrap();
     let (q, v, t) = ([0.62, 0.12], [0.3, -0.2], 0.4);
     let x = [q[0], q[1], v[0], v[1]];
-    model.evaluate_at(t, &x, &mut out).unwrap();
+    model
+        .evaluate_at(t, &x, &mut model.new_data(), &mut out)
+        .unwrap();
     // y = n(t).q + d(t), y' = n.q' + n'.q + d', b = 2 n'.q' + n''.q + d'',
     // a = n(t) / 15 with n = (1, 0.5 t^2), n' = (0, t), n'' = (0, 1).
     let n = [1.0, 0.5 * t * t];
@@ -947,7 +958,9 @@ fn a_turning_plane_goes_through_automatic_differentiation_with_its_normal_at_t()
     let variant = &scenario.variants()[0];
     let model = scenario.constraint_model(variant).unwrap();
     let mut out = model.outputs().unwrap();
-    model.evaluate_at(0.5, &x, &mut out).unwrap();
+    model
+        .evaluate_at(0.5, &x, &mut model.new_data(), &mut out)
+        .unwrap();
     assert!((out.xi(0)[0] - (q[0] + 0.1 * q[1] - 0.70)).abs() < 1e-15);
     assert!((out.b(0) - 2.0 * 0.2 * v[1]).abs() < 1e-15);
 }
@@ -998,8 +1011,12 @@ fn a_robot_plane_moves_along_its_normal_and_cannot_turn() {
     assert_eq!(rows, 6);
     let x = scenario.simulation().unwrap().initial_state;
     let (mut at0, mut at1) = (model.outputs().unwrap(), model.outputs().unwrap());
-    model.evaluate_at(0.0, &x, &mut at0).unwrap();
-    model.evaluate_at(0.5, &x, &mut at1).unwrap();
+    model
+        .evaluate_at(0.0, &x, &mut model.new_data(), &mut at0)
+        .unwrap();
+    model
+        .evaluate_at(0.5, &x, &mut model.new_data(), &mut at1)
+        .unwrap();
     // The library's plane is the unit one, x - 0.8 + m(t) / 2: 0.05 m closer at
     // 0.5 s; at rest (q' = 0) y' is m' / 2 = 0.1 at both times; a and b
     // unchanged (m'' = 0).

@@ -4,8 +4,8 @@
 //! metrics are printed (`--nocapture`) as the table of the report.
 
 use invariance_control::{
-    fitted_pole, CbfQpLaw, ChatteringReductionLaw, CorrectiveLaw, InvarianceFilter,
-    LinearConstraint, LinearConstraints, SmoothBrakingLaw, StandardLaw,
+    fitted_pole, CbfQpLaw, ChatteringReductionLaw, DynLaw, InvarianceFilter, LinearConstraint,
+    LinearConstraints, SmoothBrakingLaw, StandardLaw,
 };
 use invariance_sim::metrics::{self, Metrics};
 use invariance_sim::{Controller, Scenario};
@@ -16,7 +16,7 @@ use std::sync::OnceLock;
 /// The barrier pole of the comparison, rad/s (the and `DEFAULT_POLE`).
 const LAMBDA: f64 = 20.0;
 
-fn law(name: &str) -> Box<dyn CorrectiveLaw> {
+fn law(name: &str) -> DynLaw {
     match name {
         "smooth" => Box::new(SmoothBrakingLaw::new(LAMBDA).unwrap()),
         "cbf_qp" => Box::new(CbfQpLaw::new(LAMBDA).unwrap()),
@@ -34,7 +34,7 @@ fn paper_runs() -> &'static BTreeMap<(String, String), Metrics> {
             "/../../scenarios/paper-fig3.toml"
         );
         let scenario = Scenario::from_path(path).expect("the paper scenario parses");
-        let simulation = scenario.simulation().unwrap();
+        let mut simulation = scenario.simulation().unwrap();
         let mut out = BTreeMap::new();
         for variant in scenario.variants() {
             let mut monitor = scenario.monitor(&variant).unwrap();
@@ -123,7 +123,7 @@ const CHAIN_POINTS: usize = 50;
 /// The chain experiment: state feedback with the gains of `(s + 3)^r`
 /// towards `x = 2`, from rest at 0, 5 s at 1 kHz; metrics as SPEC 8 (no
 /// reference: `rms_tracking` is that of `x_1 - 2`).
-fn run_chain(r: usize, law: Box<dyn CorrectiveLaw>) -> Metrics {
+fn run_chain(r: usize, law: DynLaw) -> Metrics {
     let mut filter = InvarianceFilter::new(chain_model(r), law).unwrap();
     let mut x = vec![0.0; r];
     let (mut us, mut u_nos, mut values) = (Vec::new(), Vec::new(), Vec::new());
@@ -231,7 +231,7 @@ fn large_lambda_t_a_breaks_the_barrier_filter_but_not_the_smooth_law() {
     simulation.end_time = 20.0;
     let variant = &scenario.variants()[0];
     let mut monitor = scenario.monitor(variant).unwrap();
-    let mut run = |law: Box<dyn CorrectiveLaw>| {
+    let mut run = |law: DynLaw| {
         let filter =
             InvarianceFilter::new(scenario.constraint_model(variant).unwrap(), law).unwrap();
         let mut controller = Controller::Filter(Box::new(filter));

@@ -3,15 +3,25 @@
 //!
 //! A law describes only how it assigns a target to one constraint, as a
 //! [`TargetRule`]; [`run_active_set`] does the rest through the law's
-//! [`Workspace`]. Both are public so that a user can write a law of their own
+//! [`Workspace`], and every rule is a [`super::CorrectiveLaw`] through the blanket
+//! implementation. Both are public so that a user can write a law of their own
 //! (see `tests/user_law.rs`).
 
 use super::{Case, Workspace};
 use crate::error::Error;
 use crate::outputs::ConstraintOutputs;
 
-/// How a law assigns a target to one constraint given its candidate pseudo input.
-pub trait TargetRule {
+/// How a law assigns a target to one constraint given its candidate pseudo input:
+/// all a law of the active-set kind (SPEC 3, 4, 5) has to say. Every rule is a
+/// [`super::CorrectiveLaw`].
+pub trait TargetRule: Send {
+    /// Short name used in scenario files and reports
+    /// ([`super::CorrectiveLaw::name`]).
+    const NAME: &'static str;
+
+    /// How many rounds of the active-set construction the law runs.
+    const ROUNDS: ActiveSetRounds;
+
     /// `Some((case, z_c))` if constraint `i` needs a correction at candidate pseudo
     /// input `z`, with sampling interval `sampling_interval`; `None` otherwise.
     ///
@@ -25,6 +35,20 @@ pub trait TargetRule {
         z: f64,
         sampling_interval: f64,
     ) -> Option<(Case, f64)>;
+
+    /// The largest target of constraint `i` at this state that still keeps the
+    /// law's guarantee, when that is above the target the rule sets
+    /// ([`super::CorrectiveLaw::guaranteeing_target`], SPEC 10.2); `None`, the
+    /// default, when the rule's target is needed.
+    fn guaranteeing_target(
+        &self,
+        outputs: &ConstraintOutputs,
+        i: usize,
+        sampling_interval: f64,
+    ) -> Option<f64> {
+        let _ = (outputs, i, sampling_interval);
+        None
+    }
 }
 
 /// How many rounds of the active-set construction a law runs.

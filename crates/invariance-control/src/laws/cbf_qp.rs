@@ -50,6 +50,7 @@
 //! Every call allocates (the
 //! solver or its problem data, and the solution).
 
+use super::registry::{per_constraint, LawEntry, LawParameter, ParameterKind};
 use super::{Case, CorrectiveLaw, Workspace};
 use crate::barrier::{barrier_bound, BarrierPoles, DEFAULT_POLE};
 use crate::corrective::{least_squares, CommandSource};
@@ -234,6 +235,37 @@ impl CorrectiveLaw for CbfQpLaw {
         Ok(())
     }
 }
+
+/// The registry's entry ([`super::registry::LAWS`]).
+pub(crate) const ENTRY: LawEntry = LawEntry::new(
+    "cbf_qp",
+    "control barrier function QP baseline: a_i u + b_i <= -sum_j k_j y_i^(j), gains of (s + lambda)^r",
+    &[
+        LawParameter {
+            name: "lambda",
+            kind: ParameterKind::PerConstraint,
+            required: false,
+            doc: "pole -lambda of every barrier condition, rad/s, > 0, default 20 (DEFAULT_POLE); keep lambda T_A well below 1",
+        },
+        LawParameter {
+            name: "reuse_solver",
+            kind: ParameterKind::Flag,
+            required: false,
+            doc: "keep one QP solver between samples, default false",
+        },
+    ],
+    |arguments| {
+        let law = match arguments.numbers("lambda") {
+            None => CbfQpLaw::default(),
+            Some(poles) => per_constraint(poles, CbfQpLaw::new, CbfQpLaw::with_poles)?,
+        };
+        Ok(Box::new(if arguments.flag("reuse_solver") {
+            law.reusing_solver()
+        } else {
+            law
+        }))
+    },
+);
 
 #[cfg(test)]
 mod tests {

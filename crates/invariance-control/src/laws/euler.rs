@@ -15,7 +15,8 @@
 //!
 //! Active constraints get `z_c = gamma_tilde`, combined by (17) in one pass.
 
-use super::{run_active_set, ActiveSetRounds, Case, CorrectiveLaw, TargetRule, Workspace};
+use super::registry::{LawEntry, LawParameter, ParameterKind};
+use super::{ActiveSetRounds, Case, TargetRule};
 use crate::error::Error;
 use crate::invariance_function::invariance_function;
 use crate::outputs::ConstraintOutputs;
@@ -112,6 +113,9 @@ impl EulerLookAheadLaw {
 }
 
 impl TargetRule for EulerLookAheadLaw {
+    const NAME: &'static str = "euler";
+    const ROUNDS: ActiveSetRounds = ActiveSetRounds::Single;
+
     fn target(
         &self,
         outputs: &ConstraintOutputs,
@@ -124,38 +128,36 @@ impl TargetRule for EulerLookAheadLaw {
     }
 }
 
-impl CorrectiveLaw for EulerLookAheadLaw {
-    fn name(&self) -> &'static str {
-        "euler"
-    }
-
-    fn constraint_target(
-        &self,
-        outputs: &ConstraintOutputs,
-        i: usize,
-        z: f64,
-        sampling_interval: f64,
-    ) -> super::TargetQuery {
-        TargetRule::target(self, outputs, i, z, sampling_interval).into()
-    }
-
-    fn correct(
-        &mut self,
-        outputs: &ConstraintOutputs,
-        u_no: &[f64],
-        sampling_interval: f64,
-        workspace: &mut Workspace,
-        u: &mut [f64],
-    ) -> Result<(), Error> {
-        let rounds = ActiveSetRounds::Single;
-        run_active_set(
-            &*self,
-            rounds,
-            outputs,
-            u_no,
-            sampling_interval,
-            workspace,
-            u,
-        )
-    }
-}
+/// The registry's entry ([`super::registry::LAWS`]).
+pub(crate) const ENTRY: LawEntry = LawEntry::new(
+    "euler",
+    "Euler look-ahead, the reconstruction of the earlier chattering reduction [9] (SPEC 5)",
+    &[
+        LawParameter {
+            name: "alpha_1",
+            kind: ParameterKind::Number,
+            required: false,
+            doc: "share of gamma at the first touch, default 0.25 (Table I)",
+        },
+        LawParameter {
+            name: "alpha_2",
+            kind: ParameterKind::Number,
+            required: false,
+            doc: "share of gamma added as the step goes deeper, default 0.75 (Table I)",
+        },
+        LawParameter {
+            name: "k",
+            kind: ParameterKind::Number,
+            required: false,
+            doc: "steepness of the adaptation, default 50 (Table I)",
+        },
+    ],
+    |arguments| {
+        let defaults = EulerLookAheadLaw::new().parameters();
+        Ok(Box::new(EulerLookAheadLaw::with_parameters(
+            arguments.number("alpha_1").unwrap_or(defaults.0),
+            arguments.number("alpha_2").unwrap_or(defaults.1),
+            arguments.number("k").unwrap_or(defaults.2),
+        )?))
+    },
+);

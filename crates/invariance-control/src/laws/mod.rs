@@ -10,12 +10,17 @@
 //!
 //! ## Writing a law
 //!
-//! A law that assigns targets constraint by constraint implements [`TargetRule`]
-//! and calls [`run_active_set`] from [`CorrectiveLaw::correct`]. A law that
-//! computes its command otherwise calls, in order, [`Workspace::begin`],
+//! A law that assigns targets constraint by constraint implements [`TargetRule`]:
+//! it is then a [`CorrectiveLaw`] through the blanket implementation, which runs
+//! the active-set construction ([`run_active_set`]) and answers the input limits'
+//! questions from the rule. A law that computes its command otherwise implements
+//! [`CorrectiveLaw`] and calls, in order, [`Workspace::begin`],
 //! [`Workspace::activate`] for each constraint it corrects,
-//! [`Workspace::correct_active`] and [`Workspace::finish`]; `tests/user_law.rs`
-//! shows both.
+//! [`Workspace::correct_active`] and [`Workspace::finish`]. A law that
+//! post-processes another law's command (a decorator) runs the inner law and hands
+//! its own command to [`Workspace::override_command`], which keeps the report
+//! honest. `tests/user_law.rs` shows all three. To be found by name (scenario
+//! files, bindings), a law adds one [`LawEntry`] to [`registry::LAWS`].
 //!
 //! ## Where the parameters live
 //!
@@ -30,17 +35,43 @@ pub mod active_set;
 pub mod cbf_qp;
 pub mod euler;
 pub mod novel;
+pub mod registry;
 mod report;
 pub mod smooth;
 pub mod standard;
 
 pub use active_set::{run_active_set, ActiveSetRounds, TargetRule};
+pub use registry::{
+    build_law, law_entry, DynLaw, LawArguments, LawEntry, LawParameter, ParameterKind,
+    ParameterValue,
+};
 pub use report::{Case, Report};
 
-use crate::corrective::{CommandSource, CorrectiveControl};
+use crate::corrective::{CommandSource, CorrectiveControl, TARGET_TOLERANCE};
 use crate::error::Error;
-pub use crate::input_limits::TargetQuery;
 use crate::outputs::{check_sampling_interval, check_vector, ConstraintOutputs};
+
+/// What a law answers when the input limits ask it about one constraint at a
+/// pseudo input ([`CorrectiveLaw::constraint_target`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TargetQuery {
+    /// The law cannot say: the filter bounds the constraint by its pseudo input
+    /// under the law's command.
+    Unknown,
+    /// No correction is needed at that pseudo input.
+    NoCorrection,
+    /// A correction is needed: the case and the target `z_c,i`.
+    Target(Case, f64),
+}
+
+impl From<Option<(Case, f64)>> for TargetQuery {
+    fn from(target: Option<(Case, f64)>) -> Self {
+        match target {
+            Some((case, target)) => TargetQuery::Target(case, target),
+            None => TargetQuery::NoCorrection,
+        }
+    }
+}
 
 /// Largest correction a single constraint may ask for, relative to the nominal
 /// command: constraint `i` is corrected only if
@@ -234,6 +265,52 @@ impl Workspace {
         self.report.source = source;
         self.targets_current = false;
     }
+
+    /// Replaces this sample's command by `u`: the one way for a law that
+    /// post-processes another law's command (a decorator) to hand out its own,
+    /// after the inner law filled this workspace. The report then says so
+    /// ([`CommandSource::Overridden`]) and stays honest: every constraint keeps
+    /// the bound the inner law set (its target `z_c,i` in `K`, otherwise its
+    /// pseudo input under the inner command, which the inner law found safe), and
+    /// a constraint that `u` raises above its bound by more than
+    /// [`TARGET_TOLERANCE`] (relative to the bound's scale) gets that excess as its
+    /// [`Report::shortfall`]: the guarantee does not hold for it at this sample.
+    /// The targets of the constraints outside `K` become their pseudo inputs
+    /// under `u`.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] if `u` or the workspace do not fit `outputs`,
+    /// [`Error::NonFinite`] for a non-finite `u`; the report is then unchanged.
+    pub fn override_command(
+        &mut self,
+        outputs: &ConstraintOutputs,
+        u: &[f64],
+    ) -> Result<(), Error> {
+        check_vector("u", u, outputs.input_dim())?;
+        if self.constraints != outputs.len() || self.input_dim != outputs.input_dim() {
+            return Err(Error::DimensionMismatch {
+                what: "workspace constraints",
+                expected: outputs.len(),
+                got: self.constraints,
+            });
+        }
+        let report = &mut self.report;
+        for i in 0..outputs.len() {
+            let z = outputs.pseudo_input(i, u);
+            let bound = report.targets[i];
+            let excess = z - bound;
+            let scale = 1.0 + bound.abs().max(report.nominal[i].abs());
+            if excess > TARGET_TOLERANCE * scale {
+                report.shortfall[i] = report.shortfall[i].max(excess);
+            }
+            if !report.is_active[i] && !report.is_unenforced[i] {
+                report.targets[i] = z;
+            }
+        }
+        report.source = CommandSource::Overridden;
+        self.targets_current = true;
+        Ok(())
+    }
 }
 
 /// A corrective law: one call per sample turns the nominal command into the
@@ -304,13 +381,61 @@ pub trait CorrectiveLaw: Send {
     ) -> Result<(), Error>;
 }
 
-impl<L: CorrectiveLaw + ?Sized> CorrectiveLaw for Box<L> {
-    fn name(&self) -> &'static str {
-        (**self).name()
-    }
+/// A law chosen at run time forwards to the boxed law. (Written for the two boxed
+/// types rather than for every `Box<L>`, which would overlap the implementation
+/// for every [`TargetRule`].)
+macro_rules! forward_law {
+    ($ty:ty) => {
+        impl CorrectiveLaw for Box<$ty> {
+            fn name(&self) -> &'static str {
+                (**self).name()
+            }
 
-    fn prepare(&mut self, outputs: &ConstraintOutputs) {
-        (**self).prepare(outputs);
+            fn prepare(&mut self, outputs: &ConstraintOutputs) {
+                (**self).prepare(outputs);
+            }
+
+            fn constraint_target(
+                &self,
+                outputs: &ConstraintOutputs,
+                i: usize,
+                z: f64,
+                sampling_interval: f64,
+            ) -> TargetQuery {
+                (**self).constraint_target(outputs, i, z, sampling_interval)
+            }
+
+            fn guaranteeing_target(
+                &self,
+                outputs: &ConstraintOutputs,
+                i: usize,
+                sampling_interval: f64,
+            ) -> Option<f64> {
+                (**self).guaranteeing_target(outputs, i, sampling_interval)
+            }
+
+            fn correct(
+                &mut self,
+                outputs: &ConstraintOutputs,
+                u_no: &[f64],
+                sampling_interval: f64,
+                workspace: &mut Workspace,
+                u: &mut [f64],
+            ) -> Result<(), Error> {
+                (**self).correct(outputs, u_no, sampling_interval, workspace, u)
+            }
+        }
+    };
+}
+
+forward_law!(dyn CorrectiveLaw);
+forward_law!(dyn CorrectiveLaw + Sync);
+
+/// Every [`TargetRule`] is a law: the active-set construction of SPEC 4.1 with
+/// the rule's number of rounds, and the rule's answers to the input limits.
+impl<R: TargetRule> CorrectiveLaw for R {
+    fn name(&self) -> &'static str {
+        R::NAME
     }
 
     fn constraint_target(
@@ -320,7 +445,7 @@ impl<L: CorrectiveLaw + ?Sized> CorrectiveLaw for Box<L> {
         z: f64,
         sampling_interval: f64,
     ) -> TargetQuery {
-        (**self).constraint_target(outputs, i, z, sampling_interval)
+        self.target(outputs, i, z, sampling_interval).into()
     }
 
     fn guaranteeing_target(
@@ -329,7 +454,7 @@ impl<L: CorrectiveLaw + ?Sized> CorrectiveLaw for Box<L> {
         i: usize,
         sampling_interval: f64,
     ) -> Option<f64> {
-        (**self).guaranteeing_target(outputs, i, sampling_interval)
+        TargetRule::guaranteeing_target(self, outputs, i, sampling_interval)
     }
 
     fn correct(
@@ -340,6 +465,14 @@ impl<L: CorrectiveLaw + ?Sized> CorrectiveLaw for Box<L> {
         workspace: &mut Workspace,
         u: &mut [f64],
     ) -> Result<(), Error> {
-        (**self).correct(outputs, u_no, sampling_interval, workspace, u)
+        run_active_set(
+            &*self,
+            R::ROUNDS,
+            outputs,
+            u_no,
+            sampling_interval,
+            workspace,
+            u,
+        )
     }
 }

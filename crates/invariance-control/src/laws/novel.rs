@@ -14,8 +14,8 @@
 //! (`Phi_k(0) > 0`: `z_c = min(z_c1, z_c2, z)`, conditions C1 (24) and C2 (25)).
 //! Constraints are added to the active set by the iteration (28).
 
-use super::{run_active_set, ActiveSetRounds, Case, CorrectiveLaw, TargetRule, Workspace};
-use crate::error::Error;
+use super::registry::LawEntry;
+use super::{ActiveSetRounds, Case, TargetRule};
 use crate::invariance_function::{
     invariance_function, max_over_interval, max_over_interval_r2, phi_r2, taylor_step,
     taylor_step_r2, z_c1, z_c1_r2, z_c2, z_c2_r2,
@@ -114,6 +114,9 @@ pub fn guaranteeing_pseudo_input(xi: &[f64], gamma: f64) -> f64 {
 }
 
 impl TargetRule for ChatteringReductionLaw {
+    const NAME: &'static str = "novel";
+    const ROUNDS: ActiveSetRounds = ActiveSetRounds::UntilSettled;
+
     fn target(
         &self,
         outputs: &ConstraintOutputs,
@@ -125,22 +128,6 @@ impl TargetRule for ChatteringReductionLaw {
             corrective_pseudo_input(outputs.xi(i), outputs.gamma(i), z, sampling_interval);
         case.is_corrective().then_some((case, target))
     }
-}
-
-impl CorrectiveLaw for ChatteringReductionLaw {
-    fn name(&self) -> &'static str {
-        "novel"
-    }
-
-    fn constraint_target(
-        &self,
-        outputs: &ConstraintOutputs,
-        i: usize,
-        z: f64,
-        sampling_interval: f64,
-    ) -> super::TargetQuery {
-        TargetRule::target(self, outputs, i, z, sampling_interval).into()
-    }
 
     fn guaranteeing_target(
         &self,
@@ -150,24 +137,12 @@ impl CorrectiveLaw for ChatteringReductionLaw {
     ) -> Option<f64> {
         Some(guaranteeing_pseudo_input(outputs.xi(i), outputs.gamma(i)))
     }
-
-    fn correct(
-        &mut self,
-        outputs: &ConstraintOutputs,
-        u_no: &[f64],
-        sampling_interval: f64,
-        workspace: &mut Workspace,
-        u: &mut [f64],
-    ) -> Result<(), Error> {
-        let rounds = ActiveSetRounds::UntilSettled;
-        run_active_set(
-            &*self,
-            rounds,
-            outputs,
-            u_no,
-            sampling_interval,
-            workspace,
-            u,
-        )
-    }
 }
+
+/// The registry's entry ([`super::registry::LAWS`]).
+pub(crate) const ENTRY: LawEntry = LawEntry::new(
+    "novel",
+    "the paper's chattering reduction: cases 1-3 of (26), active set by (28) (SPEC 4)",
+    &[],
+    |_| Ok(Box::new(ChatteringReductionLaw::new())),
+);

@@ -146,14 +146,16 @@ impl Report {
 
     /// True when every constraint that needed a correction got it from corrective
     /// control (17) or the QP (16), with the input limits if any: nothing is
-    /// unenforced, the least-squares last resort was not used and no target was
-    /// missed for want of input ([`CommandSource::TargetsMissed`]).
+    /// unenforced, the least-squares last resort was not used, no target was
+    /// missed for want of input ([`CommandSource::TargetsMissed`]) and no bound is
+    /// broken by an overriding command (every [`Report::shortfall`] is zero).
     pub fn guarantee_holds(&self) -> bool {
         self.unenforced.is_empty()
             && !matches!(
                 self.source,
                 CommandSource::LeastSquares | CommandSource::TargetsMissed
             )
+            && self.max_shortfall() == 0.0
     }
 
     /// True when the filter's input limits changed the law's command at this
@@ -166,7 +168,7 @@ impl Report {
     /// the bound the law set (its target, or for a constraint outside `K` its
     /// pseudo input under the law's command), in units of `y_i^(r_i)`. All zero
     /// unless [`Report::command_source`] is [`CommandSource::TargetsMissed`]
-    /// (SPEC 10.2).
+    /// (SPEC 10.2) or [`CommandSource::Overridden`].
     pub fn shortfall(&self) -> &[f64] {
         &self.shortfall
     }

@@ -27,6 +27,7 @@
 //! control (17) on the binding rows; it is kept where it passes the target check
 //! of (17) ([`crate::TARGET_TOLERANCE`]), and recomputed by (17) otherwise.
 
+use super::registry::{per_constraint, LawEntry, LawParameter, ParameterKind};
 use super::{correctable, Case, CorrectiveLaw, Workspace};
 use crate::barrier::{barrier_bound, BarrierPoles, DEFAULT_POLE};
 use crate::corrective::{least_squares, CommandSource, ACTIVE_TOLERANCE};
@@ -516,6 +517,26 @@ impl SmoothBrakingLaw {
         b.rows.iter().any(|&i| b.cases[i] == Case::Barrier)
     }
 }
+
+/// The registry's entry ([`super::registry::LAWS`]).
+pub(crate) const ENTRY: LawEntry = LawEntry::new(
+    "smooth",
+    "smooth braking: the smaller of the novel law's target and the barrier bound, inequality projection (SPEC 9)",
+    &[LawParameter {
+        name: "lambda",
+        kind: ParameterKind::PerConstraint,
+        required: false,
+        doc: "pole -lambda of the barrier bound, rad/s, > 0, default 20 (fitted_pole gives the one that fits gamma)",
+    }],
+    |arguments| match arguments.numbers("lambda") {
+        None => Ok(Box::new(SmoothBrakingLaw::default())),
+        Some(poles) => Ok(Box::new(per_constraint(
+            poles,
+            SmoothBrakingLaw::new,
+            SmoothBrakingLaw::with_poles,
+        )?)),
+    },
+);
 
 #[cfg(test)]
 mod tests {

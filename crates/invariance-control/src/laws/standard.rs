@@ -5,8 +5,8 @@
 //! In discrete time this law chatters at the boundary: the switch to corrective
 //! control happens only at the sample after the invariant set was left.
 
-use super::{run_active_set, ActiveSetRounds, Case, CorrectiveLaw, TargetRule, Workspace};
-use crate::error::Error;
+use super::registry::LawEntry;
+use super::{ActiveSetRounds, Case, TargetRule};
 use crate::invariance_function::invariance_function;
 use crate::outputs::ConstraintOutputs;
 
@@ -23,6 +23,9 @@ impl StandardLaw {
 }
 
 impl TargetRule for StandardLaw {
+    const NAME: &'static str = "standard";
+    const ROUNDS: ActiveSetRounds = ActiveSetRounds::Single;
+
     fn target(
         &self,
         outputs: &ConstraintOutputs,
@@ -36,38 +39,10 @@ impl TargetRule for StandardLaw {
     }
 }
 
-impl CorrectiveLaw for StandardLaw {
-    fn name(&self) -> &'static str {
-        "standard"
-    }
-
-    fn constraint_target(
-        &self,
-        outputs: &ConstraintOutputs,
-        i: usize,
-        z: f64,
-        sampling_interval: f64,
-    ) -> super::TargetQuery {
-        TargetRule::target(self, outputs, i, z, sampling_interval).into()
-    }
-
-    fn correct(
-        &mut self,
-        outputs: &ConstraintOutputs,
-        u_no: &[f64],
-        sampling_interval: f64,
-        workspace: &mut Workspace,
-        u: &mut [f64],
-    ) -> Result<(), Error> {
-        let rounds = ActiveSetRounds::Single;
-        run_active_set(
-            &*self,
-            rounds,
-            outputs,
-            u_no,
-            sampling_interval,
-            workspace,
-            u,
-        )
-    }
-}
+/// The registry's entry ([`super::registry::LAWS`]).
+pub(crate) const ENTRY: LawEntry = LawEntry::new(
+    "standard",
+    "standard invariance control [8]: z_c = gamma once Phi(x, gamma) >= 0 (SPEC 3)",
+    &[],
+    |_| Ok(Box::new(StandardLaw::new())),
+);

@@ -1,8 +1,9 @@
 //! Constraints whose output state, pseudo-input row and drift term the user computes
 //! by hand: the fastest path.
 
+use crate::constraint_model::ConstraintModel;
 use crate::error::Error;
-use crate::outputs::{check_gamma, check_vector, ConstraintModel, ConstraintOutputs};
+use crate::outputs::{check_gamma, check_vector, ConstraintOutputs};
 use crate::polynomial::MAX_RELATIVE_DEGREE;
 
 /// `f(x, xi, a) -> b`: writes `xi = (y, ..., y^(r-1))` and `a^T = L_G L_f^(r-1) h`
@@ -78,6 +79,8 @@ impl AnalyticConstraints {
 }
 
 impl ConstraintModel for AnalyticConstraints {
+    type Data = ();
+
     fn state_dim(&self) -> usize {
         self.state_dim
     }
@@ -94,7 +97,9 @@ impl ConstraintModel for AnalyticConstraints {
         &self.gammas
     }
 
-    fn evaluate(&self, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
+    fn new_data(&self) {}
+
+    fn evaluate(&self, x: &[f64], _: &mut (), out: &mut ConstraintOutputs) -> Result<(), Error> {
         check_vector("state", x, self.state_dim)?;
         out.check_layout(&self.relative_degrees, self.input_dim)?;
         for (i, function) in self.functions.iter().enumerate() {

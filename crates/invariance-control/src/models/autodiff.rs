@@ -17,9 +17,11 @@
 //! evaluates the model at `(x, t)`.
 
 use super::DEFAULT_RELATIVE_DEGREE_TOLERANCE;
+use crate::constraint_model::ConstraintModel;
 use crate::error::Error;
-use crate::outputs::{check_gamma, check_vector, ConstraintModel, ConstraintOutputs};
-use num_dual::{Dual, DualNum};
+use crate::outputs::{check_gamma, check_vector, ConstraintOutputs};
+pub use crate::scalar::Scalar;
+use num_dual::Dual;
 use std::marker::PhantomData;
 
 /// Largest state dimension of the automatic-differentiation path (stack buffers).
@@ -27,53 +29,6 @@ pub const MAX_AD_STATE_DIM: usize = 32;
 
 /// Largest relative degree the automatic-differentiation path searches.
 pub const MAX_AD_ORDER: usize = 4;
-
-/// A real number or a (nested) dual number: what the user's functions compute with.
-///
-/// It has the arithmetic of [`num_dual::DualNum`] (re-exported as
-/// [`crate::num_dual`]): `+ - * /` between two `Scalar`s and with an `f64` on the
-/// right (`x * 2.0`, `x - 0.2`), negation, and the elementary functions as methods
-/// (`x.sin()`, `x.sqrt()`, `x.powi(3)`, `x.exp()`, ...). An `f64` on the left does
-/// not compile (`2.0 * x`, `0.2 - x`): write `x * 2.0` and `-x + 0.2`, or lift the
-/// constant with `D::from(0.2)`.
-///
-/// ```
-/// use invariance_control::{
-///     AutoDiffConstraints, ConstraintFunctions, ConstraintModel, MechanicalSystem,
-///     RelativeDegreeSearch, Scalar,
-/// };
-/// use nalgebra::DMatrix;
-///
-/// // Stay inside the disc (q1 - 0.6)^2 + (q2 - 0.3)^2 <= 0.15^2 with M q'' = u.
-/// struct Disc;
-/// impl ConstraintFunctions for Disc {
-///     fn count(&self) -> usize {
-///         1
-///     }
-///     fn constraint<D: Scalar>(&self, _i: usize, x: &[D]) -> D {
-///         let dx = x[0] - 0.6;
-///         let dy = x[1] - 0.3;
-///         dx * dx + dy * dy - D::from(0.15 * 0.15)
-///     }
-/// }
-///
-/// let plant = MechanicalSystem::new(&DMatrix::from_diagonal_element(2, 2, 15.0))?;
-/// // The probe state must not be the centre, where the gradient of h vanishes.
-/// let probe = [0.7, 0.3, 0.0, 0.0];
-/// let model = AutoDiffConstraints::new(plant, Disc, &[-18.0], &probe,
-///     RelativeDegreeSearch::default())?;
-/// assert_eq!(model.relative_degrees(), &[2]);
-/// let mut outputs = model.outputs()?;
-/// model.evaluate(&[0.7, 0.3, 1.0, 0.0], &mut outputs)?;
-/// // y = 0.1^2 - 0.0225, y' = 2 (0.1)(1.0), a = 2 (0.1, 0) / 15, b = 2 |q'|^2.
-/// assert!((outputs.xi(0)[0] - (0.01 - 0.0225)).abs() < 1e-15);
-/// assert!((outputs.xi(0)[1] - 0.2).abs() < 1e-15);
-/// assert!((outputs.a(0)[0] - 0.2 / 15.0).abs() < 1e-15);
-/// assert!((outputs.b(0) - 2.0).abs() < 1e-15);
-/// # Ok::<(), invariance_control::Error>(())
-/// ```
-pub trait Scalar: DualNum<Primitive = f64> + Copy {}
-impl<T: DualNum<Primitive = f64> + Copy> Scalar for T {}
 
 /// A control-affine plant `x' = f(x) + G(x) u` (1), written once for any [`Scalar`].
 pub trait ControlAffineSystem: Send + Sync {
@@ -100,13 +55,13 @@ pub trait ConstraintFunctions: Send + Sync {
 /// (SPEC 8) is `M = 15 kg I3`; with [`AutoDiffConstraints`] it carries nonlinear
 /// constraints on the position.
 #[derive(Clone, Debug)]
-pub struct MechanicalSystem {
+pub struct CartesianRobotSystem {
     dof: usize,
     /// `M^-1`, row-major.
     inverse_mass: Vec<f64>,
 }
 
-impl MechanicalSystem {
+impl CartesianRobotSystem {
     /// `M q'' = u` for a symmetric positive definite `M`.
     ///
     /// # Errors
@@ -132,7 +87,7 @@ impl MechanicalSystem {
                 got: 2 * dof,
             });
         }
-        let inverse = crate::models::linear::inverse_mass(mass)?;
+        let inverse = super::mass_matrix::inverse_mass(mass)?;
         Ok(Self {
             dof,
             inverse_mass: inverse.transpose().as_slice().to_vec(),
@@ -140,7 +95,7 @@ impl MechanicalSystem {
     }
 }
 
-impl ControlAffineSystem for MechanicalSystem {
+impl ControlAffineSystem for CartesianRobotSystem {
     fn state_dim(&self) -> usize {
         2 * self.dof
     }
@@ -297,6 +252,8 @@ impl<S: ControlAffineSystem, H: ConstraintFunctions> AutoDiffConstraints<S, H> {
 }
 
 impl<S: ControlAffineSystem, H: ConstraintFunctions> ConstraintModel for AutoDiffConstraints<S, H> {
+    type Data = ();
+
     fn state_dim(&self) -> usize {
         self.system.state_dim()
     }
@@ -313,7 +270,9 @@ impl<S: ControlAffineSystem, H: ConstraintFunctions> ConstraintModel for AutoDif
         &self.gammas
     }
 
-    fn evaluate(&self, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
+    fn new_data(&self) {}
+
+    fn evaluate(&self, x: &[f64], _: &mut (), out: &mut ConstraintOutputs) -> Result<(), Error> {
         check_vector("state", x, self.system.state_dim())?;
         out.check_layout(&self.relative_degrees, self.system.input_dim())?;
         for (i, &r) in self.relative_degrees.iter().enumerate() {

@@ -6,8 +6,8 @@
 //! `b_i = c_i^T F^r x` (SPEC 1). The rows `c_i^T F^j` are computed once, so a sample
 //! costs a few dot products.
 //!
-//! [`LinearConstraints::mechanical`] is the case the paper uses (section V): a
-//! mechanical system `M q'' = u` with state `x = (q, q')` and planes
+//! [`LinearConstraints::cartesian_robot`] is the case the paper uses (section V): the
+//! Cartesian robot `M q'' = u` with state `x = (q, q')` and planes
 //! `h = n^T q + c`, for which `r = 2`, `a = M^-1 n` and `b = 0`.
 //!
 //! A constraint may move ([`LinearConstraints::with_motion`], SPEC 11): its offset
@@ -15,12 +15,14 @@
 //! `y_i^(j) = c_i^T F^j x + d_i [j = 0] + m_i^(j)(t)` for `j < r_i` and `b_i` gains
 //! `m_i^(r_i)(t)`; `a_i` does not change.
 
+use super::mass_matrix::inverse_mass;
 use super::DEFAULT_RELATIVE_DEGREE_TOLERANCE;
+use crate::constraint_model::{check_time, time_required, ConstraintModel};
 use crate::error::Error;
 use crate::input_limits::{BrakingReachability, InputLimits, UnreachableBraking, PROPOSAL_MARGIN};
 use crate::motion::PiecewisePolynomial;
 use crate::outputs::MIN_GAMMA_MAGNITUDE;
-use crate::outputs::{check_gamma, check_vector, ConstraintModel, ConstraintOutputs};
+use crate::outputs::{check_gamma, check_vector, ConstraintOutputs};
 use crate::polynomial::MAX_RELATIVE_DEGREE;
 use crate::qp::{boundaries_meet, braking_scale, halfspaces_are_disjoint};
 use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut};
@@ -196,7 +198,8 @@ impl LinearConstraints {
         Ok(out)
     }
 
-    /// The paper's case: `M q'' = u`, state `x = (q, q')`, planes
+    /// The paper's case, the Cartesian robot `M q'' = u` with a constant mass
+    /// matrix (section V, (44)): state `x = (q, q')`, planes
     /// `n_i^T q + c_i <= 0`, so `r_i = 2`, `a_i = M^-1 n_i`, `b_i = 0`.
     ///
     /// As for [`LinearConstraints::new`], the planes must admit some position
@@ -206,7 +209,10 @@ impl LinearConstraints {
     /// [`Error::InvalidModel`] unless `M` is symmetric positive definite;
     /// [`Error::EmptyAdmissibleSet`] when no `q` satisfies every plane; and the
     /// errors of [`LinearConstraints::new`].
-    pub fn mechanical(mass: &DMatrix<f64>, planes: &[LinearConstraint]) -> Result<Self, Error> {
+    pub fn cartesian_robot(
+        mass: &DMatrix<f64>,
+        planes: &[LinearConstraint],
+    ) -> Result<Self, Error> {
         let p = mass.nrows();
         if p == 0 {
             return Err(Error::Empty { what: "state" });
@@ -282,11 +288,6 @@ impl LinearConstraints {
         self.motions
             .iter()
             .find_map(|(j, m)| (*j == i).then_some(m))
-    }
-
-    /// True when some constraint moves.
-    pub fn is_time_varying(&self) -> bool {
-        !self.motions.is_empty()
     }
 
     /// The offset `d_i + m_i(t)` of constraint `i` at time `t`.
@@ -400,29 +401,10 @@ impl LinearConstraints {
     }
 }
 
-impl ConstraintModel for LinearConstraints {
-    fn state_dim(&self) -> usize {
-        self.state_dim
-    }
-
-    fn input_dim(&self) -> usize {
-        self.input_dim
-    }
-
-    fn relative_degrees(&self) -> &[usize] {
-        &self.relative_degrees
-    }
-
-    fn gammas(&self) -> &[f64] {
-        &self.gammas
-    }
-
-    /// At time `0` (SPEC 11): see [`ConstraintModel::evaluate_at`].
-    fn evaluate(&self, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
-        self.evaluate_at(0.0, x, out)
-    }
-
-    fn evaluate_at(&self, t: f64, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
+impl LinearConstraints {
+    /// Fills `out` at `(x, t)`: one matrix-vector product for every `xi`, the
+    /// constant rows, and the motions' time derivatives (SPEC 11).
+    fn fill(&self, t: f64, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
         check_vector("state", x, self.state_dim)?;
         out.check_layout(&self.relative_degrees, self.input_dim)?;
         let x = DVectorView::from_slice(x, self.state_dim);
@@ -439,7 +421,7 @@ impl ConstraintModel for LinearConstraints {
             let mut b = DVectorViewMut::from_slice(b, self.drift_rows.nrows());
             b.gemv(1.0, &self.drift_rows, &x, 0.0);
         }
-        // SPEC 10: m^(j)(t) joins y^(j) for j < r, and m^(r)(t) joins b.
+        // SPEC 11: m^(j)(t) joins y^(j) for j < r, and m^(r)(t) joins b.
         let mut derivatives = [0.0; MAX_RELATIVE_DEGREE + 1];
         for (i, motion) in &self.motions {
             let r = self.relative_degrees[*i];
@@ -455,18 +437,47 @@ impl ConstraintModel for LinearConstraints {
     }
 }
 
-/// `M^-1` of a square, finite, symmetric positive definite mass matrix.
-pub(crate) fn inverse_mass(mass: &DMatrix<f64>) -> Result<DMatrix<f64>, Error> {
-    let p = mass.nrows();
-    check_vector("mass matrix", mass.as_slice(), p * p)?;
-    let symmetric =
-        (0..p).all(|i| (0..i).all(|j| (mass[(i, j)] - mass[(j, i)]).abs() <= 1e-12 * mass.amax()));
-    match mass.clone().cholesky().filter(|_| symmetric) {
-        Some(factor) => Ok(factor.inverse()),
-        None => Err(Error::InvalidModel {
-            what: "mass matrix",
-            reason: "must be symmetric positive definite",
-        }),
+impl ConstraintModel for LinearConstraints {
+    type Data = ();
+
+    fn state_dim(&self) -> usize {
+        self.state_dim
+    }
+
+    fn input_dim(&self) -> usize {
+        self.input_dim
+    }
+
+    fn relative_degrees(&self) -> &[usize] {
+        &self.relative_degrees
+    }
+
+    fn gammas(&self) -> &[f64] {
+        &self.gammas
+    }
+
+    fn new_data(&self) {}
+
+    fn is_time_varying(&self) -> bool {
+        !self.motions.is_empty()
+    }
+
+    fn evaluate(&self, x: &[f64], _: &mut (), out: &mut ConstraintOutputs) -> Result<(), Error> {
+        if ConstraintModel::is_time_varying(self) {
+            return Err(time_required());
+        }
+        self.fill(0.0, x, out)
+    }
+
+    fn evaluate_at(
+        &self,
+        t: f64,
+        x: &[f64],
+        _: &mut (),
+        out: &mut ConstraintOutputs,
+    ) -> Result<(), Error> {
+        check_time(t)?;
+        self.fill(t, x, out)
     }
 }
 
@@ -488,7 +499,7 @@ mod tests {
             LinearConstraint::new(vec![-1.0, 0.0, 0.0], 0.57, -18.0),
             LinearConstraint::new(vec![0.86, 1.0, 0.0], -1.0, -18.0),
         ];
-        LinearConstraints::mechanical(&mass, &planes).unwrap()
+        LinearConstraints::cartesian_robot(&mass, &planes).unwrap()
     }
 
     #[test]
@@ -497,7 +508,7 @@ mod tests {
         assert_eq!(model.relative_degrees(), &[2, 2]);
         let mut out = model.outputs().unwrap();
         let x = [0.6, 0.2, 0.0, 0.1, -0.3, 0.0];
-        model.evaluate(&x, &mut out).unwrap();
+        model.evaluate(&x, &mut (), &mut out).unwrap();
         assert!((out.xi(1)[0] - (0.86 * 0.6 + 0.2 - 1.0)).abs() < 1e-15);
         assert!((out.xi(1)[1] - (0.86 * 0.1 - 0.3)).abs() < 1e-15);
         assert!((out.a(1)[0] - 0.86 / 15.0).abs() < 1e-15);
@@ -511,21 +522,26 @@ mod tests {
         // y' = x1' + m', b = m''.
         let mass = DMatrix::from_diagonal_element(3, 3, 15.0);
         let wall = LinearConstraint::new(vec![1.0, 0.0, 0.0], -0.70, -18.0);
-        let fixed = LinearConstraints::mechanical(&mass, std::slice::from_ref(&wall)).unwrap();
+        let fixed = LinearConstraints::cartesian_robot(&mass, std::slice::from_ref(&wall)).unwrap();
         let motion = PiecewisePolynomial::new(vec![1.0, 2.0], &[vec![0.0, 0.0, 0.1]]).unwrap();
         let model = fixed.clone().with_motion(0, motion).unwrap();
         assert!(model.is_time_varying() && !fixed.is_time_varying());
         let x = [0.6, 0.2, 0.0, 0.3, -0.3, 0.0];
         let (mut moving, mut still) = (model.outputs().unwrap(), fixed.outputs().unwrap());
-        model.evaluate_at(1.5, &x, &mut moving).unwrap();
-        fixed.evaluate(&x, &mut still).unwrap();
+        model.evaluate_at(1.5, &x, &mut (), &mut moving).unwrap();
+        fixed.evaluate(&x, &mut (), &mut still).unwrap();
         assert_eq!(moving.xi(0)[0], 0.6 - 0.70 + 0.1 * 0.25);
         assert_eq!(moving.xi(0)[1], 0.3 + 0.2 * 0.5);
         assert_eq!(moving.b(0), 0.2);
         assert_eq!(moving.a(0), still.a(0));
         assert_eq!(model.offset_at(0, 1.5), -0.70 + 0.025);
-        // Before the first knot the offset holds and the model is the fixed one.
-        model.evaluate(&x, &mut moving).unwrap();
+        // Before the first knot the offset holds and the model is the fixed one;
+        // without a time the moving model is an error, not the time 0.
+        model.evaluate_at(0.0, &x, &mut (), &mut moving).unwrap();
+        assert_eq!(
+            model.evaluate(&x, &mut (), &mut moving),
+            Err(Error::TimeRequired)
+        );
         assert_eq!(moving.xi(0), still.xi(0));
         assert_eq!(moving.b(0), 0.0);
         assert!(fixed
@@ -542,7 +558,7 @@ mod tests {
             LinearConstraint::new(vec![-1.0, 0.0], 2.0, -1.0), // q1 >= 2
         ];
         assert_eq!(
-            LinearConstraints::mechanical(&mass, &planes).unwrap_err(),
+            LinearConstraints::cartesian_robot(&mass, &planes).unwrap_err(),
             Error::EmptyAdmissibleSet
         );
     }
@@ -604,14 +620,14 @@ mod tests {
             LinearConstraint::new(vec![1.0, 0.0, 0.0], -0.70, -18.0),
             LinearConstraint::new(vec![0.86, 1.0, 0.0], -1.0, -18.0),
         ];
-        LinearConstraints::mechanical(&mass, &planes).unwrap()
+        LinearConstraints::cartesian_robot(&mass, &planes).unwrap()
     }
 
     #[test]
     fn braking_reachability_of_a_wall_alone_is_the_box_over_the_mass() {
         // q'' = u against q <= 0 with gamma = -18: |u| <= 18 is exactly enough.
         let wall = LinearConstraint::new(vec![1.0], 0.0, -18.0);
-        let model = LinearConstraints::mechanical(&DMatrix::identity(1, 1), &[wall]).unwrap();
+        let model = LinearConstraints::cartesian_robot(&DMatrix::identity(1, 1), &[wall]).unwrap();
         let exact = model
             .braking_reachability(&InputLimits::symmetric(&[18.0]).unwrap())
             .unwrap();

@@ -1,14 +1,14 @@
-//! Three ways to describe constraints, all implementing
-//! [`ConstraintModel`](crate::outputs::ConstraintModel):
+//! The ways to describe constraints, all implementing
+//! [`ConstraintModel`](crate::ConstraintModel):
 //!
 //! * [`analytic`]: the user supplies `xi_i`, `a_i`, `b_i` directly (fastest);
 //! * [`autodiff`]: the user writes `f`, `G`, `h` once as generic functions; Lie
 //!   derivatives come from forward automatic differentiation (`num-dual`) and the
 //!   relative degree is found at construction;
 //! * [`linear`]: linear output constraints `h = c^T x + d` on linear plants, with
-//!   the ready-made case of second-order mechanical systems `M q'' = u`;
-//! * [`mechanical`]: constraints on a rigid-body plant `M(q) q'' + c + g = tau`
-//!   whose dynamics a [`mechanical::RigidBodyDynamics`] implementation provides;
+//!   the ready-made case of the paper's Cartesian robot `M q'' = u`;
+//! * [`robot`]: constraints on a rigid-body robot `M(q) q'' + c + g = tau`
+//!   whose dynamics a [`robot::RigidBodyDynamics`] implementation provides;
 //! * [`time_varying`]: constraints `h(x, t)` that move, by automatic
 //!   differentiation with time as one more state (SPEC 11);
 //! * [`tightened`]: any model with a margin on every constraint, for plants whose
@@ -17,7 +17,8 @@
 pub mod analytic;
 pub mod autodiff;
 pub mod linear;
-pub mod mechanical;
+mod mass_matrix;
+pub mod robot;
 pub mod tightened;
 pub mod time_varying;
 

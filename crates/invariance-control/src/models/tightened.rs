@@ -9,8 +9,9 @@
 //! below `delta_i`. The margin moves only the output `y = h` itself: `a_i`, `b_i`
 //! and the derivatives of the output are those of the inner model.
 
+use crate::constraint_model::ConstraintModel;
 use crate::error::Error;
-use crate::outputs::{ConstraintModel, ConstraintOutputs};
+use crate::outputs::ConstraintOutputs;
 
 /// `inner` with every constraint's output raised by its margin (module docs).
 #[derive(Debug, Clone)]
@@ -74,6 +75,8 @@ impl<M: ConstraintModel> TightenedConstraints<M> {
 }
 
 impl<M: ConstraintModel> ConstraintModel for TightenedConstraints<M> {
+    type Data = M::Data;
+
     fn state_dim(&self) -> usize {
         self.inner.state_dim()
     }
@@ -90,14 +93,33 @@ impl<M: ConstraintModel> ConstraintModel for TightenedConstraints<M> {
         self.inner.gammas()
     }
 
-    fn evaluate(&self, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
-        self.inner.evaluate(x, out)?;
+    fn new_data(&self) -> M::Data {
+        self.inner.new_data()
+    }
+
+    fn is_time_varying(&self) -> bool {
+        self.inner.is_time_varying()
+    }
+
+    fn evaluate(
+        &self,
+        x: &[f64],
+        data: &mut M::Data,
+        out: &mut ConstraintOutputs,
+    ) -> Result<(), Error> {
+        self.inner.evaluate(x, data, out)?;
         self.tighten(out);
         Ok(())
     }
 
-    fn evaluate_at(&self, t: f64, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
-        self.inner.evaluate_at(t, x, out)?;
+    fn evaluate_at(
+        &self,
+        t: f64,
+        x: &[f64],
+        data: &mut M::Data,
+        out: &mut ConstraintOutputs,
+    ) -> Result<(), Error> {
+        self.inner.evaluate_at(t, x, data, out)?;
         self.tighten(out);
         Ok(())
     }
@@ -111,7 +133,7 @@ mod tests {
 
     fn wall() -> LinearConstraints {
         let mass = DMatrix::from_element(1, 1, 2.0);
-        LinearConstraints::mechanical(&mass, &[LinearConstraint::new(vec![1.0], -1.0, -5.0)])
+        LinearConstraints::cartesian_robot(&mass, &[LinearConstraint::new(vec![1.0], -1.0, -5.0)])
             .unwrap()
     }
 
@@ -120,13 +142,15 @@ mod tests {
         let tight = TightenedConstraints::uniform(wall(), 0.01).unwrap();
         let mut plain = wall().outputs().unwrap();
         let mut out = tight.outputs().unwrap();
-        wall().evaluate(&[0.5, 0.2], &mut plain).unwrap();
-        tight.evaluate(&[0.5, 0.2], &mut out).unwrap();
+        wall().evaluate(&[0.5, 0.2], &mut (), &mut plain).unwrap();
+        tight.evaluate(&[0.5, 0.2], &mut (), &mut out).unwrap();
         assert_eq!(out.xi(0), &[-0.5 + 0.01, 0.2]);
         assert_eq!((out.a(0), out.b(0)), (plain.a(0), plain.b(0)));
         assert_eq!(tight.relative_degrees(), &[2]);
         assert_eq!(tight.gammas(), &[-5.0]);
-        tight.evaluate_at(3.0, &[0.5, 0.2], &mut out).unwrap();
+        tight
+            .evaluate_at(3.0, &[0.5, 0.2], &mut (), &mut out)
+            .unwrap();
         assert_eq!(out.xi(0)[0], -0.5 + 0.01);
     }
 

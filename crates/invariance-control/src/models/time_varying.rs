@@ -16,7 +16,7 @@
 //!
 //! ```
 //! use invariance_control::{
-//!     ConstraintFunctions, ConstraintModel, MechanicalSystem, PiecewisePolynomial,
+//!     ConstraintFunctions, ConstraintModel, CartesianRobotSystem, PiecewisePolynomial,
 //!     RelativeDegreeSearch, Scalar, TimeVaryingConstraints,
 //! };
 //! use nalgebra::DMatrix;
@@ -36,7 +36,7 @@
 //!     }
 //! }
 //! let constant_speed = PiecewisePolynomial::new(vec![0.0, 10.0], &[vec![0.0, 0.2]])?;
-//! let plant = MechanicalSystem::new(&DMatrix::from_diagonal_element(2, 2, 15.0))?;
+//! let plant = CartesianRobotSystem::new(&DMatrix::from_diagonal_element(2, 2, 15.0))?;
 //! let model = TimeVaryingConstraints::new(
 //!     plant, MovingDisc(constant_speed), &[-18.0], &[0.2, 0.3, 0.0, 0.0], 0.0,
 //!     RelativeDegreeSearch::default(),
@@ -45,7 +45,7 @@
 //! let mut outputs = model.outputs()?;
 //! // At t = 1 the centre is at (0.7, 0.3); at rest 0.2 m to its left:
 //! // y = 0.01 - 0.04, y' = 2 (q - c) c' = 2 (-0.2)(0.2), b = -2 c'^2.
-//! model.evaluate_at(1.0, &[0.5, 0.3, 0.0, 0.0], &mut outputs)?;
+//! model.evaluate_at(1.0, &[0.5, 0.3, 0.0, 0.0], &mut (), &mut outputs)?;
 //! assert!((outputs.xi(0)[0] + 0.03).abs() < 1e-15);
 //! assert!((outputs.xi(0)[1] + 0.08).abs() < 1e-15);
 //! assert!((outputs.b(0) + 0.08).abs() < 1e-15);
@@ -56,8 +56,9 @@ use super::autodiff::{
     AutoDiffConstraints, ConstraintFunctions, ControlAffineSystem, RelativeDegreeSearch, Scalar,
     MAX_AD_STATE_DIM,
 };
+use crate::constraint_model::{check_time, time_required, ConstraintModel};
 use crate::error::Error;
-use crate::outputs::{check_vector, ConstraintModel, ConstraintOutputs};
+use crate::outputs::{check_vector, ConstraintOutputs};
 
 /// The plant `x' = f(x) + G(x) u` with the time state `tau` appended:
 /// `(x, tau)' = (f(x), 1) + (G(x), 0) u` (SPEC 11). Its state dimension is `n + 1`.
@@ -139,7 +140,7 @@ impl<S: ControlAffineSystem, H: ConstraintFunctions> TimeVaryingConstraints<S, H
             });
         }
         check_vector("probe state", probe_state, n)?;
-        check_time("probe time", probe_time)?;
+        check_vector("probe time", &[probe_time], 1)?;
         let mut probe = [0.0; MAX_AD_STATE_DIM];
         probe[..n].copy_from_slice(probe_state);
         probe[n] = probe_time;
@@ -176,21 +177,11 @@ impl<S: ControlAffineSystem, H: ConstraintFunctions> TimeVaryingConstraints<S, H
     }
 }
 
-fn check_time(what: &'static str, t: f64) -> Result<(), Error> {
-    if t.is_finite() {
-        Ok(())
-    } else {
-        Err(Error::NonFinite {
-            what,
-            index: 0,
-            value: t,
-        })
-    }
-}
-
 impl<S: ControlAffineSystem, H: ConstraintFunctions> ConstraintModel
     for TimeVaryingConstraints<S, H>
 {
+    type Data = ();
+
     fn state_dim(&self) -> usize {
         self.state_dim
     }
@@ -207,26 +198,37 @@ impl<S: ControlAffineSystem, H: ConstraintFunctions> ConstraintModel
         self.extended.gammas()
     }
 
-    /// At time `0`: see [`ConstraintModel::evaluate_at`].
-    fn evaluate(&self, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
-        self.evaluate_at(0.0, x, out)
+    fn new_data(&self) {}
+
+    fn is_time_varying(&self) -> bool {
+        true
     }
 
-    fn evaluate_at(&self, t: f64, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
+    fn evaluate(&self, _: &[f64], _: &mut (), _: &mut ConstraintOutputs) -> Result<(), Error> {
+        Err(time_required())
+    }
+
+    fn evaluate_at(
+        &self,
+        t: f64,
+        x: &[f64],
+        _: &mut (),
+        out: &mut ConstraintOutputs,
+    ) -> Result<(), Error> {
         let n = self.state_dim;
         check_vector("state", x, n)?;
-        check_time("time", t)?;
+        check_time(t)?;
         let mut extended = [0.0; MAX_AD_STATE_DIM];
         extended[..n].copy_from_slice(x);
         extended[n] = t;
-        self.extended.evaluate(&extended[..=n], out)
+        self.extended.evaluate(&extended[..=n], &mut (), out)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::models::autodiff::MechanicalSystem;
+    use crate::models::autodiff::CartesianRobotSystem;
     use nalgebra::DMatrix;
 
     struct Wall;
@@ -239,8 +241,8 @@ mod tests {
         }
     }
 
-    fn wall() -> TimeVaryingConstraints<MechanicalSystem, Wall> {
-        let plant = MechanicalSystem::new(&DMatrix::from_element(1, 1, 15.0)).unwrap();
+    fn wall() -> TimeVaryingConstraints<CartesianRobotSystem, Wall> {
+        let plant = CartesianRobotSystem::new(&DMatrix::from_element(1, 1, 15.0)).unwrap();
         TimeVaryingConstraints::new(
             plant,
             Wall,
@@ -254,7 +256,7 @@ mod tests {
 
     #[test]
     fn the_time_state_has_derivative_one_and_no_input() {
-        let plant = MechanicalSystem::new(&DMatrix::from_element(1, 1, 15.0)).unwrap();
+        let plant = CartesianRobotSystem::new(&DMatrix::from_element(1, 1, 15.0)).unwrap();
         let extended = TimeExtendedSystem::new(plant);
         assert_eq!(extended.state_dim(), 3);
         assert_eq!(extended.input_dim(), 1);
@@ -273,13 +275,21 @@ mod tests {
         assert_eq!(model.state_dim(), 2);
         assert_eq!(model.relative_degrees(), &[2]);
         let mut out = model.outputs().unwrap();
-        model.evaluate_at(2.0, &[0.5, 0.3], &mut out).unwrap();
+        model
+            .evaluate_at(2.0, &[0.5, 0.3], &mut (), &mut out)
+            .unwrap();
         // y = 0.5 - 0.7 + 0.2, y' = 0.3 + 0.1, b = 0.
         assert!((out.xi(0)[0] - 0.0).abs() < 1e-15);
         assert!((out.xi(0)[1] - 0.4).abs() < 1e-15);
         assert_eq!(out.b(0), 0.0);
-        model.evaluate(&[0.5, 0.3], &mut out).unwrap();
+        model
+            .evaluate_at(0.0, &[0.5, 0.3], &mut (), &mut out)
+            .unwrap();
         assert!((out.xi(0)[0] + 0.2).abs() < 1e-15);
+        assert_eq!(
+            model.evaluate(&[0.5, 0.3], &mut (), &mut out),
+            Err(Error::TimeRequired)
+        );
         assert!((model.lie_derivative(0, 1, 2.0, &[0.5, 0.3]) - 0.4).abs() < 1e-15);
         assert!(model.lie_derivative(0, 1, f64::NAN, &[0.5, 0.3]).is_nan());
         assert!(model.lie_derivative(0, 1, 0.0, &[0.5]).is_nan());
@@ -291,19 +301,19 @@ mod tests {
         let mut out = model.outputs().unwrap();
         for t in [f64::NAN, f64::INFINITY] {
             assert!(matches!(
-                model.evaluate_at(t, &[0.5, 0.3], &mut out),
+                model.evaluate_at(t, &[0.5, 0.3], &mut (), &mut out),
                 Err(Error::NonFinite { what: "time", .. })
             ));
         }
         assert!(matches!(
-            model.evaluate_at(0.0, &[0.5], &mut out),
+            model.evaluate_at(0.0, &[0.5], &mut (), &mut out),
             Err(Error::DimensionMismatch { what: "state", .. })
         ));
         assert!(matches!(
-            model.evaluate_at(0.0, &[0.5, f64::NAN], &mut out),
+            model.evaluate_at(0.0, &[0.5, f64::NAN], &mut (), &mut out),
             Err(Error::NonFinite { what: "state", .. })
         ));
-        let plant = || MechanicalSystem::new(&DMatrix::from_element(1, 1, 15.0)).unwrap();
+        let plant = || CartesianRobotSystem::new(&DMatrix::from_element(1, 1, 15.0)).unwrap();
         let search = RelativeDegreeSearch::default;
         assert!(matches!(
             TimeVaryingConstraints::new(plant(), Wall, &[-18.0], &[0.5], 0.0, search()),
@@ -320,7 +330,8 @@ mod tests {
             TimeVaryingConstraints::new(plant(), Wall, &[18.0], &[0.5, 0.0], 0.0, search()),
             Err(Error::InvalidGamma { .. })
         ));
-        let too_big = MechanicalSystem::new(&DMatrix::from_diagonal_element(16, 16, 1.0)).unwrap();
+        let too_big =
+            CartesianRobotSystem::new(&DMatrix::from_diagonal_element(16, 16, 1.0)).unwrap();
         assert!(matches!(
             TimeVaryingConstraints::new(too_big, Wall, &[-18.0], &[0.0; 32], 0.0, search()),
             Err(Error::DimensionMismatch { .. })

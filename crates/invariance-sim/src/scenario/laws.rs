@@ -1,11 +1,10 @@
 //! The laws a scenario compares. Adding a law is a variant of [`LawSpec`], its
 //! arm in [`LawSpec::build`] and in [`LawSpec::name`] (tied to the law's own
-//! [`CorrectiveLaw::name`] by a test) and an example in [`LawSpec::examples`].
+//! [`invariance_control::CorrectiveLaw::name`] by a test) and an example in [`LawSpec::examples`].
 
 use crate::error::SimError;
 use invariance_control::{
-    CbfQpLaw, ChatteringReductionLaw, CorrectiveLaw, EulerLookAheadLaw, SmoothBrakingLaw,
-    StandardLaw,
+    CbfQpLaw, ChatteringReductionLaw, DynLaw, EulerLookAheadLaw, SmoothBrakingLaw, StandardLaw,
 };
 use serde::Deserialize;
 
@@ -90,7 +89,7 @@ impl LawSpec {
     }
 
     /// The law's name in scenario files, reports and file names: the built law's
-    /// [`CorrectiveLaw::name`], [`UNFILTERED`] without a filter.
+    /// [`invariance_control::CorrectiveLaw::name`], [`UNFILTERED`] without a filter.
     pub fn name(&self) -> &'static str {
         match self {
             LawSpec::Unfiltered {} => UNFILTERED,
@@ -106,7 +105,7 @@ impl LawSpec {
     ///
     /// # Errors
     /// The library's parameter checks.
-    pub fn build(&self) -> Result<Option<Box<dyn CorrectiveLaw>>, SimError> {
+    pub fn build(&self) -> Result<Option<DynLaw>, SimError> {
         Ok(match *self {
             LawSpec::Unfiltered {} => None,
             LawSpec::Standard {} => Some(Box::new(StandardLaw::new())),

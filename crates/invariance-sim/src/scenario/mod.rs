@@ -105,7 +105,7 @@ use crate::nominal::{ExternalForce, Impedance, NominalController, Pd, StateFeedb
 use crate::reference::{Circle, Constant, PiecewiseLinear, Reference};
 use crate::simulation::{Controller, Simulation, Trace, MIN_INTER_SAMPLE_POINTS};
 use invariance_control::{
-    ConstraintModel, InputLimits, InvarianceFilter, LinearConstraint, TightenedConstraints,
+    DynConstraintModel, InputLimits, InvarianceFilter, LinearConstraint, TightenedConstraints,
 };
 use std::path::{Path, PathBuf};
 use validate::Check;
@@ -441,10 +441,7 @@ impl Scenario {
     ///
     /// # Errors
     /// The library's model checks (e.g. an empty admissible set).
-    pub fn constraint_model(
-        &self,
-        variant: &Variant,
-    ) -> Result<Box<dyn ConstraintModel>, SimError> {
+    pub fn constraint_model(&self, variant: &Variant) -> Result<DynConstraintModel, SimError> {
         self.file
             .plant
             .kind()
@@ -498,9 +495,9 @@ impl Scenario {
                 let model = self.constraint_model(variant)?;
                 // The margin tightens the filter's model only; the monitor judges
                 // the constraints themselves (SPEC 12).
-                let model: Box<dyn ConstraintModel> = match self.file.constraint_margin {
+                let model: DynConstraintModel = match self.file.constraint_margin {
                     Some(margin) if margin > 0.0 => {
-                        Box::new(TightenedConstraints::uniform(model, margin)?)
+                        DynConstraintModel::new(TightenedConstraints::uniform(model, margin)?)
                     }
                     _ => model,
                 };

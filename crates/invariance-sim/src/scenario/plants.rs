@@ -9,7 +9,7 @@ use crate::error::{ScenarioError, SimError};
 use crate::monitor::{ConstraintMonitor, ModelMonitor, PlaneMonitor};
 use crate::plant::{CartesianRobot, ControlAffinePlant, DampedRobot, IntegratorChain, Plant};
 use invariance_control::{
-    AutoDiffConstraints, ConstraintModel, InputLimits, LinearConstraints, MechanicalSystem,
+    AutoDiffConstraints, CartesianRobotSystem, DynConstraintModel, InputLimits, LinearConstraints,
     RelativeDegreeSearch, TimeVaryingConstraints,
 };
 use nalgebra::{DMatrix, DVector};
@@ -55,7 +55,7 @@ pub trait PlantKind {
         &self,
         variant: &Variant,
         probe: &[f64],
-    ) -> Result<Box<dyn ConstraintModel>, SimError>;
+    ) -> Result<DynConstraintModel, SimError>;
     /// The exact linear model of `variant` when its constraints are linear on this
     /// plant (planes on the Cartesian robot or on chains of integrators), for the
     /// braking check of the input limits (SPEC 10.3); `None` otherwise.
@@ -138,18 +138,18 @@ fn autodiff_model<S: invariance_control::ControlAffineSystem + 'static>(
     axes: usize,
     variant: &Variant,
     probe: &[f64],
-) -> Result<Box<dyn ConstraintModel>, SimError> {
+) -> Result<DynConstraintModel, SimError> {
     let gammas: Vec<f64> = variant.constraints.iter().map(|c| c.gamma).collect();
     let search = RelativeDegreeSearch::default();
     if variant.moves() {
         let clock = Some(system.state_dim());
         let functions = PositionConstraints::new(axes, variant.constraints.clone(), clock);
-        return Ok(Box::new(TimeVaryingConstraints::new(
+        return Ok(DynConstraintModel::new(TimeVaryingConstraints::new(
             system, functions, &gammas, probe, 0.0, search,
         )?));
     }
     let functions = PositionConstraints::new(axes, variant.constraints.clone(), None);
-    Ok(Box::new(AutoDiffConstraints::new(
+    Ok(DynConstraintModel::new(AutoDiffConstraints::new(
         system, functions, &gammas, probe, search,
     )?))
 }
@@ -192,19 +192,24 @@ impl PlantKind for CartesianRobotSpec {
         &self,
         variant: &Variant,
         probe: &[f64],
-    ) -> Result<Box<dyn ConstraintModel>, SimError> {
+    ) -> Result<DynConstraintModel, SimError> {
         if let Some(model) = self.linear_model(variant) {
-            return Ok(Box::new(with_motions(model?, variant)?));
+            return Ok(DynConstraintModel::new(with_motions(model?, variant)?));
         }
         let mass = DMatrix::from_diagonal(&DVector::from_column_slice(&self.mass));
-        autodiff_model(MechanicalSystem::new(&mass)?, self.axes(), variant, probe)
+        autodiff_model(
+            CartesianRobotSystem::new(&mass)?,
+            self.axes(),
+            variant,
+            probe,
+        )
     }
 
     fn linear_model(&self, variant: &Variant) -> Option<Result<LinearConstraints, SimError>> {
         let mass = DMatrix::from_diagonal(&DVector::from_column_slice(&self.mass));
         variant
             .is_linear()
-            .then(|| Ok(LinearConstraints::mechanical(&mass, &variant.planes)?))
+            .then(|| Ok(LinearConstraints::cartesian_robot(&mass, &variant.planes)?))
     }
 }
 
@@ -257,7 +262,7 @@ impl PlantKind for DampedRobotSpec {
         &self,
         variant: &Variant,
         probe: &[f64],
-    ) -> Result<Box<dyn ConstraintModel>, SimError> {
+    ) -> Result<DynConstraintModel, SimError> {
         autodiff_model(self.robot()?, self.axes(), variant, probe)
     }
 }
@@ -307,9 +312,9 @@ impl PlantKind for IntegratorChainSpec {
         &self,
         variant: &Variant,
         probe: &[f64],
-    ) -> Result<Box<dyn ConstraintModel>, SimError> {
+    ) -> Result<DynConstraintModel, SimError> {
         if let Some(model) = self.linear_model(variant) {
-            return Ok(Box::new(with_motions(model?, variant)?));
+            return Ok(DynConstraintModel::new(with_motions(model?, variant)?));
         }
         autodiff_model(self.chain()?, self.axes, variant, probe)
     }

@@ -31,10 +31,14 @@ use super::Variant;
 use crate::arm::{ArmDynamics, RobotArm};
 use crate::error::{ScenarioError, SimError};
 use crate::plant::Plant;
-use invariance_control::{ConstraintModel, InputLimits, PiecewisePolynomial, RobotConstraints};
+use invariance_control::{
+    ConstraintModel, DynConstraintModel, InputLimits, LinkSphere, ObstacleSphere,
+    PiecewisePolynomial, RobotConstraints,
+};
 use invariance_robot::{FrameId, Model};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// A serial robot arm from URDF; see the module docs.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
@@ -55,7 +59,7 @@ pub struct RobotSpec {
     pub effort_limits: Option<bool>,
     /// The model, loaded by [`RobotSpec::load`] when the file is read.
     #[serde(skip)]
-    pub model: Option<Model>,
+    pub model: Option<Arc<Model>>,
 }
 
 /// The model of a spec whose `load` failed: never built, `check` says why.
@@ -77,7 +81,7 @@ impl RobotSpec {
         let path = dir.join(&self.urdf);
         let model = Model::from_urdf_file(&path)
             .map_err(|e| check.invalid("plant.urdf", &self.urdf, e.to_string()))?;
-        self.model = Some(model);
+        self.model = Some(Arc::new(model));
         Ok(())
     }
 
@@ -85,7 +89,7 @@ impl RobotSpec {
     ///
     /// # Errors
     /// [`SimError::InvalidParameter`] before [`RobotSpec::load`].
-    pub fn model(&self) -> Result<&Model, SimError> {
+    pub fn model(&self) -> Result<&Arc<Model>, SimError> {
         self.model.as_ref().ok_or_else(unloaded)
     }
 
@@ -172,11 +176,15 @@ impl RobotSpec {
                 }
                 Shape::KeepOutSphere(s) => {
                     set = set.with_keep_out_sphere(
-                        self.link(&s.link)?,
-                        s.point.unwrap_or([0.0; 3]),
-                        s.radius,
-                        s.obstacle_centre,
-                        s.obstacle_radius,
+                        LinkSphere {
+                            link: self.link(&s.link)?,
+                            center: s.point.unwrap_or([0.0; 3]),
+                            radius: s.radius,
+                        },
+                        ObstacleSphere {
+                            center: s.obstacle_centre,
+                            radius: s.obstacle_radius,
+                        },
                         g,
                     )?;
                     match &s.obstacle_motion {
@@ -192,11 +200,15 @@ impl RobotSpec {
                         let link = model.frame_id(name)?.index();
                         for (j, o) in s.obstacles.iter().enumerate() {
                             set = set.with_keep_out_sphere(
-                                link,
-                                [0.0; 3],
-                                s.radius,
-                                [o[0], o[1], o[2]],
-                                o[3],
+                                LinkSphere {
+                                    link,
+                                    center: [0.0; 3],
+                                    radius: s.radius,
+                                },
+                                ObstacleSphere {
+                                    center: [o[0], o[1], o[2]],
+                                    radius: o[3],
+                                },
                                 g,
                             )?;
                             if let Some(motion) = s.obstacle_motions.as_ref().and_then(|m| m.get(j))
@@ -333,7 +345,7 @@ impl PlantKind for RobotSpec {
     }
 
     fn input_dim(&self) -> usize {
-        self.model.as_ref().map_or(0, Model::dof)
+        self.model.as_ref().map_or(0, |m| m.dof())
     }
 
     fn default_input_limits(&self) -> Result<Option<InputLimits>, SimError> {
@@ -361,7 +373,7 @@ impl PlantKind for RobotSpec {
     }
 
     fn state_dim(&self) -> usize {
-        2 * self.model.as_ref().map_or(0, Model::dof)
+        2 * self.model.as_ref().map_or(0, |m| m.dof())
     }
 
     fn check(&self, check: &Check<'_>) -> Result<(), ScenarioError> {
@@ -407,8 +419,8 @@ impl PlantKind for RobotSpec {
         &self,
         variant: &Variant,
         _probe: &[f64],
-    ) -> Result<Box<dyn ConstraintModel>, SimError> {
-        Ok(Box::new(self.constraint_set(variant)?.0))
+    ) -> Result<DynConstraintModel, SimError> {
+        Ok(DynConstraintModel::new(self.constraint_set(variant)?.0))
     }
 
     fn initial_state(&self) -> Option<Vec<f64>> {

@@ -1,4 +1,4 @@
-//! Constraints on a rigid-body mechanical plant `M(q) q'' + c(q, q') + g(q) = tau`,
+//! Constraints on a rigid-body robot `M(q) q'' + c(q, q') + g(q) = tau`,
 //! state `x = (q, q')` (length `2n`), input `tau` (length `n`).
 //!
 //! For a configuration constraint `h(q) <= 0` with gradient row `J_h = dh/dq`, the
@@ -28,68 +28,25 @@
 //! velocity's share of the curvature; `a` does not change. A plane may move along
 //! its normal ([`RobotConstraints::with_plane_motion`]): `y`, `y'` and `b` gain
 //! `m`, `m'` and `m''`.
+//!
+//! The model is split as every constraint model is ([`crate::constraint_model`]):
+//! [`RobotConstraints`] holds the robot model and the constraints and never changes
+//! while it is evaluated; [`RobotConstraintsData`] holds the robot's data at the
+//! state and the per-point buffers, created once by `new_data`.
 
-use std::sync::{Mutex, PoisonError, TryLockError};
+mod dynamics;
+mod evaluate;
+
+pub use dynamics::RigidBodyDynamics;
+pub use evaluate::RobotConstraintsData;
 
 use crate::error::Error;
 use crate::motion::PiecewisePolynomial;
-use crate::outputs::{check_gamma, check_vector, dot, ConstraintModel, ConstraintOutputs};
-
-/// What the constraints of [`RobotConstraints`] need from a rigid-body dynamics
-/// implementation at one state. `update` computes everything for `(q, q')`; the other
-/// methods read that state. A link is an index `0..link_count()` of the
-/// implementation's frames; points and axes are given in that link's coordinates,
-/// results are in base coordinates.
-pub trait RigidBodyDynamics {
-    /// Number `n` of joints.
-    fn dof(&self) -> usize;
-    /// Number of link frames a constraint can be attached to.
-    fn link_count(&self) -> usize;
-    /// Kinematics, `M(q)`, its factorisation and the bias `c(q, q') + g(q)` at the
-    /// state. Must not allocate.
-    ///
-    /// # Errors
-    /// Any failure of the dynamics (for example a mass matrix that is not positive
-    /// definite), as a library error.
-    fn update(&mut self, q: &[f64], qd: &[f64]) -> Result<(), Error>;
-    /// Overwrites `rhs` (length `n`) with `M^-1 rhs`, using the cached factor.
-    ///
-    /// # Errors
-    /// Wrong length, or no state computed.
-    fn solve_mass(&self, rhs: &mut [f64]) -> Result<(), Error>;
-    /// The bias `c(q, q') + g(q)` (length `n`).
-    ///
-    /// # Errors
-    /// No state computed.
-    fn bias(&self) -> Result<&[f64], Error>;
-    /// Base-frame position of `point` on `link`.
-    ///
-    /// # Errors
-    /// Link out of range, or no state computed.
-    fn point_position(&self, link: usize, point: &[f64; 3]) -> Result<[f64; 3], Error>;
-    /// The `6 x n` geometric Jacobian `[linear; angular]` of `point` on `link`, written
-    /// column-major into `out` (length `6 n`): entry (row `r`, joint `j`) is
-    /// `out[6 j + r]`.
-    ///
-    /// # Errors
-    /// Link out of range, wrong length, or no state computed.
-    fn point_jacobian(&self, link: usize, point: &[f64; 3], out: &mut [f64]) -> Result<(), Error>;
-    /// `J'(q, q') q'` of `point` on `link`, `[linear; angular]`: the point's
-    /// acceleration and the link's angular acceleration at `q'' = 0`.
-    ///
-    /// # Errors
-    /// Link out of range, or no state computed.
-    fn point_bias_acceleration(&self, link: usize, point: &[f64; 3]) -> Result<[f64; 6], Error>;
-    /// The base-frame direction of `axis`, given in `link`'s coordinates.
-    ///
-    /// # Errors
-    /// Link out of range, or no state computed.
-    fn frame_axis(&self, link: usize, axis: &[f64; 3]) -> Result<[f64; 3], Error>;
-}
+use crate::outputs::{check_gamma, check_vector, dot};
 
 /// One constraint kind of [`RobotConstraints`]; the maths of each is on its variant.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum MechanicalConstraint {
+pub enum RobotConstraint {
     /// A point `p(q)` on a link on the inner side of a plane: `h = n^T p - d`, `n` unit.
     /// `J_h = n^T J_p`, curvature `n^T (J_p' q')`.
     Plane {
@@ -155,52 +112,27 @@ pub enum MechanicalConstraint {
     },
 }
 
-impl MechanicalConstraint {
+impl RobotConstraint {
     fn relative_degree(&self) -> usize {
         match self {
-            MechanicalConstraint::JointVelocity { .. } => 1,
+            RobotConstraint::JointVelocity { .. } => 1,
             _ => 2,
         }
     }
 }
 
-/// The dynamics and the per-sample buffers, mutated in [`ConstraintModel::evaluate`].
-/// Per distinct link point `k` (shared by every constraint on it): its position, its
-/// `6 x n` Jacobian `J_k`, `J_k q'`, `J_k' q'`, `J_k q''_0` and the mobility
-/// `M^-1 J_k^T`, so that a constraint's row is a combination of six precomputed
-/// columns and costs no solve of its own.
-#[derive(Debug, Clone)]
-struct Evaluation<D> {
-    dynamics: D,
-    /// Free acceleration `q''_0 = -M^-1 (c + g)`.
-    free_acceleration: Vec<f64>,
-    /// `M^-1`, column `j` at `j n..(j + 1) n`; filled only with joint constraints.
-    inverse_mass: Vec<f64>,
-    position: Vec<[f64; 3]>,
-    /// `6 x n` per point, column-major.
-    jacobian: Vec<f64>,
-    velocity: Vec<[f64; 6]>,
-    bias_acceleration: Vec<[f64; 6]>,
-    free_point_acceleration: Vec<[f64; 6]>,
-    /// `M^-1 J_k^T` per point: row `r` of `J_k` solved, at `(6 k + r) n..`.
-    mobility: Vec<f64>,
-}
-
 /// Constraints on a rigid-body plant (module docs): planes and box faces on link
 /// points, keep-out spheres, joint position and velocity limits, orientation cones.
 ///
-/// [`ConstraintModel::evaluate`] takes `&self`, and [`crate::InvarianceFilter`] calls it
-/// so; updating the dynamics needs `&mut`. The dynamics and buffers therefore sit in
-/// one `Mutex`, taken with `try_lock` once per sample (two uncontended atomic
-/// operations, no allocation, beside tens of microseconds of dynamics): the model is
-/// `Send` and `Sync` for any `Send` dynamics, so it can sit in a Python object or be
-/// shared by threads, and a second evaluation while one runs (from another thread,
-/// or re-entrantly from the dynamics) is an error, never a deadlock.
-#[derive(Debug)]
+/// The model never changes while it is evaluated, so it is `Sync` whenever the
+/// dynamics model is and can be shared by threads (`Arc`), each evaluating with its
+/// own [`RobotConstraintsData`]; nothing locks.
+#[derive(Debug, Clone)]
 pub struct RobotConstraints<D> {
+    dynamics: D,
     dof: usize,
     links: usize,
-    constraints: Vec<MechanicalConstraint>,
+    constraints: Vec<RobotConstraint>,
     relative_degrees: Vec<usize>,
     gammas: Vec<f64>,
     /// Distinct `(link, point)` pairs the constraints are attached to.
@@ -214,37 +146,45 @@ pub struct RobotConstraints<D> {
     /// Per constraint, the motion `m(t)` of a plane along its unit normal (planes
     /// only; SPEC 11).
     offset_motions: Vec<Option<PiecewisePolynomial>>,
-    evaluation: Mutex<Evaluation<D>>,
+}
+
+/// A sphere attached to a link: the centre in the link's coordinates and a radius
+/// `>= 0` (`0` for a point, such as the tool centre point).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkSphere {
+    /// Link index.
+    pub link: usize,
+    /// Centre in link coordinates.
+    pub center: [f64; 3],
+    /// Radius `rho >= 0`.
+    pub radius: f64,
+}
+
+/// An obstacle sphere in base coordinates: its centre (at rest, when it moves) and
+/// a radius `>= 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObstacleSphere {
+    /// Centre `o` in base coordinates.
+    pub center: [f64; 3],
+    /// Radius `R >= 0`.
+    pub radius: f64,
+}
+
+fn check_radius(name: &'static str, radius: f64) -> Result<(), Error> {
+    if radius >= 0.0 && radius.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter {
+            name,
+            value: radius,
+            reason: "must be finite and >= 0",
+        })
+    }
 }
 
 /// The displacement `m(t)` of an obstacle centre from its position at rest, one
 /// piecewise polynomial of time per base axis `x, y, z` (SPEC 11).
 pub type ObstacleMotion = [PiecewisePolynomial; 3];
-
-impl<D: Clone> Clone for RobotConstraints<D> {
-    /// A copy with its own dynamics and buffers (waits for an evaluation that
-    /// runs on another thread).
-    fn clone(&self) -> Self {
-        let evaluation = self
-            .evaluation
-            .lock()
-            .unwrap_or_else(PoisonError::into_inner)
-            .clone();
-        Self {
-            dof: self.dof,
-            links: self.links,
-            constraints: self.constraints.clone(),
-            relative_degrees: self.relative_degrees.clone(),
-            gammas: self.gammas.clone(),
-            points: self.points.clone(),
-            point_of: self.point_of.clone(),
-            has_joint_constraints: self.has_joint_constraints,
-            obstacle_motions: self.obstacle_motions.clone(),
-            offset_motions: self.offset_motions.clone(),
-            evaluation: Mutex::new(evaluation),
-        }
-    }
-}
 
 fn check_point(what: &'static str, v: &[f64; 3]) -> Result<(), Error> {
     check_vector(what, v, 3)
@@ -291,60 +231,39 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
             has_joint_constraints: false,
             obstacle_motions: Vec::new(),
             offset_motions: Vec::new(),
-            evaluation: Mutex::new(Evaluation {
-                dynamics,
-                free_acceleration: vec![0.0; dof],
-                inverse_mass: Vec::new(),
-                position: Vec::new(),
-                jacobian: Vec::new(),
-                velocity: Vec::new(),
-                bias_acceleration: Vec::new(),
-                free_point_acceleration: Vec::new(),
-                mobility: Vec::new(),
-            }),
+            dynamics,
         })
     }
 
     /// The constraints, in output order.
-    pub fn constraints(&self) -> &[MechanicalConstraint] {
+    pub fn constraints(&self) -> &[RobotConstraint] {
         &self.constraints
+    }
+
+    /// The dynamics model.
+    pub fn dynamics(&self) -> &D {
+        &self.dynamics
     }
 
     /// Gives the dynamics back.
     pub fn into_dynamics(self) -> D {
-        // The buffers are rewritten at every evaluation, so a poisoned lock
-        // (a panic inside a user's dynamics) leaves nothing to repair.
-        self.evaluation
-            .into_inner()
-            .unwrap_or_else(PoisonError::into_inner)
-            .dynamics
+        self.dynamics
     }
 
-    fn push(mut self, constraint: MechanicalConstraint, gamma: f64) -> Result<Self, Error> {
+    fn push(mut self, constraint: RobotConstraint, gamma: f64) -> Result<Self, Error> {
         check_gamma(self.constraints.len(), gamma)?;
         let attached = match constraint {
-            MechanicalConstraint::Plane { link, point, .. } => Some((link, point)),
-            MechanicalConstraint::KeepOutSphere { link, center, .. } => Some((link, center)),
-            MechanicalConstraint::OrientationCone { link, .. } => Some((link, [0.0; 3])),
+            RobotConstraint::Plane { link, point, .. } => Some((link, point)),
+            RobotConstraint::KeepOutSphere { link, center, .. } => Some((link, center)),
+            RobotConstraint::OrientationCone { link, .. } => Some((link, [0.0; 3])),
             _ => None,
         };
-        let n = self.dof;
-        let evaluation = self
-            .evaluation
-            .get_mut()
-            .unwrap_or_else(PoisonError::into_inner);
         match attached {
             Some(key) => {
                 let k = match self.points.iter().position(|p| *p == key) {
                     Some(k) => k,
                     None => {
                         self.points.push(key);
-                        evaluation.position.push([0.0; 3]);
-                        evaluation.jacobian.resize(6 * n * self.points.len(), 0.0);
-                        evaluation.mobility.resize(6 * n * self.points.len(), 0.0);
-                        evaluation.velocity.push([0.0; 6]);
-                        evaluation.bias_acceleration.push([0.0; 6]);
-                        evaluation.free_point_acceleration.push([0.0; 6]);
                         self.points.len() - 1
                     }
                 };
@@ -352,7 +271,6 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
             }
             None => {
                 self.has_joint_constraints = true;
-                evaluation.inverse_mass.resize(n * n, 0.0);
                 self.point_of.push(0);
             }
         }
@@ -407,7 +325,7 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
         let unit = normalized("plane normal", &normal)?;
         let scale = dot(&normal, &normal).sqrt();
         self.push(
-            MechanicalConstraint::Plane {
+            RobotConstraint::Plane {
                 link,
                 point,
                 normal: unit,
@@ -449,73 +367,48 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
         Ok(self)
     }
 
-    /// A sphere of `radius` centred at `center` on `link` outside the obstacle sphere
-    /// `(obstacle_center, obstacle_radius)`.
+    /// The sphere `sphere` on a link kept outside the obstacle sphere `obstacle`:
+    /// `h = rho + R - |p - o|` (a point, `rho = 0`, is the tool centre point kept out
+    /// of a ball). The two are different types so that they cannot be swapped.
     ///
     /// # Errors
-    /// Link out of range, non-finite values, `radius <= 0`, `obstacle_radius < 0`.
+    /// Link out of range, non-finite values, a negative radius.
     pub fn with_keep_out_sphere(
         self,
-        link: usize,
-        center: [f64; 3],
-        radius: f64,
-        obstacle_center: [f64; 3],
-        obstacle_radius: f64,
+        sphere: LinkSphere,
+        obstacle: ObstacleSphere,
         gamma: f64,
     ) -> Result<Self, Error> {
-        self.check_link(link)?;
-        check_point("sphere centre", &center)?;
-        check_point("obstacle centre", &obstacle_center)?;
-        if !(radius > 0.0 && radius.is_finite()) {
-            return Err(Error::InvalidParameter {
-                name: "sphere radius",
-                value: radius,
-                reason: "must be finite and > 0",
-            });
-        }
-        if !(obstacle_radius >= 0.0 && obstacle_radius.is_finite()) {
-            return Err(Error::InvalidParameter {
-                name: "obstacle radius",
-                value: obstacle_radius,
-                reason: "must be finite and >= 0",
-            });
-        }
+        self.check_link(sphere.link)?;
+        check_point("sphere centre", &sphere.center)?;
+        check_point("obstacle centre", &obstacle.center)?;
+        check_radius("sphere radius", sphere.radius)?;
+        check_radius("obstacle radius", obstacle.radius)?;
         self.push(
-            MechanicalConstraint::KeepOutSphere {
-                link,
-                center,
-                radius,
-                obstacle_center,
-                obstacle_radius,
+            RobotConstraint::KeepOutSphere {
+                link: sphere.link,
+                center: sphere.center,
+                radius: sphere.radius,
+                obstacle_center: obstacle.center,
+                obstacle_radius: obstacle.radius,
             },
             gamma,
         )
     }
 
     /// A keep-out sphere as [`RobotConstraints::with_keep_out_sphere`] whose
-    /// obstacle moves: its centre is `obstacle_center + motion(t)` (SPEC 11).
+    /// obstacle moves: its centre is `obstacle.center + motion(t)` (SPEC 11).
     ///
     /// # Errors
     /// As [`RobotConstraints::with_keep_out_sphere`].
-    #[allow(clippy::too_many_arguments)]
     pub fn with_moving_keep_out_sphere(
         self,
-        link: usize,
-        center: [f64; 3],
-        radius: f64,
-        obstacle_center: [f64; 3],
-        obstacle_radius: f64,
+        sphere: LinkSphere,
+        obstacle: ObstacleSphere,
         motion: ObstacleMotion,
         gamma: f64,
     ) -> Result<Self, Error> {
-        let set = self.with_keep_out_sphere(
-            link,
-            center,
-            radius,
-            obstacle_center,
-            obstacle_radius,
-            gamma,
-        )?;
+        let set = self.with_keep_out_sphere(sphere, obstacle, gamma)?;
         let row = set.constraints.len() - 1;
         set.with_obstacle_motion(row, motion)
     }
@@ -536,7 +429,7 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
     ) -> Result<Self, Error> {
         self.check_motion_row(
             row,
-            |c| matches!(c, MechanicalConstraint::KeepOutSphere { .. }),
+            |c| matches!(c, RobotConstraint::KeepOutSphere { .. }),
             "constraint row of an obstacle motion (expected below the row count)",
             "obstacle motion",
             "only a keep-out sphere's obstacle can move; the row is another kind",
@@ -549,7 +442,7 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
     fn check_motion_row(
         &self,
         row: usize,
-        kind: fn(&MechanicalConstraint) -> bool,
+        kind: fn(&RobotConstraint) -> bool,
         out_of_range: &'static str,
         what: &'static str,
         reason: &'static str,
@@ -585,7 +478,7 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
     ) -> Result<Self, Error> {
         self.check_motion_row(
             row,
-            |c| matches!(c, MechanicalConstraint::Plane { .. }),
+            |c| matches!(c, RobotConstraint::Plane { .. }),
             "constraint row of a plane motion (expected below the row count)",
             "plane motion",
             "only a plane (or a box face) can move along its normal; the row is another kind",
@@ -599,16 +492,10 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
         self.offset_motions.get(i)?.as_ref()
     }
 
-    /// True when some obstacle or plane moves.
-    pub fn is_time_varying(&self) -> bool {
-        self.obstacle_motions.iter().any(Option::is_some)
-            || self.offset_motions.iter().any(Option::is_some)
-    }
-
     /// The obstacle centre `o + m(t)` of the keep-out sphere in row `i` at time
     /// `t`; `None` for a row that is not a keep-out sphere.
     pub fn obstacle_center_at(&self, i: usize, t: f64) -> Option<[f64; 3]> {
-        let MechanicalConstraint::KeepOutSphere {
+        let RobotConstraint::KeepOutSphere {
             obstacle_center, ..
         } = self.constraints.get(i)?
         else {
@@ -645,7 +532,7 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
         check_gamma(self.constraints.len(), gamma)?;
         if upper.is_finite() {
             self = self.push(
-                MechanicalConstraint::JointPosition {
+                RobotConstraint::JointPosition {
                     joint,
                     limit: upper,
                     sign: 1.0,
@@ -655,7 +542,7 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
         }
         if lower.is_finite() {
             self = self.push(
-                MechanicalConstraint::JointPosition {
+                RobotConstraint::JointPosition {
                     joint,
                     limit: lower,
                     sign: -1.0,
@@ -685,7 +572,7 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
             });
         }
         self.push(
-            MechanicalConstraint::JointVelocity {
+            RobotConstraint::JointVelocity {
                 joint,
                 limit,
                 sign: 1.0,
@@ -693,7 +580,7 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
             gamma,
         )?
         .push(
-            MechanicalConstraint::JointVelocity {
+            RobotConstraint::JointVelocity {
                 joint,
                 limit,
                 sign: -1.0,
@@ -725,7 +612,7 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
             });
         }
         self.push(
-            MechanicalConstraint::OrientationCone {
+            RobotConstraint::OrientationCone {
                 link,
                 axis,
                 direction,
@@ -736,285 +623,111 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
     }
 }
 
-/// `row^T v[offset..offset + 3]`.
-fn dot3(row: &[f64; 3], v: &[f64; 6], offset: usize) -> f64 {
-    row[0] * v[offset] + row[1] * v[offset + 1] + row[2] * v[offset + 2]
-}
-
-/// `J v` for the column-major `6 x n` Jacobian.
-fn jacobian_times(jacobian: &[f64], v: &[f64]) -> [f64; 6] {
-    let mut out = [0.0; 6];
-    for (column, vj) in jacobian.chunks_exact(6).zip(v) {
-        for (o, c) in out.iter_mut().zip(column) {
-            *o += c * vj;
-        }
-    }
-    out
-}
-
-impl<D: RigidBodyDynamics> ConstraintModel for RobotConstraints<D> {
-    fn state_dim(&self) -> usize {
-        2 * self.dof
-    }
-
-    fn input_dim(&self) -> usize {
-        self.dof
-    }
-
-    fn relative_degrees(&self) -> &[usize] {
-        &self.relative_degrees
-    }
-
-    fn gammas(&self) -> &[f64] {
-        &self.gammas
-    }
-
-    /// At time `0` (SPEC 11): see [`ConstraintModel::evaluate_at`].
-    fn evaluate(&self, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
-        self.evaluate_at(0.0, x, out)
-    }
-
-    fn evaluate_at(&self, t: f64, x: &[f64], out: &mut ConstraintOutputs) -> Result<(), Error> {
-        check_vector("state", x, 2 * self.dof)?;
-        out.check_layout(&self.relative_degrees, self.dof)?;
-        let mut guard = match self.evaluation.try_lock() {
-            Ok(guard) => guard,
-            Err(TryLockError::Poisoned(poisoned)) => poisoned.into_inner(),
-            Err(TryLockError::WouldBlock) => {
-                return Err(Error::InvalidModel {
-                    what: "robot constraints",
-                    reason:
-                        "evaluated while another evaluation runs (concurrently or re-entrantly)",
-                })
-            }
-        };
-        let ev = &mut *guard;
-        let n = self.dof;
-        let (q, qd) = x.split_at(n);
-        let dynamics = &mut ev.dynamics;
-        dynamics.update(q, qd)?;
-        // Once per sample: q''_0 = -M^-1 (c + g), then per distinct point its
-        // kinematics and M^-1 J^T, so that b_i = curvature + J_h q''_0 and
-        // a_i = M^-1 J_h^T need no solve per constraint.
-        let free = &mut ev.free_acceleration;
-        for (f, b) in free.iter_mut().zip(dynamics.bias()?) {
-            *f = -b;
-        }
-        dynamics.solve_mass(free)?;
-        if self.has_joint_constraints {
-            for (j, column) in ev.inverse_mass.chunks_exact_mut(n).enumerate() {
-                column.fill(0.0);
-                column[j] = 1.0;
-                dynamics.solve_mass(column)?;
-            }
-        }
-        for (k, &(link, point)) in self.points.iter().enumerate() {
-            let jacobian = &mut ev.jacobian[6 * n * k..6 * n * (k + 1)];
-            dynamics.point_jacobian(link, &point, jacobian)?;
-            ev.position[k] = dynamics.point_position(link, &point)?;
-            ev.bias_acceleration[k] = dynamics.point_bias_acceleration(link, &point)?;
-            ev.velocity[k] = jacobian_times(jacobian, qd);
-            ev.free_point_acceleration[k] = jacobian_times(jacobian, free);
-            let mobility = &mut ev.mobility[6 * n * k..6 * n * (k + 1)];
-            for (r, row) in mobility.chunks_exact_mut(n).enumerate() {
-                for (m, column) in row.iter_mut().zip(jacobian.chunks_exact(6)) {
-                    *m = column[r];
-                }
-                dynamics.solve_mass(row)?;
-            }
-        }
-        for (i, (constraint, &k)) in self.constraints.iter().zip(&self.point_of).enumerate() {
-            let (xi, a, b) = out.row_mut(i);
-            // Point constraints: J_h = row^T J_k[offset..offset + 3], so
-            // a = M^-1 J_h^T = sum_r row_r (M^-1 J_k^T)_r.
-            let (row, offset, h, curvature, velocity) = match *constraint {
-                MechanicalConstraint::Plane { normal, offset, .. } => {
-                    let p = &ev.position[k];
-                    let h = dot(&normal, p) - offset;
-                    (
-                        normal,
-                        0,
-                        h,
-                        dot3(&normal, &ev.bias_acceleration[k], 0),
-                        ev.velocity[k],
-                    )
-                }
-                MechanicalConstraint::KeepOutSphere {
-                    radius,
-                    obstacle_center,
-                    obstacle_radius,
-                    ..
-                } => {
-                    // SPEC 11: with a moving obstacle o(t), d = p - o(t), the
-                    // relative velocity v = J q' - o' and the relative bias
-                    // acceleration J' q' - o'' take the place of the point's own;
-                    // at rest both differences subtract zeros (bit for bit).
-                    let mut center = obstacle_center;
-                    let mut v = ev.velocity[k];
-                    let mut bias_acceleration = ev.bias_acceleration[k];
-                    if let Some(Some(motion)) = self.obstacle_motions.get(i) {
-                        let mut m = [0.0; 3];
-                        for (axis, polynomial) in motion.iter().enumerate() {
-                            polynomial.derivatives(t, &mut m);
-                            center[axis] += m[0];
-                            v[axis] -= m[1];
-                            bias_acceleration[axis] -= m[2];
-                        }
-                    }
-                    let p = &ev.position[k];
-                    let d = [p[0] - center[0], p[1] - center[1], p[2] - center[2]];
-                    let distance = dot(&d, &d).sqrt();
-                    if distance <= 0.0 || !distance.is_finite() {
-                        return Err(Error::InvalidModel {
-                            what: "keep-out sphere",
-                            reason: "the sphere centre is at the obstacle centre (no gradient) or not finite",
-                        });
-                    }
-                    let u = [d[0] / distance, d[1] / distance, d[2] / distance];
-                    let along = dot3(&u, &v, 0);
-                    let speed2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-                    let curvature =
-                        -dot3(&u, &bias_acceleration, 0) - (speed2 - along * along) / distance;
-                    (
-                        [-u[0], -u[1], -u[2]],
-                        0,
-                        radius + obstacle_radius - distance,
-                        curvature,
-                        v,
-                    )
-                }
-                MechanicalConstraint::OrientationCone {
-                    link,
-                    axis,
-                    direction,
-                    cos_angle,
-                } => {
-                    let w = dynamics.frame_axis(link, &axis)?;
-                    let v = &ev.velocity[k];
-                    let omega = [v[3], v[4], v[5]];
-                    let w_x_d = cross(&w, &direction);
-                    let omega_x_w = cross(&omega, &w);
-                    let curvature = -dot3(&w_x_d, &ev.bias_acceleration[k], 3)
-                        - dot(&direction, &cross(&omega, &omega_x_w));
-                    (
-                        [-w_x_d[0], -w_x_d[1], -w_x_d[2]],
-                        3,
-                        cos_angle - dot(&direction, &w),
-                        curvature,
-                        *v,
-                    )
-                }
-                MechanicalConstraint::JointPosition { joint, limit, sign } => {
-                    for (a, m) in a
-                        .iter_mut()
-                        .zip(&ev.inverse_mass[joint * n..(joint + 1) * n])
-                    {
-                        *a = sign * m;
-                    }
-                    xi[0] = sign * (q[joint] - limit);
-                    xi[1] = sign * qd[joint];
-                    *b = sign * free[joint];
-                    continue;
-                }
-                MechanicalConstraint::JointVelocity { joint, limit, sign } => {
-                    // Relative degree 1: y' = sign q''_j.
-                    for (a, m) in a
-                        .iter_mut()
-                        .zip(&ev.inverse_mass[joint * n..(joint + 1) * n])
-                    {
-                        *a = sign * m;
-                    }
-                    xi[0] = sign * qd[joint] - limit;
-                    *b = sign * free[joint];
-                    continue;
-                }
-            };
-            // Relative degree 2: xi = (h, J_h q'), b = q'^T H_h q' + J_h q''_0 (8).
-            let mobility = &ev.mobility[6 * n * k..6 * n * (k + 1)];
-            let rows = |r: usize| &mobility[(offset + r) * n..(offset + r + 1) * n];
-            for (j, a) in a.iter_mut().enumerate() {
-                *a = row[0] * rows(0)[j] + row[1] * rows(1)[j] + row[2] * rows(2)[j];
-            }
-            xi[0] = h;
-            xi[1] = dot3(&row, &velocity, offset);
-            *b = curvature + dot3(&row, &ev.free_point_acceleration[k], offset);
-            // SPEC 11: a plane moving along its normal adds m, m' and m''.
-            if let Some(Some(motion)) = self.offset_motions.get(i) {
-                let mut m = [0.0; 3];
-                motion.derivatives(t, &mut m);
-                xi[0] += m[0];
-                xi[1] += m[1];
-                *b += m[2];
-            }
-        }
-        out.validate()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::constraint_model::ConstraintModel;
+    use crate::outputs::ConstraintOutputs;
 
     /// A point mass on the x axis under a constant load: `M = mass`, `c + g = g0`
-    /// (a force), the point at `(q, 0, 0)`.
+    /// (a force), the point at `(q, 0, 0)`. Its data is the position and the bias.
     #[derive(Clone)]
     struct Slider {
         mass: f64,
         g0: f64,
-        q: f64,
     }
 
     impl RigidBodyDynamics for Slider {
+        type Data = [f64; 2];
+        fn new_data(&self) -> [f64; 2] {
+            [0.0, self.g0]
+        }
         fn dof(&self) -> usize {
             1
         }
         fn link_count(&self) -> usize {
             1
         }
-        fn update(&mut self, q: &[f64], _qd: &[f64]) -> Result<(), Error> {
-            self.q = q[0];
+        fn update(&self, data: &mut [f64; 2], q: &[f64], _qd: &[f64]) -> Result<(), Error> {
+            data[0] = q[0];
             Ok(())
         }
-        fn solve_mass(&self, rhs: &mut [f64]) -> Result<(), Error> {
+        fn solve_mass(&self, _: &[f64; 2], rhs: &mut [f64]) -> Result<(), Error> {
             rhs[0] /= self.mass;
             Ok(())
         }
-        fn bias(&self) -> Result<&[f64], Error> {
-            Ok(std::slice::from_ref(&self.g0))
+        fn bias<'d>(&self, data: &'d [f64; 2]) -> Result<&'d [f64], Error> {
+            Ok(&data[1..])
         }
-        fn point_position(&self, _link: usize, p: &[f64; 3]) -> Result<[f64; 3], Error> {
-            Ok([self.q + p[0], p[1], p[2]])
+        fn point_position(&self, d: &[f64; 2], _: usize, p: &[f64; 3]) -> Result<[f64; 3], Error> {
+            Ok([d[0] + p[0], p[1], p[2]])
         }
-        fn point_jacobian(&self, _: usize, _: &[f64; 3], out: &mut [f64]) -> Result<(), Error> {
+        fn point_jacobian(
+            &self,
+            _: &[f64; 2],
+            _: usize,
+            _: &[f64; 3],
+            out: &mut [f64],
+        ) -> Result<(), Error> {
             out.copy_from_slice(&[1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
             Ok(())
         }
-        fn point_bias_acceleration(&self, _: usize, _: &[f64; 3]) -> Result<[f64; 6], Error> {
+        fn point_bias_acceleration(
+            &self,
+            _: &[f64; 2],
+            _: usize,
+            _: &[f64; 3],
+        ) -> Result<[f64; 6], Error> {
             Ok([0.0; 6])
         }
-        fn frame_axis(&self, _: usize, axis: &[f64; 3]) -> Result<[f64; 3], Error> {
+        fn frame_axis(&self, _: &[f64; 2], _: usize, axis: &[f64; 3]) -> Result<[f64; 3], Error> {
             Ok(*axis)
         }
+    }
+
+    fn slider() -> Slider {
+        Slider { mass: 2.0, g0: 6.0 }
+    }
+
+    /// The sphere of radius 0.1 at the slider's point and the obstacle of radius 0.2
+    /// at `x = -1`.
+    fn spheres() -> (LinkSphere, ObstacleSphere) {
+        (
+            LinkSphere {
+                link: 0,
+                center: [0.0; 3],
+                radius: 0.1,
+            },
+            ObstacleSphere {
+                center: [-1.0, 0.0, 0.0],
+                radius: 0.2,
+            },
+        )
+    }
+
+    fn evaluate<M: ConstraintModel>(model: &M, t: Option<f64>, x: &[f64]) -> ConstraintOutputs {
+        let mut out = model.outputs().unwrap();
+        let mut data = model.new_data();
+        match t {
+            Some(t) => model.evaluate_at(t, x, &mut data, &mut out).unwrap(),
+            None => model.evaluate(x, &mut data, &mut out).unwrap(),
+        }
+        out
     }
 
     #[test]
     fn slider_closed_forms() {
         // M = 2, c + g = 6: q'' = (tau - 6) / 2.
-        let slider = Slider {
-            mass: 2.0,
-            g0: 6.0,
-            q: 0.0,
-        };
+        let slider = slider();
         let model = RobotConstraints::new(slider)
             .unwrap()
             .with_plane(0, [0.0; 3], [2.0, 0.0, 0.0], 1.0, -1.0)
             .unwrap()
             .with_joint_velocity_limit(0, 0.5, -1.0)
             .unwrap()
-            .with_keep_out_sphere(0, [0.0; 3], 0.1, [-1.0, 0.0, 0.0], 0.2, -1.0)
+            .with_keep_out_sphere(spheres().0, spheres().1, -1.0)
             .unwrap();
-        let mut out = model.outputs().unwrap();
-        model.evaluate(&[0.3, 0.4], &mut out).unwrap();
+        let out = evaluate(&model, None, &[0.3, 0.4]);
         // Plane 2 x <= 1 normalised: x - 0.5 <= 0; y'' = q''.
         assert!((out.xi(0)[0] + 0.2).abs() < 1e-15 && (out.xi(0)[1] - 0.4).abs() < 1e-15);
         assert_eq!((out.a(0)[0], out.b(0)), (0.5, -3.0));
@@ -1040,11 +753,7 @@ mod tests {
     fn a_moving_obstacle_adds_its_velocity_and_acceleration() {
         // Obstacle centre x(t) = -1 + 0.5 t + 0.25 t^2 on [0, 2): at t = 1 it is at
         // -0.25 with o' = 1 and o'' = 0.5; y and z stay.
-        let slider = Slider {
-            mass: 2.0,
-            g0: 6.0,
-            q: 0.0,
-        };
+        let slider = slider();
         let motion = [
             polynomial(vec![0.0, 2.0], &[vec![0.0, 0.5, 0.25]]),
             PiecewisePolynomial::constant(0.0).unwrap(),
@@ -1052,20 +761,25 @@ mod tests {
         ];
         let model = RobotConstraints::new(slider)
             .unwrap()
-            .with_moving_keep_out_sphere(0, [0.0; 3], 0.1, [-1.0, 0.0, 0.0], 0.2, motion, -1.0)
+            .with_moving_keep_out_sphere(spheres().0, spheres().1, motion, -1.0)
             .unwrap();
         assert!(model.is_time_varying());
         assert_eq!(model.obstacle_center_at(0, 1.0), Some([-0.25, 0.0, 0.0]));
-        let mut out = model.outputs().unwrap();
-        model.evaluate_at(1.0, &[0.3, 0.4], &mut out).unwrap();
+        let out = evaluate(&model, Some(1.0), &[0.3, 0.4]);
         // d = 0.55, u = +1: h = 0.3 - 0.55, y' = -(0.4 - 1), a = -1/2 unchanged,
         // b = -(0 - o'') - J q''_0 = 0.5 + 3.
         assert!((out.xi(0)[0] + 0.25).abs() < 1e-15);
         assert!((out.xi(0)[1] - 0.6).abs() < 1e-15);
         assert_eq!((out.a(0)[0], out.b(0)), (-0.5, 3.5));
-        // evaluate is the time 0: centre at -1, at rest relative to its motion's
-        // start velocity 0.5.
-        model.evaluate(&[0.3, 0.4], &mut out).unwrap();
+        // At time 0 the centre is at -1 with the motion's start velocity 0.5;
+        // without a time the moving model is an error.
+        let out = evaluate(&model, Some(0.0), &[0.3, 0.4]);
+        let mut data = model.new_data();
+        let mut scratch = model.outputs().unwrap();
+        assert_eq!(
+            model.evaluate(&[0.3, 0.4], &mut data, &mut scratch),
+            Err(Error::TimeRequired)
+        );
         assert!((out.xi(0)[0] + 1.0).abs() < 1e-15);
         assert!((out.xi(0)[1] + 0.4 - 0.5).abs() < 1e-15);
         assert_eq!(out.b(0), 3.5);
@@ -1075,11 +789,6 @@ mod tests {
     fn a_plane_moving_along_its_normal_adds_m_and_its_derivatives() {
         // The plane 2 x <= 1 (unit normal: x - 0.5 <= 0) moving by
         // m(t) = 0.1 t + 0.3 t^2 in metres along the normal.
-        let slider = || Slider {
-            mass: 2.0,
-            g0: 6.0,
-            q: 0.0,
-        };
         let at_rest = RobotConstraints::new(slider())
             .unwrap()
             .with_plane(0, [0.0; 3], [2.0, 0.0, 0.0], 1.0, -1.0)
@@ -1091,10 +800,9 @@ mod tests {
             .unwrap();
         assert!(moving.is_time_varying() && !at_rest.is_time_varying());
         assert_eq!(moving.plane_motion(0), Some(&motion));
-        let (mut still, mut out) = (at_rest.outputs().unwrap(), moving.outputs().unwrap());
         let (t, x) = (0.5, [0.3, 0.4]);
-        at_rest.evaluate(&x, &mut still).unwrap();
-        moving.evaluate_at(t, &x, &mut out).unwrap();
+        let still = evaluate(&at_rest, None, &x);
+        let out = evaluate(&moving, Some(t), &x);
         // h = x - 0.5 + m, y' = x' + m', a = 1/2, b = -g0/M + m'' = -3 + 0.6.
         assert!((out.xi(0)[0] - (0.3 - 0.5 + 0.05 + 0.075)).abs() < 1e-15);
         assert!((out.xi(0)[1] - (0.4 + 0.1 + 0.3)).abs() < 1e-15);
@@ -1104,7 +812,7 @@ mod tests {
         // Only planes move along a normal.
         let sphere = RobotConstraints::new(slider())
             .unwrap()
-            .with_keep_out_sphere(0, [0.0; 3], 0.1, [-1.0, 0.0, 0.0], 0.2, -1.0)
+            .with_keep_out_sphere(spheres().0, spheres().1, -1.0)
             .unwrap();
         assert!(matches!(
             sphere.with_plane_motion(0, motion.clone()),
@@ -1118,11 +826,7 @@ mod tests {
 
     #[test]
     fn obstacle_motions_need_a_keep_out_sphere_row() {
-        let slider = Slider {
-            mass: 2.0,
-            g0: 6.0,
-            q: 0.0,
-        };
+        let slider = slider();
         let still = || {
             [
                 PiecewisePolynomial::constant(0.0).unwrap(),
@@ -1150,26 +854,21 @@ mod tests {
     }
 
     #[test]
-    fn shared_by_threads_and_cloned_with_its_own_buffers() {
+    fn one_model_is_shared_by_threads_each_with_its_own_data() {
         fn send_and_sync<T: Send + Sync>(_: &T) {}
-        let slider = Slider {
-            mass: 2.0,
-            g0: 6.0,
-            q: 0.0,
-        };
-        let model = RobotConstraints::new(slider)
+        let model = RobotConstraints::new(slider())
             .unwrap()
             .with_plane(0, [0.0; 3], [1.0, 0.0, 0.0], 0.5, -1.0)
             .unwrap();
         send_and_sync(&model);
-        let copy = model.clone();
+        let shared = std::sync::Arc::new(model);
         let rows: Vec<(f64, f64)> = std::thread::scope(|scope| {
-            let handles: Vec<_> = [(&model, 0.1), (&copy, 0.2)]
+            let handles: Vec<_> = [0.1, 0.2]
                 .into_iter()
-                .map(|(m, q)| {
+                .map(|q| {
+                    let m = std::sync::Arc::clone(&shared);
                     scope.spawn(move || {
-                        let mut out = m.outputs().unwrap();
-                        m.evaluate(&[q, 0.0], &mut out).unwrap();
+                        let out = evaluate(&m, None, &[q, 0.0]);
                         (out.xi(0)[0], out.a(0)[0])
                     })
                 })
@@ -1177,5 +876,66 @@ mod tests {
             handles.into_iter().map(|h| h.join().unwrap()).collect()
         });
         assert_eq!(rows, vec![(0.1 - 0.5, 0.5), (0.2 - 0.5, 0.5)]);
+    }
+
+    #[test]
+    fn a_point_keeps_out_of_a_ball_and_radii_are_checked() {
+        // The slider's point (radius 0) against the obstacle of radius 0.2 at -1:
+        // h = 0.2 - (q + 1).
+        let point = LinkSphere {
+            radius: 0.0,
+            ..spheres().0
+        };
+        let model = RobotConstraints::new(slider())
+            .unwrap()
+            .with_keep_out_sphere(point, spheres().1, -1.0)
+            .unwrap();
+        let out = evaluate(&model, None, &[0.3, 0.4]);
+        assert!((out.xi(0)[0] - (0.2 - 1.3)).abs() < 1e-15);
+        for bad in [-0.1, f64::NAN, f64::INFINITY] {
+            let sphere = LinkSphere {
+                radius: bad,
+                ..spheres().0
+            };
+            assert!(matches!(
+                RobotConstraints::new(slider())
+                    .unwrap()
+                    .with_keep_out_sphere(sphere, spheres().1, -1.0),
+                Err(Error::InvalidParameter {
+                    name: "sphere radius",
+                    ..
+                })
+            ));
+            let obstacle = ObstacleSphere {
+                radius: bad,
+                ..spheres().1
+            };
+            assert!(matches!(
+                RobotConstraints::new(slider())
+                    .unwrap()
+                    .with_keep_out_sphere(spheres().0, obstacle, -1.0),
+                Err(Error::InvalidParameter {
+                    name: "obstacle radius",
+                    ..
+                })
+            ));
+        }
+    }
+
+    #[test]
+    fn data_of_another_constraint_set_is_refused() {
+        let one = RobotConstraints::new(slider())
+            .unwrap()
+            .with_plane(0, [0.0; 3], [1.0, 0.0, 0.0], 0.5, -1.0)
+            .unwrap();
+        let two = one
+            .clone()
+            .with_plane(0, [0.1, 0.0, 0.0], [1.0, 0.0, 0.0], 0.5, -1.0)
+            .unwrap();
+        let mut out = one.outputs().unwrap();
+        assert!(matches!(
+            one.evaluate(&[0.1, 0.0], &mut two.new_data(), &mut out),
+            Err(Error::InvalidModel { .. })
+        ));
     }
 }
