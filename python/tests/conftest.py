@@ -1,8 +1,10 @@
 """Shared fixtures: the repository's paths and the paper's plant (Table I)."""
 
+import json
 import os
 import pathlib
 import shutil
+import subprocess
 
 import numpy as np
 import pytest
@@ -40,9 +42,9 @@ def fast_paper_scenario(tmp_path):
 @pytest.fixture
 def invctl():
     """The `invctl` binary: $INVCTL, else the workspace's release or debug build
-    (scripts/test-python builds the release one)."""
+    in cargo's target directory (scripts/test-python builds the release one)."""
     candidates = [os.environ.get("INVCTL")] + [
-        REPO / "target" / profile / "invctl" for profile in ("release", "debug")
+        target_directory() / profile / "invctl" for profile in ("release", "debug")
     ]
     for candidate in candidates:
         if candidate and pathlib.Path(candidate).is_file():
@@ -51,6 +53,19 @@ def invctl():
     if found:
         return pathlib.Path(found)
     pytest.fail("invctl not found: run `cargo build --release -p invctl` or set INVCTL")
+
+
+def target_directory():
+    """Where cargo builds the workspace: $CARGO_TARGET_DIR or a cargo
+    configuration may put it outside the repository, so cargo is asked."""
+    try:
+        out = subprocess.run(
+            ["cargo", "metadata", "--format-version", "1", "--no-deps"],
+            cwd=REPO, capture_output=True, text=True, check=True,
+        ).stdout
+        return pathlib.Path(json.loads(out)["target_directory"])
+    except (OSError, subprocess.CalledProcessError, ValueError, KeyError):
+        return REPO / "target"
 
 
 def states_near_the_corner(count, seed=7):
