@@ -21,10 +21,15 @@ Contents:
   ``M q'' = u``, the paper's case; ``mechanical`` is its deprecated name),
   ``linear`` (linear constraints on ``x' = F x + B u``),
   ``RobotConstraints(robot)`` (planes, boxes, keep-out spheres, joint limits
-  and orientation cones on a URDF arm);
+  and orientation cones on a URDF arm), ``PositionConstraints`` (planes,
+  keep-out spheres and keep-in balls on the position of a point mass or a
+  linear plant, derivatives computed in Rust);
+* run-time data: ``Filter.set_obstacle``, ``set_offset`` and
+  ``clear_measurement`` set what a sensor measured before a sample;
 * laws: ``ChatteringReductionLaw`` ("novel"), ``StandardLaw`` ("standard"),
   ``EulerLookAheadLaw`` ("euler"), ``CbfQpLaw`` ("cbf_qp"),
-  ``SmoothBrakingLaw`` ("smooth", with ``fitted_pole``); ``law(name, **p)``
+  ``SmoothBrakingLaw`` ("smooth", with ``fitted_pole`` and its inverse
+  ``fitted_gamma``); ``law(name, **p)``
   for every law the library registers, ``laws()`` to list them;
 * ``Filter(model, law)`` with ``step(x, u_nominal, dt)`` and ``report()``;
   ``OutputFilter(relative_degrees, gammas, input_dim, law)`` with
@@ -50,6 +55,7 @@ from ._core import (
     InvarianceError,
     LinearConstraints,
     OutputFilter,
+    PositionConstraints,
     RegisteredLaw,
     Report,
     Robot,
@@ -59,6 +65,7 @@ from ._core import (
     StandardLaw,
     __version__,
     check_scenario,
+    fitted_gamma,
     fitted_pole,
     cartesian_robot,
     law,
@@ -86,6 +93,7 @@ __all__ = [
     "InvarianceError",
     "LinearConstraints",
     "OutputFilter",
+    "PositionConstraints",
     "RegisteredLaw",
     "Report",
     "Robot",
@@ -95,6 +103,7 @@ __all__ = [
     "StandardLaw",
     "__version__",
     "check_scenario",
+    "fitted_gamma",
     "fitted_pole",
     "cartesian_robot",
     "law",

@@ -20,7 +20,7 @@ Law = Union[
     "RegisteredLaw",
     str,
 ]
-Model = Union["LinearConstraints", "RobotConstraints"]
+Model = Union["LinearConstraints", "RobotConstraints", "PositionConstraints"]
 # One axis of an obstacle motion: (knots, coefficients) or
 # {"knots": ..., "coefficients": ...}.
 MotionSpec = Union[tuple[ArrayLike, Sequence[ArrayLike]], dict[str, Any]]
@@ -125,6 +125,9 @@ def fitted_pole(
 ) -> float:
     """The barrier pole that fits gamma (SPEC 9.5)."""
 
+def fitted_gamma(lam: float, relative_degree: int, distance: float) -> float:
+    """The gamma a barrier pole corresponds to: the inverse of fitted_pole."""
+
 class RegisteredLaw:
     """A law of the library's registry with its parameters (`law(...)`)."""
 
@@ -196,6 +199,28 @@ class Filter:
         out: Vector | None = None,
     ) -> Vector:
         """The command for state x and nominal command u_nominal over dt."""
+    def set_obstacle(
+        self,
+        row: int,
+        position: ArrayLike,
+        velocity: ArrayLike | None = None,
+        acceleration: ArrayLike | None = None,
+        *,
+        t: float = 0.0,
+    ) -> None:
+        """The obstacle of constraint `row` as measured at time t (SPEC 13)."""
+    def set_offset(
+        self,
+        row: int,
+        offset: float,
+        rate: float = 0.0,
+        acceleration: float = 0.0,
+        *,
+        t: float = 0.0,
+    ) -> None:
+        """The offset of the plane of constraint `row` as measured at time t."""
+    def clear_measurement(self, row: int) -> None:
+        """Back to the model's own geometry for constraint `row`."""
     def report(self) -> Report: ...
     @property
     def command(self) -> Vector: ...
@@ -246,6 +271,37 @@ class OutputFilter:
     @property
     def input_dim(self) -> int: ...
     def __len__(self) -> int: ...
+
+class PositionConstraints:
+    """Planes, keep-out spheres and keep-in balls on the position of a plant,
+    derivatives by automatic differentiation in Rust."""
+
+    @staticmethod
+    def cartesian_robot(mass: ArrayLike) -> PositionConstraints:
+        """On M q'' = u, position q (1 to 3 axes)."""
+    @staticmethod
+    def linear(drift: ArrayLike, input: ArrayLike, output: ArrayLike) -> PositionConstraints:
+        """On x' = drift @ x + input @ u, position output @ x."""
+    def plane(self, normal: ArrayLike, offset: float, gamma: float) -> PositionConstraints:
+        """normal . p + offset <= 0."""
+    def keep_out_sphere(
+        self, center: ArrayLike, radius: float, gamma: float
+    ) -> PositionConstraints:
+        """R - |p - c| <= 0 (radius >= 0)."""
+    def keep_in_ball(self, center: ArrayLike, radius: float, gamma: float) -> PositionConstraints:
+        """|p - c| - R <= 0 (radius > 0)."""
+    @property
+    def kinds(self) -> list[str]: ...
+    @property
+    def state_dim(self) -> int: ...
+    @property
+    def input_dim(self) -> int: ...
+    @property
+    def relative_degrees(self) -> list[int]: ...
+    @property
+    def gammas(self) -> Vector: ...
+    def __len__(self) -> int: ...
+    def evaluate(self, x: ArrayLike, t: float = 0.0) -> tuple[Vector, Matrix, Vector]: ...
 
 def run_scenario(
     path: str | PathLike[str],

@@ -13,8 +13,10 @@
 //! evaluation takes a lock or allocates. Models without working memory use `()`.
 //!
 //! Parameters that change between samples (a measured obstacle position, say) are
-//! set on the model through `&mut self` methods of the model type, between
-//! evaluations; [`crate::InvarianceFilter::model_mut`] reaches them.
+//! set on the model between evaluations: the one generic way is
+//! [`ConstraintModel::set_measurement`] (SPEC 13), which every model with geometry
+//! takes without allocating; [`crate::InvarianceFilter::set_measurement`] and
+//! [`crate::InvarianceFilter::model_mut`] reach the filter's model.
 //!
 //! For a model chosen at run time, [`DynConstraintModel`] erases the type: its data
 //! is the inner model's, boxed once.
@@ -24,6 +26,7 @@ use std::fmt;
 use std::sync::Arc;
 
 use crate::error::Error;
+use crate::measurement::{not_measurable, Measurement};
 use crate::outputs::ConstraintOutputs;
 
 /// A source of [`ConstraintOutputs`] from the plant state: analytic, automatic
@@ -91,6 +94,22 @@ pub trait ConstraintModel {
     fn outputs(&self) -> Result<ConstraintOutputs, Error> {
         ConstraintOutputs::new(self.input_dim(), self.relative_degrees(), self.gammas())
     }
+
+    /// Sets what a sensor measured of constraint `row` (SPEC 13): an obstacle's
+    /// centre or a plane's offset with their rates, predicted with constant
+    /// acceleration until the next measurement; [`Measurement::Clear`] returns to
+    /// the model's own geometry. A row with a measurement makes the model time
+    /// varying. Allocates nothing. Models without geometry keep the default, which
+    /// refuses.
+    ///
+    /// # Errors
+    /// [`Error::InvalidModel`] for a model or row that takes no such measurement,
+    /// [`Error::DimensionMismatch`] for a row out of range, [`Error::NonFinite`]
+    /// for a non-finite value; the model is then unchanged.
+    fn set_measurement(&mut self, row: usize, measurement: &Measurement) -> Result<(), Error> {
+        let _ = (row, measurement);
+        Err(not_measurable("this model takes no run-time data"))
+    }
 }
 
 /// Checks a time argument: finite.
@@ -115,8 +134,8 @@ pub(crate) fn time_required() -> Error {
 }
 
 macro_rules! forward_model {
-    ($($wrapper:tt)*) => {
-        impl<M: ConstraintModel + ?Sized> ConstraintModel for $($wrapper)*<M> {
+    ($wrapper:ident, $inner_mut:expr) => {
+        impl<M: ConstraintModel + ?Sized> ConstraintModel for $wrapper<M> {
             type Data = M::Data;
 
             fn state_dim(&self) -> usize {
@@ -161,12 +180,25 @@ macro_rules! forward_model {
             ) -> Result<(), Error> {
                 (**self).evaluate_at(t, x, data, out)
             }
+
+            fn set_measurement(
+                &mut self,
+                row: usize,
+                measurement: &Measurement,
+            ) -> Result<(), Error> {
+                let inner_mut: fn(&mut $wrapper<M>) -> Result<&mut M, Error> = $inner_mut;
+                inner_mut(self)?.set_measurement(row, measurement)
+            }
         }
     };
 }
 
-forward_model!(Box);
-forward_model!(Arc);
+forward_model!(Box, |model: &mut Box<M>| Ok(&mut **model));
+forward_model!(Arc, |model: &mut Arc<M>| Arc::get_mut(model).ok_or_else(
+    || not_measurable(
+        "the model is shared (an Arc with other owners): measure each filter's own copy"
+    )
+));
 
 /// The object-safe face of a [`ConstraintModel`] whose data is boxed behind `Any`.
 trait ErasedModel: Send + Sync {
@@ -182,6 +214,11 @@ trait ErasedModel: Send + Sync {
         x: &[f64],
         data: &mut (dyn Any + Send + Sync),
         out: &mut ConstraintOutputs,
+    ) -> Result<(), Error>;
+    fn erased_set_measurement(
+        &mut self,
+        row: usize,
+        measurement: &Measurement,
     ) -> Result<(), Error>;
     fn erased_as_any(&self) -> &dyn Any;
     fn erased_as_any_mut(&mut self) -> &mut dyn Any;
@@ -234,6 +271,14 @@ where
             Some(t) => ConstraintModel::evaluate_at(self, t, x, data, out),
             None => ConstraintModel::evaluate(self, x, data, out),
         }
+    }
+
+    fn erased_set_measurement(
+        &mut self,
+        row: usize,
+        measurement: &Measurement,
+    ) -> Result<(), Error> {
+        ConstraintModel::set_measurement(self, row, measurement)
     }
 
     fn erased_as_any(&self) -> &dyn Any {
@@ -337,6 +382,10 @@ impl ConstraintModel for DynConstraintModel {
         out: &mut ConstraintOutputs,
     ) -> Result<(), Error> {
         self.0.erased_evaluate_at(Some(t), x, &mut *data.0, out)
+    }
+
+    fn set_measurement(&mut self, row: usize, measurement: &Measurement) -> Result<(), Error> {
+        self.0.erased_set_measurement(row, measurement)
     }
 }
 

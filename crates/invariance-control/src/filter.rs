@@ -8,6 +8,7 @@ use crate::constraint_model::{check_time, ConstraintModel};
 use crate::error::Error;
 use crate::input_limits::InputLimits;
 use crate::laws::{CorrectiveLaw, Report, Workspace};
+use crate::measurement::Measurement;
 use crate::outputs::ConstraintOutputs;
 
 /// A safety filter on constraint outputs the caller provides: at every sample fill
@@ -325,6 +326,17 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
     /// fails otherwise.
     pub fn model_mut(&mut self) -> &mut M {
         &mut self.model
+    }
+
+    /// Sets what a sensor measured of constraint `row` before the next sample
+    /// (SPEC 13): [`ConstraintModel::set_measurement`] on the filter's model.
+    /// Allocates nothing; step with [`InvarianceFilter::step_at`] at the sample's
+    /// time, since a measured constraint moves.
+    ///
+    /// # Errors
+    /// As [`ConstraintModel::set_measurement`].
+    pub fn set_measurement(&mut self, row: usize, measurement: &Measurement) -> Result<(), Error> {
+        self.model.set_measurement(row, measurement)
     }
 
     /// The model's data at the last sample (the robot's kinematics, say).

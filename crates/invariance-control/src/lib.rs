@@ -110,6 +110,7 @@ pub mod filter;
 pub mod input_limits;
 pub mod invariance_function;
 pub mod laws;
+pub mod measurement;
 pub mod models;
 pub mod motion;
 pub mod outputs;
@@ -142,19 +143,21 @@ pub use invariance_function::{
 pub use laws::cbf_qp::CbfQpLaw;
 pub use laws::euler::EulerLookAheadLaw;
 pub use laws::novel::{corrective_pseudo_input, guaranteeing_pseudo_input, ChatteringReductionLaw};
-pub use laws::smooth::{barrier_peak_braking, fitted_pole, SmoothBrakingLaw};
+pub use laws::smooth::{barrier_peak_braking, fitted_gamma, fitted_pole, SmoothBrakingLaw};
 pub use laws::standard::StandardLaw;
 pub use laws::{
     build_law, law_entry, run_active_set, ActiveSetRounds, Case, CorrectiveLaw, DynLaw,
     LawArguments, LawEntry, LawParameter, ParameterKind, ParameterValue, Report, TargetQuery,
     TargetRule, Workspace, MAX_CORRECTION_RATIO,
 };
+pub use measurement::{Measurement, ObstacleState, OffsetState};
 pub use models::analytic::AnalyticConstraints;
 pub use models::autodiff::{
     AutoDiffConstraints, CartesianRobotSystem, ConstraintFunctions, ControlAffineSystem,
     RelativeDegreeSearch, Scalar, MAX_AD_STATE_DIM,
 };
 pub use models::linear::{LinearConstraint, LinearConstraints};
+pub use models::position::{Geometry, LinearSystem, PositionConstraints, MAX_POSITION_AXES};
 pub use models::robot::{
     LinkSphere, ObstacleMotion, ObstacleSphere, RigidBodyDynamics, RobotConstraint,
     RobotConstraints, RobotConstraintsData,

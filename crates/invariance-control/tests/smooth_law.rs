@@ -496,3 +496,51 @@ proptest! {
         prop_assert!(violation.is_none(), "{violation:?}");
     }
 }
+
+/// `fitted_gamma` is the inverse of `fitted_pole` where the sampling bound does
+/// not bind, and it is the peak braking of the barrier's closed loop from rest,
+/// against an RK4 integration of `(d/dt + lambda)^r y = 0` from `y = -d`.
+#[test]
+fn fitted_gamma_inverts_fitted_pole_and_is_the_barrier_loops_peak_braking() {
+    use invariance_control::fitted_gamma;
+    for r in 2..=4 {
+        let (gamma, d) = (-18.0, 0.09);
+        let lambda = fitted_pole(gamma, r, d, 1e-9).unwrap();
+        let back = fitted_gamma(lambda, r, d).unwrap();
+        assert!((back - gamma).abs() <= 1e-12 * gamma.abs(), "r {r}: {back}");
+        // y^(r) = -sum_j C(r, j) lambda^(r-j) y^(j), from rest at -d.
+        let binomial =
+            |n: usize, k: usize| (1..=k).fold(1.0, |c, i| c * (n + 1 - i) as f64 / i as f64);
+        let rate = |y: &[f64]| {
+            let mut dy = y[1..].to_vec();
+            let top: f64 = (0..r)
+                .map(|j| -binomial(r, j) * lambda.powi((r - j) as i32) * y[j])
+                .sum();
+            dy.push(top);
+            (dy, top)
+        };
+        let mut y = vec![0.0; r];
+        y[0] = -d;
+        let h = 1e-4 / lambda;
+        let mut peak = 0.0_f64;
+        for _ in 0..(20.0 / (lambda * h)) as usize {
+            let (k1, top) = rate(&y);
+            peak = peak.min(top);
+            let shift =
+                |k: &[f64], s: f64| y.iter().zip(k).map(|(a, b)| a + s * b).collect::<Vec<_>>();
+            let (k2, _) = rate(&shift(&k1, 0.5 * h));
+            let (k3, _) = rate(&shift(&k2, 0.5 * h));
+            let (k4, _) = rate(&shift(&k3, h));
+            for i in 0..r {
+                y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+        }
+        assert!(
+            (peak - gamma).abs() <= 1e-5 * gamma.abs(),
+            "r {r}: peak {peak}"
+        );
+    }
+    assert!(fitted_gamma(20.0, 1, 0.1).is_err());
+    assert!(fitted_gamma(-1.0, 2, 0.1).is_err());
+    assert!(fitted_gamma(20.0, 2, 0.0).is_err());
+}

@@ -6,11 +6,12 @@ use crate::arrays::{vector, write_command, Real};
 use crate::errors;
 use crate::laws::{law_from_python, DynLaw};
 use crate::models::{DynModel, PyLinearConstraints};
+use crate::position::PyPositionConstraints;
 use crate::report::PyReport;
 use crate::robot_constraints::PyRobotConstraints;
 use invariance_control::{
     ConstraintModel, ConstraintOutputs, DynConstraintModel, InputLimits, InvarianceFilter,
-    OutputFilter,
+    Measurement, ObstacleState, OffsetState, OutputFilter,
 };
 use numpy::PyArray1;
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -53,9 +54,15 @@ fn model_from_python(model: &Bound<'_, PyAny>) -> PyResult<DynModel> {
         check_size(inner.input_dim(), inner.constraints().len())?;
         return Ok(DynConstraintModel::new(inner.clone()));
     }
+    if let Ok(position) = model.cast::<PyPositionConstraints>() {
+        let position = position.try_borrow()?;
+        let (inputs, constraints) = position.sizes();
+        check_size(inputs, constraints)?;
+        return position.model();
+    }
     Err(PyTypeError::new_err(format!(
         "model must be a constraint model (LinearConstraints from cartesian_robot() or \
-         linear(), or RobotConstraints), got {}",
+         linear(), RobotConstraints or PositionConstraints), got {}",
         model.get_type().name()?
     )))
 }
@@ -189,6 +196,69 @@ impl PyFilter {
         // The inputs are read: `out` may now be written even if it aliases one.
         drop((x, u_nominal));
         write_command(py, command, out)
+    }
+
+    /// Sets what a sensor measured of the obstacle of constraint `row` (a
+    /// keep-out sphere or a keep-in ball) at time t (SPEC 13): its centre, and
+    /// its velocity and acceleration (default zero), in the model's coordinates
+    /// (a robot's base frame). Until the next measurement the filter predicts the
+    /// centre with constant acceleration; step with `step_at` at the sample time.
+    /// Allocates nothing in the library.
+    ///
+    /// Raises ValueError for a row out of range or of another kind, vectors that
+    /// are not 3 (or the position's axes) finite numbers, or a non-finite t.
+    #[pyo3(signature = (row, position, velocity = None, acceleration = None, *, t = 0.0))]
+    fn set_obstacle(
+        &mut self,
+        row: usize,
+        position: &Bound<'_, PyAny>,
+        velocity: Option<&Bound<'_, PyAny>>,
+        acceleration: Option<&Bound<'_, PyAny>>,
+        t: f64,
+    ) -> PyResult<()> {
+        let state = ObstacleState {
+            time: t,
+            position: padded(position, "position")?,
+            velocity: velocity.map_or(Ok([0.0; 3]), |v| padded(v, "velocity"))?,
+            acceleration: acceleration.map_or(Ok([0.0; 3]), |a| padded(a, "acceleration"))?,
+        };
+        self.inner
+            .set_measurement(row, &Measurement::Obstacle(state))
+            .map_err(errors::control)
+    }
+
+    /// Sets the measured offset of the plane of constraint `row` at time t, with
+    /// its rate and acceleration (default zero), as `set_obstacle` (SPEC 13):
+    /// `d` of `n . p + d <= 0` (a robot plane: `n . p <= d` along its unit
+    /// normal).
+    ///
+    /// Raises ValueError as `set_obstacle`.
+    #[pyo3(signature = (row, offset, rate = 0.0, acceleration = 0.0, *, t = 0.0))]
+    fn set_offset(
+        &mut self,
+        row: usize,
+        offset: f64,
+        rate: f64,
+        acceleration: f64,
+        t: f64,
+    ) -> PyResult<()> {
+        let state = OffsetState {
+            time: t,
+            offset,
+            rate,
+            acceleration,
+        };
+        self.inner
+            .set_measurement(row, &Measurement::Offset(state))
+            .map_err(errors::control)
+    }
+
+    /// Back to the model's own geometry for constraint `row` (at rest, or its
+    /// planned motion).
+    fn clear_measurement(&mut self, row: usize) -> PyResult<()> {
+        self.inner
+            .set_measurement(row, &Measurement::Clear)
+            .map_err(errors::control)
     }
 
     /// What the law did at the last sample.
@@ -462,6 +532,22 @@ impl PyOutputFilter {
         copy_rows(self.inner.outputs_mut(), &xi, &a, &b);
         Ok(())
     }
+}
+
+/// A measured vector: 1 to 3 finite entries (a position of fewer axes leaves the
+/// rest zero).
+fn padded(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 3]> {
+    let values = vector(obj, name)?;
+    let values = values.as_slice();
+    if values.is_empty() || values.len() > 3 {
+        return Err(PyValueError::new_err(format!(
+            "{name}: expected 1 to 3 entries, got {}",
+            values.len()
+        )));
+    }
+    let mut out = [0.0; 3];
+    out[..values.len()].copy_from_slice(values);
+    Ok(out)
 }
 
 /// The one place the caller's flat arrays go into the output buffers.

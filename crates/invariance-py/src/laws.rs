@@ -377,6 +377,16 @@ fn parameter_python_name(name: &str) -> &str {
     }
 }
 
+/// The gamma a barrier pole corresponds to (SPEC 9.5), the inverse of
+/// `fitted_pole`: the peak braking -c_r distance lam^r of the barrier's closed
+/// loop from rest at `distance` from the boundary (relative degree 2 and up).
+///
+/// Raises ValueError unless lam > 0, distance > 0 and 2 <= relative_degree.
+#[pyfunction]
+pub fn fitted_gamma(lam: f64, relative_degree: usize, distance: f64) -> PyResult<f64> {
+    invariance_control::fitted_gamma(lam, relative_degree, distance).map_err(errors::control)
+}
+
 /// The law of a filter from a law object or a name with default parameters.
 ///
 /// # Errors

@@ -12,6 +12,7 @@ mod errors;
 mod filter;
 mod laws;
 mod models;
+mod position;
 mod report;
 mod robot;
 mod robot_constraints;
@@ -35,6 +36,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<laws::PyCbfQpLaw>()?;
     m.add_class::<laws::PySmoothBrakingLaw>()?;
     m.add_function(wrap_pyfunction!(laws::fitted_pole, m)?)?;
+    m.add_function(wrap_pyfunction!(laws::fitted_gamma, m)?)?;
     m.add_class::<laws::PyLaw>()?;
     m.add_function(wrap_pyfunction!(laws::law, m)?)?;
     m.add_function(wrap_pyfunction!(laws::laws, m)?)?;
@@ -43,6 +45,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<report::PyReport>()?;
     m.add_class::<robot::PyRobot>()?;
     m.add_class::<robot_constraints::PyRobotConstraints>()?;
+    m.add_class::<position::PyPositionConstraints>()?;
     m.add_function(wrap_pyfunction!(scenarios::run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenarios::check_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(sweeps::sweep_plan, m)?)?;

@@ -132,6 +132,51 @@ pub fn fitted_pole(
     Ok(lambda.min(sampling))
 }
 
+/// The `gamma` a barrier pole corresponds to (SPEC 9.5), the inverse of
+/// [`fitted_pole`] where the sampling bound does not cut it: the braking the
+/// barrier's closed loop with pole `-lambda` asks for at its peak when it starts
+/// from rest at `distance` from the boundary, `gamma = -c_r distance lambda^r`
+/// ([`barrier_peak_braking`]). Choose `gamma` at least this large in magnitude
+/// (the plant must give it) or `lambda` smaller.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] unless `lambda > 0` and `distance > 0` (finite)
+/// and `2 <= relative_degree <= MAX_RELATIVE_DEGREE`: at relative degree 1 the
+/// barrier never brakes from rest (`c_1 = 0`), so no `gamma` corresponds to a
+/// pole.
+pub fn fitted_gamma(lambda: f64, relative_degree: usize, distance: f64) -> Result<f64, Error> {
+    let invalid = |name, value, reason| Error::InvalidParameter {
+        name,
+        value,
+        reason,
+    };
+    if !(lambda > 0.0 && lambda.is_finite()) {
+        return Err(invalid("lambda", lambda, "must be finite and > 0"));
+    }
+    if !(distance > 0.0 && distance.is_finite()) {
+        return Err(invalid("distance", distance, "must be finite and > 0"));
+    }
+    if !(2..=MAX_RELATIVE_DEGREE).contains(&relative_degree) {
+        return Err(invalid(
+            "relative_degree",
+            relative_degree as f64,
+            "must be between 2 and MAX_RELATIVE_DEGREE: at relative degree 1 the barrier \
+             never brakes from rest, so any gamma fits",
+        ));
+    }
+    let gamma =
+        -barrier_peak_braking(relative_degree) * distance * lambda.powi(relative_degree as i32);
+    if gamma.is_finite() {
+        Ok(gamma)
+    } else {
+        Err(invalid(
+            "lambda",
+            lambda,
+            "gives a braking beyond the range of f64",
+        ))
+    }
+}
+
 /// Buffers sized for one constraint set, kept between calls.
 #[derive(Clone, Debug, Default)]
 struct Buffers {

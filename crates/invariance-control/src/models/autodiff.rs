@@ -249,6 +249,13 @@ impl<S: ControlAffineSystem, H: ConstraintFunctions> AutoDiffConstraints<S, H> {
     pub fn functions(&self) -> &H {
         &self.functions
     }
+
+    /// The constraint functions, to change their parameters between samples
+    /// (run-time data, SPEC 13). The relative degrees found at construction stay:
+    /// a change must keep each constraint's structure (a sphere stays a sphere).
+    pub fn functions_mut(&mut self) -> &mut H {
+        &mut self.functions
+    }
 }
 
 impl<S: ControlAffineSystem, H: ConstraintFunctions> ConstraintModel for AutoDiffConstraints<S, H> {

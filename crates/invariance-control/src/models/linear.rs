@@ -13,13 +13,16 @@
 //! A constraint may move ([`LinearConstraints::with_motion`], SPEC 11): its offset
 //! becomes `d_i + m_i(t)` with a [`PiecewisePolynomial`] `m_i`, so that
 //! `y_i^(j) = c_i^T F^j x + d_i [j = 0] + m_i^(j)(t)` for `j < r_i` and `b_i` gains
-//! `m_i^(r_i)(t)`; `a_i` does not change.
+//! `m_i^(r_i)(t)`; `a_i` does not change. An offset measured at run time
+//! ([`crate::ConstraintModel::set_measurement`] with an [`OffsetState`], SPEC 13)
+//! takes the place of `d_i + m_i(t)` the same way.
 
 use super::mass_matrix::inverse_mass;
 use super::DEFAULT_RELATIVE_DEGREE_TOLERANCE;
 use crate::constraint_model::{check_time, time_required, ConstraintModel};
 use crate::error::Error;
 use crate::input_limits::{BrakingReachability, InputLimits, UnreachableBraking, PROPOSAL_MARGIN};
+use crate::measurement::{not_measurable, row_out_of_range, Measurement, OffsetState};
 use crate::motion::PiecewisePolynomial;
 use crate::outputs::MIN_GAMMA_MAGNITUDE;
 use crate::outputs::{check_gamma, check_vector, ConstraintOutputs};
@@ -73,6 +76,9 @@ pub struct LinearConstraints {
     a_rows: Vec<f64>,
     /// The constraints that move: `(i, m_i)`, offset `d_i + m_i(t)` (SPEC 11).
     motions: Vec<(usize, PiecewisePolynomial)>,
+    /// Per constraint, its offset as last measured (SPEC 13): it replaces
+    /// `d_i + m_i(t)` while set.
+    measured: Vec<Option<OffsetState>>,
 }
 
 impl LinearConstraints {
@@ -147,6 +153,7 @@ impl LinearConstraints {
             normals: Vec::with_capacity(constraints.len() * n),
             a_rows: Vec::with_capacity(constraints.len() * m),
             motions: Vec::new(),
+            measured: vec![None; constraints.len()],
         };
         let mut output_rows = Vec::new();
         let mut drift_rows = Vec::with_capacity(constraints.len());
@@ -290,9 +297,20 @@ impl LinearConstraints {
             .find_map(|(j, m)| (*j == i).then_some(m))
     }
 
-    /// The offset `d_i + m_i(t)` of constraint `i` at time `t`.
+    /// The offset of constraint `i` at time `t`: `d_i + m_i(t)`, or its measured
+    /// offset predicted to `t` (SPEC 13).
     pub fn offset_at(&self, i: usize, t: f64) -> f64 {
+        if let Some(Some(state)) = self.measured.get(i) {
+            let mut d = [0.0];
+            state.derivatives(t, &mut d);
+            return d[0];
+        }
         self.offsets[i] + self.motion(i).map_or(0.0, |m| m.value(t))
+    }
+
+    /// The measured offset of constraint `i`, if one is set.
+    pub fn measured_offset(&self, i: usize) -> Option<&OffsetState> {
+        self.measured.get(i)?.as_ref()
     }
 
     /// Number of constraints.
@@ -424,6 +442,9 @@ impl LinearConstraints {
         // SPEC 11: m^(j)(t) joins y^(j) for j < r, and m^(r)(t) joins b.
         let mut derivatives = [0.0; MAX_RELATIVE_DEGREE + 1];
         for (i, motion) in &self.motions {
+            if self.measured[*i].is_some() {
+                continue;
+            }
             let r = self.relative_degrees[*i];
             let d = &mut derivatives[..=r];
             motion.derivatives(t, d);
@@ -432,6 +453,20 @@ impl LinearConstraints {
                 *slot += dj;
             }
             b[*i] += d[r];
+        }
+        // SPEC 13: a measured offset replaces d_i + m_i(t): its value less d_i
+        // joins y, its derivatives the rest, as a motion's would.
+        for (i, state) in self.measured.iter().enumerate() {
+            let Some(state) = state else { continue };
+            let r = self.relative_degrees[i];
+            let d = &mut derivatives[..=r];
+            state.derivatives(t, d);
+            d[0] -= self.offsets[i];
+            let start = self.xi_start[i];
+            for (slot, &dj) in xi.as_mut_slice()[start..start + r].iter_mut().zip(&*d) {
+                *slot += dj;
+            }
+            b[i] += d[r];
         }
         Ok(())
     }
@@ -459,7 +494,25 @@ impl ConstraintModel for LinearConstraints {
     fn new_data(&self) {}
 
     fn is_time_varying(&self) -> bool {
-        !self.motions.is_empty()
+        !self.motions.is_empty() || self.measured.iter().any(Option::is_some)
+    }
+
+    /// An [`OffsetState`] for any constraint (its offset `d`, `c^T x + d <= 0`),
+    /// or [`Measurement::Clear`].
+    fn set_measurement(&mut self, row: usize, measurement: &Measurement) -> Result<(), Error> {
+        if row >= self.len() {
+            return Err(row_out_of_range(self.len(), row));
+        }
+        measurement.check()?;
+        self.measured[row] =
+            match *measurement {
+                Measurement::Offset(state) => Some(state),
+                Measurement::Clear => None,
+                Measurement::Obstacle(_) => return Err(not_measurable(
+                    "a linear constraint has an offset, not an obstacle: measure an OffsetState",
+                )),
+            };
+        Ok(())
     }
 
     fn evaluate(&self, x: &[f64], _: &mut (), out: &mut ConstraintOutputs) -> Result<(), Error> {

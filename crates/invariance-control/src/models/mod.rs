@@ -7,6 +7,9 @@
 //!   relative degree is found at construction;
 //! * [`linear`]: linear output constraints `h = c^T x + d` on linear plants, with
 //!   the ready-made case of the paper's Cartesian robot `M q'' = u`;
+//! * [`position`]: planes, keep-out spheres and keep-in balls on the position of
+//!   any plant (the Cartesian robot, a linear plant, your own), by automatic
+//!   differentiation, with obstacles and offsets measured at run time;
 //! * [`robot`]: constraints on a rigid-body robot `M(q) q'' + c + g = tau`
 //!   whose dynamics a [`robot::RigidBodyDynamics`] implementation provides;
 //! * [`time_varying`]: constraints `h(x, t)` that move, by automatic
@@ -18,6 +21,7 @@ pub mod analytic;
 pub mod autodiff;
 pub mod linear;
 mod mass_matrix;
+pub mod position;
 pub mod robot;
 pub mod tightened;
 pub mod time_varying;

@@ -101,6 +101,14 @@ impl<M: ConstraintModel> ConstraintModel for TightenedConstraints<M> {
         self.inner.is_time_varying()
     }
 
+    fn set_measurement(
+        &mut self,
+        row: usize,
+        measurement: &crate::Measurement,
+    ) -> Result<(), Error> {
+        self.inner.set_measurement(row, measurement)
+    }
+
     fn evaluate(
         &self,
         x: &[f64],

@@ -162,6 +162,12 @@ impl<S: ControlAffineSystem, H: ConstraintFunctions> TimeVaryingConstraints<S, H
         &self.extended
     }
 
+    /// The constraint functions, to change their parameters between samples
+    /// ([`AutoDiffConstraints::functions_mut`]).
+    pub fn functions_mut(&mut self) -> &mut H {
+        self.extended.functions_mut()
+    }
+
     /// `d^order/dt^order h_i` along the drift at `(x, t)`: `L_f^order h_i` on the
     /// extended state, NaN for a state of the wrong length, a non-finite entry or an
     /// order above [`super::autodiff::MAX_AD_ORDER`].

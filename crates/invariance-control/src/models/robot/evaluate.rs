@@ -5,6 +5,7 @@
 use super::{cross, RigidBodyDynamics, RobotConstraint, RobotConstraints};
 use crate::constraint_model::{check_time, time_required, ConstraintModel};
 use crate::error::Error;
+use crate::measurement::{not_measurable, row_out_of_range, Measurement};
 use crate::outputs::{check_vector, dot, ConstraintOutputs};
 
 /// `row^T v[offset..offset + 3]`.
@@ -94,6 +95,42 @@ impl<D: RigidBodyDynamics> ConstraintModel for RobotConstraints<D> {
     fn is_time_varying(&self) -> bool {
         self.obstacle_motions.iter().any(Option::is_some)
             || self.offset_motions.iter().any(Option::is_some)
+            || self.measured_obstacles.iter().any(Option::is_some)
+            || self.measured_offsets.iter().any(Option::is_some)
+    }
+
+    /// An [`ObstacleState`](crate::ObstacleState) for a keep-out sphere (its
+    /// obstacle's centre in base coordinates), an
+    /// [`OffsetState`](crate::OffsetState) for a plane or box face (`d` of
+    /// `n^T p <= d` along the unit normal), or [`Measurement::Clear`].
+    fn set_measurement(&mut self, row: usize, measurement: &Measurement) -> Result<(), Error> {
+        let Some(constraint) = self.constraints.get(row) else {
+            return Err(row_out_of_range(self.constraints.len(), row));
+        };
+        measurement.check()?;
+        match (measurement, constraint) {
+            (Measurement::Obstacle(state), RobotConstraint::KeepOutSphere { .. }) => {
+                self.measured_obstacles[row] = Some(*state);
+            }
+            (Measurement::Offset(state), RobotConstraint::Plane { .. }) => {
+                self.measured_offsets[row] = Some(*state);
+            }
+            (Measurement::Clear, _) => {
+                self.measured_obstacles[row] = None;
+                self.measured_offsets[row] = None;
+            }
+            (Measurement::Obstacle(_), _) => {
+                return Err(not_measurable(
+                    "only a keep-out sphere has an obstacle; the row is another kind",
+                ))
+            }
+            (Measurement::Offset(_), _) => {
+                return Err(not_measurable(
+                    "only a plane (or a box face) has an offset; the row is another kind",
+                ))
+            }
+        }
+        Ok(())
     }
 
     fn evaluate(
@@ -204,7 +241,15 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
                     let mut center = obstacle_center;
                     let mut v = ev.velocity[k];
                     let mut bias_acceleration = ev.bias_acceleration[k];
-                    if let Some(Some(motion)) = self.obstacle_motions.get(i) {
+                    if let Some(Some(state)) = self.measured_obstacles.get(i) {
+                        // SPEC 13: the measured centre, predicted to t.
+                        let (c, velocity, acceleration) = state.predict(t);
+                        center = c;
+                        for axis in 0..3 {
+                            v[axis] -= velocity[axis];
+                            bias_acceleration[axis] -= acceleration[axis];
+                        }
+                    } else if let Some(Some(motion)) = self.obstacle_motions.get(i) {
                         let mut m = [0.0; 3];
                         for (axis, polynomial) in motion.iter().enumerate() {
                             polynomial.derivatives(t, &mut m);
@@ -290,8 +335,18 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
             xi[0] = h;
             xi[1] = dot3(&row, &velocity, offset);
             *b = curvature + dot3(&row, &ev.free_point_acceleration[k], offset);
-            // SPEC 11: a plane moving along its normal adds m, m' and m''.
-            if let Some(Some(motion)) = self.offset_motions.get(i) {
+            // SPEC 13: a measured offset d(t) replaces the plane's own: y gains
+            // d_0 - d(t), y' and b lose d' and d''.
+            if let (Some(Some(state)), RobotConstraint::Plane { offset, .. }) =
+                (self.measured_offsets.get(i), constraint)
+            {
+                let mut d = [0.0; 3];
+                state.derivatives(t, &mut d);
+                xi[0] += offset - d[0];
+                xi[1] -= d[1];
+                *b -= d[2];
+            } else if let Some(Some(motion)) = self.offset_motions.get(i) {
+                // SPEC 11: a plane moving along its normal adds m, m' and m''.
                 let mut m = [0.0; 3];
                 motion.derivatives(t, &mut m);
                 xi[0] += m[0];

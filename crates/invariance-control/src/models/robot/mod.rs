@@ -41,6 +41,7 @@ pub use dynamics::RigidBodyDynamics;
 pub use evaluate::RobotConstraintsData;
 
 use crate::error::Error;
+use crate::measurement::{ObstacleState, OffsetState};
 use crate::motion::PiecewisePolynomial;
 use crate::outputs::{check_gamma, check_vector, dot};
 
@@ -146,6 +147,11 @@ pub struct RobotConstraints<D> {
     /// Per constraint, the motion `m(t)` of a plane along its unit normal (planes
     /// only; SPEC 11).
     offset_motions: Vec<Option<PiecewisePolynomial>>,
+    /// Per constraint, its obstacle's centre as last measured (keep-out spheres;
+    /// SPEC 13): it replaces `o + m(t)` while set.
+    measured_obstacles: Vec<Option<ObstacleState>>,
+    /// Per constraint, its plane's offset as last measured (planes; SPEC 13).
+    measured_offsets: Vec<Option<OffsetState>>,
 }
 
 /// A sphere attached to a link: the centre in the link's coordinates and a radius
@@ -231,6 +237,8 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
             has_joint_constraints: false,
             obstacle_motions: Vec::new(),
             offset_motions: Vec::new(),
+            measured_obstacles: Vec::new(),
+            measured_offsets: Vec::new(),
             dynamics,
         })
     }
@@ -277,6 +285,8 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
         self.relative_degrees.push(constraint.relative_degree());
         self.obstacle_motions.push(None);
         self.offset_motions.push(None);
+        self.measured_obstacles.push(None);
+        self.measured_offsets.push(None);
         self.gammas.push(gamma);
         self.constraints.push(constraint);
         Ok(self)
@@ -492,8 +502,9 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
         self.offset_motions.get(i)?.as_ref()
     }
 
-    /// The obstacle centre `o + m(t)` of the keep-out sphere in row `i` at time
-    /// `t`; `None` for a row that is not a keep-out sphere.
+    /// The obstacle centre of the keep-out sphere in row `i` at time `t`: its
+    /// measured centre predicted to `t` (SPEC 13) if one is set, else `o + m(t)`;
+    /// `None` for a row that is not a keep-out sphere.
     pub fn obstacle_center_at(&self, i: usize, t: f64) -> Option<[f64; 3]> {
         let RobotConstraint::KeepOutSphere {
             obstacle_center, ..
@@ -501,6 +512,9 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
         else {
             return None;
         };
+        if let Some(Some(state)) = self.measured_obstacles.get(i) {
+            return Some(state.predict(t).0);
+        }
         let mut center = *obstacle_center;
         if let Some(motion) = self.obstacle_motion(i) {
             for (c, m) in center.iter_mut().zip(motion) {
@@ -822,6 +836,82 @@ mod tests {
             at_rest.with_plane_motion(1, motion),
             Err(Error::DimensionMismatch { got: 1, .. })
         ));
+    }
+
+    #[test]
+    fn a_measured_obstacle_or_offset_equals_the_planned_motion_of_the_same_acceleration() {
+        use crate::{Measurement, ObstacleState, OffsetState};
+        // The obstacle of `spheres()` moving along x with c(t) = -1 + 0.5 t +
+        // 0.25 t^2 (o'' = 0.5): planned as a motion, or measured at t = 0.4.
+        let motion = [
+            polynomial(vec![0.0, 2.0], &[vec![0.0, 0.5, 0.25]]),
+            PiecewisePolynomial::constant(0.0).unwrap(),
+            PiecewisePolynomial::constant(0.0).unwrap(),
+        ];
+        let (sphere, obstacle) = spheres();
+        let planned = RobotConstraints::new(slider())
+            .unwrap()
+            .with_moving_keep_out_sphere(sphere, obstacle, motion, -1.0)
+            .unwrap()
+            .with_plane(0, [0.0; 3], [1.0, 0.0, 0.0], 0.5, -1.0)
+            .unwrap()
+            .with_plane_motion(1, polynomial(vec![0.0, 2.0], &[vec![0.0, 0.1, 0.3]]))
+            .unwrap();
+        let mut measured = RobotConstraints::new(slider())
+            .unwrap()
+            .with_keep_out_sphere(sphere, obstacle, -1.0)
+            .unwrap()
+            .with_plane(0, [0.0; 3], [1.0, 0.0, 0.0], 0.5, -1.0)
+            .unwrap();
+        let t0 = 0.4;
+        let state = ObstacleState {
+            time: t0,
+            position: [-1.0 + 0.5 * t0 + 0.25 * t0 * t0, 0.0, 0.0],
+            velocity: [0.5 + 0.5 * t0, 0.0, 0.0],
+            acceleration: [0.5, 0.0, 0.0],
+        };
+        measured
+            .set_measurement(0, &Measurement::Obstacle(state))
+            .unwrap();
+        // The plane n^T p <= 0.5 - m(t): its measured offset is d = 0.5 - m.
+        let m = |t: f64| 0.1 * t + 0.3 * t * t;
+        let offset = OffsetState {
+            time: t0,
+            offset: 0.5 - m(t0),
+            rate: -(0.1 + 0.6 * t0),
+            acceleration: -0.6,
+        };
+        measured
+            .set_measurement(1, &Measurement::Offset(offset))
+            .unwrap();
+        assert!(measured.is_time_varying());
+        for t in [0.4, 0.7, 1.5] {
+            let a = evaluate(&planned, Some(t), &[0.3, 0.4]);
+            let b = evaluate(&measured, Some(t), &[0.3, 0.4]);
+            for i in 0..2 {
+                for j in 0..2 {
+                    assert!(
+                        (a.xi(i)[j] - b.xi(i)[j]).abs() < 1e-14,
+                        "t {t} row {i} y^({j})"
+                    );
+                }
+                assert!((a.b(i) - b.b(i)).abs() < 1e-14, "t {t} row {i} b");
+                assert_eq!(a.a(i), b.a(i));
+            }
+            let c = measured.obstacle_center_at(0, t).unwrap();
+            assert!((c[0] - planned.obstacle_center_at(0, t).unwrap()[0]).abs() < 1e-15);
+        }
+        // A keep-out sphere takes no offset, a plane no obstacle; Clear returns
+        // to the geometry at rest.
+        assert!(measured
+            .set_measurement(0, &Measurement::Offset(offset))
+            .is_err());
+        assert!(measured
+            .set_measurement(1, &Measurement::Obstacle(state))
+            .is_err());
+        measured.set_measurement(0, &Measurement::Clear).unwrap();
+        measured.set_measurement(1, &Measurement::Clear).unwrap();
+        assert!(!measured.is_time_varying());
     }
 
     #[test]
