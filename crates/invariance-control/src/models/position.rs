@@ -176,15 +176,15 @@ impl GeometryFunctions {
         match &self.measured[i] {
             Measurement::Obstacle(state) => {
                 let tau = time - state.time;
-                for k in 0..self.axes {
-                    c[k] = tau * tau * (0.5 * state.acceleration[k])
+                for (k, ck) in c.iter_mut().enumerate().take(self.axes) {
+                    *ck = tau * tau * (0.5 * state.acceleration[k])
                         + tau * state.velocity[k]
                         + state.position[k];
                 }
             }
             _ => {
-                for k in 0..self.axes {
-                    c[k] = D::from(center[k]);
+                for (ck, &value) in c.iter_mut().zip(center).take(self.axes) {
+                    *ck = D::from(value);
                 }
             }
         }
@@ -383,8 +383,10 @@ fn probe_state(output: &DMatrix<f64>, shapes: &[Geometry]) -> Result<Vec<f64>, E
             r.max(center.iter().fold(0.0_f64, |m, c| m.max(c.abs())) + radius)
         }
     });
-    // Irrational-looking directions, scaled past every centre and radius.
-    let direction = [0.577_215_664_9, 0.618_033_988_7, 0.707_106_781_2];
+    // A direction no plane or centre of a simple scene singles out (the
+    // Euler-Mascheroni constant, the golden ratio's inverse, 2^(-1/3)), scaled
+    // past every centre and radius.
+    let direction = [0.577_215_664_9, 0.618_033_988_7, 0.793_700_526_0];
     let point = nalgebra::DVector::from_fn(axes, |k, _| 2.0 * reach * direction[k]);
     let pseudo_inverse = output
         .clone()
