@@ -3,6 +3,7 @@
 import importlib.util
 import pathlib
 
+import numpy as np
 import pytest
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
@@ -52,3 +53,33 @@ def test_the_paper_example_writes_its_figure_and_table(fast_paper_scenario, tmp_
     assert (out / "h3-novel.csv").is_file() and (out / "metrics.json").is_file()
     novel = [r for r in records if r["law"] == "novel"]
     assert all(r["max_violation"] <= 0.0 for r in novel)
+
+
+def test_the_point_robot_stays_in_its_box():
+    box = load("point_robot_box")
+    unfiltered, _ = box.simulate("unfiltered", duration=6.0)
+    assert unfiltered["max_violation"] > 1.0
+    for law in ("novel", "smooth", "cbf_qp"):
+        metrics, state = box.simulate(law, duration=6.0)
+        assert metrics["max_violation"] == 0.0, law
+        assert np.all(np.abs(state[:3]) <= 1.0)
+    smooth, _ = box.simulate("smooth", duration=6.0)
+    standard, _ = box.simulate("standard", duration=6.0)
+    assert standard["max_violation"] > 0.0 and standard["switches"] > 100
+    assert smooth["switches"] <= 2 and smooth["total_variation_u"] < 0.01 * standard["total_variation_u"]
+
+
+def test_the_perceived_obstacle_is_avoided_from_its_measurements():
+    example = load("perceived_obstacle")
+    assert example.simulate("unfiltered")["worst_h"] > 0.19  # run over
+    for law in ("novel", "smooth", "cbf_qp"):
+        assert example.simulate(law)["worst_h"] <= 0.0, law
+
+
+def test_adaptive_cruise_control_keeps_its_gap():
+    acc = load("adaptive_cruise_control")
+    assert acc.simulate("unfiltered")["max_violation"] > 100.0
+    for law in ("novel", "smooth", "cbf_qp"):
+        m = acc.simulate(law)
+        assert m["max_violation"] == 0.0, law
+        assert abs(m["final_speed"] - acc.V_LEAD) < 0.5  # it follows the lead car
