@@ -111,6 +111,7 @@ pub mod input_limits;
 pub mod invariance_function;
 pub mod laws;
 pub mod measurement;
+pub mod model_error;
 pub mod models;
 pub mod motion;
 pub mod outputs;
@@ -151,6 +152,7 @@ pub use laws::{
     TargetRule, Workspace, MAX_CORRECTION_RATIO,
 };
 pub use measurement::{Measurement, ObstacleState, OffsetState};
+pub use model_error::{ConstantModelError, InputGainError, ModelErrorBound, ModelErrorSum};
 pub use models::analytic::AnalyticConstraints;
 pub use models::autodiff::{
     AutoDiffConstraints, CartesianRobotSystem, ConstraintFunctions, ControlAffineSystem,

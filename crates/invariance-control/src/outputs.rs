@@ -166,6 +166,15 @@ impl ConstraintOutputs {
         (&mut self.xi, &mut self.a, &mut self.b)
     }
 
+    /// Copies the values (`xi`, `a`, `b`, `gamma`) of `other`, a set of the same
+    /// layout, without allocating.
+    pub(crate) fn copy_values_from(&mut self, other: &ConstraintOutputs) {
+        self.xi.copy_from_slice(&other.xi);
+        self.a.copy_from_slice(&other.a);
+        self.b.copy_from_slice(&other.b);
+        self.gamma.copy_from_slice(&other.gamma);
+    }
+
     /// Checks that these buffers were made for constraints of the given relative
     /// degrees on a plant with `input_dim` inputs: the check every model makes
     /// before filling them.
