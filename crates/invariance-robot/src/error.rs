@@ -1,5 +1,6 @@
-//! The crate's one error type: every unusable URDF and every bad call argument is a
-//! [`RobotError`] that names the offending element; nothing in the crate panics on input.
+//! The crate's one error type: every unusable robot file and every bad call argument is
+//! a [`RobotError`] that names the offending element (with its line in the file);
+//! nothing in the crate panics on input.
 
 use thiserror::Error;
 
@@ -14,9 +15,66 @@ pub enum RobotError {
         /// The operating system's message.
         message: String,
     },
-    /// The text is not a URDF document `urdf-rs` can parse.
-    #[error("cannot parse the URDF: {0}")]
+    /// The text is not well-formed XML (the message has the line and column).
+    #[error("cannot parse the XML: {0}")]
     Parse(String),
+    /// The file exceeds one of the loader's [`crate::LoadLimits`].
+    #[error("the file exceeds the loader's limit of {limit} {what} (LoadLimits)")]
+    LimitExceeded {
+        /// What was counted.
+        what: &'static str,
+        /// The limit.
+        limit: usize,
+    },
+    /// An element that cannot be used as it is.
+    #[error("{element}: {reason}")]
+    InvalidElement {
+        /// The element and its line.
+        element: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// An attribute that is needed is missing.
+    #[error("{element}: the attribute {attribute:?} is missing")]
+    MissingAttribute {
+        /// The element and its line.
+        element: String,
+        /// The attribute.
+        attribute: String,
+    },
+    /// An attribute's value is not a usable number or word, or lies outside the
+    /// physical range ([`crate::load`]).
+    #[error("{element}: {attribute} = {value:?}: {reason}")]
+    InvalidAttribute {
+        /// The element and its line.
+        element: String,
+        /// The attribute.
+        attribute: String,
+        /// The value as written.
+        value: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The robot has a floating base (a URDF `floating` or `planar` joint, an MJCF free
+    /// joint): only fixed-base robots are modelled.
+    #[error(
+        "{element}: the robot has a floating base ({reason}); only fixed-base robots are supported"
+    )]
+    FloatingBase {
+        /// The element and its line.
+        element: String,
+        /// What makes it floating.
+        reason: String,
+    },
+    /// A joint to lock does not exist, is locked twice, or its position is outside its
+    /// limits or not finite.
+    #[error("cannot lock joint {joint:?}: {reason}")]
+    InvalidLock {
+        /// The joint name as given.
+        joint: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// Two links, or two joints, have the same name.
     #[error("{element} name {name:?} is used more than once")]
     DuplicateName {
@@ -60,44 +118,24 @@ pub enum RobotError {
         joint: String,
     },
     /// The robot has no link.
-    #[error("the URDF has no link")]
+    #[error("the robot file has no link")]
     NoLinks,
     /// The robot has no revolute, continuous or prismatic joint.
-    #[error("the URDF has no revolute, continuous or prismatic joint")]
+    #[error("the robot has no moving joint (revolute, continuous, prismatic; MJCF hinge, slide), or every one is locked")]
     NoMovingJoints,
-    /// A joint type this crate does not model (floating, planar, spherical).
-    #[error("joint {joint:?}: type {kind} is not supported (only revolute, continuous, prismatic and fixed)")]
+    /// A joint type this crate does not model (a URDF spherical joint, an MJCF ball joint).
+    #[error("joint {joint:?}: type {kind} is not supported (only revolute, continuous, prismatic and fixed; MJCF hinge and slide)")]
     UnsupportedJointType {
         /// The joint.
         joint: String,
         /// The URDF type name.
         kind: String,
     },
-    /// Two moving joints hang off the same rigid body: only serial chains are supported.
-    #[error("link {link:?} carries two moving joints ({first:?} and {second:?}): only serial chains are supported")]
-    BranchingChain {
-        /// The link (or the body it is fixed to) carrying both joints.
-        link: String,
-        /// The first moving joint.
-        first: String,
-        /// The second moving joint.
-        second: String,
-    },
     /// A moving joint's axis has zero length.
     #[error("joint {joint:?}: the axis has zero length")]
     ZeroAxis {
         /// The joint.
         joint: String,
-    },
-    /// A NaN or infinite number in the URDF.
-    #[error("{element} {name:?}: {field} is not finite")]
-    NonFinite {
-        /// `"link"` or `"joint"`.
-        element: &'static str,
-        /// The element's name.
-        name: String,
-        /// Which number.
-        field: &'static str,
     },
     /// A joint's lower position limit exceeds its upper one.
     #[error("joint {joint:?}: lower limit {lower} is above upper limit {upper}")]
@@ -110,18 +148,18 @@ pub enum RobotError {
         upper: f64,
     },
     /// A link's mass is negative, or zero while its inertia tensor is not.
-    #[error("link {link:?}: mass {mass} is not positive")]
+    #[error("{link}: mass {mass} is not positive")]
     NonPositiveMass {
-        /// The link.
+        /// The link (or MJCF body) and its line.
         link: String,
         /// The mass given.
         mass: f64,
     },
     /// A link's inertia tensor is not symmetric positive definite or violates the
     /// triangle inequality of its principal moments.
-    #[error("link {link:?}: {reason}")]
+    #[error("{link}: {reason}")]
     InvalidInertia {
-        /// The link.
+        /// The link (or MJCF body, geom) and its line.
         link: String,
         /// What is wrong.
         reason: String,

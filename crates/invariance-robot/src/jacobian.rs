@@ -10,8 +10,9 @@
 //! revolute:  [aⱼ × (x − oⱼ); aⱼ]        prismatic: [aⱼ; 0]
 //! ```
 //!
-//! for joints `j` up to body `k` and zero beyond: the spatial axis `⁰Xⱼ Sⱼ` read as the
-//! velocity field at `x`.
+//! for the joints `j` on the path from body `k` to the base (its ancestors, found through
+//! the parent array) and zero for every other joint: the spatial axis `⁰Xⱼ Sⱼ` read as
+//! the velocity field at `x`.
 //!
 //! `J' q'` is the point's classical acceleration at `q'' = 0`. From body `k`'s velocity
 //! `v = [ω; v_O]` and velocity-product acceleration `ã = [ω̇; a_O]` (body coordinates,
@@ -50,7 +51,12 @@ impl Workspace {
         let f = model.frame(frame)?;
         let x = self.world_pose[f.body].point_to_parent(&f.placement.point_to_parent(point));
         out.fill(0.0);
-        for (j, joint) in model.joints().iter().enumerate().take(f.body) {
+        let joints = model.joints();
+        let mut body = f.body;
+        while body > 0 {
+            let j = body - 1;
+            let joint = &joints[j];
+            body = joint.parent_body;
             let pose = &self.world_pose[j + 1];
             let a = pose.rot * joint.axis.into_inner();
             let mut column = out.column_mut(j);

@@ -1,17 +1,18 @@
 //! Forward kinematics: body poses, spatial velocities and velocity-product accelerations
 //! (Featherstone ch. 4-5, the forward pass of RNEA with `q'' = 0` and no gravity).
 //!
-//! With `ⁱXᵢ₋₁ = (ⁱ⁻¹Tᵢ(qᵢ))` the Plücker transform of body `i`'s pose in its parent
-//! (joint placement, then the joint motion) and `Sᵢ` the joint motion subspace, all in
-//! body-`i` coordinates:
+//! With `λ(i)` the parent body ([`crate::model`]), `ⁱX_λ(i)` the Plücker transform of
+//! body `i`'s pose `^λ(i)Tᵢ(qᵢ)` in its parent (joint placement, then the joint motion)
+//! and `Sᵢ` the joint motion subspace, all in body-`i` coordinates, for `i = 1..n` in
+//! order (parents first):
 //!
 //! ```text
-//! vᵢ = ⁱXᵢ₋₁ vᵢ₋₁ + Sᵢ q'ᵢ                     (v₀ = 0)
-//! ãᵢ = ⁱXᵢ₋₁ ãᵢ₋₁ + vᵢ ×m Sᵢ q'ᵢ                (ã₀ = 0)
+//! vᵢ = ⁱX_λ(i) v_λ(i) + Sᵢ q'ᵢ                 (v₀ = 0)
+//! ãᵢ = ⁱX_λ(i) ã_λ(i) + vᵢ ×m Sᵢ q'ᵢ            (ã₀ = 0)
 //! ```
 //!
 //! `ãᵢ` is body `i`'s spatial acceleration at `q'' = 0`; it gives `J' q'` of any point
-//! ([`crate::jacobian`]). Poses in the base frame are `⁰Tᵢ = ⁰Tᵢ₋₁ ⁱ⁻¹Tᵢ`.
+//! ([`crate::jacobian`]). Poses in the base frame are `⁰Tᵢ = ⁰T_λ(i) ^λ(i)Tᵢ`.
 
 use crate::error::RobotError;
 use crate::model::{FrameId, Model};
@@ -37,14 +38,15 @@ impl Workspace {
         self.qd.as_mut_slice().copy_from_slice(qd);
         for (i, joint) in model.joints().iter().enumerate() {
             let b = i + 1;
+            let p = joint.parent_body;
             let pose = joint.child_pose(q[i]);
             self.parent_pose[b] = pose;
-            self.world_pose[b] = self.world_pose[b - 1].compose(&pose);
+            self.world_pose[b] = self.world_pose[p].compose(&pose);
             let s_qd = self.subspace[b].scale(qd[i]);
-            let v = pose.motion_to_child(&self.velocity[b - 1]).add(&s_qd);
+            let v = pose.motion_to_child(&self.velocity[p]).add(&s_qd);
             self.velocity[b] = v;
             self.velocity_product[b] = pose
-                .motion_to_child(&self.velocity_product[b - 1])
+                .motion_to_child(&self.velocity_product[p])
                 .add(&v.cross_motion(&s_qd));
         }
         self.stage = Stage::Kinematics;

@@ -1,5 +1,6 @@
-//! Kinematics and dynamics of serial robot arms loaded from URDF, in the spatial-vector
-//! formulation of Featherstone, "Rigid Body Dynamics Algorithms" (2008).
+//! Kinematics and dynamics of fixed-base robots (serial arms and kinematic trees) loaded
+//! from URDF or MJCF, in the spatial-vector formulation of Featherstone, "Rigid Body
+//! Dynamics Algorithms" (2008).
 //!
 //! ```no_run
 //! use invariance_robot::{Model, Workspace};
@@ -18,32 +19,43 @@
 //!
 //! * [`spatial`]: motion and force vectors, Plücker transforms, spatial inertias, and
 //!   the sign and ordering conventions used everywhere.
-//! * [`urdf`] loads and validates a file; [`model`] is the chain it produces (bodies are
-//!   links merged across fixed joints; every link stays a named frame).
+//! * [`urdf`] and [`mjcf`] read and validate a file (on one XML layer with the size
+//!   limits and physical ranges of [`load`]); [`model`] is the tree they produce
+//!   (bodies are links merged across fixed joints; every link stays a named frame);
+//!   [`locked`] holds joints at given positions.
 //! * [`workspace`] is the per-state cache; [`kinematics`], [`jacobian`], [`crba`], [`rnea`]
 //!   and [`forward_dynamics`] are the algorithms, one per module.
 //!
 //! [`dynamics`] provides the robot to the control library's `RobotConstraints`.
 //!
-//! Nothing allocates after [`Workspace::new`]. Joint damping and friction are read from
-//! the URDF and exposed, but the dynamics are those of the frictionless chain.
+//! Nothing allocates after [`Workspace::new`]. Joint armature is part of `M(q)`; viscous
+//! damping is exposed as `D q'` ([`Workspace::damping_torques`]) for the plant and the
+//! filter's model to add; Coulomb friction is read and exposed only.
 
 #![deny(missing_docs)]
 
 pub mod crba;
+mod description;
 pub mod dynamics;
 pub mod error;
 pub mod forward_dynamics;
 pub mod jacobian;
 pub mod kinematics;
+pub mod load;
+pub mod locked;
+pub mod mjcf;
 pub mod model;
 pub mod rnea;
 pub mod spatial;
 pub mod urdf;
 pub mod workspace;
+mod xml;
 
 pub use dynamics::{with_joint_limits, RobotDynamics};
 pub use error::RobotError;
-pub use model::{Body, Frame, FrameId, Joint, JointKind, JointLimits, Model, DEFAULT_GRAVITY};
+pub use load::{LoadLimits, LoadOptions, LoadWarning, Loaded};
+pub use model::{
+    Body, EffortBox, Frame, FrameId, Joint, JointKind, JointLimits, Model, DEFAULT_GRAVITY,
+};
 pub use spatial::{ForceVector, MotionVector, SpatialInertia, Transform};
 pub use workspace::Workspace;

@@ -1,16 +1,19 @@
-//! The serial chain: joints, rigid bodies (links merged across fixed joints) and named
+//! The kinematic tree: joints, rigid bodies (links merged across fixed joints) and named
 //! link frames.
 //!
 //! # Bodies, frames and coordinates
 //!
-//! The chain has `n` moving joints (revolute, continuous or prismatic) and `n + 1`
-//! bodies. Body 0 is the fixed **base**: the URDF root link and every link attached to it
-//! by fixed joints. Body `i` (`1..=n`) is moved by joint `i − 1` (joints are indexed from
-//! zero in chain order; `q[i − 1]` is its coordinate) and is the child link of that joint
-//! together with every link fixed to it. A body's coordinate frame is the frame of that
-//! joint's child link, as in URDF: it coincides with the joint frame, and the joint axis
-//! is constant in it. The **base frame** (world) is the root link's frame; every pose and
-//! Jacobian the crate returns to a caller is in base coordinates.
+//! The tree has `n` moving joints (revolute, continuous or prismatic) and `n + 1`
+//! bodies. Body 0 is the fixed **base**: the root link and every link attached to it by
+//! fixed joints. Body `i` (`1..=n`) is moved by joint `i − 1` (joints are indexed from
+//! zero, depth first from the root in file order; `q[i − 1]` is its coordinate) and is
+//! the child link of that joint together with every link fixed to it. Its parent body
+//! [`Joint::parent_body`] `λ(i) < i` (Featherstone's parent array, §4.1.2): a serial
+//! chain has `λ(i) = i − 1`, a tree branches where two joints share a parent body. A
+//! body's coordinate frame is the frame of that joint's child link, as in URDF: it
+//! coincides with the joint frame, and the joint axis is constant in it. The **base
+//! frame** (world) is the root link's frame; every pose and Jacobian the crate returns
+//! to a caller is in base coordinates.
 //!
 //! Every URDF link stays available as a [`Frame`]: the body it belongs to and its fixed
 //! pose in that body's frame. Body inertias are the sums of the spatial inertias of the
@@ -64,7 +67,7 @@ pub struct JointLimits {
     pub effort: f64,
 }
 
-/// A moving joint of the chain.
+/// A moving joint of the tree.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Joint {
     /// The URDF joint name.
@@ -75,6 +78,9 @@ pub struct Joint {
     pub parent_link: String,
     /// The URDF child link, whose frame is the moved body's frame.
     pub child_link: String,
+    /// The body the joint hangs from, `λ(i)` of its body `i` (0 is the base); always
+    /// below the joint's own body index.
+    pub parent_body: usize,
     /// The joint frame's pose in the parent body's frame at `q = 0`: the URDF `<origin>`
     /// composed with the fixed placements of merged links on the way.
     pub placement: Transform,
@@ -82,11 +88,16 @@ pub struct Joint {
     pub axis: Unit<Vector3<f64>>,
     /// Position, velocity and effort limits.
     pub limits: JointLimits,
-    /// URDF `<dynamics damping>` (N m s/rad or N s/m). Read and exposed only: the
-    /// dynamics in this crate are those of the undamped, frictionless chain.
+    /// Viscous damping `d` (N m s/rad or N s/m; URDF `<dynamics damping>`, MJCF joint
+    /// `damping`): the joint torque `−d q'`. Not part of the bias `c + g`; the plant and
+    /// the filter's model add `D q'` ([`crate::Workspace::damping_torques`]).
     pub damping: f64,
-    /// URDF `<dynamics friction>` (N m or N). Read and exposed only, like `damping`.
+    /// Coulomb friction (N m or N; URDF `<dynamics friction>`, MJCF `frictionloss`).
+    /// Read and exposed only: no algorithm of the crate uses it.
     pub friction: f64,
+    /// Armature (rotor inertia reflected through the gear, kg m² or kg; MJCF joint
+    /// `armature`, 0 from URDF): added to the joint's diagonal entry of `M(q)`.
+    pub armature: f64,
 }
 
 impl Joint {
@@ -147,8 +158,8 @@ impl FrameId {
     }
 }
 
-/// A serial kinematic chain with its inertias, loaded from URDF
-/// ([`Model::from_urdf_str`], [`Model::from_urdf_file`]).
+/// A kinematic tree with a fixed base and its inertias, loaded from URDF
+/// ([`Model::from_urdf_file`]) or MJCF ([`Model::from_mjcf_file`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model {
     pub(crate) name: String,
@@ -157,6 +168,26 @@ pub struct Model {
     pub(crate) frames: Vec<Frame>,
     pub(crate) gravity: Vector3<f64>,
     pub(crate) default_tool: FrameId,
+    pub(crate) locked: Vec<(String, f64)>,
+}
+
+/// The torque (or force) box of the URDF effort limits, `lower ≤ τ ≤ upper` per joint:
+/// `±effort` where the file gives an effort above 0, `∓∞` where it gives none (effort 0,
+/// the URDF default). The control library's input limits are built from the two
+/// vectors by the caller.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EffortBox {
+    /// `−effort`, or `−∞` for a joint without an effort limit.
+    pub lower: Vec<f64>,
+    /// `effort`, or `+∞` for a joint without an effort limit.
+    pub upper: Vec<f64>,
+}
+
+impl EffortBox {
+    /// Whether no joint has an effort limit (every bound infinite).
+    pub fn is_unbounded(&self) -> bool {
+        self.upper.iter().all(|u| u.is_infinite())
+    }
 }
 
 impl Model {
@@ -170,7 +201,8 @@ impl Model {
         self.joints.len()
     }
 
-    /// The moving joints in chain order, base to tip.
+    /// The moving joints, depth first from the base in file order (a joint's parent
+    /// body always comes before its own).
     pub fn joints(&self) -> &[Joint] {
         &self.joints
     }
@@ -201,7 +233,9 @@ impl Model {
             .ok_or_else(|| RobotError::UnknownFrame(format!("#{}", id.0)))
     }
 
-    /// The default tool frame: the last link, in file order, attached to the last body.
+    /// The default tool frame: an MJCF file's last site on the last body if it has one,
+    /// otherwise the last link, in file order, attached to the last body (for a serial
+    /// chain, the tip).
     pub fn default_tool(&self) -> FrameId {
         self.default_tool
     }
@@ -218,6 +252,39 @@ impl Model {
         }
         self.gravity = gravity;
         Ok(())
+    }
+
+    /// The joints held fixed by [`Model::locked`] (or [`crate::LoadOptions::locked`]),
+    /// with their positions, in the order they were locked.
+    pub fn locked_joints(&self) -> &[(String, f64)] {
+        &self.locked
+    }
+
+    /// The body each body hangs from: `λ(i)` for body `i ≥ 1` (0 for the base itself).
+    pub fn parent_body(&self, body: usize) -> usize {
+        match body.checked_sub(1).and_then(|j| self.joints.get(j)) {
+            Some(joint) => joint.parent_body,
+            None => 0,
+        }
+    }
+
+    /// The effort limits as a torque box ([`EffortBox`]).
+    pub fn effort_box(&self) -> EffortBox {
+        let upper: Vec<f64> = self
+            .joints
+            .iter()
+            .map(|j| {
+                if j.limits.effort > 0.0 {
+                    j.limits.effort
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .collect();
+        EffortBox {
+            lower: upper.iter().map(|u| -u).collect(),
+            upper,
+        }
     }
 
     /// The mass of the moving bodies (the base excluded).

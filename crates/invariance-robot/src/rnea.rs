@@ -1,16 +1,20 @@
-//! Inverse dynamics by the recursive Newton-Euler algorithm (Featherstone §5.3, table 5.1).
+//! Inverse dynamics by the recursive Newton-Euler algorithm (Featherstone §5.3, table 5.1)
+//! on the kinematic tree.
 //!
 //! Gravity enters as a fictitious base acceleration `a₀ = [0; −g]` (base coordinates).
-//! Forward pass, body coordinates, `vᵢ` from [`crate::kinematics`]:
+//! Forward pass over `i = 1..n` (parents first), body coordinates, `vᵢ` from
+//! [`crate::kinematics`], `λ(i)` the parent body:
 //!
 //! ```text
-//! aᵢ = ⁱXᵢ₋₁ aᵢ₋₁ + Sᵢ q''ᵢ + vᵢ ×m Sᵢ q'ᵢ
+//! aᵢ = ⁱX_λ(i) a_λ(i) + Sᵢ q''ᵢ + vᵢ ×m Sᵢ q'ᵢ
 //! fᵢ = Iᵢ aᵢ + vᵢ ×* Iᵢ vᵢ
 //! ```
 //!
-//! backward pass `τᵢ = Sᵢ · fᵢ`, `fᵢ₋₁ += ⁱ⁻¹Xᵢ* fᵢ`. With `q'' = 0` this is the bias
-//! `c(q, q') + g(q)`; with also `q' = 0`, the gravity torques `g(q)`; in general
-//! `τ = M(q) q'' + c(q, q') + g(q)`.
+//! backward pass over `i = n..1` (children first) `τᵢ = Sᵢ · fᵢ`,
+//! `f_λ(i) += ^λ(i)Xᵢ* fᵢ`. With `q'' = 0` this is the bias `c(q, q') + g(q)`; with also
+//! `q' = 0`, the gravity torques `g(q)`; in general `τ = M(q) q'' + c(q, q') + g(q)`
+//! with `M` the mass matrix of [`crate::crba`]: the armature's `armatureᵢ q''ᵢ`, which
+//! the rigid bodies do not see, is added to each joint's torque.
 
 use crate::error::RobotError;
 use crate::model::Model;
@@ -66,11 +70,12 @@ impl Workspace {
     /// RNEA with the cached poses; `with_velocity = false` treats `q'` as zero.
     fn rnea(&mut self, model: &Model, qdd: Option<&[f64]>, with_velocity: bool, tau: &mut [f64]) {
         let n = self.dof;
+        let joints = model.joints();
         self.acceleration[0] = MotionVector::new(Vector3::zeros(), -model.gravity());
         for b in 1..=n {
             let pose = &self.parent_pose[b];
             let s = &self.subspace[b];
-            let mut a = pose.motion_to_child(&self.acceleration[b - 1]);
+            let mut a = pose.motion_to_child(&self.acceleration[joints[b - 1].parent_body]);
             if let Some(qdd) = qdd {
                 a = a.add(&s.scale(qdd[b - 1]));
             }
@@ -89,9 +94,13 @@ impl Workspace {
         }
         for b in (1..=n).rev() {
             tau[b - 1] = self.subspace[b].dot(&self.force[b]);
-            if b > 1 {
+            if let Some(qdd) = qdd {
+                tau[b - 1] += joints[b - 1].armature * qdd[b - 1];
+            }
+            let p = joints[b - 1].parent_body;
+            if p > 0 {
                 let moved = self.parent_pose[b].force_to_parent(&self.force[b]);
-                self.force[b - 1] = self.force[b - 1].add(&moved);
+                self.force[p] = self.force[p].add(&moved);
             }
         }
     }

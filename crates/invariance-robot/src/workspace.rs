@@ -32,7 +32,7 @@ pub struct Workspace {
     pub(crate) stage: Stage,
     pub(crate) q: DVector<f64>,
     pub(crate) qd: DVector<f64>,
-    /// Body `i`'s pose in body `i − 1`'s frame (index 0: identity).
+    /// Body `i`'s pose in its parent body's frame (index 0: identity).
     pub(crate) parent_pose: Vec<Transform>,
     /// Body `i`'s pose in the base frame.
     pub(crate) world_pose: Vec<Transform>,
@@ -116,10 +116,23 @@ impl Workspace {
     }
 
     /// The bias `c(q, q') + g(q)` of the last [`Workspace::update`]: the joint torques that
-    /// give `q'' = 0`.
+    /// give `q'' = 0` without damping (MuJoCo's `qfrc_bias`).
     pub fn bias(&self) -> Result<&DVector<f64>, RobotError> {
         self.require(Stage::Dynamics)?;
         Ok(&self.bias)
+    }
+
+    /// The viscous damping torques `D q'` (`D = diag(dᵢ)`, [`crate::Joint::damping`]) at
+    /// the velocity of the last update, into `out`: the plant's equation is
+    /// `M q'' + c + g + D q' = τ`. Needs [`Workspace::update_kinematics`].
+    pub fn damping_torques(&self, model: &Model, out: &mut [f64]) -> Result<(), RobotError> {
+        self.require(Stage::Kinematics)?;
+        self.check_model(model)?;
+        self.check_output(out)?;
+        for ((o, joint), v) in out.iter_mut().zip(model.joints()).zip(self.qd.iter()) {
+            *o = joint.damping * v;
+        }
+        Ok(())
     }
 
     pub(crate) fn require(&self, stage: Stage) -> Result<(), RobotError> {
