@@ -1,36 +1,87 @@
-//! [`PyRobot`]: a serial arm loaded from URDF with its kinematics and dynamics,
-//! over `invariance-robot` (`Model` and one `Workspace`, refilled at every call).
+//! [`PyRobot`]: a fixed-base robot (serial arm or kinematic tree) loaded from URDF or
+//! MJCF with its kinematics and dynamics, over `invariance-robot` (`Model` and one
+//! `Workspace`, refilled at every call).
 
 use crate::arrays::{vector, Real};
 use crate::errors;
-use invariance_robot::{FrameId, Model, Workspace};
+use invariance_robot::{FrameId, LoadOptions, Loaded, Model, Workspace};
 use nalgebra::{Matrix6xX, Vector3};
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::{PyFileNotFoundError, PyValueError};
 use pyo3::prelude::*;
-use std::path::PathBuf;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 
-/// A serial robot arm loaded from a URDF file: forward kinematics, point
-/// Jacobians, the mass matrix M(q), the bias c(q, q') + g(q), gravity torques,
-/// inverse dynamics (RNEA) and forward dynamics, in the spatial-vector algorithms
-/// of Featherstone (2008) of the Rust crate invariance-robot.
+/// A fixed-base robot (a serial arm or a kinematic tree: a hand with fingers,
+/// two arms on a torso) loaded from a URDF or MJCF file: forward kinematics, point
+/// Jacobians, the mass matrix M(q) (joint armature included), the bias
+/// c(q, q') + g(q), gravity torques, inverse dynamics (RNEA) and forward dynamics,
+/// in the spatial-vector algorithms of Featherstone (2008) of the Rust crate
+/// invariance-robot.
 ///
-/// Joint vectors have length `dof`, in chain order (`joint_names`); positions
-/// and Jacobians are in the base frame; Jacobians stack the point's linear
-/// velocity (rows 0-2) over the link's angular velocity (rows 3-5). Every method
-/// computes from its arguments alone. Gravity is (0, 0, -9.81) m/s^2 in base
-/// coordinates; the dynamics are those of the frictionless chain.
+/// Joint vectors have length `dof`, in the model's joint order (`joint_names`,
+/// depth first from the base in file order); positions and Jacobians are in the
+/// base frame; Jacobians stack the point's linear velocity (rows 0-2) over the
+/// link's angular velocity (rows 3-5). Every method computes from its arguments
+/// alone. Gravity is (0, 0, -9.81) m/s^2 in base coordinates unless an MJCF file
+/// sets it; viscous damping (`damping`) is not in the bias: the plant adds D q'.
 ///
 ///     robot = Robot.from_urdf("robots/panda/panda.urdf")
+///     hand = Robot.from_urdf(path, lock={"finger_joint1": 0.02})
 ///     tau = robot.inverse_dynamics(q, qd, qdd)
 #[pyclass(name = "Robot", module = "invariance_control")]
 pub struct PyRobot {
     pub(crate) model: Model,
     workspace: Workspace,
     zeros: Vec<f64>,
+    warnings: Vec<String>,
+}
+
+/// Which reader a file goes to.
+#[derive(Clone, Copy)]
+enum Format {
+    Urdf,
+    Mjcf,
 }
 
 impl PyRobot {
+    fn load(
+        path: &Path,
+        format: Format,
+        lock: Option<BTreeMap<String, f64>>,
+        accept_nonphysical_inertia: bool,
+    ) -> PyResult<Self> {
+        let kind = match format {
+            Format::Urdf => "URDF",
+            Format::Mjcf => "MJCF",
+        };
+        if !path.is_file() {
+            return Err(PyFileNotFoundError::new_err(format!(
+                "no {kind} file at {}",
+                path.display()
+            )));
+        }
+        let options = LoadOptions {
+            locked: lock.unwrap_or_default().into_iter().collect(),
+            accept_nonphysical_inertia,
+            ..LoadOptions::default()
+        };
+        let loaded: Loaded = match format {
+            Format::Urdf => Model::load_urdf_file(path, &options),
+            Format::Mjcf => Model::load_mjcf_file(path, &options),
+        }
+        .map_err(errors::robot)?;
+        let model = loaded.model;
+        let workspace = Workspace::new(&model);
+        let zeros = vec![0.0; model.dof()];
+        Ok(Self {
+            model,
+            workspace,
+            zeros,
+            warnings: loaded.warnings.iter().map(ToString::to_string).collect(),
+        })
+    }
+
     /// A joint vector argument: `dof` finite entries.
     fn joint_vector<'a>(&self, obj: &'a Bound<'_, PyAny>, name: &str) -> PyResult<Real<'a>> {
         let values = vector(obj, name)?;
@@ -142,28 +193,91 @@ fn matrix<'py>(
 
 #[pymethods]
 impl PyRobot {
-    /// Loads a URDF file (revolute, continuous, prismatic and fixed joints of one
-    /// serial chain; links across fixed joints are merged into one body and stay
-    /// named frames).
+    /// Loads a URDF file: revolute, continuous, prismatic and fixed joints of a
+    /// serial chain or a tree with a fixed root; links across fixed joints are
+    /// merged into one body and stay named frames. `lock` holds the named joints
+    /// at the given positions (rad or m): they become fixed. With
+    /// `accept_nonphysical_inertia`, a link whose inertia tensor is not positive
+    /// definite is kept as written and listed in `warnings`.
     ///
     /// Raises FileNotFoundError if there is no such file and ValueError with a
-    /// message naming the element for a URDF that cannot be used.
+    /// message naming the element (and its line) for a file that cannot be used,
+    /// a floating base among them.
     #[staticmethod]
-    fn from_urdf(path: PathBuf) -> PyResult<Self> {
-        if !path.is_file() {
-            return Err(PyFileNotFoundError::new_err(format!(
-                "no URDF file at {}",
-                path.display()
-            )));
-        }
-        let model = Model::from_urdf_file(&path).map_err(errors::robot)?;
-        let workspace = Workspace::new(&model);
-        let zeros = vec![0.0; model.dof()];
-        Ok(Self {
-            model,
-            workspace,
-            zeros,
-        })
+    #[pyo3(signature = (path, lock = None, accept_nonphysical_inertia = false))]
+    fn from_urdf(
+        path: PathBuf,
+        lock: Option<BTreeMap<String, f64>>,
+        accept_nonphysical_inertia: bool,
+    ) -> PyResult<Self> {
+        Self::load(&path, Format::Urdf, lock, accept_nonphysical_inertia)
+    }
+
+    /// Loads an MJCF (MuJoCo XML) file: hinge and slide joints with armature
+    /// and damping, inertials (or inertias derived from primitive geoms),
+    /// default classes, includes; bodies and sites are the frames, the last site
+    /// on the last body the default tool. `lock` and `accept_nonphysical_inertia`
+    /// as for `from_urdf`.
+    ///
+    /// Raises FileNotFoundError or ValueError naming the element, as `from_urdf`.
+    #[staticmethod]
+    #[pyo3(signature = (path, lock = None, accept_nonphysical_inertia = false))]
+    fn from_mjcf(
+        path: PathBuf,
+        lock: Option<BTreeMap<String, f64>>,
+        accept_nonphysical_inertia: bool,
+    ) -> PyResult<Self> {
+        Self::load(&path, Format::Mjcf, lock, accept_nonphysical_inertia)
+    }
+
+    /// What the loader accepted with a warning (each names its element).
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.warnings.clone()
+    }
+
+    /// The locked joints and their positions.
+    #[getter]
+    fn locked_joints(&self) -> BTreeMap<String, f64> {
+        self.model.locked_joints().iter().cloned().collect()
+    }
+
+    /// For each joint, the index of the joint its body hangs from, or -1 for a
+    /// joint on the base (the tree's parent array).
+    #[getter]
+    fn parents(&self) -> Vec<i64> {
+        self.model
+            .joints()
+            .iter()
+            .map(|j| j.parent_body as i64 - 1)
+            .collect()
+    }
+
+    /// Joint armature (kg m^2 or kg), shape (n,): part of the mass matrix.
+    #[getter]
+    fn armature<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.model.joints().iter().map(|j| j.armature).collect())
+    }
+
+    /// Viscous joint damping D (N m s/rad or N s/m), shape (n,): not part of the
+    /// bias; the damped plant is M q'' + c + g + D q' = tau.
+    #[getter]
+    fn damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.model.joints().iter().map(|j| j.damping).collect())
+    }
+
+    /// The effort limits as a torque box (lower, upper), each shape (n,):
+    /// -effort and effort, infinite where the file gives no effort limit.
+    #[getter]
+    fn effort_box<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+        let b = self.model.effort_box();
+        (
+            PyArray1::from_vec(py, b.lower),
+            PyArray1::from_vec(py, b.upper),
+        )
     }
 
     /// The number n of moving joints (the length of q).
@@ -178,7 +292,7 @@ impl PyRobot {
         self.model.name()
     }
 
-    /// The moving joints' names in chain order, base to tip.
+    /// The moving joints' names, depth first from the base in file order.
     #[getter]
     fn joint_names(&self) -> Vec<String> {
         self.model.joints().iter().map(|j| j.name.clone()).collect()

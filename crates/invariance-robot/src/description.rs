@@ -30,7 +30,6 @@ pub(crate) struct LinkSpec {
 #[derive(Debug, Clone)]
 pub(crate) struct JointSpec {
     pub name: String,
-    pub label: String,
     pub kind: Option<JointKind>,
     pub parent: String,
     pub child: String,

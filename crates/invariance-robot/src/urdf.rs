@@ -229,7 +229,6 @@ fn read_joint(el: &Element) -> Result<JointSpec, RobotError> {
     }
     Ok(JointSpec {
         name,
-        label,
         kind,
         parent,
         child,
