@@ -32,7 +32,7 @@ def corpus_dir():
 ROBOTS = corpus_dir()
 FILES = sorted(ROBOTS.rglob("*.urdf")) if ROBOTS else []
 # What a refused file's message must say, by the reason it is refused.
-REFUSALS = ("floating base", "is not supported")
+REFUSALS = ("floating base", "is not supported", "no moving joint", "moves only massless links", "has no link")
 
 
 def relative_error(ours, reference):
@@ -71,7 +71,7 @@ def pinocchio_state(model, names, q, v):
 
 def compare(robot, path, rng):
     """The worst relative error over every quantity and state."""
-    model = pin.buildModel(str(path))
+    model = pin.buildModelFromUrdf(str(path))
     data = model.createData()
     names = robot.joint_names
     assert model.nv == robot.dof, f"{model.nv} Pinocchio velocities, {robot.dof} joints"
@@ -156,7 +156,7 @@ def test_the_franka_with_its_fingers_locked_is_the_arm_with_the_fingers_fixed():
                 locked.frame_pose(q[keep], link)[0], full.frame_pose(q, link)[0]
             ) < 1e-12
     # And against Pinocchio's own reduction of the same model.
-    model = pin.buildModel(str(path))
+    model = pin.buildModelFromUrdf(str(path))
     ids = [model.getJointId(n) for n in ("panda_finger_joint1", "panda_finger_joint2")]
     q0 = pin.neutral(model)
     q0[model.joints[ids[0]].idx_q] = 0.02

@@ -49,16 +49,18 @@ pub(crate) struct RobotSpec {
     pub links: Vec<LinkSpec>,
     pub joints: Vec<JointSpec>,
     pub gravity: Option<Vector3<f64>>,
-    /// The reader's default tool frame; otherwise the last frame on the last body.
-    pub default_tool: Option<String>,
+    /// Frames preferred as the default tool (MJCF sites), in file order: the last of
+    /// them on the last body is it; otherwise the last frame on the last body.
+    pub tools: Vec<String>,
     pub warnings: Vec<LoadWarning>,
 }
 
 /// A link's spatial inertia from its mass, centre of mass and rotational inertia about
 /// the centre of mass (link frame), checked: zero mass with a zero tensor is a massless
-/// frame; a positive mass with a zero tensor a point mass; otherwise the tensor must be
-/// positive definite and its principal moments satisfy `I₁ + I₂ ≥ I₃` (to `1e-9` of the
-/// trace), unless `options` accepts non-physical inertias, which adds a warning.
+/// frame; a positive mass with a zero tensor a point mass; a negative mass an error;
+/// otherwise the mass must be positive and the tensor positive definite with principal
+/// moments satisfying `I₁ + I₂ ≥ I₃` (to `1e-9` of the trace), unless `options` accepts
+/// non-physical inertias, which keeps them as written and adds a warning.
 pub(crate) fn checked_inertia(
     label: &str,
     mass: f64,
@@ -92,7 +94,7 @@ pub(crate) fn checked_inertia(
     if mass == 0.0 && zero_tensor {
         return Ok(SpatialInertia::zero());
     }
-    if mass <= 0.0 {
+    if mass < 0.0 {
         return Err(RobotError::NonPositiveMass {
             link: label.to_string(),
             mass,
@@ -109,7 +111,9 @@ pub(crate) fn checked_inertia(
         .collect();
     moments.sort_by(|a, b| a.total_cmp(b));
     let trace: f64 = moments.iter().sum();
-    let problem = if moments[0] <= 0.0 {
+    let problem = if mass == 0.0 {
+        Some("mass 0 with a non-zero inertia tensor".to_string())
+    } else if moments[0] <= 0.0 {
         Some(format!(
             "the inertia tensor is not positive definite (smallest principal moment {:e})",
             moments[0]
@@ -290,7 +294,6 @@ pub(crate) fn build(spec: RobotSpec, options: &LoadOptions) -> Result<Loaded, Ro
     if joints.is_empty() {
         return Err(RobotError::NoMovingJoints);
     }
-    check_moved_mass(&joints, &bodies)?;
 
     let mut frames = Vec::with_capacity(spec.links.len());
     for (l, link) in spec.links.iter().enumerate() {
@@ -306,10 +309,16 @@ pub(crate) fn build(spec: RobotSpec, options: &LoadOptions) -> Result<Loaded, Ro
         });
     }
     let last = joints.len();
+    let on_last = |name: &String| {
+        frames
+            .iter()
+            .position(|f| &f.name == name && f.body == last)
+    };
     let default_tool = spec
-        .default_tool
-        .as_ref()
-        .and_then(|name| frames.iter().position(|f| &f.name == name))
+        .tools
+        .iter()
+        .rev()
+        .find_map(on_last)
         .or_else(|| frames.iter().rposition(|f| f.body == last))
         .map(FrameId)
         .unwrap_or(FrameId(0));
@@ -324,7 +333,10 @@ pub(crate) fn build(spec: RobotSpec, options: &LoadOptions) -> Result<Loaded, Ro
         default_tool,
         locked: Vec::new(),
     };
+    // Locking comes before the check that every joint moves mass, so that the joints
+    // of massless links (a thumb without inertials) can be locked away.
     let model = if options.locked.is_empty() {
+        check_moved_mass(&model.joints, &model.bodies)?;
         model
     } else {
         let locks: Vec<(&str, f64)> = options

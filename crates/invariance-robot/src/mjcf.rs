@@ -102,21 +102,35 @@ fn expand_includes(
     count: &mut usize,
     options: &LoadOptions,
 ) -> Result<(), RobotError> {
+    let children = std::mem::take(&mut el.children);
+    el.children = expand_list(children, dir, depth + 1, count, options)?;
+    Ok(())
+}
+
+/// The elements `list` (siblings at nesting depth `depth`) with every include replaced
+/// by the included elements, themselves expanded.
+fn expand_list(
+    list: Vec<Element>,
+    dir: Option<&Path>,
+    depth: usize,
+    count: &mut usize,
+    options: &LoadOptions,
+) -> Result<Vec<Element>, RobotError> {
     let limits = &options.limits;
+    if list.is_empty() {
+        return Ok(list);
+    }
     if depth > limits.max_depth {
         return Err(RobotError::LimitExceeded {
             what: "XML nesting depth",
             limit: limits.max_depth,
         });
     }
-    if el.children.is_empty() {
-        return Ok(());
-    }
-    let mut children = Vec::with_capacity(el.children.len());
-    for mut child in std::mem::take(&mut el.children) {
+    let mut out = Vec::with_capacity(list.len());
+    for mut child in list {
         if child.name != "include" {
-            expand_includes(&mut child, dir, depth + 1, count, options)?;
-            children.push(child);
+            expand_includes(&mut child, dir, depth, count, options)?;
+            out.push(child);
             continue;
         }
         let label = child.label();
@@ -147,15 +161,16 @@ fn expand_includes(
                 reason: "an included file's root element must be <mujoco>".to_string(),
             });
         }
-        // Files included by the included file are relative to the same directory, as in
-        // MuJoCo (paths are relative to the main file).
-        for mut grandchild in included.children {
-            expand_includes(&mut grandchild, Some(dir), depth + 1, count, options)?;
-            children.push(grandchild);
-        }
+        // Paths in an included file are relative to the same directory, as in MuJoCo.
+        out.extend(expand_list(
+            included.children,
+            Some(dir),
+            depth,
+            count,
+            options,
+        )?);
     }
-    el.children = children;
-    Ok(())
+    Ok(out)
 }
 
 /// The compiler settings that change how numbers are read.
@@ -185,8 +200,8 @@ struct Reader<'a> {
     spec: RobotSpec,
     /// Effort limits from actuators, by joint name.
     efforts: HashMap<String, f64>,
-    /// The last site on each body link, for the default tool.
-    last_site: Option<(String, String)>,
+    /// Every site in file order, for the default tool.
+    sites: Vec<String>,
 }
 
 impl<'a> Reader<'a> {
@@ -268,7 +283,7 @@ impl<'a> Reader<'a> {
                 ..RobotSpec::default()
             },
             efforts: HashMap::new(),
-            last_site: None,
+            sites: Vec::new(),
         };
         reader
             .classes
@@ -519,7 +534,7 @@ impl<'a> Reader<'a> {
                 });
             }
         }
-        self.spec.default_tool = self.last_site.take().map(|(_, site)| site);
+        self.spec.tools = std::mem::take(&mut self.sites);
         Ok(self.spec)
     }
 
@@ -540,7 +555,7 @@ impl<'a> Reader<'a> {
                     let name = site_or_body_name(child, "site");
                     let origin = self.frame(&a)?;
                     self.fixed(link, &name, origin, true);
-                    self.last_site = Some((link.to_string(), name));
+                    self.sites.push(name);
                 }
                 "freejoint" => {
                     return Err(RobotError::FloatingBase {

@@ -374,3 +374,17 @@ fn the_effort_box_is_plus_minus_effort_and_unbounded_without_one() {
         Model::from_urdf_str(&two_arms(false).replace("effort=\"5\"", "effort=\"0\"")).unwrap();
     assert!(none.effort_box().is_unbounded());
 }
+
+#[test]
+fn a_joint_moving_only_massless_links_can_be_locked_at_load() {
+    let text = two_arms(false).replace(&link("rightfinger", 0.2), r#"<link name="rightfinger"/>"#);
+    assert_eq!(
+        Model::from_urdf_str(&text).unwrap_err(),
+        RobotError::MasslessJoint {
+            joint: "right_f".into()
+        }
+    );
+    let options = LoadOptions::default().with_locked([("right_f", 0.0)]);
+    let model = Model::load_urdf_str(&text, &options).unwrap().model;
+    assert_eq!(model.dof(), 5);
+}

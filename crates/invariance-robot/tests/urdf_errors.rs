@@ -215,7 +215,13 @@ fn inertia_violating_the_triangle_inequality() {
 
 #[test]
 fn non_positive_mass() {
-    for mass in [0.0, -1.0] {
+    // Mass 0 with a non-zero tensor is not physical (accepted only with the option).
+    let err = load(&with_inertia(0.01, 0.01, 0.01, 0.0, 0.0)).unwrap_err();
+    assert!(
+        matches!(&err, RobotError::InvalidInertia { link, reason } if link.contains("\"b\"") && reason.contains("mass 0 with a non-zero inertia tensor")),
+        "{err}"
+    );
+    for mass in [-1.0] {
         let err = load(&with_inertia(0.01, 0.01, 0.01, 0.0, mass)).unwrap_err();
         assert!(
             matches!(&err, RobotError::NonPositiveMass { link, mass: m } if link.contains("\"b\"") && *m == mass),

@@ -63,7 +63,7 @@ enum Command {
         #[arg(required = true)]
         scenarios: Vec<PathBuf>,
     },
-    /// Show a URDF robot's chain and, at one configuration, its frames, tool Jacobian, M, g and c + g.
+    /// Show a robot file's (URDF or MJCF) joints and, at one configuration, its frames, tool Jacobian, M, g and c + g.
     Robot(robot::RobotArgs),
     /// Run a scenario over the cross product of values of its numeric fields
     /// (`--set KEY=V1,V2,...`) and write sweep.csv, sweep.json, sweep.md and figures.

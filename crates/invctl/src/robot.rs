@@ -1,10 +1,12 @@
-//! `invctl robot FILE.urdf`: what a user checks first about a robot file — the chain,
-//! and at one configuration the link frames, the tool point's Jacobian, `M(q)`, the
-//! gravity torques and the bias `c(q, q') + g(q)`, as tables or JSON.
+//! `invctl robot FILE`: what a user checks first about a robot file (URDF, or MJCF for
+//! a `.xml` or `.mjcf` file) — the joints and their tree, and at one configuration the
+//! link frames, the tool point's Jacobian, `M(q)`, the gravity torques and the bias
+//! `c(q, q') + g(q)`, as tables or JSON. `--lock NAME=VALUE` holds joints fixed; the
+//! loader's warnings go to standard error.
 
 use anyhow::{anyhow, Result};
 use clap::Args;
-use invariance_robot::{Model, Transform, Workspace};
+use invariance_robot::{LoadOptions, Model, Transform, Workspace};
 use nalgebra::{DMatrix, Matrix6xX, Rotation3, Vector3};
 use serde_json::{json, Value};
 use std::fmt::Write as _;
@@ -14,8 +16,14 @@ use std::path::PathBuf;
 /// Arguments of `invctl robot`.
 #[derive(Args, Debug)]
 pub struct RobotArgs {
-    /// The robot file (URDF).
+    /// The robot file: URDF, or MJCF when it ends in .xml or .mjcf.
     pub file: PathBuf,
+    /// Hold a joint at a position (rad or m), NAME=VALUE; repeat for more joints.
+    #[arg(long = "lock", value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub lock: Vec<String>,
+    /// Load a file whose inertia tensors are not positive definite (with a warning).
+    #[arg(long)]
+    pub accept_nonphysical_inertia: bool,
     /// Joint positions, comma-separated, one per moving joint (default: zeros).
     #[arg(long, allow_hyphen_values = true)]
     pub q: Option<String>,
@@ -53,9 +61,23 @@ fn parse_vector(what: &str, text: Option<&str>, n: usize) -> Result<Vec<f64>> {
     Ok(values)
 }
 
+fn parse_lock(text: &str) -> Result<(String, f64)> {
+    let (name, value) = text
+        .split_once('=')
+        .ok_or_else(|| anyhow!("--lock: {text:?} is not NAME=VALUE"))?;
+    let value = value
+        .trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite())
+        .ok_or_else(|| anyhow!("--lock: {value:?} is not a finite number"))?;
+    Ok((name.trim().to_string(), value))
+}
+
 /// Everything the command reports, computed once for both output formats.
 struct Report {
     model: Model,
+    warnings: Vec<String>,
     q: Vec<f64>,
     qd: Vec<f64>,
     tool: String,
@@ -68,7 +90,31 @@ struct Report {
 
 fn compute(args: &RobotArgs) -> Result<Report> {
     let file = args.file.display();
-    let model = Model::from_urdf_file(&args.file).map_err(|e| anyhow!("{file}: {e}"))?;
+    let options = LoadOptions {
+        locked: args
+            .lock
+            .iter()
+            .map(|l| parse_lock(l))
+            .collect::<Result<_>>()?,
+        accept_nonphysical_inertia: args.accept_nonphysical_inertia,
+        ..LoadOptions::default()
+    };
+    let mjcf = matches!(
+        args.file.extension().and_then(|e| e.to_str()),
+        Some("xml" | "mjcf")
+    );
+    let loaded = if mjcf {
+        Model::load_mjcf_file(&args.file, &options)
+    } else {
+        Model::load_urdf_file(&args.file, &options)
+    }
+    .map_err(|e| anyhow!("{file}: {e}"))?;
+    let warnings: Vec<String> = loaded
+        .warnings
+        .iter()
+        .map(|w| format!("{file}: warning: {w}"))
+        .collect();
+    let model = loaded.model;
     let n = model.dof();
     let q = parse_vector("q", args.q.as_deref(), n)?;
     let qd = parse_vector("qd", args.qd.as_deref(), n)?;
@@ -98,6 +144,7 @@ fn compute(args: &RobotArgs) -> Result<Report> {
     let tool = model.frame(tool).map_err(|e| anyhow!("{e}"))?.name.clone();
     Ok(Report {
         model,
+        warnings,
         q,
         qd,
         tool,
@@ -112,6 +159,9 @@ fn compute(args: &RobotArgs) -> Result<Report> {
 /// Runs `invctl robot`.
 pub fn run(args: &RobotArgs) -> Result<()> {
     let report = compute(args)?;
+    for w in &report.warnings {
+        eprintln!("{w}");
+    }
     let text = if args.json {
         let mut s = serde_json::to_string_pretty(&to_json(&report))?;
         s.push('\n');
@@ -153,6 +203,7 @@ fn to_json(r: &Report) -> Value {
                 "type": j.kind.urdf_name(),
                 "parent": j.parent_link,
                 "child": j.child_link,
+                "parent_joint": m.joints().get(j.parent_body.wrapping_sub(1)).map(|p| p.name.clone()),
                 "axis": j.axis.as_slice(),
                 "lower": finite_or_null(j.limits.lower),
                 "upper": finite_or_null(j.limits.upper),
@@ -160,6 +211,7 @@ fn to_json(r: &Report) -> Value {
                 "effort_limit": j.limits.effort,
                 "damping": j.damping,
                 "friction": j.friction,
+                "armature": j.armature,
             })
         })
         .collect();
@@ -191,6 +243,8 @@ fn to_json(r: &Report) -> Value {
         "moving_mass": m.moving_mass(),
         "gravity": m.gravity().as_slice(),
         "joints": joints,
+        "locked": m.locked_joints().iter().map(|(n, v)| json!({"name": n, "position": v})).collect::<Vec<_>>(),
+        "warnings": r.warnings,
         "links": links,
         "q": r.q,
         "qd": r.qd,
@@ -232,9 +286,17 @@ fn tables(r: &Report) -> String {
         m.moving_mass(),
         m.gravity().as_slice()
     );
+    if !m.locked_joints().is_empty() {
+        let locked: Vec<String> = m
+            .locked_joints()
+            .iter()
+            .map(|(n, v)| format!("{n} = {v}"))
+            .collect();
+        let _ = writeln!(s, "locked joints: {}", locked.join(", "));
+    }
     let _ = writeln!(
         s,
-        "\njoints (axis in the joint frame; limits rad or m, rad/s or m/s, N m or N):"
+        "\njoints (axis in the joint frame; limits rad or m, rad/s or m/s, N m or N; parent -> child links, the parent joint in brackets where the tree branches):"
     );
     let _ = writeln!(
         s,
@@ -243,9 +305,16 @@ fn tables(r: &Report) -> String {
     );
     for (i, j) in m.joints().iter().enumerate() {
         let a = j.axis;
+        let parent = if j.parent_body == i {
+            String::new()
+        } else if j.parent_body == 0 {
+            " [base]".to_string()
+        } else {
+            format!(" [{}]", m.joints()[j.parent_body - 1].name)
+        };
         let _ = writeln!(
             s,
-            "  {:<3} {:<22} {:<10} {:<24} {:>9} {:>9} {:>8.4} {:>8.4}  {} -> {}",
+            "  {:<3} {:<22} {:<10} {:<24} {:>9} {:>9} {:>8.4} {:>8.4}  {} -> {}{}",
             i + 1,
             j.name,
             j.kind.urdf_name(),
@@ -255,7 +324,8 @@ fn tables(r: &Report) -> String {
             j.limits.velocity,
             j.limits.effort,
             j.parent_link,
-            j.child_link
+            j.child_link,
+            parent
         );
     }
     let _ = writeln!(

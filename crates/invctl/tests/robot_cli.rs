@@ -159,3 +159,110 @@ fn bad_input_gives_a_one_line_error() {
         "cannot parse",
     );
 }
+
+/// A hand of two fingers on one prismatic joint each, on a revolute wrist: a tree.
+const GRIPPER: &str = r#"<robot name="gripper">
+  <link name="base"/>
+  <link name="palm"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <link name="left"><inertial><origin xyz="0 0 0.05"/><mass value="0.1"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>
+  <link name="right"><inertial><origin xyz="0 0 0.05"/><mass value="0.1"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>
+  <joint name="wrist" type="revolute"><parent link="base"/><child link="palm"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="5" velocity="1"/></joint>
+  <joint name="left_finger" type="prismatic"><parent link="palm"/><child link="left"/><origin xyz="0 0.02 0.1"/><axis xyz="0 1 0"/><limit lower="0" upper="0.04" effort="20" velocity="0.2"/></joint>
+  <joint name="right_finger" type="prismatic"><parent link="palm"/><child link="right"/><origin xyz="0 -0.02 0.1"/><axis xyz="0 -1 0"/><limit lower="0" upper="0.04" effort="20" velocity="0.2"/></joint>
+</robot>"#;
+
+#[test]
+fn a_tree_shows_where_it_branches_and_locked_joints_drop_out() {
+    let file = scratch_file("gripper.urdf", GRIPPER);
+    let out = invctl(&["robot", file.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("robot gripper: 3 moving joints"), "{text}");
+    // right_finger hangs from the wrist's body, not from left_finger's.
+    assert!(text.contains("palm -> right [wrist]"), "{text}");
+    let out = invctl(&[
+        "robot",
+        file.to_str().unwrap(),
+        "--lock",
+        "left_finger=0.01",
+        "--lock",
+        "right_finger=0.03",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["dof"], 1);
+    assert_eq!(doc["locked"][1]["name"], "right_finger");
+    assert_eq!(doc["locked"][1]["position"], 0.03);
+    // The wrist's inertia is the palm's plus the two fingers at their held openings.
+    let m = doc["mass_matrix"][0][0].as_f64().unwrap();
+    let expected =
+        0.01 + 2.0 * 0.001 + 0.1 * (0.02f64 + 0.01).powi(2) + 0.1 * (0.02f64 + 0.03).powi(2);
+    assert!((m - expected).abs() < 1e-15, "{m} vs {expected}");
+    fails_with_one_line(
+        &invctl(&["robot", file.to_str().unwrap(), "--lock", "left_finger=0.5"]),
+        "outside its limits",
+    );
+    fails_with_one_line(
+        &invctl(&["robot", file.to_str().unwrap(), "--lock", "left_finger"]),
+        "is not NAME=VALUE",
+    );
+    fails_with_one_line(
+        &invctl(&["robot", file.to_str().unwrap(), "--lock", "thumb=0"]),
+        "no moving joint of that name",
+    );
+}
+
+#[test]
+fn an_mjcf_file_loads_and_nonphysical_inertia_warns_only_when_accepted() {
+    let mjcf =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../invariance-robot/tests/mjcf/tree.xml");
+    let out = invctl(&["robot", mjcf.to_str().unwrap(), "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["dof"], 9);
+    assert_eq!(doc["tool"], "right_tool");
+    assert_eq!(doc["joints"][0]["armature"], 0.02);
+    let bad = scratch_file(
+        "negative.urdf",
+        &GRIPPER.replace(
+            r#"ixx="0.01" ixy="0" ixz="0" iyy="0.01""#,
+            r#"ixx="-0.0001" ixy="0" ixz="0" iyy="0.01""#,
+        ),
+    );
+    fails_with_one_line(
+        &invctl(&["robot", bad.to_str().unwrap()]),
+        "accept_nonphysical_inertia",
+    );
+    let out = invctl(&[
+        "robot",
+        bad.to_str().unwrap(),
+        "--accept-nonphysical-inertia",
+    ]);
+    assert!(out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("warning: link \"palm\" (line 3)"),
+        "{stderr}"
+    );
+    let floating = scratch_file(
+        "free.xml",
+        r#"<mujoco><worldbody><body name="b"><freejoint/><geom size="0.1"/></body></worldbody></mujoco>"#,
+    );
+    fails_with_one_line(
+        &invctl(&["robot", floating.to_str().unwrap()]),
+        "floating base",
+    );
+}
