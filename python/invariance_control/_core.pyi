@@ -236,11 +236,38 @@ def check_scenario(path: str | PathLike[str]) -> dict[str, Any]:
     """Validates a scenario file, as `invctl check`."""
 
 class Robot:
-    """A serial arm from URDF: kinematics, Jacobians and dynamics in the base frame."""
+    """A fixed-base robot (serial arm or tree) from URDF or MJCF: kinematics,
+    Jacobians and dynamics in the base frame."""
 
     @staticmethod
-    def from_urdf(path: str | PathLike[str]) -> Robot:
-        """Loads a URDF file (FileNotFoundError, or ValueError naming the element)."""
+    def from_urdf(
+        path: str | PathLike[str],
+        lock: dict[str, float] | None = None,
+        accept_nonphysical_inertia: bool = False,
+    ) -> Robot:
+        """Loads a URDF file, `lock` holding joints at positions (FileNotFoundError,
+        or ValueError naming the element)."""
+    @staticmethod
+    def from_mjcf(
+        path: str | PathLike[str],
+        lock: dict[str, float] | None = None,
+        accept_nonphysical_inertia: bool = False,
+    ) -> Robot:
+        """Loads an MJCF file (FileNotFoundError, or ValueError naming the element)."""
+    @property
+    def warnings(self) -> list[str]: ...
+    @property
+    def locked_joints(self) -> dict[str, float]: ...
+    @property
+    def parents(self) -> list[int]:
+        """Per joint, the joint its body hangs from (-1: the base)."""
+    @property
+    def armature(self) -> Vector: ...
+    @property
+    def damping(self) -> Vector: ...
+    @property
+    def effort_box(self) -> tuple[Vector, Vector]:
+        """(-effort, effort), infinite where the file gives no effort limit."""
     @property
     def dof(self) -> int: ...
     @property

@@ -71,7 +71,7 @@ def compare(robot, path, rng):
             worst = max(worst, relative_error(position, data.site_xpos[s]))
             worst = max(worst, relative_error(rotation, data.site_xmat[s].reshape(3, 3)))
         m = np.zeros((model.nv, model.nv))
-        mujoco.mj_fullM(model, m, data.qM)
+        mujoco.mj_fullM(model, data, m)
         worst = max(worst, relative_error(robot.mass_matrix(q), m))
         worst = max(worst, relative_error(robot.bias(q, v), data.qfrc_bias))
     assert np.allclose(robot.armature, model.dof_armature, rtol=0, atol=0)

@@ -1,8 +1,8 @@
 //! Loading an MJCF (MuJoCo XML) file into a [`Model`].
 //!
 //! What is read:
-//! * `<compiler angle eulerseq inertiafromgeom autolimits>` (MuJoCo's defaults: degrees,
-//!   `xyz`, `auto`, `true`), `<option gravity>`;
+//! * `<compiler angle eulerseq inertiafromgeom autolimits settotalmass>` (MuJoCo's
+//!   defaults: degrees, `xyz`, `auto`, `true`, none), `<option gravity>`;
 //! * `<default>` classes, nested, with `class` on elements and `childclass` on bodies,
 //!   for `joint`, `geom`, `site` and `inertial`;
 //! * `<include file>` anywhere, relative to the including file (at most
@@ -180,6 +180,8 @@ struct Compiler {
     eulerseq: [u8; 3],
     inertia_from_geom: InertiaFromGeom,
     autolimits: bool,
+    /// `settotalmass`: every body's mass and inertia scaled so that they add up to it.
+    total_mass: Option<f64>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -211,6 +213,7 @@ impl<'a> Reader<'a> {
             eulerseq: *b"xyz",
             inertia_from_geom: InertiaFromGeom::Auto,
             autolimits: true,
+            total_mass: None,
         };
         let mut gravity = None;
         for el in &root.children {
@@ -250,6 +253,11 @@ impl<'a> Reader<'a> {
                                 ))
                             }
                         };
+                    }
+                    if let Some(m) = a.number("settotalmass")? {
+                        a.bounded("settotalmass", &[m], crate::load::MAX_MASS, "a mass")?;
+                        // MuJoCo: a value <= 0 leaves the masses as they are.
+                        compiler.total_mass = (m > 0.0).then_some(m);
                     }
                     if let Some(v) = a.text("autolimits") {
                         compiler.autolimits = boolean(&a, "autolimits", v)?;
@@ -534,6 +542,18 @@ impl<'a> Reader<'a> {
                 });
             }
         }
+        if let Some(target) = self.compiler.total_mass {
+            let total: f64 = self.spec.links.iter().map(|l| l.inertia.mass).sum();
+            if total > 0.0 {
+                let k = target / total;
+                for link in &mut self.spec.links {
+                    let i = &mut link.inertia;
+                    i.mass *= k;
+                    i.h *= k;
+                    i.rotational *= k;
+                }
+            }
+        }
         self.spec.tools = std::mem::take(&mut self.sites);
         Ok(self.spec)
     }
@@ -790,6 +810,19 @@ impl<'a> Reader<'a> {
             };
             let el = self.with_defaults(el, childclass)?;
             let a = Attributes::new(&el, el.label_in(label));
+            if a.text("fullinertia").is_some() {
+                if let Some(k) = ["quat", "euler", "axisangle", "xyaxes", "zaxis"]
+                    .into_iter()
+                    .find(|k| a.text(k).is_some())
+                {
+                    // As MuJoCo: a full tensor is given in the body frame.
+                    return Err(a.invalid(
+                        k,
+                        a.text(k).unwrap_or_default(),
+                        "fullinertia takes no orientation",
+                    ));
+                }
+            }
             let frame = self.frame(&a)?;
             let mass = a
                 .number("mass")?

@@ -23,7 +23,7 @@
     <site name="origin_marker" pos="0.1 0 0"/>
     <body name="torso" pos="0 0 0.3" euler="10 20 30">
       <joint name="torso_yaw" axis="0 0 1" range="-170 170"/>
-      <inertial pos="0.01 0.02 0.1" quat="0.9 0.1 0.3 -0.2" mass="4" fullinertia="0.09 0.08 0.05 0.004 -0.003 0.002"/>
+      <inertial pos="0.01 0.02 0.1" mass="4" fullinertia="0.09 0.08 0.05 0.004 -0.003 0.002"/>
       <body name="left_upper" pos="0 0.2 0.3" axisangle="1 0 0 -30">
         <joint name="left_shoulder" pos="0.02 0 0" axis="0 1 0" range="-120 120" ref="15"/>
         <geom type="capsule" fromto="0 0 0 0.3 0 0" size="0.04"/>
@@ -37,7 +37,7 @@
       </body>
       <body name="right_upper" pos="0 -0.2 0.3" quat="0.7 -0.7 0 0.1">
         <joint name="right_shoulder" axis="0 1 0" range="-120 120" armature="0.03"/>
-        <inertial pos="0.15 0 0" mass="1.2" diaginertia="0.002 0.011 0.012"/>
+        <inertial pos="0.15 0 0" quat="0.9 0.1 0.3 -0.2" mass="1.2" diaginertia="0.002 0.011 0.012"/>
         <geom type="box" size="0.15 0.03 0.03" pos="0.15 0 0"/>
         <body name="right_fore" pos="0.3 0 0" childclass="wrist">
           <joint name="right_wrist" axis="0 0 1"/>
