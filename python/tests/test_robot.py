@@ -11,7 +11,8 @@ import pytest
 import invariance_control as ic
 from conftest import REPO
 
-PANDA = REPO / "robots" / "panda" / "panda.urdf"
+# The placeholder-inertia Panda: the file the Pinocchio reference was written for.
+PANDA = REPO / "robots" / "panda" / "panda-placeholder-inertia.urdf"
 REFERENCE = json.loads(
     (REPO / "crates/invariance-robot/reference/panda_pinocchio.json").read_text()
 )

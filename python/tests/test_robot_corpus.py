@@ -176,3 +176,18 @@ def test_a_locked_joint_must_exist_and_lie_within_its_limits():
         ic.Robot.from_urdf(path, lock={"nowhere": 0.0})
     with pytest.raises(ValueError, match="outside its limits"):
         ic.Robot.from_urdf(path, lock={"panda_finger_joint1": 1.0})
+
+
+def test_the_shipped_urdf_files_match_pinocchio():
+    from conftest import REPO
+
+    rng = np.random.default_rng(11)
+    files = sorted(REPO.glob("robots/*/*.urdf"))
+    assert files
+    print("\n| robot file | joints | worst relative error |\n|---|---:|---:|")
+    for path in files:
+        robot = ic.Robot.from_urdf(path)
+        assert robot.warnings == []
+        worst = compare(robot, path, rng)
+        print(f"| {path.relative_to(REPO)} | {robot.dof} | {worst:.1e} |")
+        assert worst < TOLERANCE, path

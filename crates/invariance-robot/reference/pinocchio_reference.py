@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Independent reference figures for invariance-robot, computed with Pinocchio.
 
-Loads the shipped robots/panda/panda.urdf with Pinocchio (the Python package `pin`)
+Loads the test fixture robots/panda/panda-placeholder-inertia.urdf (the Panda with
+placeholder inertias) with Pinocchio (the Python package `pin`)
 and writes panda_pinocchio.json next to this script: for five fixed states
 (q, q', q'', tau) the poses of a few link frames, the tool point's Jacobian and J' q',
 M(q), the gravity torques g(q), the bias c(q, q') + g(q), the RNEA torques
@@ -25,7 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-URDF = os.path.join(HERE, "..", "..", "..", "robots", "panda", "panda.urdf")
+URDF = os.path.join(HERE, "..", "..", "..", "robots", "panda", "panda-placeholder-inertia.urdf")
 OUT = os.path.join(HERE, "panda_pinocchio.json")
 TOOL = "panda_grasptarget"
 FRAMES = ["panda_link1", "panda_link4", "panda_link7", "panda_link8", "panda_hand",
@@ -89,7 +90,7 @@ def main():
     doc = {
         "generator": "crates/invariance-robot/reference/pinocchio_reference.py",
         "pinocchio_version": pin.__version__,
-        "urdf": "robots/panda/panda.urdf",
+        "urdf": "robots/panda/panda-placeholder-inertia.urdf",
         "gravity": model.gravity.linear.tolist(),
         "tool_frame": TOOL,
         "joint_names": [model.names[i] for i in range(1, model.njoints)],

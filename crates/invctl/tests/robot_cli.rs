@@ -16,7 +16,7 @@ fn invctl(args: &[&str]) -> Output {
 
 fn panda() -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../robots/panda/panda.urdf")
+        .join("../../robots/panda/panda-placeholder-inertia.urdf")
         .display()
         .to_string()
 }

@@ -6,7 +6,8 @@ use invariance_robot::{FrameId, Model, Workspace};
 use nalgebra::{Matrix3, Matrix6xX, Vector3, Vector6};
 
 pub fn panda_path() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/panda/panda.urdf")
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../robots/panda/panda-placeholder-inertia.urdf")
 }
 
 pub fn panda() -> Model {
