@@ -12,7 +12,9 @@ use crate::spatial::{SpatialInertia, Transform};
 use nalgebra::{Matrix3, SymmetricEigen, Unit, Vector3};
 use std::collections::HashMap;
 
-/// Relative tolerance of the triangle-inequality check, as a fraction of the trace.
+/// Relative tolerance of the principal-moment checks, as a fraction of the trace: a
+/// moment of `-1e-22` beside moments of `1e-3` is the rounding of an eigen
+/// decomposition (or of a CAD export), not a body with negative inertia.
 const TRIANGLE_TOLERANCE: f64 = 1e-9;
 
 /// A link: a frame with the inertia of what is rigidly attached there.
@@ -58,9 +60,11 @@ pub(crate) struct RobotSpec {
 /// A link's spatial inertia from its mass, centre of mass and rotational inertia about
 /// the centre of mass (link frame), checked: zero mass with a zero tensor is a massless
 /// frame; a positive mass with a zero tensor a point mass; a negative mass an error;
-/// otherwise the mass must be positive and the tensor positive definite with principal
-/// moments satisfying `I₁ + I₂ ≥ I₃` (to `1e-9` of the trace), unless `options` accepts
-/// non-physical inertias, which keeps them as written and adds a warning.
+/// otherwise the mass must be positive and the principal moments `I₁ ≤ I₂ ≤ I₃` of the
+/// tensor satisfy `I₁ ≥ 0` and `I₁ + I₂ ≥ I₃`, both to `1e-9` of the trace (a thin
+/// rod's zero moment and a lamina's `I₁ + I₂ = I₃` are the physical limits), unless
+/// `options` accepts non-physical inertias, which keeps them as written and adds a
+/// warning.
 pub(crate) fn checked_inertia(
     label: &str,
     mass: f64,
@@ -113,9 +117,9 @@ pub(crate) fn checked_inertia(
     let trace: f64 = moments.iter().sum();
     let problem = if mass == 0.0 {
         Some("mass 0 with a non-zero inertia tensor".to_string())
-    } else if moments[0] <= 0.0 {
+    } else if moments[0] < -TRIANGLE_TOLERANCE * trace {
         Some(format!(
-            "the inertia tensor is not positive definite (smallest principal moment {:e})",
+            "the inertia tensor is not positive semidefinite (smallest principal moment {:e})",
             moments[0]
         ))
     } else if moments[0] + moments[1] < moments[2] - TRIANGLE_TOLERANCE * trace {

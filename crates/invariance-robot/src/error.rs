@@ -155,7 +155,7 @@ pub enum RobotError {
         /// The mass given.
         mass: f64,
     },
-    /// A link's inertia tensor is not symmetric positive definite or violates the
+    /// A link's inertia tensor has a negative principal moment or violates the
     /// triangle inequality of its principal moments.
     #[error("{link}: {reason}")]
     InvalidInertia {

@@ -76,7 +76,7 @@ pub struct LoadOptions {
     /// Joints held at the given positions (rad or m): the model is
     /// [`Model::locked`] with them after loading.
     pub locked: Vec<(String, f64)>,
-    /// Accept a link whose inertia tensor is not positive definite or breaks the
+    /// Accept a link whose inertia tensor has a negative principal moment or breaks the
     /// triangle inequality (a slightly negative moment from a CAD export): the link is
     /// kept as written and a [`LoadWarning`] says so. Off by default, when such a link
     /// is [`crate::RobotError::InvalidInertia`].

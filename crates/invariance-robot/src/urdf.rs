@@ -9,9 +9,10 @@
 //! `<gazebo>` and any unknown element) is never read, so it never makes a file fail.
 //!
 //! A link without `<inertial>`, or with mass 0 and a zero tensor, is a massless frame;
-//! a positive mass with a zero tensor is a point mass; any other tensor must be positive
-//! definite and satisfy the triangle inequality
-//! ([`crate::LoadOptions::accept_nonphysical_inertia`] accepts it with a warning).
+//! a positive mass with a zero tensor is a point mass; any other tensor must have
+//! principal moments `>= 0` that satisfy the triangle inequality, both to `1e-9` of the
+//! trace ([`crate::LoadOptions::accept_nonphysical_inertia`] accepts others with a
+//! warning).
 //! Numbers must be finite and in the physical ranges of [`crate::load`]; `effort` and
 //! `velocity` limits must be `>= 0` (0, the URDF default, means "not given").
 //!

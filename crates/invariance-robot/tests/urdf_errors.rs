@@ -192,7 +192,7 @@ fn with_inertia(ixx: f64, iyy: f64, izz: f64, ixy: f64, mass: f64) -> String {
 fn inertia_not_positive_definite() {
     let err = load(&with_inertia(0.01, 0.01, 0.01, 0.02, 1.0)).unwrap_err();
     assert!(
-        matches!(&err, RobotError::InvalidInertia { link, reason } if link.starts_with("link \"b\" (line") && reason.contains("positive definite")),
+        matches!(&err, RobotError::InvalidInertia { link, reason } if link.starts_with("link \"b\" (line") && reason.contains("positive semidefinite")),
         "{err}"
     );
     let err = load(&with_inertia(0.01, 0.01, -0.01, 0.0, 1.0)).unwrap_err();
@@ -524,7 +524,7 @@ fn nonphysical_inertia_loads_with_a_warning_only_when_asked() {
     assert_eq!(loaded.warnings.len(), 1);
     let warning = loaded.warnings[0].to_string();
     assert!(
-        warning.contains("link \"b\"") && warning.contains("not positive definite"),
+        warning.contains("link \"b\"") && warning.contains("not positive semidefinite"),
         "{warning}"
     );
     assert_eq!(loaded.model.bodies()[1].inertia.mass, 1.0);
