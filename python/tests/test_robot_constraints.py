@@ -11,7 +11,8 @@ import pytest
 import invariance_control as ic
 from conftest import GAMMA, MASS, NORMALS, OFFSETS, REPO
 
-PANDA = REPO / "robots" / "panda" / "panda.urdf"
+# The placeholder-inertia Panda: the states and torques below were chosen on it.
+PANDA = REPO / "robots" / "panda" / "panda-placeholder-inertia.urdf"
 Q = np.array([0.1, -0.4, 0.2, -2.0, 0.1, 1.8, 0.6])
 QD = np.array([0.3, -0.2, 0.25, 0.4, -0.3, 0.2, 0.5])
 

@@ -85,3 +85,35 @@ fn evaluations_do_not_allocate() {
     let v = std::hint::black_box(vec![1u8; 16]);
     assert!(allocations() > after && v.len() == 16);
 }
+
+#[test]
+fn tree_evaluations_do_not_allocate() {
+    // A tree with armature (the MJCF fixture: branches, a hand with two fingers).
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/mjcf/tree.xml");
+    let model = invariance_robot::Model::from_mjcf_file(path).unwrap();
+    let n = model.dof();
+    let tool = model.default_tool();
+    let mut ws = Workspace::new(&model);
+    let mut rng = common::Rng::new(10);
+    let states: Vec<(Vec<f64>, Vec<f64>)> = (0..20)
+        .map(|_| (rng.vector(n, 0.5), rng.vector(n, 1.0)))
+        .collect();
+    let mut jacobian = Matrix6xX::zeros(n);
+    let mut tau = vec![0.0; n];
+    let mut qdd = vec![0.0; n];
+    let point = Vector3::new(0.01, 0.0, 0.02);
+    let before = allocations();
+    let mut checksum = 0.0;
+    for (q, qd) in &states {
+        ws.update(&model, q, qd).unwrap();
+        ws.point_jacobian(&model, tool, &point, &mut jacobian)
+            .unwrap();
+        checksum += ws.point_jdot_qdot(&model, tool, &point).unwrap()[1];
+        ws.inverse_dynamics(&model, qd, &mut tau).unwrap();
+        ws.forward_dynamics(&tau, &mut qdd).unwrap();
+        ws.damping_torques(&model, &mut tau).unwrap();
+        checksum += qdd[0] + tau[0];
+    }
+    assert!(checksum.is_finite());
+    assert_eq!(allocations() - before, 0);
+}
