@@ -82,14 +82,14 @@ pub(crate) fn checked_inertia(
             "mass {mass:e} is outside the physical range [0, {MAX_MASS:e}] kg"
         )));
     }
-    if com.iter().any(|c| !(c.abs() <= MAX_LENGTH)) {
+    if com.iter().any(|c| c.is_nan() || c.abs() > MAX_LENGTH) {
         return Err(invalid(format!(
             "centre of mass {:?} is outside the physical range of {MAX_LENGTH:e} m",
             com.as_slice()
         )));
     }
     let max_moment = MAX_MASS * MAX_LENGTH * MAX_LENGTH;
-    if tensor.iter().any(|x| !(x.abs() <= max_moment)) {
+    if tensor.iter().any(|x| x.is_nan() || x.abs() > max_moment) {
         return Err(invalid(format!(
             "an inertia entry is outside the physical range of {max_moment:e} kg m^2"
         )));
@@ -363,7 +363,7 @@ pub(crate) fn check_moved_mass(joints: &[Joint], bodies: &[Body]) -> Result<(), 
     let mut subtree: Vec<f64> = bodies.iter().map(|b| b.inertia.mass).collect();
     for (i, joint) in joints.iter().enumerate().rev() {
         let body = i + 1;
-        if !(subtree[body] > 0.0) && joint.armature <= 0.0 {
+        if subtree[body] <= 0.0 && joint.armature <= 0.0 {
             return Err(RobotError::MasslessJoint {
                 joint: joint.name.clone(),
             });

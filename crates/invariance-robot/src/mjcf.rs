@@ -48,6 +48,9 @@ use std::collections::HashMap;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
+/// A geom's mass, centre and rotational inertia about the centre (body frame).
+type GeomInertia = (f64, Vector3<f64>, Matrix3<f64>);
+
 /// MuJoCo's default geom density (kg/m³).
 const DEFAULT_DENSITY: f64 = 1000.0;
 
@@ -445,7 +448,7 @@ impl<'a> Reader<'a> {
         }
         if let Some(q) = a.array::<4>("quat")? {
             let quat = nalgebra::Quaternion::new(q[0], q[1], q[2], q[3]);
-            if !(quat.norm() > 0.0) {
+            if quat.norm() == 0.0 {
                 return Err(a.invalid(
                     "quat",
                     a.text("quat").unwrap_or_default(),
@@ -881,10 +884,7 @@ impl<'a> Reader<'a> {
 
     /// A geom's mass, centre and rotational inertia about its centre (body frame);
     /// `None` for a geom without volume (a plane).
-    fn geom_inertia(
-        &self,
-        a: &Attributes<'_>,
-    ) -> Result<Option<(f64, Vector3<f64>, Matrix3<f64>)>, RobotError> {
+    fn geom_inertia(&self, a: &Attributes<'_>) -> Result<Option<GeomInertia>, RobotError> {
         let kind = a.text("type").unwrap_or("sphere");
         let size = a.numbers("size")?.unwrap_or_default();
         a.bounded("size", &size, MAX_LENGTH, "a length")?;

@@ -214,7 +214,7 @@ fn read_joint(el: &Element) -> Result<JointSpec, RobotError> {
     let axis = Vector3::from(axis_xyz);
     let norm = axis.norm();
     let axis = if kind.is_some() {
-        if !(norm > 0.0) {
+        if norm == 0.0 {
             return Err(RobotError::ZeroAxis { joint: name });
         }
         Unit::new_unchecked(axis / norm)

@@ -83,10 +83,7 @@ pub(crate) fn parse(text: &str, file: &str, limits: &LoadLimits) -> Result<Eleme
     let root = doc.root_element();
     let mut stack: Vec<(roxmltree::Node<'_, '_>, Element)> = vec![(root, copy(&doc, root, &file))];
     let mut pending: Vec<roxmltree::Children<'_, '_>> = vec![root.children()];
-    loop {
-        let Some(children) = pending.last_mut() else {
-            break;
-        };
+    while let Some(children) = pending.last_mut() {
         match children.next() {
             Some(node) if node.is_element() => {
                 if stack.len() >= limits.max_depth {

@@ -221,7 +221,7 @@ fn non_positive_mass() {
         matches!(&err, RobotError::InvalidInertia { link, reason } if link.contains("\"b\"") && reason.contains("mass 0 with a non-zero inertia tensor")),
         "{err}"
     );
-    for mass in [-1.0] {
+    for mass in [-1.0, -1e-3] {
         let err = load(&with_inertia(0.01, 0.01, 0.01, 0.0, mass)).unwrap_err();
         assert!(
             matches!(&err, RobotError::NonPositiveMass { link, mass: m } if link.contains("\"b\"") && *m == mass),
