@@ -712,7 +712,7 @@ impl<'a> Reader<'a> {
                 (false, _) => (kind, f64::NEG_INFINITY, f64::INFINITY),
             };
             let nonnegative = |attr: &str| -> Result<f64, RobotError> {
-                let v = crate::urdf::nonnegative(&ja, attr)?;
+                let v = ja.nonnegative(attr)?;
                 ja.bounded(
                     attr,
                     &[v],

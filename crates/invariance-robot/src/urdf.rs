@@ -66,11 +66,7 @@ pub(crate) fn read_bounded(path: &Path, options: &LoadOptions) -> Result<String,
         message: e.to_string(),
     };
     let size = std::fs::metadata(path).map_err(io)?.len();
-    xml::check_size(
-        usize::try_from(size).unwrap_or(usize::MAX),
-        "",
-        &options.limits,
-    )?;
+    xml::check_size(usize::try_from(size).unwrap_or(usize::MAX), &options.limits)?;
     std::fs::read_to_string(path).map_err(io)
 }
 
@@ -225,8 +221,8 @@ fn read_joint(el: &Element) -> Result<JointSpec, RobotError> {
     let (mut damping, mut friction) = (0.0, 0.0);
     if let Some(d) = el.child("dynamics") {
         let a = Attributes::new(d, d.label_in(&label));
-        damping = nonnegative(&a, "damping")?;
-        friction = nonnegative(&a, "friction")?;
+        damping = a.nonnegative("damping")?;
+        friction = a.nonnegative("friction")?;
     }
     Ok(JointSpec {
         name,
@@ -240,15 +236,6 @@ fn read_joint(el: &Element) -> Result<JointSpec, RobotError> {
         friction,
         armature: 0.0,
     })
-}
-
-/// An attribute that must be finite and `>= 0` when present (0 when absent).
-pub(crate) fn nonnegative(a: &Attributes<'_>, name: &str) -> Result<f64, RobotError> {
-    let value = a.number(name)?.unwrap_or(0.0);
-    if value < 0.0 {
-        return Err(a.invalid(name, a.text(name).unwrap_or_default(), "must be >= 0"));
-    }
-    Ok(value)
 }
 
 fn read_limits(
@@ -267,8 +254,8 @@ fn read_limits(
         let a = Attributes::new(l, l.label_in(label));
         limits.lower = a.number("lower")?.unwrap_or(0.0);
         limits.upper = a.number("upper")?.unwrap_or(0.0);
-        limits.velocity = nonnegative(&a, "velocity")?;
-        limits.effort = nonnegative(&a, "effort")?;
+        limits.velocity = a.nonnegative("velocity")?;
+        limits.effort = a.nonnegative("effort")?;
     }
     if kind == Some(JointKind::Continuous) {
         limits.lower = f64::NEG_INFINITY;

@@ -60,7 +60,7 @@ impl Element {
 /// Parses `text` into an owned element tree, within `limits`; `file` names the source
 /// in messages (empty for the document given by the caller).
 pub(crate) fn parse(text: &str, file: &str, limits: &LoadLimits) -> Result<Element, RobotError> {
-    check_size(text.len(), file, limits)?;
+    check_size(text.len(), limits)?;
     let options = roxmltree::ParsingOptions {
         allow_dtd: false,
         nodes_limit: u32::try_from(limits.max_xml_nodes).unwrap_or(u32::MAX),
@@ -112,8 +112,8 @@ pub(crate) fn parse(text: &str, file: &str, limits: &LoadLimits) -> Result<Eleme
     Err(RobotError::Parse("empty document".to_string()))
 }
 
-pub(crate) fn check_size(bytes: usize, file: &str, limits: &LoadLimits) -> Result<(), RobotError> {
-    let _ = file;
+/// Refuses a file above the size limit.
+pub(crate) fn check_size(bytes: usize, limits: &LoadLimits) -> Result<(), RobotError> {
     if bytes > limits.max_file_bytes {
         return Err(RobotError::LimitExceeded {
             what: "file size in bytes",
@@ -212,6 +212,15 @@ impl<'a> Attributes<'a> {
     /// One finite number, or `None` when absent.
     pub fn number(&self, name: &str) -> Result<Option<f64>, RobotError> {
         Ok(self.array::<1>(name)?.map(|[v]| v))
+    }
+
+    /// A number that must be `>= 0` when present (0 when absent).
+    pub fn nonnegative(&self, name: &str) -> Result<f64, RobotError> {
+        let value = self.number(name)?.unwrap_or(0.0);
+        if value < 0.0 {
+            return Err(self.invalid(name, self.text(name).unwrap_or_default(), "must be >= 0"));
+        }
+        Ok(value)
     }
 
     /// Checks `|v| <= bound` for every entry of an attribute already read.
