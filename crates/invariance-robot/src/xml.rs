@@ -81,7 +81,13 @@ pub(crate) fn parse(text: &str, file: &str, limits: &LoadLimits) -> Result<Eleme
     // Depth first, without recursion: the depth is checked before an element is copied,
     // so a deep document is refused with an error instead of exhausting the stack.
     let root = doc.root_element();
-    let mut stack: Vec<(roxmltree::Node<'_, '_>, Element)> = vec![(root, copy(&doc, root, &file))];
+    let mut lines = Lines {
+        text,
+        pos: 0,
+        line: 1,
+    };
+    let mut stack: Vec<(roxmltree::Node<'_, '_>, Element)> =
+        vec![(root, copy(&mut lines, root, &file))];
     let mut pending: Vec<roxmltree::Children<'_, '_>> = vec![root.children()];
     while let Some(children) = pending.last_mut() {
         match children.next() {
@@ -92,7 +98,7 @@ pub(crate) fn parse(text: &str, file: &str, limits: &LoadLimits) -> Result<Eleme
                         limit: limits.max_depth,
                     });
                 }
-                stack.push((node, copy(&doc, node, &file)));
+                stack.push((node, copy(&mut lines, node, &file)));
                 pending.push(node.children());
             }
             Some(_) => {}
@@ -123,12 +129,36 @@ pub(crate) fn check_size(bytes: usize, limits: &LoadLimits) -> Result<(), RobotE
     Ok(())
 }
 
-fn copy(
-    doc: &roxmltree::Document<'_>,
-    node: roxmltree::Node<'_, '_>,
-    file: &std::rc::Rc<str>,
-) -> Element {
-    let line = doc.text_pos_at(node.range().start).row;
+/// Line numbers of increasing byte positions, counted from the last one asked for (the
+/// walk visits elements in document order), so that numbering every element costs one
+/// pass over the text rather than one per element.
+struct Lines<'t> {
+    text: &'t str,
+    pos: usize,
+    line: u32,
+}
+
+impl Lines<'_> {
+    fn at(&mut self, pos: usize) -> u32 {
+        if pos < self.pos {
+            self.pos = 0;
+            self.line = 1;
+        }
+        let end = pos.min(self.text.len());
+        let newlines = self.text.as_bytes()[self.pos..end]
+            .iter()
+            .filter(|b| **b == b'\n')
+            .count();
+        self.line = self
+            .line
+            .saturating_add(u32::try_from(newlines).unwrap_or(u32::MAX));
+        self.pos = end;
+        self.line
+    }
+}
+
+fn copy(lines: &mut Lines<'_>, node: roxmltree::Node<'_, '_>, file: &std::rc::Rc<str>) -> Element {
+    let line = lines.at(node.range().start);
     Element {
         name: node.tag_name().name().to_string(),
         attributes: node
