@@ -5,13 +5,13 @@
 //! # Limits
 //!
 //! A robot file is untrusted input, so a loader bounds what it reads before it
-//! allocates for it ([`LoadLimits`], defaults in brackets): the file size [16 MiB], the
-//! number of XML elements [200 000], their nesting depth [256], the number of links
-//! (MJCF bodies and sites) [4 096], of joints of every kind [4 096] and of moving joints
-//! [512], and for MJCF the number of included files [64]. The largest robots the
-//! project was tried on (humanoids with hands, about 2 000 XML elements and 70 moving
-//! joints) are far inside them; the memory and time of a build against the number of
-//! joints are in `BENCHMARKS.md`. Each limit exceeded is [`RobotError::LimitExceeded`].
+//! allocates for it ([`LoadLimits`], defaults in parentheses): the file size (16 MiB),
+//! the number of XML nodes (200 000), their nesting depth (256), the number of links
+//! (MJCF bodies and sites, 4 096), of joints of every kind (4 096) and of moving joints
+//! (512), and for MJCF the number of included files (64). The largest file of
+//! `example-robot-data` (`tiago_dual.urdf`: 211 kB, 101 moving joints) is far inside
+//! them; the memory and time of a load against the size of the file are in
+//! `BENCHMARKS.md`. Each limit exceeded is [`crate::RobotError::LimitExceeded`].
 //!
 //! # Physical ranges
 //!
@@ -21,7 +21,7 @@
 //! sizes) at most [`MAX_LENGTH`] in magnitude, masses at most [`MAX_MASS`], rotational
 //! inertias at most `MAX_MASS * MAX_LENGTH²`, angles at most [`MAX_ANGLE`], armature at
 //! most `MAX_MASS * MAX_LENGTH²`, damping and friction finite and `>= 0`. A number
-//! outside them is [`RobotError::InvalidAttribute`] naming the element and attribute.
+//! outside them is [`crate::RobotError::InvalidAttribute`] naming the element and attribute.
 //! Joint limits only need to be ordered (`lower <= upper`), with velocity and effort
 //! limits `>= 0` (0 is the URDF default: not given).
 
