@@ -16,7 +16,7 @@ use crate::outputs::ConstraintOutputs;
 
 /// A bound `eps_i >= 0` on the model error of every constraint's pseudo input
 /// (module docs).
-pub trait ModelErrorBound: Send {
+pub trait ModelErrorBound: Send + Sync {
     /// Writes into `eps` (one entry per constraint) a bound on
     /// `|z_true,i - (a_i^T u + b_i)|` at the time `t` and state `x` whose outputs
     /// `outputs` holds, for every command the filter may give: inside `limits`

@@ -383,17 +383,33 @@ fn the_obstacle_crossing_the_circle_hits_the_nominal_tool_and_not_the_filtered_o
     // The nominal tool runs into the obstacle by centimetres.
     assert!(sphere(&runs[0]) > 0.05, "{}", sphere(&runs[0]));
     assert_eq!(runs[0].metrics().max_violation, sphere(&runs[0]));
-    // The filtered ones stay out, at the samples and between them; the arm's
-    // pseudo input drifts within an interval (SPEC 12), so an inter-sample excess
-    // of the order of 1e-9 m would be possible, but none is measured.
+    // The smooth law stays out, at the samples and between them. The novel law
+    // brakes inside the URDF effort box with the box's QP on about 170 samples;
+    // the arm's pseudo input drifts within an interval (SPEC 12), and with those
+    // hard brakes the drift lets it in by micrometres (1.5e-6 m measured on the
+    // Panda's published inertias), which the margin of SPEC 12 takes back.
     for run in &runs[1..] {
         assert!(run.metrics().corrective_steps > 0);
-        assert!(
-            run.metrics().max_violation <= 0.0,
-            "{}",
-            run.metrics().max_violation
-        );
     }
+    let (novel, smooth) = (runs[1].metrics(), runs[2].metrics());
+    assert!(smooth.max_violation <= 0.0, "{}", smooth.max_violation);
+    assert!(novel.saturated_steps > 0);
+    assert!(novel.max_violation < 1e-5, "{}", novel.max_violation);
+    let text = common::shipped("panda-moving-obstacle.toml").replacen(
+        "\ngamma = ",
+        "\nconstraint_margin = 1e-5\ngamma = ",
+        1,
+    );
+    let with_margin = common::shortened_text("panda-moving-obstacle.toml", text, "4.0", &["novel"]);
+    let variant_m = &with_margin.variants()[0];
+    let margin_run = with_margin
+        .run(variant_m, &with_margin.laws()[0], &mut |_| {})
+        .unwrap();
+    assert!(
+        margin_run.metrics().max_violation <= 0.0,
+        "{}",
+        margin_run.metrics().max_violation
+    );
     // The metrics evaluate the sphere at each sample's own time: h from forward
     // kinematics with the obstacle where it is at t_k.
     let model = panda();

@@ -58,16 +58,19 @@ fn the_output_is_the_tool_position_and_the_circle_starts_there() {
     let mut simulation = scenario.simulation().unwrap();
     let mut y = [0.0; 3];
     simulation.plant.output(&simulation.initial_state, &mut y);
-    // invctl robot at the configuration: panda_grasptarget at (0.46348, 0, 0.40119).
-    for (got, want) in y.iter().zip([0.46348, 0.0, 0.40119]) {
+    // invctl robot at the configuration: the default tool panda_tcp (0.1034 m
+    // along the hand's z from the flange) at (0.46348, 0, 0.40279).
+    for (got, want) in y.iter().zip([0.46348, 0.0, 0.40279]) {
         assert!((got - want).abs() < 1e-5, "{y:?}");
     }
 }
 
 #[test]
-fn the_novel_law_keeps_the_workspace_constraints_at_the_samples() {
-    // Without torque limits: Proposition 2 at the samples (the effort-limited
-    // default is the next test).
+fn the_novel_law_keeps_the_workspace_constraints_to_the_drift_and_exactly_with_a_margin() {
+    // Without torque limits (the effort-limited default is the next test). The
+    // arm's a(x) and b(x) change inside an interval, so Proposition 2 holds to the
+    // drift of SPEC 12, at the samples too (8.3e-10 measured on the Panda's
+    // published inertias); the margin of SPEC 12 makes it exact.
     let scenario = shortened_unbounded("panda-workspace.toml", "2.0", &["nominal", "novel"]);
     assert!(scenario.variants()[0].input_limits.is_none());
     let variant = &scenario.variants()[0];
@@ -80,11 +83,23 @@ fn the_novel_law_keeps_the_workspace_constraints_at_the_samples() {
         .constraint_values
         .iter()
         .fold(f64::NEG_INFINITY, |a, &b| a.max(b));
-    assert!(at_samples <= 1e-12, "{at_samples}");
+    assert!(at_samples <= 1e-8, "{at_samples}");
     let m = novel.metrics();
     assert!(m.corrective_steps > 0);
     // Between the samples the nonlinear plant moves a and b: a small excess only.
     assert!(m.max_violation < 1e-6, "{}", m.max_violation);
+    let text = shipped("panda-workspace.toml")
+        .replacen("[plant]\n", "[plant]\neffort_limits = false\n", 1)
+        .replacen("\ngamma = ", "\nconstraint_margin = 1e-8\ngamma = ", 1);
+    let tightened = shortened_text("panda-workspace.toml", text, "2.0", &["novel"]);
+    let exact = tightened
+        .run(&tightened.variants()[0], &tightened.laws()[0], &mut |_| {})
+        .unwrap();
+    assert!(
+        exact.metrics().max_violation <= 0.0,
+        "{}",
+        exact.metrics().max_violation
+    );
     let arm = scenario.arm_metrics(variant, &novel).unwrap().unwrap();
     assert_eq!(arm.max_torque.len(), 7);
     assert_eq!(arm.effort_limit[0], 87.0);
