@@ -104,13 +104,7 @@ fn the_novel_law_keeps_the_workspace_constraints_at_the_samples() {
             "plane"
         ]
     );
-    let rows = scenario
-        .file()
-        .plant
-        .kind()
-        .row_kinds(variant)
-        .unwrap()
-        .len();
+    let rows = scenario.row_kinds(variant).unwrap().len();
     // 1 plane + 6 box faces + 1 sphere + 14 position + 14 velocity + 1 cone.
     assert_eq!(rows, 37);
 }

@@ -153,7 +153,7 @@ mod tests {
             // The file's `kind` reads back as the same kind.
             let text = format!("kind = {:?}", spec.name());
             let table: toml::Table = toml::from_str(&text).unwrap();
-            let parsed: Result<LawSpec, _> = super::super::schema::tagged_value(table);
+            let parsed: Result<LawSpec, _> = super::super::tagged::tagged_value(table);
             if let Ok(parsed) = parsed {
                 assert_eq!(parsed.name(), spec.name());
             } else {

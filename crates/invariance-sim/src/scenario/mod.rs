@@ -9,26 +9,19 @@
 //! rest at `y_des(0)` (section V, SPEC 8), and 10 inter-sample points (SPEC 7).
 //!
 //! Tables with a `kind` ([`PlantSpec`], [`NominalSpec`], [`ForceSpec`],
-//! [`ReferenceSpec`], [`Shape`], [`LawSpec`]; the kinds are the variant names in
-//! snake case, listed in each type's `KINDS`):
-//!
-//! * `[plant]`: `cartesian_robot` (exact step), `damped_robot` (RK4),
-//!   `integrator_chain` (`axes`, `order` 1 to 4, exact step) or `robot` (a URDF
-//!   arm, torque input, RK4; [`robot`]);
-//! * `[nominal]`: `impedance` (with `external_force` = `zero`, `constant`,
-//!   `piecewise_linear`), `pd`, `state_feedback` (`gains`, for integrator chains)
-//!   or `cartesian_impedance` (for `robot`);
-//! * `[reference]`: `circle`, `constant` or `piecewise_linear`;
-//! * `[[constraint]]` and `[[variant.constraint]]`: `plane`, `ball`, `obstacle`;
-//!   on a `robot`: `plane` (on the tool point), `box`, `keep_out_sphere`,
-//!   `keep_out_spheres`, `joint_limits`, `joint_velocity_limits`,
-//!   `orientation_cone` (the library's `RobotConstraints`);
-//!   a plane may move with `motion = { knots, coefficients }` and turn with one
-//!   such motion of its normal per axis, `normal_motion = [{ ... }, ...]`, a ball
-//!   or an obstacle move with one motion of its centre per axis, `motion = [{ ...
-//!   }, ...]` (SPEC 11; on a `robot` a plane's `motion` and a keep-out sphere's
-//!   `obstacle_motion`, no `normal_motion`);
-//! * `[[law]]`: `nominal`, `standard`, `euler`, `novel`, `cbf_qp`, `smooth`.
+//! [`ReferenceSpec`], [`Shape`], [`LawSpec`]): `[plant]`, `[nominal]` (with its
+//! `external_force`), `[reference]`, `[[constraint]]` and `[[variant.constraint]]`,
+//! `[[law]]`. Each type's `KINDS` lists the names a file writes in `kind =
+//! "..."`, and its rustdoc the kinds with their fields; `docs/results.md`
+//! documents the format as a whole. The plant kinds and the constraint kinds
+//! have one file each (under [`plants`] and [`constraints`]) and one registry
+//! line that names them: a constraint kind is a function of the Cartesian
+//! position of the position plants ([`PositionKind`]), rows of a robot arm's
+//! constraint set ([`RobotKind`]), or both, and a plant refuses the kinds that
+//! are not its own with the field and the reason. Constraints may move (SPEC 11):
+//! a plane's offset (`motion`) and normal (`normal_motion`), a ball's or an
+//! obstacle's centre (`motion`, one per axis), on a `robot` a plane's offset and
+//! a keep-out sphere's obstacle (`obstacle_motion`).
 //!
 //! An optional `[sweep]` table holds the axes of a sweep ([`crate::sweep`]); a
 //! single run ignores it.
@@ -44,10 +37,14 @@
 //! combination goes through the library's automatic differentiation, with time as
 //! one more state when a constraint moves.
 //!
-//! The module is split by concern: [`schema`] (the file as written), [`plants`]
-//! and [`constraints`] (one type per kind with its checks and its models),
-//! [`laws`], [`validate`] (the checks no constructor makes). A file is parsed,
-//! checked and built once, in [`Scenario::from_toml`].
+//! The module is split by concern, each part readable alone: the leaves
+//! [`check`] (the errors and the field checks every section shares), [`motion`]
+//! and `tagged` (reading tables with a `kind`); the sections [`constraints`],
+//! [`plants`], [`nominal`], [`mod@reference`], [`laws`] and [`input_limits`], each
+//! with its schema, checks and build; [`schema`] (the file's top level),
+//! [`validate`] (the checks no section makes), [`variant`] and [`model`] (a
+//! variant and its constraint model, built once). A file is parsed, checked and
+//! built once, in [`Scenario::from_toml`].
 //!
 //! ```toml
 //! name = "wall"
@@ -80,81 +77,58 @@
 //! kind = "novel"
 //! ```
 
+pub mod check;
 pub mod constraints;
+pub mod input_limits;
 pub mod laws;
+pub mod model;
+pub mod motion;
+pub mod nominal;
 pub mod plants;
-pub mod robot;
+pub mod reference;
 pub mod schema;
+mod tagged;
 pub mod validate;
+pub mod variant;
 
-pub use constraints::moving_knots;
 pub use constraints::{
-    Ball, BoxFaces, Constraint, ConstraintKind, ConstraintSpec, JointLimits, JointVelocityLimits,
-    KeepOutSphere, KeepOutSpheres, Motion, Obstacle, OrientationCone, Outline, Plane, Shape,
-    BOX_FACES,
+    Arm, Ball, BoxFaces, Constraint, ConstraintSpec, JointLimits, JointVelocityLimits,
+    KeepOutSphere, KeepOutSpheres, LinearForm, Obstacle, OrientationCone, Outline, Plane,
+    PositionKind, RobotKind, Shape, BOX_FACES,
 };
+pub use input_limits::InputLimitsSpec;
 pub use laws::{LawSpec, UNFILTERED};
+pub use model::VariantModel;
+pub use motion::{moving_knots, Motion};
+pub use nominal::{CartesianImpedanceSpec, ForceSpec, NominalSpec};
+pub use plants::robot::RobotSpec;
 pub use plants::{CartesianRobotSpec, DampedRobotSpec, IntegratorChainSpec, PlantKind, PlantSpec};
-pub use schema::{
-    ForceSpec, InputLimitsSpec, NominalSpec, ReferenceSpec, ScenarioFile, VariantSpec,
-};
+pub use reference::ReferenceSpec;
+pub use schema::{ScenarioFile, VariantSpec};
+pub use variant::Variant;
 
 use crate::error::{ScenarioError, SimError};
-use crate::monitor::ConstraintMonitor;
-use crate::nominal::{ExternalForce, Impedance, NominalController, Pd, StateFeedback};
-use crate::reference::{Circle, Constant, PiecewiseLinear, Reference};
+use crate::monitor::{ConstraintMonitor, ModelMonitor, PlaneMonitor};
 use crate::simulation::{Controller, Simulation, Trace, MIN_INTER_SAMPLE_POINTS};
-use invariance_control::{
-    ConstraintModel, InputLimits, InvarianceFilter, LinearConstraint, TightenedConstraints,
-};
+use check::Check;
+use invariance_control::{ConstraintModel, InvarianceFilter, TightenedConstraints};
 use std::path::{Path, PathBuf};
-use validate::Check;
 
 /// Samples of the dry run of [`Scenario::dry_run`].
 pub const DRY_RUN_SAMPLES: usize = 100;
 
-/// A checked scenario, ready to run: its variants, initial state and probe state
-/// are built once.
+/// A checked scenario, ready to run: its variants, their constraint models,
+/// the initial state and the probe state are built once.
 #[derive(Clone, Debug)]
 pub struct Scenario {
     path: PathBuf,
     file: ScenarioFile,
     variants: Vec<Variant>,
+    /// The constraint model of each variant, in the order of `variants`.
+    models: Vec<VariantModel>,
     initial_state: Vec<f64>,
     probe: Vec<f64>,
     warnings: Vec<String>,
-}
-
-/// One variant after checking: its name and all its constraints.
-#[derive(Clone, Debug)]
-pub struct Variant {
-    /// Name.
-    pub name: String,
-    /// Shared and own constraints, in file order (shared first): the order of
-    /// `h1, h2, ...` in every report.
-    pub constraints: Vec<Constraint>,
-    /// The planes among them, for the figures and the exact linear model.
-    pub planes: Vec<LinearConstraint>,
-    /// Its input limits (its own, else the file's), if any (SPEC 10).
-    pub input_limits: Option<InputLimits>,
-}
-
-impl Variant {
-    /// True when every constraint is a plane.
-    pub fn is_linear(&self) -> bool {
-        self.planes.len() == self.constraints.len()
-    }
-
-    /// The motion of every constraint (SPEC 11), in order; `None` for those that
-    /// do not move.
-    pub fn motions(&self) -> Vec<Option<invariance_control::PiecewisePolynomial>> {
-        self.constraints.iter().map(Constraint::motion).collect()
-    }
-
-    /// True when some constraint moves (a plane's offset or a sphere's centre).
-    pub fn moves(&self) -> bool {
-        self.constraints.iter().any(|c| c.shape.moves())
-    }
 }
 
 impl Scenario {
@@ -172,8 +146,8 @@ impl Scenario {
     }
 
     /// Parses, checks and builds `text` once; `path` only names the file in
-    /// errors. Every model and law is built here, so that `check` finds what
-    /// running would build.
+    /// errors and resolves the files it names. Every model and law is built here,
+    /// so that `check` finds what running would build.
     ///
     /// # Errors
     /// [`ScenarioError`] naming the file, the field and the value.
@@ -184,9 +158,7 @@ impl Scenario {
             message: e.to_string().trim_end().to_string(),
         })?;
         let check = Check::new(&path);
-        if let PlantSpec::Robot(robot) = &mut file.plant {
-            robot.load(&check, &path)?;
-        }
+        file.plant.kind_mut().load(&check, &path)?;
         validate::validate(&check, &file)?;
         let variants = Self::resolve_variants(&check, &file)?;
         let all = |error| ScenarioError::Build {
@@ -199,8 +171,8 @@ impl Scenario {
             .kind()
             .plant()
             .map_err(|e| check.constructor("plant", &file.plant, &e))?;
-        let reference = reference(&file.reference).map_err(all)?;
-        nominal(&file.nominal, &file.plant).map_err(all)?;
+        let reference = file.reference.build().map_err(all)?;
+        file.nominal.build(&file.plant).map_err(all)?;
         let given = file.initial_state.clone();
         let initial_state = match given.or_else(|| file.plant.kind().initial_state()) {
             Some(x) => x,
@@ -222,19 +194,29 @@ impl Scenario {
         for q in probe.iter_mut().take(plant.output_dim()) {
             *q += 1e-3;
         }
+        let build_error = |variant: &Variant, error| ScenarioError::Build {
+            file: path.clone(),
+            variant: variant.name.clone(),
+            error,
+        };
+        let models = variants
+            .iter()
+            .map(|v| {
+                file.plant
+                    .kind()
+                    .constraint_model(v, &probe)
+                    .map_err(|e| build_error(v, e))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         let mut scenario = Self {
             path,
             file,
             variants,
+            models,
             initial_state,
             probe,
             warnings: Vec::new(),
         };
-        for variant in &scenario.variants {
-            scenario
-                .constraint_model(variant)
-                .map_err(|error| scenario.build_error(variant, error))?;
-        }
         let mut warnings = Vec::new();
         for variant in &scenario.variants {
             warnings.extend(
@@ -361,28 +343,22 @@ impl Scenario {
                 // Checked by `validate` already; built here once.
                 let inputs = f.plant.kind().input_dim();
                 let input_limits = match (&v.input_limits, &f.input_limits) {
-                    (Some(own), _) => Some(check.input_limits(
-                        &format!("variant[{i}].input_limits"),
-                        own,
-                        inputs,
-                    )?),
-                    (None, Some(shared)) => {
-                        Some(check.input_limits("input_limits", shared, inputs)?)
+                    (Some(own), _) => {
+                        Some(own.build(check, &format!("variant[{i}].input_limits"), inputs)?)
                     }
+                    (None, Some(shared)) => Some(shared.build(check, "input_limits", inputs)?),
                     (None, None) => f
                         .plant
                         .kind()
                         .default_input_limits()
                         .map_err(|e| check.invalid("plant", "effort limits", e.to_string()))?,
                 };
-                let variant = Variant {
+                Ok(Variant {
                     name: v.name.clone(),
                     constraints,
                     planes,
                     input_limits,
-                };
-                check_motions(check, f, i, &variant)?;
-                Ok(variant)
+                })
             })
             .collect()
     }
@@ -428,8 +404,8 @@ impl Scenario {
         let f = &self.file;
         Ok(Simulation {
             plant: f.plant.kind().plant()?,
-            nominal: nominal(&f.nominal, &f.plant)?,
-            reference: reference(&f.reference)?,
+            nominal: f.nominal.build(&f.plant)?,
+            reference: f.reference.build()?,
             sampling_interval: f.sampling_interval,
             end_time: f.end_time,
             initial_state: self.initial_state.clone(),
@@ -437,26 +413,62 @@ impl Scenario {
         })
     }
 
-    /// The constraint model of `variant` for the scenario's plant.
+    /// The model of `variant` built with the scenario when it is one of its
+    /// variants as they are, else built now.
+    fn variant_model(&self, variant: &Variant) -> Result<VariantModel, SimError> {
+        let built = self
+            .variants
+            .iter()
+            .position(|v| v.name == variant.name && v.constraints == variant.constraints);
+        match built.and_then(|i| self.models.get(i)) {
+            Some(model) => Ok(model.clone()),
+            None => self
+                .file
+                .plant
+                .kind()
+                .constraint_model(variant, &self.probe),
+        }
+    }
+
+    /// The constraint model of `variant` for the scenario's plant: a copy of the
+    /// one built with the scenario.
     ///
     /// # Errors
-    /// The library's model checks (e.g. an empty admissible set).
+    /// The library's model checks (e.g. an empty admissible set), for a variant
+    /// that is not the scenario's.
     pub fn constraint_model(
         &self,
         variant: &Variant,
     ) -> Result<Box<dyn ConstraintModel>, SimError> {
-        self.file
-            .plant
-            .kind()
-            .constraint_model(variant, &self.probe)
+        self.variant_model(variant).map(|m| m.instance())
     }
 
-    /// The monitor of the constraint values of `variant`, for the metrics.
+    /// The kind (as in `kind = "..."`) of every row of the constraint model of
+    /// `variant`: one per constraint unless a kind adds several rows.
     ///
     /// # Errors
-    /// [`SimError::DimensionMismatch`] for planes that do not fit the plant.
+    /// As [`Scenario::constraint_model`].
+    pub fn row_kinds(&self, variant: &Variant) -> Result<Vec<&'static str>, SimError> {
+        self.variant_model(variant).map(|m| m.row_kinds().to_vec())
+    }
+
+    /// The monitor of the constraint values of `variant`, for the metrics: planes
+    /// alone on a mechanical state, else the constraint model.
+    ///
+    /// # Errors
+    /// [`SimError::DimensionMismatch`] for planes that do not fit the plant, and
+    /// as [`Scenario::constraint_model`].
     pub fn monitor(&self, variant: &Variant) -> Result<Box<dyn ConstraintMonitor>, SimError> {
-        self.file.plant.kind().monitor(variant, &self.probe)
+        let plant = self.file.plant.kind();
+        if variant.is_linear() && plant.state_dim() == 2 * plant.axes() {
+            Ok(Box::new(
+                PlaneMonitor::new(plant.axes(), &variant.planes)?.with_motions(variant.motions()),
+            ))
+        } else {
+            Ok(Box::new(ModelMonitor::new(
+                self.constraint_model(variant)?,
+            )?))
+        }
     }
 
     /// The arm metrics of a run of `variant` ([`crate::arm::ArmMetrics`]), for a
@@ -478,14 +490,14 @@ impl Scenario {
             .iter()
             .map(|j| j.limits.effort)
             .collect();
-        let kinds = self.file.plant.kind().row_kinds(variant)?;
+        let kinds = self.row_kinds(variant)?;
         crate::arm::ArmMetrics::new(trace, effort, &kinds).map(Some)
     }
 
     /// The controller for `law` on `variant`: no filter for the unfiltered run
     /// (its command clipped to the variant's input limits, if any), else an
-    /// invariance filter with a fresh constraint model (tightened by the file's
-    /// `constraint_margin`, if any) and the input limits.
+    /// invariance filter with its own copy of the constraint model (tightened by
+    /// the file's `constraint_margin`, if any) and the input limits.
     ///
     /// # Errors
     /// As [`Scenario::constraint_model`] and [`LawSpec::build`].
@@ -512,8 +524,9 @@ impl Scenario {
     }
 
     /// Runs `law` on `variant` end to end: simulation, controller and monitor built
-    /// fresh, `progress` as in [`Simulation::run`]. `invctl run` runs every
-    /// (variant, law) pair through this.
+    /// fresh (the models copied from the scenario's), `progress` as in
+    /// [`Simulation::run`]. `invctl run` runs every (variant, law) pair through
+    /// this.
     ///
     /// # Errors
     /// As [`Scenario::simulation`], [`Scenario::controller`], [`Scenario::monitor`]
@@ -568,75 +581,4 @@ impl Scenario {
     fn end_time_samples(&self) -> usize {
         (self.file.end_time / self.file.sampling_interval).round() as usize
     }
-}
-
-/// Motions (SPEC 11): planes alone on a `cartesian_robot` or an
-/// `integrator_chain` use the exact linear model, every other variant on those and
-/// on a `damped_robot` automatic differentiation with time as a state. On a robot
-/// arm a plane's `motion` moves it along its normal and a keep-out sphere's
-/// `obstacle_motion` moves its obstacle (the library's `RobotConstraints` evaluate
-/// both at each time); a turning plane (`normal_motion`) is refused there.
-fn check_motions(
-    check: &Check<'_>,
-    f: &ScenarioFile,
-    index: usize,
-    variant: &Variant,
-) -> Result<(), ScenarioError> {
-    // On a robot a plane's offset may move (the library's `with_plane_motion`);
-    // a turning normal may not (balls and obstacles are refused by their kind).
-    let turns =
-        |c: &Constraint| c.shape.normal_motion().is_some() || c.shape.centre_motion().is_some();
-    if !matches!(f.plant, PlantSpec::Robot(_)) || !variant.constraints.iter().any(turns) {
-        return Ok(());
-    }
-    Err(check.invalid(
-        format!("variant[{index}].constraint"),
-        variant.constraints.iter().map(turns).collect::<Vec<_>>(),
-        "on a robot a plane moves with `motion` but cannot turn (`normal_motion` needs a \
-         cartesian_robot, damped_robot or integrator_chain plant, SPEC 11); a \
-         keep_out_sphere's obstacle moves with `obstacle_motion`",
-    ))
-}
-
-fn nominal(spec: &NominalSpec, plant: &PlantSpec) -> Result<Box<dyn NominalController>, SimError> {
-    let axes = plant.axes();
-    Ok(match spec {
-        NominalSpec::CartesianImpedance(spec) => spec.build(plant.robot())?,
-        NominalSpec::Impedance {
-            stiffness,
-            damping,
-            external_force,
-        } => {
-            let force = match external_force {
-                None | Some(ForceSpec::Zero {}) => ExternalForce::Zero,
-                Some(ForceSpec::Constant { force }) => ExternalForce::Constant(force.clone()),
-                Some(ForceSpec::PiecewiseLinear { times, forces }) => {
-                    ExternalForce::PiecewiseLinear(PiecewiseLinear::new(
-                        times.clone(),
-                        forces.clone(),
-                    )?)
-                }
-            };
-            Box::new(Impedance::new(stiffness.clone(), damping.clone(), force)?)
-        }
-        NominalSpec::Pd {
-            proportional,
-            derivative,
-        } => Box::new(Pd::new(proportional.clone(), derivative.clone())?),
-        NominalSpec::StateFeedback { gains } => Box::new(StateFeedback::new(axes, gains.clone())?),
-    })
-}
-
-fn reference(spec: &ReferenceSpec) -> Result<Box<dyn Reference>, SimError> {
-    Ok(match spec {
-        ReferenceSpec::Circle {
-            centre,
-            radius,
-            duration,
-        } => Box::new(Circle::new(centre.clone(), *radius, *duration)?),
-        ReferenceSpec::Constant { position } => Box::new(Constant::new(position.clone())),
-        ReferenceSpec::PiecewiseLinear { times, positions } => {
-            Box::new(PiecewiseLinear::new(times.clone(), positions.clone())?)
-        }
-    })
 }

@@ -1,0 +1,96 @@
+//! `keep_out_spheres`: one sphere on every link of a list against every obstacle
+//! of a list (robot plants).
+
+use super::super::check::Check;
+use super::super::motion::Motion;
+use super::keep_out_sphere::{check_obstacle_motion, with_obstacle_motion};
+use super::robot::{Arm, ArmConstraints, RobotKind};
+use crate::error::{ScenarioError, SimError};
+use serde::Deserialize;
+
+/// One sphere on every link of `links` against every obstacle of `obstacles`
+/// (`[x, y, z, r]`): `links.len() * obstacles.len()` keep-out constraints, link
+/// by link (robot plants only).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KeepOutSpheres {
+    /// URDF link names.
+    pub links: Vec<String>,
+    /// Sphere radius > 0 on every link, m.
+    pub radius: f64,
+    /// Obstacles `[x, y, z, radius]`, base coordinates, m.
+    pub obstacles: Vec<[f64; 4]>,
+    /// The obstacles move (SPEC 11): one entry per obstacle, each three motions
+    /// (base axes `x, y, z`) added to its centre, as `keep_out_sphere`'s
+    /// `obstacle_motion`; an obstacle at rest has three constant motions `0`.
+    #[serde(default)]
+    pub obstacle_motions: Option<Vec<[Motion; 3]>>,
+}
+
+impl RobotKind for KeepOutSpheres {
+    fn check(&self, arm: &Arm<'_>, at: &str, check: &Check<'_>) -> Result<(), ScenarioError> {
+        if self.links.is_empty() {
+            return Err(check.invalid(format!("{at}.links"), &self.links, "must not be empty"));
+        }
+        for (i, link) in self.links.iter().enumerate() {
+            arm.check_link(check, format!("{at}.links[{i}]"), &Some(link.clone()))?;
+        }
+        check.positive(format!("{at}.radius"), self.radius, false)?;
+        if self.obstacles.is_empty() {
+            return Err(check.invalid(
+                format!("{at}.obstacles"),
+                &self.obstacles,
+                "must not be empty",
+            ));
+        }
+        for (i, o) in self.obstacles.iter().enumerate() {
+            let field = format!("{at}.obstacles[{i}]");
+            check.finite(field.clone(), o, "entries")?;
+            if o[3] < 0.0 {
+                return Err(check.invalid(field, o, "the radius (4th entry) must be >= 0"));
+            }
+        }
+        if let Some(motions) = &self.obstacle_motions {
+            if motions.len() != self.obstacles.len() {
+                return Err(check.invalid(
+                    format!("{at}.obstacle_motions"),
+                    motions.len(),
+                    format!(
+                        "needs one entry (three motions) per obstacle: {}",
+                        self.obstacles.len()
+                    ),
+                ));
+            }
+            for (i, motion) in motions.iter().enumerate() {
+                check_obstacle_motion(check, &format!("{at}.obstacle_motions[{i}]"), motion)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Link by link, every obstacle on each.
+    fn add_rows(
+        &self,
+        mut set: ArmConstraints,
+        arm: &Arm<'_>,
+        gamma: f64,
+    ) -> Result<ArmConstraints, SimError> {
+        for name in &self.links {
+            let link = arm.model.frame_id(name)?.index();
+            for (j, o) in self.obstacles.iter().enumerate() {
+                set = set.with_keep_out_sphere(
+                    link,
+                    [0.0; 3],
+                    self.radius,
+                    [o[0], o[1], o[2]],
+                    o[3],
+                    gamma,
+                )?;
+                if let Some(motion) = self.obstacle_motions.as_ref().and_then(|m| m.get(j)) {
+                    set = with_obstacle_motion(set, motion)?;
+                }
+            }
+        }
+        Ok(set)
+    }
+}

@@ -1,0 +1,67 @@
+//! Robot kinds: constraints that are rows of the library's `RobotConstraints` on a
+//! serial arm (plant kind `robot`), checked against the arm's URDF model.
+
+use super::super::check::Check;
+use crate::arm::ArmDynamics;
+use crate::error::{ScenarioError, SimError};
+use invariance_control::RobotConstraints;
+use invariance_robot::{FrameId, Model};
+
+/// A robot arm's constraint set as the kinds build it, row by row.
+pub type ArmConstraints = RobotConstraints<ArmDynamics>;
+
+/// What a robot kind provides.
+pub trait RobotKind {
+    /// Checks the fields against `arm`; `at` is the table's path.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] naming the field.
+    fn check(&self, arm: &Arm<'_>, at: &str, check: &Check<'_>) -> Result<(), ScenarioError>;
+    /// `set` with the kind's rows added, each with `gamma`.
+    ///
+    /// # Errors
+    /// The library's checks of each row, unknown links.
+    fn add_rows(
+        &self,
+        set: ArmConstraints,
+        arm: &Arm<'_>,
+        gamma: f64,
+    ) -> Result<ArmConstraints, SimError>;
+}
+
+/// The arm a robot kind constrains: its URDF model and its tool frame.
+#[derive(Clone, Copy, Debug)]
+pub struct Arm<'a> {
+    /// The model.
+    pub model: &'a Model,
+    /// The tool frame, the default `link` of a kind.
+    pub tool: FrameId,
+}
+
+impl Arm<'_> {
+    /// The frame index of the URDF link `name`, the tool when `None`.
+    ///
+    /// # Errors
+    /// An unknown link name.
+    pub fn link(&self, name: &Option<String>) -> Result<usize, SimError> {
+        Ok(match name {
+            Some(name) => self.model.frame_id(name)?.index(),
+            None => self.tool.index(),
+        })
+    }
+
+    /// [`Arm::link`] as a check of the field `field`.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] naming `field` with the robot crate's message.
+    pub fn check_link(
+        &self,
+        check: &Check<'_>,
+        field: String,
+        name: &Option<String>,
+    ) -> Result<(), ScenarioError> {
+        self.link(name)
+            .map(|_| ())
+            .map_err(|e| check.invalid(field, name, e.to_string()))
+    }
+}

@@ -1,0 +1,82 @@
+//! What a plant kind provides: the trait every kind's file implements.
+
+use super::super::check::Check;
+use super::super::constraints::Shape;
+use super::super::model::VariantModel;
+use super::super::variant::Variant;
+use crate::error::{ScenarioError, SimError};
+use crate::plant::Plant;
+use invariance_control::{InputLimits, LinearConstraints};
+use std::path::Path;
+
+/// What a plant kind provides.
+pub trait PlantKind {
+    /// Number of axes `p` (output dimension and input dimension).
+    fn axes(&self) -> usize;
+    /// Number of inputs `m`, the length of `input_limits`: `p` unless the plant
+    /// is actuated otherwise (a robot arm: one torque per joint).
+    fn input_dim(&self) -> usize {
+        self.axes()
+    }
+    /// The input box of a variant whose file sets no `input_limits` (SPEC 10.4):
+    /// none unless the plant has its own (a robot arm: the URDF effort limits).
+    ///
+    /// # Errors
+    /// The library's checks of the box.
+    fn default_input_limits(&self) -> Result<Option<InputLimits>, SimError> {
+        Ok(None)
+    }
+    /// State dimension `n`; `2 p` for the mechanical state `(q, q')`.
+    fn state_dim(&self) -> usize {
+        2 * self.axes()
+    }
+    /// Loads the files the kind names (a robot's URDF), resolved against the
+    /// directory of the scenario file `scenario`, before anything is checked.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] naming the field of the file.
+    fn load(&mut self, check: &Check<'_>, scenario: &Path) -> Result<(), ScenarioError> {
+        let _ = (check, scenario);
+        Ok(())
+    }
+    /// Checks the fields of `[plant]`.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] naming the field.
+    fn check(&self, check: &Check<'_>) -> Result<(), ScenarioError>;
+    /// Checks the fields of a constraint at `at` for this plant: the position
+    /// plants take the position kinds.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] naming the field.
+    fn check_constraint(
+        &self,
+        shape: &Shape,
+        at: &str,
+        check: &Check<'_>,
+    ) -> Result<(), ScenarioError> {
+        shape.check_on_position_plant(self.axes(), at, check)
+    }
+    /// The plant the simulation steps.
+    ///
+    /// # Errors
+    /// The constructors' checks.
+    fn plant(&self) -> Result<Box<dyn Plant>, SimError>;
+    /// The constraint model of `variant` for this plant; `probe` is the state at
+    /// which automatic differentiation finds the relative degrees.
+    ///
+    /// # Errors
+    /// The library's model checks (e.g. an empty admissible set).
+    fn constraint_model(&self, variant: &Variant, probe: &[f64]) -> Result<VariantModel, SimError>;
+    /// The exact linear model of `variant` when its constraints are linear on this
+    /// plant (planes on the Cartesian robot or on chains of integrators), for the
+    /// braking check of the input limits (SPEC 10.3); `None` otherwise.
+    fn linear_model(&self, variant: &Variant) -> Option<Result<LinearConstraints, SimError>> {
+        let _ = variant;
+        None
+    }
+    /// The state at `t = 0` when the file gives none; `None`: at rest at `y_des(0)`.
+    fn initial_state(&self) -> Option<Vec<f64>> {
+        None
+    }
+}
