@@ -1,12 +1,11 @@
-//! Scenario files from Python: what `invctl run` and `invctl check` do, with the
-//! GIL released while the simulations run.
+//! Scenario files from Python: the run pipeline and the check of `invctl run` and
+//! `invctl check` (`invariance_report::pipeline`), with the GIL released while
+//! the simulations run.
 
 use crate::errors;
-use invariance_report::{
-    draw_fig3, draw_variant_figures, write_metrics_json, write_run_csv, write_summary, FigureRun,
-    RunRecord,
-};
-use invariance_sim::{LawSpec, Scenario, SimError, Trace, Variant};
+use invariance_report::pipeline::{self, Outputs, RunError};
+use invariance_report::RunRecord;
+use invariance_sim::{LawSpec, Scenario};
 use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -14,106 +13,38 @@ use std::path::{Path, PathBuf};
 
 /// Why a scenario run stopped; turned into a Python exception once the GIL is
 /// held again.
-enum RunError {
+enum Failure {
     Scenario(invariance_sim::ScenarioError),
-    Simulation(String, SimError),
-    Report(invariance_report::ReportError),
-    Directory(PathBuf, std::io::Error),
+    Run(RunError),
 }
 
-impl From<RunError> for PyErr {
-    fn from(error: RunError) -> Self {
-        match error {
-            RunError::Scenario(e) => errors::scenario(e),
-            RunError::Simulation(context, e) => errors::simulation(&context, e),
-            RunError::Report(e) => errors::report(e),
-            RunError::Directory(path, e) => PyOSError::new_err(format!(
-                "cannot create the output directory {}: {e}",
-                path.display()
-            )),
-        }
-    }
-}
-
-impl From<invariance_report::ReportError> for RunError {
-    fn from(error: invariance_report::ReportError) -> Self {
-        RunError::Report(error)
-    }
-}
-
-/// One (variant, law) run end to end: the simulation layer's own function, so
-/// that it runs what `invctl run` runs.
-fn run_one(scenario: &Scenario, variant: &Variant, law: &LawSpec) -> Result<Trace, SimError> {
-    scenario.run(variant, law, &mut |_| {})
-}
-
-/// What to write besides the metrics.
-struct Outputs<'a> {
-    dir: &'a Path,
-    csv: bool,
-    figures: bool,
-}
-
-/// Every variant with every law; with `out`, the files of `invctl run`.
-fn run(path: &Path, out: Option<Outputs<'_>>) -> Result<Vec<RunRecord>, RunError> {
-    let scenario = Scenario::from_path(path).map_err(RunError::Scenario)?;
-    if let Some(out) = &out {
-        std::fs::create_dir_all(out.dir)
-            .map_err(|e| RunError::Directory(out.dir.to_path_buf(), e))?;
-    }
-    let figures = out.as_ref().is_some_and(|o| o.figures);
-    let mut records = Vec::new();
-    let mut figure_runs = Vec::new();
-    let variants = scenario.variants();
-    for variant in &variants {
-        let context = |law: &LawSpec| format!("variant {}, law {}", variant.name, law.name());
-        let mut runs = Vec::new();
-        for law in scenario.laws() {
-            let trace = run_one(&scenario, variant, law)
-                .map_err(|e| RunError::Simulation(context(law), e))?;
-            let arm = scenario
-                .arm_metrics(variant, &trace)
-                .map_err(|e| RunError::Simulation(context(law), e))?;
-            records.push(RunRecord {
-                arm,
-                scenario: scenario.name().to_string(),
-                variant: variant.name.clone(),
-                law: law.name().to_string(),
-                metrics: trace.metrics(),
-            });
-            if let Some(out) = out.as_ref().filter(|o| o.csv) {
-                let file = out.dir.join(format!("{}-{}.csv", variant.name, law.name()));
-                write_run_csv(&file, &trace)?;
+impl From<Failure> for PyErr {
+    fn from(failure: Failure) -> Self {
+        match failure {
+            Failure::Scenario(e) => errors::scenario(e),
+            Failure::Run(RunError::Simulation { scenario, error }) => {
+                errors::simulation(&scenario, error)
             }
-            if figures {
-                let run = FigureRun::from_trace(law.name(), &trace);
-                runs.push(match scenario.file().plant.robot() {
-                    Some(_) => run.with_joint_torques(),
-                    None => run,
-                });
+            Failure::Run(RunError::Run {
+                variant,
+                law,
+                error,
+            }) => errors::simulation(&format!("variant {variant}, law {law}"), error),
+            Failure::Run(RunError::Report(e)) => errors::report(e),
+            Failure::Run(directory @ RunError::Directory { .. }) => {
+                PyOSError::new_err(directory.to_string())
             }
         }
-        if let Some(out) = out.as_ref().filter(|o| o.figures) {
-            draw_variant_figures(out.dir, &variant.name, &variant.constraints, &runs)?;
-            figure_runs.push((variant, runs));
-        }
     }
-    if let Some(out) = &out {
-        if out.figures {
-            let combined: Vec<_> = figure_runs
-                .iter()
-                .map(|(v, runs)| (v.name.as_str(), v.constraints.as_slice(), runs.as_slice()))
-                .collect();
-            draw_fig3(out.dir, &combined)?;
-        }
-        write_metrics_json(&out.dir.join("metrics.json"), &records)?;
-        write_summary(
-            &out.dir.join("summary.md"),
-            &format!("Scenario {}", scenario.name()),
-            &records,
-        )?;
-    }
-    Ok(records)
+}
+
+/// Every variant with every law of the file at `path`, through the pipeline of
+/// `invctl run`; with `out`, its files too.
+fn run(path: &Path, out: Option<Outputs>) -> Result<Vec<RunRecord>, Failure> {
+    let scenario = Scenario::from_path(path).map_err(Failure::Scenario)?;
+    pipeline::run_scenario(&scenario, out.as_ref(), &mut ())
+        .map(|summary| summary.records)
+        .map_err(Failure::Run)
 }
 
 /// A JSON value as a Python object: the records become the dictionaries that
@@ -150,16 +81,14 @@ pub(crate) fn to_python<'py>(
     }
 }
 
-/// Runs every variant of the scenario file at `path` with every law, as
-/// `invctl run` does, and returns one dict per run with the keys of
-/// metrics.json: scenario, variant, law, max_violation, corrective_steps,
-/// switches, total_variation_u, rms_tracking, step_time_median_s,
-/// step_time_p99_s, step_time_max_s.
+/// Runs every variant of the scenario file at `path` with every law, through
+/// the pipeline of `invctl run`, and returns one dict per run with the keys of
+/// metrics.json: scenario, variant, law and every metric.
 ///
 /// With `out`, writes what `invctl run` writes into that directory (created if
 /// missing): metrics.json, summary.md, VARIANT-LAW.csv per run (unless
-/// csv=False) and the figures (unless figures=False). The GIL is released
-/// while it runs.
+/// csv=False) and the figures, a robot arm's included (unless figures=False).
+/// The GIL is released while it runs.
 ///
 /// Raises FileNotFoundError, ScenarioError (a ValueError) for an invalid file,
 /// InvarianceError when a simulation fails, OSError when a file cannot be
@@ -174,7 +103,7 @@ pub fn run_scenario<'py>(
     figures: bool,
 ) -> PyResult<Bound<'py, PyList>> {
     let records = py.detach(|| {
-        let outputs = out.as_deref().map(|dir| Outputs { dir, csv, figures });
+        let outputs = out.map(|dir| Outputs { dir, csv, figures });
         run(&path, outputs)
     })?;
     let list = PyList::empty(py);
@@ -186,15 +115,18 @@ pub fn run_scenario<'py>(
     Ok(list)
 }
 
-/// Checks the scenario file at `path` without running it, as `invctl check`
-/// does; returns {"name", "variants", "laws", "samples"}.
+/// Checks the scenario file at `path` as `invctl check` does: parsed, validated,
+/// built and its first samples run with every law; returns {"name", "variants",
+/// "laws", "samples", "warnings"}, the warnings those `invctl check` prints
+/// (what input limits cannot brake, deprecated names).
 ///
 /// Raises FileNotFoundError or ScenarioError (a ValueError) naming the file,
-/// the field and the value.
+/// the field and the value, or the variant and the law whose first samples do
+/// not run.
 #[pyfunction]
 pub fn check_scenario<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
     let scenario = py
-        .detach(|| Scenario::from_path(&path))
+        .detach(|| pipeline::check_scenario(&path))
         .map_err(errors::scenario)?;
     let samples = scenario
         .simulation()
@@ -207,5 +139,6 @@ pub fn check_scenario<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py
     let laws: Vec<&str> = scenario.laws().iter().map(LawSpec::name).collect();
     dict.set_item("laws", laws)?;
     dict.set_item("samples", samples)?;
+    dict.set_item("warnings", scenario.warnings().to_vec())?;
     Ok(dict)
 }

@@ -4,16 +4,19 @@
 //! `metrics.json` (one object per run with the SPEC 8 metrics), `summary.md` (the
 //! same table in Markdown), one CSV file per run (time, state, reference, `u_no`,
 //! `u`, active set, case and value of every constraint) and the figures of the
-//! paper's Fig. 3 as PNG and SVG ([`figures`]).
+//! paper's Fig. 3 as PNG and SVG ([`figures`]). [`pipeline`] is the one run of a
+//! scenario file that `invctl` and the Python package both call.
 #![deny(missing_docs)]
 
 pub mod arm_figures;
 pub mod figures;
+pub mod pipeline;
 pub mod sweep;
 pub mod tables;
 
 pub use arm_figures::{draw_arm_figures, ArmFigureRun, JointBounds};
 pub use figures::{draw_fig3, draw_variant_figures, Command, FigureRun, FigureVariant};
+pub use pipeline::{check_scenario, run_scenario, Outputs, RunError, RunProgress, RunSummary};
 pub use tables::{summary_markdown, write_metrics_json, write_run_csv, write_summary, RunRecord};
 
 use std::path::PathBuf;

@@ -10,18 +10,15 @@
 //! the output directory; `check` validates files and runs the first samples of each (variant, law), so
 //! that it rejects what `run` would reject at its start.
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use invariance_report::{
-    draw_arm_figures, draw_fig3, draw_variant_figures, summary_markdown, write_metrics_json,
-    write_run_csv, write_summary, ArmFigureRun, FigureRun, JointBounds, RunRecord,
-};
+use invariance_report::{check_scenario, run_scenario, summary_markdown, Outputs, RunProgress};
 use invariance_sim::Scenario;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 mod robot;
 mod sweep;
@@ -104,7 +101,7 @@ fn dispatch(command: Command) -> Result<()> {
 fn check(paths: &[PathBuf]) -> Result<()> {
     let mut failed = 0;
     for path in paths {
-        match Scenario::from_path(path).and_then(|s| s.dry_run().map(|()| s)) {
+        match check_scenario(path) {
             Ok(s) => {
                 for warning in s.warnings() {
                     println!("warning: {}: {warning}", path.display());
@@ -132,19 +129,27 @@ fn check(paths: &[PathBuf]) -> Result<()> {
 /// Runs with fewer samples than this show no progress bar.
 const PROGRESS_THRESHOLD: u64 = 100_000;
 
+/// The progress bar of `invctl run`: the run's name and the samples done.
+struct Bar(ProgressBar);
+
+impl RunProgress for Bar {
+    fn run_started(&mut self, variant: &str, law: &str) {
+        self.0.set_message(format!("{variant}-{law}"));
+    }
+
+    fn samples_done(&mut self, samples: usize) {
+        self.0.inc(samples as u64);
+    }
+}
+
 fn run(path: &Path, out: &Path, csv: bool, figures: bool, quiet: bool) -> Result<()> {
     let wall = Instant::now();
     let scenario = Scenario::from_path(path)?;
     for warning in scenario.warnings() {
         eprintln!("warning: {}: {warning}", path.display());
     }
-    let simulation = scenario.simulation()?;
-    let variants = scenario.variants();
-    let laws = scenario.laws();
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("cannot create the output directory {}", out.display()))?;
-
-    let total = (variants.len() * laws.len() * simulation.samples()) as u64;
+    let samples = scenario.simulation()?.samples();
+    let total = (scenario.variants().len() * scenario.laws().len() * samples) as u64;
     let bar = if quiet || total < PROGRESS_THRESHOLD {
         ProgressBar::hidden()
     } else {
@@ -155,105 +160,32 @@ fn run(path: &Path, out: &Path, csv: bool, figures: bool, quiet: bool) -> Result
             .map(|s| s.progress_chars("=> "))
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-
-    let mut records = Vec::new();
-    let mut figure_runs = Vec::new();
-    let mut simulate_time = Duration::ZERO;
-    let mut controller_time = 0.0;
-    let mut written = Vec::new();
-    for variant in &variants {
-        let mut runs = Vec::new();
-        let mut arm_runs = Vec::new();
-        for law in laws {
-            bar.set_message(format!("{}-{}", variant.name, law.name()));
-            let start = Instant::now();
-            let trace = scenario
-                .run(variant, law, &mut |done| bar.inc(done as u64))
-                .with_context(|| format!("variant {}, law {}", variant.name, law.name()))?;
-            simulate_time += start.elapsed();
-            controller_time += trace.step_time.iter().sum::<f64>();
-            let arm = scenario
-                .arm_metrics(variant, &trace)
-                .with_context(|| format!("variant {}, law {}", variant.name, law.name()))?;
-            records.push(RunRecord {
-                arm,
-                scenario: scenario.name().to_string(),
-                variant: variant.name.clone(),
-                law: law.name().to_string(),
-                metrics: trace.metrics(),
-            });
-            if csv {
-                let file = out.join(format!("{}-{}.csv", variant.name, law.name()));
-                write_run_csv(&file, &trace)?;
-                written.push(file);
-            }
-            if figures {
-                let run = FigureRun::from_trace(law.name(), &trace);
-                if scenario.file().plant.robot().is_some() {
-                    runs.push(run.with_joint_torques());
-                    arm_runs.push(ArmFigureRun::from_trace(law.name(), &trace));
-                } else {
-                    runs.push(run);
-                }
-            }
-        }
-        if figures {
-            written.extend(draw_variant_figures(
-                out,
-                &variant.name,
-                &variant.constraints,
-                &runs,
-            )?);
-            if let Some(robot) = scenario.file().plant.robot() {
-                let joints = robot.model()?.joints();
-                let bounds = JointBounds {
-                    lower: joints.iter().map(|j| j.limits.lower).collect(),
-                    upper: joints.iter().map(|j| j.limits.upper).collect(),
-                    effort: joints.iter().map(|j| j.limits.effort).collect(),
-                };
-                written.extend(draw_arm_figures(
-                    out,
-                    &variant.name,
-                    &variant.constraints,
-                    &bounds,
-                    &arm_runs,
-                )?);
-            }
-            figure_runs.push((variant, runs));
-        }
-    }
-    bar.finish_and_clear();
-    if figures {
-        let combined: Vec<_> = figure_runs
-            .iter()
-            .map(|(v, runs)| (v.name.as_str(), v.constraints.as_slice(), runs.as_slice()))
-            .collect();
-        written.extend(draw_fig3(out, &combined)?);
-    }
-    let json = out.join("metrics.json");
-    write_metrics_json(&json, &records)?;
-    let summary = out.join("summary.md");
-    write_summary(&summary, &format!("Scenario {}", scenario.name()), &records)?;
-    written.push(json);
-    written.push(summary);
+    let outputs = Outputs {
+        dir: out.to_path_buf(),
+        csv,
+        figures,
+    };
+    let mut progress = Bar(bar);
+    let summary = run_scenario(&scenario, Some(&outputs), &mut progress)?;
+    progress.0.finish_and_clear();
 
     // A closed pipe (`invctl run ... | head`) is no error worth a panic: the files
     // are written already.
     let mut stdout = std::io::stdout().lock();
-    let _ = writeln!(stdout, "{}", summary_markdown(&records));
+    let _ = writeln!(stdout, "{}", summary_markdown(&summary.records));
     let _ = writeln!(
         stdout,
         "{} runs of {} samples: simulation {:.3} s (controller {:.3} s), total wall clock {:.3} s",
-        records.len(),
-        simulation.samples(),
-        simulate_time.as_secs_f64(),
-        controller_time,
+        summary.records.len(),
+        summary.samples,
+        summary.simulation_time.as_secs_f64(),
+        summary.controller_time,
         wall.elapsed().as_secs_f64()
     );
     let _ = writeln!(
         stdout,
         "wrote {} files into {}",
-        written.len(),
+        summary.written.len(),
         out.display()
     );
     Ok(())
