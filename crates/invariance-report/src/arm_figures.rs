@@ -6,6 +6,7 @@
 //! * `VARIANT-joints`: every joint position over time with its URDF limits;
 //! * `VARIANT-torques`: every joint torque over time with its URDF effort limit.
 
+use crate::figures::{law_colour, FONT};
 use crate::ReportError;
 use invariance_sim::scenario::{moving_knots, Constraint, Shape, BOX_FACES};
 use invariance_sim::Trace;
@@ -68,23 +69,6 @@ pub struct JointBounds {
     pub upper: Vec<f64>,
     /// Effort limits (0: none).
     pub effort: Vec<f64>,
-}
-
-const FONT: &str = "sans-serif";
-
-fn colour(law: &str, index: usize) -> RGBColor {
-    match law {
-        "nominal" => RGBColor(150, 150, 150),
-        "standard" => RGBColor(214, 39, 40),
-        "euler" => RGBColor(255, 127, 14),
-        "novel" => RGBColor(31, 119, 180),
-        "cbf_qp" => RGBColor(148, 103, 189),
-        "smooth" => RGBColor(44, 160, 44),
-        _ => {
-            let (r, g, b) = Palette99::pick(index).to_rgba().rgb();
-            RGBColor(r, g, b)
-        }
-    }
 }
 
 /// `a u + b v + c = 0` in the projection onto axes `(i, j)`, the third axis at `at`.
@@ -299,7 +283,7 @@ fn tool_panel<DB: DrawingBackend>(
         .label("reference")
         .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.mix(0.5)));
     for (index, run) in runs.iter().enumerate() {
-        let c = colour(&run.law, index);
+        let c = law_colour(&run.law, index);
         chart
             .draw_series(LineSeries::new(
                 run.tool.iter().step_by(5).map(|p| (p[i], p[j])),
@@ -368,7 +352,7 @@ fn joint_panels<DB: DrawingBackend>(
                 .map_err(to_string)?;
         }
         for (index, run) in runs.iter().enumerate() {
-            let c = colour(&run.law, index);
+            let c = law_colour(&run.law, index);
             let step = (run.time.len() / 2000).max(1);
             let points = series(run)
                 .chunks_exact(run.dof.max(1))

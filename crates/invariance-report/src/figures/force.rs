@@ -3,6 +3,7 @@
 
 use super::style::{law_colour, FONT};
 use super::FigureRun;
+use invariance_sim::scenario::UNFILTERED;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -91,7 +92,7 @@ pub(super) fn force_panel<DB: DrawingBackend>(
         .enumerate()
         .filter(|(_, r)| {
             let shown = if laws.is_empty() {
-                r.law != "nominal"
+                r.law != UNFILTERED
             } else {
                 laws.contains(&r.law.as_str())
             };

@@ -3,6 +3,7 @@
 
 use super::style::{law_colour, FONT};
 use super::FigureRun;
+use invariance_sim::scenario::UNFILTERED;
 use invariance_sim::{Constraint, Outline};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -263,7 +264,7 @@ pub(super) fn xy_panel<DB: DrawingBackend>(
         let colour = law_colour(&run.law, index);
         // The unfiltered run leaves the admissible set: a thin line keeps it from
         // hiding the others.
-        let width = if run.law == "nominal" { 1 } else { 2 };
+        let width = if run.law == UNFILTERED { 1 } else { 2 };
         let mut labelled = false;
         for segment in visible_segments(&run.position, window.grown(0.01), spacing) {
             let series = chart

@@ -1,5 +1,6 @@
 //! The font of every figure and the one colour table of the laws.
 
+use invariance_sim::scenario::UNFILTERED;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 use std::sync::Once;
@@ -15,25 +16,37 @@ pub(crate) fn register_font() {
     });
 }
 
-/// The colour of each law kind of scenario files ([`LawSpec::KINDS`]).
-fn known_law_colour(law: &str) -> Option<RGBColor> {
-    Some(match law {
-        "nominal" => RGBColor(150, 150, 150),
-        "standard" => RGBColor(214, 39, 40),
-        "euler" => RGBColor(255, 127, 14),
-        "novel" => RGBColor(31, 119, 180),
-        "cbf_qp" => RGBColor(148, 103, 189),
-        "smooth" => RGBColor(44, 160, 44),
-        _ => return None,
-    })
-}
+/// The colours of the laws the figures of the paper and of the project show,
+/// by name; every other law takes one of [`PALETTE`].
+const LAW_COLOURS: [(&str, RGBColor); 6] = [
+    (UNFILTERED, RGBColor(150, 150, 150)),
+    ("standard", RGBColor(214, 39, 40)),
+    ("euler", RGBColor(255, 127, 14)),
+    ("novel", RGBColor(31, 119, 180)),
+    ("cbf_qp", RGBColor(148, 103, 189)),
+    ("smooth", RGBColor(44, 160, 44)),
+];
 
-/// Colour of a law's curves; unknown laws cycle through a palette.
+/// The colours of laws without an entry in [`LAW_COLOURS`], none of them one of
+/// its colours: a law added to the library is drawn without an edit here.
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+    RGBColor(0, 0, 128),
+    RGBColor(0, 128, 128),
+    RGBColor(128, 0, 0),
+    RGBColor(204, 170, 0),
+];
+
+/// The colour of the curves of `law`, the run at `index` of its figure: its entry
+/// of [`LAW_COLOURS`], else the [`PALETTE`] colour at `index` (cyclic).
 pub(crate) fn law_colour(law: &str, index: usize) -> RGBColor {
-    known_law_colour(law).unwrap_or_else(|| {
-        let (r, g, b) = Palette99::pick(index).to_rgba().rgb();
-        RGBColor(r, g, b)
-    })
+    LAW_COLOURS
+        .iter()
+        .find(|(name, _)| *name == law)
+        .map_or(PALETTE[index % PALETTE.len()], |&(_, colour)| colour)
 }
 
 #[cfg(test)]
@@ -41,14 +54,28 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_law_kind_has_its_own_colour() {
+    fn every_law_has_a_colour_of_its_own_in_a_figure() {
         use invariance_sim::LawSpec;
-        let mut colours = Vec::new();
-        for kind in LawSpec::KINDS {
-            let colour = known_law_colour(kind);
-            assert!(colour.is_some(), "law `{kind}` has no colour in law_colour");
-            assert!(!colours.contains(&colour), "law `{kind}` shares a colour");
-            colours.push(colour);
+        // Every law of scenario files, and laws the table does not know, as the
+        // runs of one figure: no two share a colour.
+        let mut laws: Vec<&str> = LawSpec::KINDS.to_vec();
+        laws.extend(["a_new_law", "another_new_law"]);
+        let colours: Vec<RGBColor> = laws
+            .iter()
+            .enumerate()
+            .map(|(i, law)| law_colour(law, i))
+            .collect();
+        for (i, colour) in colours.iter().enumerate() {
+            assert!(
+                !colours[..i].contains(colour),
+                "law `{}` shares a colour",
+                laws[i]
+            );
+        }
+        // A law without an entry is never drawn in a known law's colour.
+        for index in 0..3 * PALETTE.len() {
+            let colour = law_colour("a_new_law", index);
+            assert!(LAW_COLOURS.iter().all(|(_, c)| *c != colour), "{index}");
         }
     }
 }
