@@ -15,10 +15,10 @@
 //! `dejavu` crate through plotters' `ab_glyph` backend), so PNGs render on a
 //! machine without system fonts.
 //!
-//! The module is split by what each part draws: [`plane`] (the `x1`-`x2`
-//! panels, their windows and boundaries), [`force`] (the command over a window of
-//! samples), [`style`] (the font and the one colour table of the laws) and
-//! [`files`] (PNG and SVG from one drawing).
+//! The module is split by what each part draws: `plane` (the `x1`-`x2`
+//! panels, their windows and boundaries), `force` (the command over a window of
+//! samples), `style` (the font and the one colour table of the laws) and
+//! `files` (PNG and SVG from one drawing).
 
 mod files;
 mod force;
