@@ -22,7 +22,7 @@ SCENARIO = ROOT / "scenarios" / "paper-fig3.toml"
 # normal . q + offset <= 0: the three shared planes and each variant's tilted one.
 SHARED = [((-1.0, 0.0), 0.57), ((0.0, -1.0), 0.13), ((1.0, 0.0), -0.70)]
 TILTED = {"h1": ((0.86, 1.0), -1.0), "h2": ((0.0, 1.0), -0.4), "h3": ((-2.0, 1.0), 1.0)}
-COLOURS = {"nominal": "grey", "standard": "tab:red", "euler": "tab:orange", "novel": "tab:blue"}
+COLOURS = {"unfiltered": "grey", "standard": "tab:red", "euler": "tab:orange", "novel": "tab:blue"}
 
 
 def boundary(ax, normal, offset, box):

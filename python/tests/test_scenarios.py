@@ -96,8 +96,9 @@ def test_check_scenario_and_its_errors(tmp_path):
     assert info == {
         "name": "paper-fig3",
         "variants": ["h1", "h2", "h3"],
-        "laws": ["nominal", "standard", "euler", "novel"],
+        "laws": ["unfiltered", "standard", "euler", "novel"],
         "samples": 60000,
+        "warnings": [],
     }
     with pytest.raises(FileNotFoundError, match="cannot read the scenario"):
         ic.check_scenario(tmp_path / "missing.toml")

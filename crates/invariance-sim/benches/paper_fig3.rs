@@ -55,7 +55,7 @@ fn paper_fig3(c: &mut Criterion) {
     group.bench_function("scenario_all_laws", |b| {
         b.iter(|| black_box(run(&scenario, &laws)))
     });
-    for name in ["nominal", "novel"] {
+    for name in ["unfiltered", "novel"] {
         let law: Vec<LawSpec> = laws.iter().filter(|l| l.name() == name).cloned().collect();
         assert_eq!(law.len(), 1, "the scenario lists the law {name} once");
         group.bench_function(format!("{name}_all_variants"), |b| {

@@ -270,7 +270,7 @@ fn the_obstacle_crossing_the_circle_hits_the_nominal_tool_and_not_the_filtered_o
     let scenario = common::shortened(
         "panda-moving-obstacle.toml",
         "4.0",
-        &["nominal", "novel", "smooth"],
+        &["unfiltered", "novel", "smooth"],
     );
     let variant = &scenario.variants()[0];
     let laws = scenario.laws();

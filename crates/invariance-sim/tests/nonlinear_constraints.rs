@@ -39,7 +39,7 @@ centre = [0.60, 0.30, 0.0]
 radius = 0.1
 
 [[law]]
-kind = "nominal"
+kind = "unfiltered"
 [[law]]
 kind = "standard"
 [[law]]
@@ -68,7 +68,7 @@ fn run(variant: &str, law: &str) -> Metrics {
 #[test]
 fn the_novel_law_keeps_the_robot_off_an_obstacle_and_inside_a_ball() {
     for variant in ["obstacle", "ball"] {
-        let nominal = run(variant, "nominal");
+        let nominal = run(variant, "unfiltered");
         let standard = run(variant, "standard");
         let novel = run(variant, "novel");
         eprintln!("{variant}: nominal {nominal:?}\nstandard {standard:?}\nnovel {novel:?}");

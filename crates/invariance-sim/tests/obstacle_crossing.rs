@@ -77,7 +77,7 @@ fn curvature_bound(trace: &Trace, values: &[f64]) -> f64 {
 #[test]
 fn the_nominal_robot_is_run_over_and_the_novel_law_keeps_out_to_the_curvature_bound() {
     let radius2 = 0.05_f64 * 0.05;
-    let (nominal, values, _) = run("nominal");
+    let (nominal, values, _) = run("unfiltered");
     // Unfiltered, the robot ends up near the moving centre: h close to radius^2.
     assert!(nominal.max_violation > 0.9 * radius2, "{nominal:?}");
     // ... at the time the obstacle passes, and not before it starts to move.

@@ -68,7 +68,7 @@ fn the_output_is_the_tool_position_and_the_circle_starts_there() {
 fn the_novel_law_keeps_the_workspace_constraints_at_the_samples() {
     // Without torque limits: Proposition 2 at the samples (the effort-limited
     // default is the next test).
-    let scenario = shortened_unbounded("panda-workspace.toml", "2.0", &["nominal", "novel"]);
+    let scenario = shortened_unbounded("panda-workspace.toml", "2.0", &["unfiltered", "novel"]);
     assert!(scenario.variants()[0].input_limits.is_none());
     let variant = &scenario.variants()[0];
     let laws = scenario.laws();
@@ -114,7 +114,7 @@ fn the_urdf_efforts_bound_every_command_by_default() {
     let scenario = shortened(
         "panda-workspace.toml",
         "2.0",
-        &["nominal", "novel", "smooth"],
+        &["unfiltered", "novel", "smooth"],
     );
     let variant = &scenario.variants()[0];
     let limits = variant.input_limits.as_ref().expect("the URDF efforts");

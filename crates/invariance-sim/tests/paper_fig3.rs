@@ -139,7 +139,7 @@ fn reconstruction_of_9_lies_between_standard_and_novel_in_violation() {
 #[test]
 fn all_laws_track_the_reference_alike_away_from_the_boundaries() {
     for v in VARIANTS {
-        let nominal = run(v, "nominal");
+        let nominal = run(v, "unfiltered");
         let away = nominal.away.iter().filter(|&&a| a).count();
         // The circle spends a good part of the 60 s far from every plane.
         assert!(

@@ -1058,3 +1058,25 @@ fn a_kind_on_a_plant_it_does_not_apply_to_is_refused_with_its_name() {
         ],
     );
 }
+
+#[test]
+fn the_unfiltered_run_written_nominal_is_read_with_a_deprecation_warning() {
+    let law = |kind: &str| {
+        VALID.replace(
+            "[[law]]\nkind = \"euler\"",
+            &format!("[[law]]\nkind = \"euler\"\n\n[[law]]\nkind = \"{kind}\""),
+        )
+    };
+    let current = Scenario::from_toml(&law("unfiltered"), "s.toml").unwrap();
+    assert_eq!(current.laws()[2].name(), "unfiltered");
+    assert!(current.warnings().is_empty(), "{:?}", current.warnings());
+    let old = Scenario::from_toml(&law("nominal"), "s.toml").unwrap();
+    assert_eq!(old.laws(), current.laws());
+    assert_eq!(
+        old.warnings(),
+        [
+            "law[2]: kind = \"nominal\" is deprecated: write kind = \"unfiltered\" (read as \
+          `unfiltered` until 0.2)"
+        ]
+    );
+}

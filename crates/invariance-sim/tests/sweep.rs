@@ -134,7 +134,7 @@ fn a_point_the_checks_reject_gives_rows_with_its_error() {
     // The row serialises flat: values, names, error, metrics of a run that ran.
     let ok = serde_json::to_value(&rows[0]).unwrap();
     assert_eq!(ok["gamma"], -18.0);
-    assert_eq!(ok["law"], "nominal");
+    assert_eq!(ok["law"], "unfiltered");
     assert!(ok["error"].is_null() && ok["max_violation"].is_number());
     let bad = serde_json::to_value(&rows[12]).unwrap();
     assert!(bad["error"].is_string() && bad.get("max_violation").is_none());

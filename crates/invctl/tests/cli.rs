@@ -37,7 +37,7 @@ normal = [0.0, 1.0, 0.0]
 offset = -0.40
 
 [[law]]
-kind = "nominal"
+kind = "unfiltered"
 
 [[law]]
 kind = "standard"
@@ -289,7 +289,7 @@ fn the_integrator_chain_scenarios_run_and_the_filters_hold_the_bound() {
                 .as_f64()
                 .unwrap()
         };
-        assert!(get("nominal", "max_violation") > 0.9, "r = {r}");
+        assert!(get("unfiltered", "max_violation") > 0.9, "r = {r}");
         for law in ["standard", "euler", "novel", "cbf_qp"] {
             assert!(get(law, "max_violation") < 5e-3, "r = {r}, {law}");
         }

@@ -2,6 +2,7 @@
 //! arm in [`LawSpec::build`] and in [`LawSpec::name`] (tied to the law's own
 //! [`CorrectiveLaw::name`] by a test) and an example in [`LawSpec::examples`].
 
+use super::tagged::tagged_value;
 use crate::error::SimError;
 use invariance_control::{
     CbfQpLaw, ChatteringReductionLaw, CorrectiveLaw, EulerLookAheadLaw, SmoothBrakingLaw,
@@ -10,14 +11,52 @@ use invariance_control::{
 use serde::Deserialize;
 
 /// The name of the unfiltered run (`u = u_no`) in files and reports.
-pub const UNFILTERED: &str = "nominal";
+pub const UNFILTERED: &str = "unfiltered";
+
+/// Law kinds read under their new name until 0.2, `(as written, read as)`, each
+/// with a warning ([`deprecation_warnings`]).
+pub const DEPRECATED_KINDS: [(&str, &str); 1] = [("nominal", UNFILTERED)];
+
+/// Reads a `[[law]]` table, a deprecated kind as its new one.
+pub(crate) fn read_law(mut table: toml::Table) -> Result<LawSpec, String> {
+    if let Some(toml::Value::String(kind)) = table.get_mut("kind") {
+        if let Some((_, new)) = DEPRECATED_KINDS.iter().find(|(old, _)| old == kind) {
+            *kind = new.to_string();
+        }
+    }
+    tagged_value(table)
+}
+
+/// The warnings of the `[[law]]` tables of `text` (a scenario file that parsed)
+/// written with a deprecated kind. The parsed file no longer tells how a kind was
+/// written, so the text is read again here; this goes with the deprecated names
+/// in 0.2.
+pub(crate) fn deprecation_warnings(text: &str) -> Vec<String> {
+    let Ok(table) = toml::from_str::<toml::Table>(text) else {
+        return Vec::new();
+    };
+    let Some(toml::Value::Array(laws)) = table.get("law") else {
+        return Vec::new();
+    };
+    laws.iter()
+        .enumerate()
+        .filter_map(|(i, law)| {
+            let kind = law.get("kind")?.as_str()?;
+            let (old, new) = DEPRECATED_KINDS.iter().find(|(old, _)| *old == kind)?;
+            Some(format!(
+                "law[{i}]: kind = \"{old}\" is deprecated: write kind = \"{new}\" (read as \
+                 `{new}` until 0.2)"
+            ))
+        })
+        .collect()
+}
 
 /// A law to compare.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum LawSpec {
-    /// No filter: `u = u_no`; written `kind = "nominal"`.
-    #[serde(rename = "nominal")]
+    /// No filter: `u = u_no`; written `kind = "unfiltered"` (`"nominal"` is read
+    /// as it until 0.2, with a warning).
     Unfiltered {},
     /// Standard invariance control (SPEC 3).
     Standard {},
@@ -153,7 +192,7 @@ mod tests {
             // The file's `kind` reads back as the same kind.
             let text = format!("kind = {:?}", spec.name());
             let table: toml::Table = toml::from_str(&text).unwrap();
-            let parsed: Result<LawSpec, _> = super::super::tagged::tagged_value(table);
+            let parsed: Result<LawSpec, _> = tagged_value(table);
             if let Ok(parsed) = parsed {
                 assert_eq!(parsed.name(), spec.name());
             } else {

@@ -217,7 +217,7 @@ impl Scenario {
             probe,
             warnings: Vec::new(),
         };
-        let mut warnings = Vec::new();
+        let mut warnings = laws::deprecation_warnings(text);
         for variant in &scenario.variants {
             warnings.extend(
                 scenario
@@ -305,8 +305,9 @@ impl Scenario {
         Ok(warnings)
     }
 
-    /// The warnings found when the scenario was built: what the input limits of
-    /// each variant cannot brake (SPEC 10.3). `invctl check` prints them.
+    /// The warnings found when the scenario was built: law kinds written with a
+    /// deprecated name, what the input limits of each variant cannot brake (SPEC
+    /// 10.3). `invctl check` and `invctl run` print them.
     pub fn warnings(&self) -> &[String] {
         &self.warnings
     }

@@ -3,11 +3,11 @@
 
 use super::constraints::ConstraintSpec;
 use super::input_limits::InputLimitsSpec;
-use super::laws::LawSpec;
+use super::laws::{read_law, LawSpec};
 use super::nominal::NominalSpec;
 use super::plants::PlantSpec;
 use super::reference::ReferenceSpec;
-use super::tagged::{tagged, tagged_items, tagged_value};
+use super::tagged::{tagged, tagged_items};
 use serde::{Deserialize, Deserializer};
 
 /// The file as written.
@@ -79,7 +79,7 @@ pub struct VariantSpec {
 }
 
 fn tagged_laws<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<LawSpec>, D::Error> {
-    tagged_items(d, "law", tagged_value)
+    tagged_items(d, "law", read_law)
 }
 
 fn tagged_constraints<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<ConstraintSpec>, D::Error> {
