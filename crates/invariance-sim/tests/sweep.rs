@@ -190,7 +190,7 @@ fn wrong_keys_fail_before_anything_runs_with_the_file_and_the_key() {
         .unwrap_err();
     assert!(matches!(e, SweepError::UnknownLaw { .. }), "{e}");
     assert!(
-        e.to_string().contains("nominal, standard, euler, novel"),
+        e.to_string().contains("unfiltered, standard, euler, novel"),
         "{e}"
     );
 }
