@@ -80,3 +80,11 @@ def test_rows_become_a_dataframe_when_pandas_is_there():
     frame = ic.as_dataframe(rows)
     assert isinstance(frame, pandas.DataFrame)
     assert list(frame["variant"]) == ["h1", "h2", "h3"]
+
+
+def test_a_hundred_thousand_jobs_give_the_rows_of_one():
+    sets = ["sampling_interval=0.01"]
+    many = ic.sweep(SCENARIOS / "paper-fig3.toml", sets, laws=["novel"], jobs=100_000)
+    one = ic.sweep(SCENARIOS / "paper-fig3.toml", sets, laws=["novel"], jobs=1)
+    assert len(many) == 3
+    assert without_timing(many) == without_timing(one)

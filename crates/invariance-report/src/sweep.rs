@@ -9,6 +9,7 @@
 
 use crate::figures::{law_colour, register_font, write_png_and_svg, FONT};
 use crate::ReportError;
+use invariance_sim::scenario::check::short as short_number;
 use invariance_sim::sweep::SweepRow;
 use invariance_sim::Metrics;
 use plotters::coord::Shift;
@@ -412,7 +413,7 @@ pub fn draw_sweep_figure(
                         XAxis::Product(..) => false,
                     })
                     .filter(|(k, _)| rows.iter().any(|q| q.value(k) != r.value(k)))
-                    .map(|(k, v)| format!("{} = {v}", last_segment(k)))
+                    .map(|(k, v)| format!("{} = {}", last_segment(k), short_number(*v)))
                     .collect();
                 let label = if others.is_empty() {
                     r.law.clone()

@@ -220,3 +220,102 @@ fn a_sweep_table_in_the_file_gives_axes_and_a_single_run_ignores_it() {
         .to_string();
     assert!(e.contains("must be an array of numbers"), "{e}");
 }
+
+#[test]
+fn the_pool_has_at_most_one_thread_per_run_and_two_per_core() {
+    use invariance_sim::sweep::MAX_THREADS_PER_CORE;
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    // One law on one variant at two points: two runs.
+    let one = paper("0.001", "-18.0");
+    let small = Sweep::from_toml(&one, "paper.toml", &[Axis::parse("gamma=-18,-9").unwrap()])
+        .unwrap()
+        .with_laws(&["novel".to_string()])
+        .unwrap();
+    assert_eq!(small.run_count(), 2 * 3);
+    assert_eq!(
+        small.threads(Some(100_000)),
+        6.min(MAX_THREADS_PER_CORE * cores)
+    );
+    assert_eq!(small.threads(Some(1)), 1);
+    assert_eq!(small.threads(None), 6.min(cores));
+    // Many runs: the cores bound the pool.
+    let axis = Axis::parse(&format!(
+        "gamma={}",
+        (1..=100)
+            .map(|k| format!("-{k}"))
+            .collect::<Vec<_>>()
+            .join(",")
+    ))
+    .unwrap();
+    let large = Sweep::from_toml(&one, "paper.toml", &[axis]).unwrap();
+    assert_eq!(large.run_count(), 100 * 3 * 4);
+    assert_eq!(
+        large.threads(Some(100_000)),
+        (MAX_THREADS_PER_CORE * cores).min(1200)
+    );
+    assert_eq!(large.threads(Some(0)), 1);
+}
+
+#[test]
+fn an_integer_field_the_file_does_not_write_can_be_swept() {
+    // paper-fig3 leaves inter_sample_points at its default.
+    let text = paper("0.001", "-18.0");
+    assert!(!text.contains("inter_sample_points"));
+    let axes = [Axis::parse("inter_sample_points=20,40").unwrap()];
+    let sweep = Sweep::from_toml(&text, "paper.toml", &axes).unwrap_or_else(|e| panic!("{e}"));
+    for n in [20, 40] {
+        let values = [("inter_sample_points".to_string(), n as f64)];
+        let scenario = sweep.scenario_at(&values).unwrap();
+        assert_eq!(scenario.file().inter_sample_points, Some(n));
+        assert_eq!(scenario.simulation().unwrap().inter_sample_points, n);
+    }
+    // A value that is not whole is the schema's type error, naming the field.
+    let half = [Axis::parse("inter_sample_points=20.5").unwrap()];
+    let e = Sweep::from_toml(&text, "paper.toml", &half)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("inter_sample_points") && e.contains("20.5"),
+        "{e}"
+    );
+}
+
+#[test]
+fn tiny_and_huge_values_are_written_short_in_messages() {
+    let text = paper("0.001", "-18.0");
+    // gamma = -1e-300 is too small in magnitude: the first point fails.
+    let axes = [Axis::parse("gamma=-1e-300,-9").unwrap()];
+    let e = Sweep::from_toml(&text, "paper.toml", &axes)
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("at gamma = -1e-300: "), "{e}");
+    assert!(e.len() < 400, "{} characters: {e}", e.len());
+    // An integer field given a huge value names it short as well.
+    let mut file: toml::Value = toml::from_str("n = 10").unwrap();
+    let e = invariance_sim::sweep::set_key(&mut file, "n", 1.5e300).unwrap_err();
+    assert!(e.contains("1.5e300 is not a whole number"), "{e}");
+}
+
+#[test]
+fn a_value_for_a_whole_array_is_refused_and_every_entry_is_said_with_a_star() {
+    let text = paper("0.001", "-18.0");
+    let scalar = [Axis::parse("plant.mass=10,20").unwrap()];
+    let e = Sweep::from_toml(&text, "paper.toml", &scalar)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("`plant.mass` is an array of 3 entries: set one, `plant.mass[0]`, or every one, `plant.mass[*]`"),
+        "{e}"
+    );
+    let every = [Axis::parse("plant.mass[*]=10,20").unwrap()];
+    let sweep = Sweep::from_toml(&text, "paper.toml", &every).unwrap();
+    let scenario = sweep
+        .scenario_at(&[("plant.mass[*]".to_string(), 10.0)])
+        .unwrap();
+    match &scenario.file().plant {
+        invariance_sim::scenario::PlantSpec::CartesianRobot(robot) => {
+            assert_eq!(robot.mass, [10.0, 10.0, 10.0])
+        }
+        other => panic!("{other:?}"),
+    }
+}

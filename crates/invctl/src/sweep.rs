@@ -7,7 +7,8 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use invariance_report::sweep::{
     draw_sweep_figures, sweep_markdown, write_sweep_csv, write_sweep_json,
 };
-use invariance_sim::sweep::{Axis, Sweep};
+use invariance_sim::scenario::check::short;
+use invariance_sim::sweep::{Axis, Sweep, MAX_THREADS_PER_CORE};
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -26,7 +27,8 @@ pub struct SweepArgs {
     /// Output directory, created if missing; existing files are overwritten.
     #[arg(long, short)]
     out: PathBuf,
-    /// Worker threads (default: every core).
+    /// Worker threads (default: one per core); never more than runs, nor more
+    /// than twice the cores.
     #[arg(long, short)]
     jobs: Option<usize>,
     /// Run only these laws of the file (comma separated; default all).
@@ -39,6 +41,9 @@ pub struct SweepArgs {
     #[arg(long, short)]
     quiet: bool,
 }
+
+// The help of `--jobs` says "twice the cores".
+const _: () = assert!(MAX_THREADS_PER_CORE == 2);
 
 /// Runs the sweep and writes its files.
 pub fn run(args: &SweepArgs) -> Result<()> {
@@ -81,7 +86,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         .axes()
         .iter()
         .map(|a| {
-            let values: Vec<String> = a.values.iter().map(|v| format!("{v}")).collect();
+            let values: Vec<String> = a.values.iter().map(|&v| short(v)).collect();
             format!("--set {}={}", a.key, values.join(","))
         })
         .collect();
@@ -114,7 +119,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
          ({cpu:.3} s summed over the runs), total {:.3} s",
         rows.len(),
         failed.len(),
-        args.jobs.unwrap_or_else(rayon_threads),
+        sweep.threads(args.jobs),
         wall.elapsed().as_secs_f64()
     );
     let _ = writeln!(
@@ -132,9 +137,4 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         let _ = writeln!(stderr, "... and {} more (see sweep.csv)", failed.len() - 5);
     }
     Ok(())
-}
-
-/// The threads rayon starts by default: the cores it sees.
-fn rayon_threads() -> usize {
-    std::thread::available_parallelism().map_or(1, usize::from)
 }

@@ -205,3 +205,43 @@ fn a_row_of_the_committed_main_sweep_is_reproduced() {
         .all(|r| r["law"] != "novel" || r["max_violation"] == "0.0"));
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+#[test]
+fn a_pool_of_a_hundred_thousand_jobs_starts_one_thread_per_run_at_most() {
+    let out = out_dir("jobs");
+    let o = out.to_str().unwrap();
+    let output = invctl(&[
+        "sweep",
+        "scenarios/paper-fig3.toml",
+        "--set",
+        "sampling_interval=0.01",
+        "--laws",
+        "novel",
+        "--out",
+        o,
+        "--no-figures",
+        "--jobs",
+        "100000",
+    ]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    // 3 runs (one per variant): at most 3 threads, and at most two per core.
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    let threads = 3.min(2 * cores);
+    assert!(
+        stdout.contains(&format!("3 runs (0 failed) on {threads} threads")),
+        "{stdout}"
+    );
+    let help = invctl(&["sweep", "--help"]);
+    assert!(
+        String::from_utf8_lossy(&help.stdout)
+            .contains("never more than runs, nor more than twice the cores"),
+        "{}",
+        String::from_utf8_lossy(&help.stdout)
+    );
+    std::fs::remove_dir_all(&out).unwrap();
+}

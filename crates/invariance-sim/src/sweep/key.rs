@@ -2,6 +2,7 @@
 //! writing of a value at one.
 
 use super::SWEEP_TABLE;
+use crate::scenario::check::short;
 
 /// One step of a key path.
 #[derive(Clone, Debug, PartialEq)]
@@ -31,10 +32,14 @@ fn segments(key: &str) -> Result<Vec<Segment>, String> {
                 .find(']')
                 .ok_or_else(|| format!("`{part}`: `[` without `]`"))?;
             let inner = &rest[1..close];
-            let index = inner
-                .parse::<usize>()
-                .map_err(|_| format!("`[{inner}]` is not an index (0, 1, ...)"))?;
-            out.push(Segment::Index(index));
+            if inner == "*" {
+                out.push(Segment::Every);
+            } else {
+                let index = inner
+                    .parse::<usize>()
+                    .map_err(|_| format!("`[{inner}]` is not an index (0, 1, ...) or `*`"))?;
+                out.push(Segment::Index(index));
+            }
             rest = &rest[close + 1..];
             if !rest.is_empty() && !rest.starts_with('[') {
                 return Err(format!("`{part}`: text after `]`"));
@@ -56,33 +61,45 @@ fn type_name(v: &toml::Value) -> &'static str {
     }
 }
 
-/// The number `x` in place of `slot`, keeping an integer field an integer.
+/// The largest whole number a sweep writes as an integer: every integer up to it
+/// is an exact `f64`.
+const MAX_WHOLE: f64 = 9.0e15;
+
+/// The number `x` in place of `slot`, keeping an integer field an integer. An
+/// array is refused: a single value would set every entry without saying so
+/// (`KEY[i]` sets one, `KEY[*]` every one).
 fn set_number(slot: &mut toml::Value, x: f64, at: &str) -> Result<(), String> {
     match slot {
         toml::Value::Float(f) => *f = x,
         toml::Value::Integer(i) => {
-            if x.fract() != 0.0 || x.abs() > 9.0e15 {
+            if x.fract() != 0.0 || x.abs() > MAX_WHOLE {
                 return Err(format!(
-                    "`{at}` is an integer field; {x} is not a whole number"
+                    "`{at}` is an integer field; {} is not a whole number",
+                    short(x)
                 ));
             }
             *i = x as i64;
         }
-        toml::Value::Array(items) if !items.is_empty() => {
-            for (j, item) in items.iter_mut().enumerate() {
-                match item {
-                    toml::Value::Float(_) | toml::Value::Integer(_) => {
-                        set_number(item, x, &format!("{at}[{j}]"))?
-                    }
-                    other => {
-                        return Err(format!("`{at}[{j}]` is {}, not a number", type_name(other)))
-                    }
-                }
-            }
+        toml::Value::Array(items) => {
+            return Err(format!(
+                "`{at}` is an array of {} entries: set one, `{at}[0]`, or every one, `{at}[*]`",
+                items.len()
+            ))
         }
         other => return Err(format!("`{at}` is {}, not a number", type_name(other))),
     }
     Ok(())
+}
+
+/// A field the file does not write, as the sweep adds it: a whole number as an
+/// integer (which an integer field needs and a float field reads as well), any
+/// other as a float.
+fn new_number(x: f64) -> toml::Value {
+    if x.fract() == 0.0 && x.abs() <= MAX_WHOLE {
+        toml::Value::Integer(x as i64)
+    } else {
+        toml::Value::Float(x)
+    }
 }
 
 fn label(table: &toml::Table) -> Option<&str> {
@@ -118,7 +135,7 @@ fn set_path(
             match table.get_mut(name) {
                 Some(child) => set_path(child, rest, x, &here, strict),
                 None if rest.is_empty() && !strict => {
-                    table.insert(name.clone(), toml::Value::Float(x));
+                    table.insert(name.clone(), new_number(x));
                     Ok(1)
                 }
                 None => {
@@ -285,11 +302,16 @@ mod tests {
         assert_eq!(get(&f, "law[1].lambda"), 300.0);
         assert_eq!(get(&f, "variant[0].constraint[0].offset"), -0.9);
         assert_eq!(f.get("inter_sample_points").unwrap().as_integer(), Some(20));
-        // A whole array, and every law that has the field.
-        set_key(&mut f, "plant.mass", 7.0).unwrap();
+        // Every entry of an array, and every law that has the field.
+        set_key(&mut f, "plant.mass[*]", 7.0).unwrap();
         assert_eq!(
             (get(&f, "plant.mass[0]"), get(&f, "plant.mass[1]")),
             (7.0, 7.0)
+        );
+        set_key(&mut f, "plant.mass.*", 8.0).unwrap();
+        assert_eq!(
+            (get(&f, "plant.mass[0]"), get(&f, "plant.mass[1]")),
+            (8.0, 8.0)
         );
         set_key(&mut f, "law.*.lambda", 5.0).unwrap();
         assert_eq!(
@@ -304,8 +326,22 @@ mod tests {
             .get("lambda")
             .is_none());
         // A missing last field is added (optional fields); the schema judges it.
+        // A whole number goes in as an integer, which an integer field needs and
+        // a float field reads as well.
         set_key(&mut f, "gamma", -9.0).unwrap();
         assert_eq!(get(&f, "gamma"), -9.0);
+        assert_eq!(f.get("gamma").unwrap().as_integer(), Some(-9));
+        set_key(&mut f, "constraint[0].gamma", -4.5).unwrap();
+        assert_eq!(
+            f.get("constraint")
+                .unwrap()
+                .get(0)
+                .unwrap()
+                .get("gamma")
+                .unwrap()
+                .as_float(),
+            Some(-4.5)
+        );
     }
 
     #[test]
@@ -334,6 +370,10 @@ mod tests {
             ("law.*.alpha", "no entry of `law` has the rest of the path"),
             ("plant..mass", "empty segment"),
             ("plant.mass[x]", "not an index"),
+            (
+                "plant.mass",
+                "`plant.mass` is an array of 2 entries: set one, `plant.mass[0]`, or every one, `plant.mass[*]`",
+            ),
             ("sweep.gamma", "cannot be swept"),
         ];
         for (key, expected) in cases {

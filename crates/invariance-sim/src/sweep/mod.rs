@@ -10,21 +10,28 @@
 //!   `plant.mass[0]`, `variant[1].constraint[0].offset`;
 //! * on an array of tables, `.word` selects the one entry whose `kind` or `name`
 //!   is `word`: `law.cbf_qp.lambda`, `variant.h1.constraint[0].offset`;
-//! * `*` selects every entry of an array that has the rest of the path:
-//!   `law.*.lambda` sets `lambda` of every law that writes one (the same pole for
-//!   `cbf_qp` and `smooth`).
+//! * `*` (or `[*]`) selects every entry of an array that has the rest of the
+//!   path: `law.*.lambda` sets `lambda` of every law that writes one (the same
+//!   pole for `cbf_qp` and `smooth`), `plant.mass[*]` every axis' mass.
 //!
-//! The path must end at a number, or at an array of numbers (every entry is set:
-//! `plant.mass=10,20` sets every axis' mass); a missing last field is added, so
-//! that optional fields (`law.smooth.lambda`, `inter_sample_points`) can be swept,
-//! and a misspelt one is rejected by the file's schema. A field written as an
-//! integer takes only whole values.
+//! The path must end at a number. An array of numbers takes one entry
+//! (`plant.mass[0]=10,20`) or every entry (`plant.mass[*]=10,20`); a value for the
+//! array itself (`plant.mass=10,20`) is refused, since it would set every entry
+//! without saying so. A missing last field is added, so that optional fields
+//! (`law.smooth.lambda`, `inter_sample_points`) can be swept, and a misspelt one is
+//! rejected by the file's schema; a whole value is added as an integer, which an
+//! integer field needs and a float field reads. A field written as an integer
+//! takes only whole values.
 //!
 //! Every point of the cross product is the file with its values written in, and
 //! goes through [`Scenario::from_toml`]: it is parsed, validated and built like a
 //! file, and a point the checks reject gives rows with its error instead of
 //! stopping the sweep. Each run keeps only its [`Metrics`](crate::Metrics) (the trace is dropped
 //! when the run ends), so memory is bounded by the runs in flight.
+//!
+//! The runs share a pool of [`Sweep::threads`] threads: as many as asked for (one
+//! per core by default), but never more than runs, nor more than
+//! [`MAX_THREADS_PER_CORE`] per core (more threads only share the cores).
 //!
 //! Rows come in a fixed order whatever the number of threads: points in the order
 //! of the cross product (the last axis changes fastest), then variants, then laws,
@@ -55,6 +62,11 @@ use std::path::{Path, PathBuf};
 
 /// The table of a scenario file that holds its sweep axes.
 pub const SWEEP_TABLE: &str = "sweep";
+
+/// The most worker threads a sweep starts per core: the runs are computations,
+/// so threads beyond the cores only share them; twice the cores still leaves a
+/// thread ready when one waits (for memory, for the progress bar).
+pub const MAX_THREADS_PER_CORE: usize = 2;
 
 /// Most runs of one sweep: a bound that keeps the list of runs and rows small
 /// (shard larger sweeps, or map them over a cluster from Python).
@@ -271,8 +283,25 @@ impl Sweep {
         scenario_at(&self.base, &self.path, values)
     }
 
-    /// Runs every run on `jobs` threads (all cores when `None`); `progress` is
-    /// called with the samples done since its last call, from any thread.
+    /// The number of runs: points times variants times laws.
+    pub fn run_count(&self) -> usize {
+        let points = self.axes.iter().map(|a| a.values.len()).product::<usize>();
+        points * self.variants.len() * self.laws.len()
+    }
+
+    /// The worker threads [`Sweep::run`] starts for `jobs`: `jobs` (default: one
+    /// per core), at most one per run and at most [`MAX_THREADS_PER_CORE`] per
+    /// core, at least one.
+    pub fn threads(&self, jobs: Option<usize>) -> usize {
+        let cores = std::thread::available_parallelism().map_or(1, usize::from);
+        jobs.unwrap_or(cores)
+            .min(MAX_THREADS_PER_CORE * cores)
+            .min(self.run_count())
+            .max(1)
+    }
+
+    /// Runs every run on [`Sweep::threads`]`(jobs)` threads; `progress` is called
+    /// with the samples done since its last call, from any thread.
     ///
     /// # Errors
     /// [`SweepError::Threads`] when the pool cannot start; a failing run is a row
@@ -282,11 +311,12 @@ impl Sweep {
         jobs: Option<usize>,
         progress: &(dyn Fn(u64) + Sync),
     ) -> Result<Vec<SweepRow>, SweepError> {
+        let threads = self.threads(jobs);
         let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(jobs.unwrap_or(0))
+            .num_threads(threads)
             .build()
             .map_err(|e| SweepError::Threads {
-                jobs: jobs.unwrap_or(0),
+                jobs: threads,
                 message: e.to_string(),
             })?;
         pool.install(|| {

@@ -6,6 +6,7 @@ use super::key::set_key;
 use super::row::SweepRow;
 use super::SweepRun;
 use crate::error::ScenarioError;
+use crate::scenario::check::short;
 use crate::scenario::Scenario;
 use std::path::Path;
 use std::time::Instant;
@@ -30,7 +31,7 @@ pub(super) fn scenario_at(
     Scenario::from_toml(&text, path).map_err(|error| SweepError::Point {
         values: values
             .iter()
-            .map(|(k, x)| format!("{k} = {x}"))
+            .map(|(k, x)| format!("{k} = {}", short(*x)))
             .collect::<Vec<_>>()
             .join(", "),
         error: Box::new(error),
