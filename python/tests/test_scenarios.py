@@ -56,6 +56,55 @@ def test_out_writes_what_invctl_writes(invctl, fast_paper_scenario, tmp_path):
     )
 
 
+def test_a_robot_run_writes_what_invctl_writes_arm_figures_included(invctl, tmp_path):
+    """One pipeline for both: the same files (the arm's tool, joint and torque
+    figures too) and the same metrics."""
+    text = (SCENARIOS / "panda-moving-obstacle.toml").read_text()
+    urdf = 'urdf = "../robots/panda/panda.urdf"'
+    assert "end_time = 10.0 " in text and urdf in text
+    text = text.replace("end_time = 10.0 ", "end_time = 0.2 ")
+    text = text.replace(urdf, f'urdf = "{SCENARIOS.parent / "robots" / "panda" / "panda.urdf"}"')
+    path = tmp_path / "panda-short.toml"
+    path.write_text(text)
+    ours, theirs = tmp_path / "ours", tmp_path / "theirs"
+    records = ic.run_scenario(path, ours, csv=False)
+    subprocess.run(
+        [invctl, "run", path, "--out", theirs, "--quiet", "--no-csv"],
+        check=True,
+        capture_output=True,
+    )
+    names = sorted(p.name for p in theirs.iterdir())
+    assert sorted(p.name for p in ours.iterdir()) == names
+    for figure in ["tool", "joints", "torques"]:
+        assert f"arm-{figure}.png" in names and f"arm-{figure}.svg" in names, names
+    expected = json.loads((theirs / "metrics.json").read_text())
+    assert without_timing(records) == without_timing(expected)
+    assert without_timing(json.loads((ours / "metrics.json").read_text())) == without_timing(expected)
+    assert all("arm" in r for r in records)
+
+
+def test_check_scenario_dry_runs_and_returns_the_warnings_of_invctl_check(invctl, tmp_path):
+    text = (SCENARIOS / "paper-fig3.toml").read_text()
+    old = tmp_path / "old.toml"
+    old.write_text(text.replace('kind = "unfiltered"', 'kind = "nominal"'))
+    info = ic.check_scenario(old)
+    assert info["laws"][0] == "unfiltered"
+    assert info["warnings"] == [
+        'law[0]: kind = "nominal" is deprecated: write kind = "unfiltered" (read as '
+        "`unfiltered` until 0.2)"
+    ]
+    printed = subprocess.run([invctl, "check", old], check=True, capture_output=True, text=True)
+    assert [f"warning: {old}: {w}" for w in info["warnings"]] == [
+        line for line in printed.stdout.splitlines() if line.startswith("warning:")
+    ]
+    # What only running finds: a stiffness of 1e300 makes the state infinite.
+    huge = tmp_path / "huge.toml"
+    huge.write_text(text.replace("stiffness = [600.0, 600.0, 600.0]", "stiffness = [1e300, 1e300, 1e300]"))
+    assert "stiffness = [1e300, 1e300, 1e300]" in huge.read_text()
+    with pytest.raises(ic.ScenarioError, match="the first 100 samples do not run: the plant state"):
+        ic.check_scenario(huge)
+
+
 def read_run(path):
     with open(path, newline="") as file:
         rows = list(csv.DictReader(file))
