@@ -3,10 +3,12 @@
 //! The contract under test (`Scenario::from_toml`): any text gives a checked
 //! scenario or a `ScenarioError` naming the file, the field and the value; never a
 //! panic. A scenario that passes must also build every controller and monitor it
-//! names, since `from_toml` promises that checking finds what running would.
+//! names, since `from_toml` promises that checking finds what running would, and
+//! the kinds of its rows must match its constraint models.
 
 #![no_main]
 
+use invariance_control::ConstraintModel;
 use invariance_sim::scenario::Scenario;
 use libfuzzer_sys::fuzz_target;
 
@@ -18,11 +20,15 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     for variant in scenario.variants() {
+        let model = scenario.constraint_model(&variant);
         assert!(
-            scenario.constraint_model(&variant).is_ok(),
+            model.is_ok(),
             "a checked scenario's variant `{}` does not build",
             variant.name
         );
+        // The model built once with the scenario names the kind of each of its rows.
+        let rows = model.map_or(0, |m| m.relative_degrees().len());
+        assert_eq!(scenario.row_kinds(&variant).map(|k| k.len()).ok(), Some(rows));
         assert!(scenario.monitor(&variant).is_ok());
         for law in scenario.laws() {
             assert!(

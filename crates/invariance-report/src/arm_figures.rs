@@ -105,7 +105,7 @@ fn sections(
             }
             Shape::BoxFaces(b) if b.link.is_none() => {
                 for (face, name) in BOX_FACES.iter().enumerate() {
-                    let kept = b.faces.as_ref().is_none_or(|f| f.iter().any(|f| f == name));
+                    let kept = b.keeps(name);
                     let axis = face / 2;
                     if !kept || axis == k {
                         continue;
