@@ -14,7 +14,7 @@ use serde::Deserialize;
 pub const UNFILTERED: &str = "unfiltered";
 
 /// Law kinds read under their new name until 0.2, `(as written, read as)`, each
-/// with a warning ([`deprecation_warnings`]).
+/// with a warning in [`super::Scenario::warnings`].
 pub const DEPRECATED_KINDS: [(&str, &str); 1] = [("nominal", UNFILTERED)];
 
 /// Reads a `[[law]]` table, a deprecated kind as its new one.
