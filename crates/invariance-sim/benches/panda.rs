@@ -32,7 +32,7 @@ fn busy_sample(scenario: &Scenario, effort_limited: bool) -> (Vec<f64>, Vec<f64>
     let mut simulation = scenario.simulation().unwrap_or_else(|e| panic!("{e}"));
     simulation.end_time = 3.0;
     let mut controller = scenario
-        .controller(variant, &LawSpec::Novel {})
+        .controller(variant, &LawSpec::of("novel"))
         .unwrap_or_else(|e| panic!("{e}"));
     if let (Controller::Filter(filter), false) = (&mut controller, effort_limited) {
         filter
@@ -70,14 +70,11 @@ fn full_sample(c: &mut Criterion) {
     let unbounded = busy_sample(&scenario, false);
     let saturated = busy_sample(&scenario, true);
     let mut group = c.benchmark_group("panda_obstacles_full_sample");
-    let cbf_qp = LawSpec::CbfQp {
-        lambda: 20.0,
-        reuse_solver: false,
-    };
+    let cbf_qp = LawSpec::of("cbf_qp");
     for (name, law, effort_limited) in [
-        ("novel", LawSpec::Novel {}, false),
+        ("novel", LawSpec::of("novel"), false),
         ("cbf_qp", cbf_qp, false),
-        ("novel_effort_limited", LawSpec::Novel {}, true),
+        ("novel_effort_limited", LawSpec::of("novel"), true),
     ] {
         let Ok(Controller::Filter(mut filter)) = scenario.controller(variant, &law) else {
             panic!("a filter for {name}");

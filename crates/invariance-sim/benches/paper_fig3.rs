@@ -8,7 +8,7 @@
 //! `cargo bench -p invariance-sim --bench paper_fig3`
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use invariance_control::DEFAULT_POLE;
+use invariance_control::{ParameterValue, DEFAULT_POLE};
 use invariance_sim::{LawSpec, Scenario};
 use std::hint::black_box;
 use std::time::Duration;
@@ -55,7 +55,7 @@ fn paper_fig3(c: &mut Criterion) {
     group.bench_function("scenario_all_laws", |b| {
         b.iter(|| black_box(run(&scenario, &laws)))
     });
-    for name in ["nominal", "novel"] {
+    for name in ["unfiltered", "novel"] {
         let law: Vec<LawSpec> = laws.iter().filter(|l| l.name() == name).cloned().collect();
         assert_eq!(law.len(), 1, "the scenario lists the law {name} once");
         group.bench_function(format!("{name}_all_variants"), |b| {
@@ -66,10 +66,16 @@ fn paper_fig3(c: &mut Criterion) {
         ("cbf_qp_all_variants", false),
         ("cbf_qp_reused_all_variants", true),
     ] {
-        let cbf = [LawSpec::CbfQp {
-            lambda: DEFAULT_POLE,
-            reuse_solver,
-        }];
+        let cbf = [LawSpec::with_arguments(
+            "cbf_qp",
+            vec![
+                ("lambda".to_string(), ParameterValue::Number(DEFAULT_POLE)),
+                (
+                    "reuse_solver".to_string(),
+                    ParameterValue::Flag(reuse_solver),
+                ),
+            ],
+        )];
         group.bench_function(name, |b| b.iter(|| black_box(run(&scenario, &cbf))));
     }
     group.finish();

@@ -70,7 +70,7 @@ fn the_novel_law_keeps_zero_violation_in_the_accepted_box_and_with_the_proposed_
         "h2-200N-gamma",
         "h3-200N-gamma",
     ] {
-        let (trace, m) = run(&s, name, &LawSpec::Novel {});
+        let (trace, m) = run(&s, name, &LawSpec::of("novel"));
         assert_eq!(m.max_violation, 0.0, "{name}");
         // Where the box cannot give z_c2 of case 2b, z_c1 is enough (SPEC 10.2):
         // the targets the guarantee needs are met at every sample.
@@ -90,7 +90,7 @@ fn the_novel_law_keeps_zero_violation_in_the_accepted_box_and_with_the_proposed_
 #[test]
 fn two_hundred_newtons_saturate_and_cost_violation() {
     let s = scenario();
-    let (trace, m) = run(&s, "h3-200N", &LawSpec::Novel {});
+    let (trace, m) = run(&s, "h3-200N", &LawSpec::of("novel"));
     assert!(m.saturated_steps > 0);
     assert!(m.max_violation > 0.0);
     // The samples where the box could not meet the targets are reported.
@@ -100,7 +100,7 @@ fn two_hundred_newtons_saturate_and_cost_violation() {
         .filter(|s| **s == invariance_control::CommandSource::TargetsMissed)
         .count();
     assert!(missed > 0 && missed <= m.saturated_steps);
-    let (_, standard) = run(&s, "h3-200N", &LawSpec::Standard {});
+    let (_, standard) = run(&s, "h3-200N", &LawSpec::of("standard"));
     assert!(
         standard.saturated_steps > 1000,
         "{}",

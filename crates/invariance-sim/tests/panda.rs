@@ -71,7 +71,7 @@ fn the_novel_law_keeps_the_workspace_constraints_to_the_drift_and_exactly_with_a
     // arm's a(x) and b(x) change inside an interval, so Proposition 2 holds to the
     // drift of SPEC 12, at the samples too (8.3e-10 measured on the Panda's
     // published inertias); the margin of SPEC 12 makes it exact.
-    let scenario = shortened_unbounded("panda-workspace.toml", "2.0", &["nominal", "novel"]);
+    let scenario = shortened_unbounded("panda-workspace.toml", "2.0", &["unfiltered", "novel"]);
     assert!(scenario.variants()[0].input_limits.is_none());
     let variant = &scenario.variants()[0];
     let laws = scenario.laws();
@@ -119,13 +119,7 @@ fn the_novel_law_keeps_the_workspace_constraints_to_the_drift_and_exactly_with_a
             "plane"
         ]
     );
-    let rows = scenario
-        .file()
-        .plant
-        .kind()
-        .row_kinds(variant)
-        .unwrap()
-        .len();
+    let rows = scenario.row_kinds(variant).unwrap().len();
     // 1 plane + 6 box faces + 1 sphere + 14 position + 14 velocity + 1 cone.
     assert_eq!(rows, 37);
 }
@@ -135,7 +129,7 @@ fn the_urdf_efforts_bound_every_command_by_default() {
     let scenario = shortened(
         "panda-workspace.toml",
         "2.0",
-        &["nominal", "novel", "smooth"],
+        &["unfiltered", "novel", "smooth"],
     );
     let variant = &scenario.variants()[0];
     let limits = variant.input_limits.as_ref().expect("the URDF efforts");

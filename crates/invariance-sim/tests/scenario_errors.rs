@@ -58,14 +58,7 @@ fn assert_mentions(message: &str, parts: &[&str]) {
 fn the_valid_file_parses_with_the_papers_defaults() {
     let scenario = Scenario::from_toml(VALID, "wall.toml").unwrap();
     assert_eq!(scenario.variants()[0].planes[0].gamma, -18.0);
-    assert_eq!(
-        scenario.laws()[1],
-        invariance_sim::LawSpec::Euler {
-            alpha_1: 0.25,
-            alpha_2: 0.75,
-            k: 50.0
-        }
-    );
+    assert_eq!(scenario.laws()[1], invariance_sim::LawSpec::of("euler"));
     let simulation = scenario.simulation().unwrap();
     assert_eq!(simulation.samples(), 200);
     assert_eq!(simulation.inter_sample_points, 10);
@@ -250,15 +243,15 @@ fn every_kind_is_documented_in_the_fuzz_dictionary_and_the_docs() {
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
     let read = |path: &str| std::fs::read_to_string(format!("{root}/{path}")).unwrap();
     let dictionary = read("fuzz/scenario.dict");
-    let module_doc = read("crates/invariance-sim/src/scenario/mod.rs");
     let results = read("docs/results.md");
+    let law_kinds = invariance_sim::LawSpec::kinds();
     for (table, kinds) in [
         ("plant", PlantSpec::KINDS),
         ("nominal", NominalSpec::KINDS),
         ("external_force", ForceSpec::KINDS),
         ("reference", ReferenceSpec::KINDS),
         ("constraint", Shape::KINDS),
-        ("law", invariance_sim::LawSpec::KINDS),
+        ("law", &law_kinds[..]),
     ] {
         for kind in kinds {
             let quoted = format!("\"{kind}\"");
@@ -267,10 +260,6 @@ fn every_kind_is_documented_in_the_fuzz_dictionary_and_the_docs() {
                 "fuzz/scenario.dict lacks {quoted}"
             );
             let code = format!("`{kind}`");
-            assert!(
-                module_doc.contains(&code),
-                "the scenario module doc lacks {table} kind {code}"
-            );
             assert!(
                 results.contains(&code),
                 "docs/results.md lacks {table} kind {code}"
@@ -304,12 +293,13 @@ fn the_fuzz_dictionary_holds_every_kind_and_field_the_parser_knows() {
     .unwrap();
     let in_dictionary = |name: &str| dictionary.lines().any(|l| l == format!("\"{name}\""));
     // (text to replace in VALID, the kinds of that table)
+    let law_kinds = invariance_sim::LawSpec::kinds();
     let tables: [(&str, &[&str]); 5] = [
         ("kind = \"cartesian_robot\"", PlantSpec::KINDS),
         ("kind = \"impedance\"", NominalSpec::KINDS),
         ("kind = \"constant\"", ReferenceSpec::KINDS),
         ("kind = \"plane\"", Shape::KINDS),
-        ("kind = \"novel\"", invariance_sim::LawSpec::KINDS),
+        ("kind = \"novel\"", &law_kinds[..]),
     ];
     let mut names = Vec::new();
     for (at, kinds) in tables {
@@ -1037,6 +1027,68 @@ fn a_robot_plane_moves_along_its_normal_and_cannot_turn() {
     let e = error_of(&turning);
     assert_mentions(
         &e,
-        &["`variant[0].constraint`", "cannot turn", "normal_motion"],
+        &["`constraint[2].normal_motion`", "cannot turn", "SPEC 11"],
+    );
+}
+
+#[test]
+fn a_kind_on_a_plant_it_does_not_apply_to_is_refused_with_its_name() {
+    // The robot kinds of the robot file, on the Cartesian robot.
+    let robot = moving_sphere(
+        &three(STILL),
+        &format!("[{}, {}]", three(STILL), three(STILL)),
+    );
+    for kind in ["keep_out_sphere", "keep_out_spheres"] {
+        let at = robot.find(&format!("kind = \"{kind}\"")).unwrap();
+        let end = at + robot[at..].find("\n\n").unwrap();
+        let table = robot[at..end]
+            .lines()
+            .filter(|l| !l.starts_with("obstacle_motion"))
+            .collect::<Vec<_>>()
+            .join("\n");
+        let text = VALID.replacen(
+            "kind = \"plane\"\nnormal = [1.0, 0.0]\noffset = -0.70",
+            &table,
+            1,
+        );
+        assert_mentions(
+            &error_of(&text),
+            &[
+                &format!("field `constraint[0].kind` = \"{kind}\""),
+                "needs a plant of kind \"robot\"",
+            ],
+        );
+    }
+    // A position kind on the robot.
+    let ball = "[[constraint]]\nkind = \"ball\"\ncentre = [0.5, 0.0, 0.4]\nradius = 0.5\n\n";
+    let text = robot.replacen("[[variant]]", &format!("{ball}[[variant]]"), 1);
+    assert_mentions(
+        &error_of(&text),
+        &[
+            "field `constraint[2].kind` = \"ball\"",
+            "a function of a Cartesian position state; on a robot use keep_out_sphere",
+        ],
+    );
+}
+
+#[test]
+fn the_unfiltered_run_written_nominal_is_read_with_a_deprecation_warning() {
+    let law = |kind: &str| {
+        VALID.replace(
+            "[[law]]\nkind = \"euler\"",
+            &format!("[[law]]\nkind = \"euler\"\n\n[[law]]\nkind = \"{kind}\""),
+        )
+    };
+    let current = Scenario::from_toml(&law("unfiltered"), "s.toml").unwrap();
+    assert_eq!(current.laws()[2].name(), "unfiltered");
+    assert!(current.warnings().is_empty(), "{:?}", current.warnings());
+    let old = Scenario::from_toml(&law("nominal"), "s.toml").unwrap();
+    assert_eq!(old.laws(), current.laws());
+    assert_eq!(
+        old.warnings(),
+        [
+            "law[2]: kind = \"nominal\" is deprecated: write kind = \"unfiltered\" (read as \
+          `unfiltered` until 0.2)"
+        ]
     );
 }

@@ -1,138 +1,256 @@
-//! The laws a scenario compares. Adding a law is a variant of [`LawSpec`], its
-//! arm in [`LawSpec::build`] and in [`LawSpec::name`] (tied to the law's own
-//! [`invariance_control::CorrectiveLaw::name`] by a test) and an example in [`LawSpec::examples`].
+//! The laws a scenario compares: the unfiltered run and every law of the
+//! library's registry, by name. A law added to the registry is a kind of scenario
+//! files without an edit here.
 
 use crate::error::SimError;
-use invariance_control::{
-    CbfQpLaw, ChatteringReductionLaw, DynLaw, EulerLookAheadLaw, SmoothBrakingLaw, StandardLaw,
-};
-use serde::Deserialize;
+use invariance_control::laws::registry::LAWS;
+use invariance_control::{build_law, DynLaw, ParameterKind, ParameterValue};
 
 /// The name of the unfiltered run (`u = u_no`) in files and reports.
-pub const UNFILTERED: &str = "nominal";
+pub const UNFILTERED: &str = "unfiltered";
 
-/// A law to compare.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(rename_all = "snake_case", deny_unknown_fields)]
-pub enum LawSpec {
-    /// No filter: `u = u_no`; written `kind = "nominal"`.
-    #[serde(rename = "nominal")]
-    Unfiltered {},
-    /// Standard invariance control (SPEC 3).
-    Standard {},
-    /// The reconstruction of \[9\] (SPEC 5).
-    Euler {
-        /// `alpha_1`, default 0.25 (Table I).
-        #[serde(default = "default_alpha_1")]
-        alpha_1: f64,
-        /// `alpha_2`, default 0.75 (Table I).
-        #[serde(default = "default_alpha_2")]
-        alpha_2: f64,
-        /// `k`, default 50 (Table I).
-        #[serde(default = "default_k")]
-        k: f64,
-    },
-    /// The chattering-reduction law (SPEC 4).
-    Novel {},
-    /// A control-barrier-function QP baseline with exponential barrier conditions
-    /// (the library's `CbfQpLaw`): the pole `-lambda` of every barrier condition.
-    CbfQp {
-        /// Pole location `lambda > 0`, rad/s; keep `lambda T_A` well below 1.
-        lambda: f64,
-        /// Keep one QP solver between samples (the library's `reusing_solver`);
-        /// default false, a new solver per sample.
-        #[serde(default)]
-        reuse_solver: bool,
-    },
-    /// The project's smooth-braking law (SPEC 9): the smaller of the novel law's
-    /// target and the barrier bound, combined by the inequality projection.
-    Smooth {
-        /// Pole location `lambda > 0` of the barrier bound, rad/s; default 20
-        /// (the library's `DEFAULT_POLE`). `fitted_pole` in the library gives the
-        /// pole that fits `gamma` and the relative degree (SPEC 9).
-        lambda: Option<f64>,
-    },
+/// Law kinds read under their new name until 0.2, `(as written, read as)`, each
+/// with a warning in [`super::Scenario::warnings`].
+pub const DEPRECATED_KINDS: [(&str, &str); 1] = [("nominal", UNFILTERED)];
+
+/// Reads a `[[law]]` table, a deprecated kind as its new one.
+pub(crate) fn read_law(mut table: toml::Table) -> Result<LawSpec, String> {
+    if let Some(toml::Value::String(kind)) = table.get_mut("kind") {
+        if let Some((_, new)) = DEPRECATED_KINDS.iter().find(|(old, _)| old == kind) {
+            *kind = new.to_string();
+        }
+    }
+    law_from_table(table)
 }
 
-fn default_alpha_1() -> f64 {
-    0.25
+/// The warnings of the `[[law]]` tables of `text` (a scenario file that parsed)
+/// written with a deprecated kind. The parsed file no longer tells how a kind was
+/// written, so the text is read again here; this goes with the deprecated names
+/// in 0.2.
+pub(crate) fn deprecation_warnings(text: &str) -> Vec<String> {
+    let Ok(table) = toml::from_str::<toml::Table>(text) else {
+        return Vec::new();
+    };
+    let Some(toml::Value::Array(laws)) = table.get("law") else {
+        return Vec::new();
+    };
+    laws.iter()
+        .enumerate()
+        .filter_map(|(i, law)| {
+            let kind = law.get("kind")?.as_str()?;
+            let (old, new) = DEPRECATED_KINDS.iter().find(|(old, _)| *old == kind)?;
+            Some(format!(
+                "law[{i}]: kind = \"{old}\" is deprecated: write kind = \"{new}\" (read as \
+                 `{new}` until 0.2)"
+            ))
+        })
+        .collect()
 }
-fn default_alpha_2() -> f64 {
-    0.75
-}
-fn default_k() -> f64 {
-    50.0
+
+/// A law to compare: `kind` names the unfiltered run or a law of the library's
+/// registry (`invariance_control::laws::registry::LAWS`, so a law added there is
+/// a kind here without an edit), the optional `name` labels the run (two runs of
+/// one kind with other parameters, `name = "novel-robust"`), and every other key
+/// is a parameter of the law: a number, a list of numbers (one per constraint) or
+/// `true`/`false`, checked by the registry.
+#[derive(Clone, PartialEq)]
+pub struct LawSpec {
+    kind: String,
+    name: Option<String>,
+    arguments: Vec<(String, ParameterValue)>,
 }
 
 impl LawSpec {
-    /// The kinds, as written in `kind = "..."`.
-    pub const KINDS: &'static [&'static str] =
-        &[UNFILTERED, "standard", "euler", "novel", "cbf_qp", "smooth"];
-
-    /// One law of every kind with valid parameters, in the order of [`Self::KINDS`].
-    pub fn examples() -> Vec<LawSpec> {
-        vec![
-            LawSpec::Unfiltered {},
-            LawSpec::Standard {},
-            LawSpec::Euler {
-                alpha_1: default_alpha_1(),
-                alpha_2: default_alpha_2(),
-                k: default_k(),
-            },
-            LawSpec::Novel {},
-            LawSpec::CbfQp {
-                lambda: 20.0,
-                reuse_solver: false,
-            },
-            LawSpec::Smooth { lambda: None },
-        ]
+    /// The unfiltered run.
+    pub fn unfiltered() -> Self {
+        Self::of(UNFILTERED)
     }
 
-    /// The law's name in scenario files, reports and file names: the built law's
-    /// [`invariance_control::CorrectiveLaw::name`], [`UNFILTERED`] without a filter.
-    pub fn name(&self) -> &'static str {
-        match self {
-            LawSpec::Unfiltered {} => UNFILTERED,
-            LawSpec::Standard {} => "standard",
-            LawSpec::Euler { .. } => "euler",
-            LawSpec::Novel {} => "novel",
-            LawSpec::CbfQp { .. } => "cbf_qp",
-            LawSpec::Smooth { .. } => "smooth",
+    /// The law `kind` with its default parameters.
+    pub fn of(kind: &str) -> Self {
+        Self {
+            kind: kind.to_string(),
+            name: None,
+            arguments: Vec::new(),
         }
+    }
+
+    /// The law `kind` with `arguments`.
+    pub fn with_arguments(kind: &str, arguments: Vec<(String, ParameterValue)>) -> Self {
+        Self {
+            arguments,
+            ..Self::of(kind)
+        }
+    }
+
+    /// This law under the label `name`.
+    pub fn named(mut self, name: &str) -> Self {
+        self.name = Some(name.to_string());
+        self
+    }
+
+    /// The kinds, as written in `kind = "..."`: the unfiltered run and every law
+    /// of the library's registry.
+    pub fn kinds() -> Vec<&'static str> {
+        std::iter::once(UNFILTERED)
+            .chain(LAWS.iter().map(|entry| entry.name))
+            .collect()
+    }
+
+    /// One law of every kind with its required parameters, in the order of
+    /// [`Self::kinds`].
+    pub fn examples() -> Vec<LawSpec> {
+        std::iter::once(Self::unfiltered())
+            .chain(LAWS.iter().map(|entry| {
+                let arguments = entry
+                    .parameters
+                    .iter()
+                    .filter(|p| p.required)
+                    .map(|p| {
+                        let value = match p.kind {
+                            ParameterKind::Flag => ParameterValue::Flag(false),
+                            _ => ParameterValue::Number(20.0),
+                        };
+                        (p.name.to_string(), value)
+                    })
+                    .collect();
+                Self::with_arguments(entry.name, arguments)
+            }))
+            .collect()
+    }
+
+    /// The kind.
+    pub fn kind(&self) -> &str {
+        &self.kind
+    }
+
+    /// The run's name in reports and file names: its label, else its kind (the
+    /// built law's [`invariance_control::CorrectiveLaw::name`], [`UNFILTERED`]
+    /// without a filter).
+    pub fn name(&self) -> &str {
+        self.name.as_deref().unwrap_or(&self.kind)
+    }
+
+    /// The parameters as written.
+    pub fn arguments(&self) -> &[(String, ParameterValue)] {
+        &self.arguments
     }
 
     /// The corrective law, or `None` for the unfiltered run.
     ///
     /// # Errors
-    /// The library's parameter checks.
+    /// The registry's checks of the kind and the parameters, and the law's own.
     pub fn build(&self) -> Result<Option<DynLaw>, SimError> {
-        Ok(match *self {
-            LawSpec::Unfiltered {} => None,
-            LawSpec::Standard {} => Some(Box::new(StandardLaw::new())),
-            LawSpec::Euler {
-                alpha_1,
-                alpha_2,
-                k,
-            } => Some(Box::new(EulerLookAheadLaw::with_parameters(
-                alpha_1, alpha_2, k,
-            )?)),
-            LawSpec::Novel {} => Some(Box::new(ChatteringReductionLaw::new())),
-            LawSpec::CbfQp {
-                lambda,
-                reuse_solver,
-            } => {
-                let law = CbfQpLaw::new(lambda)?;
-                Some(Box::new(if reuse_solver {
-                    law.reusing_solver()
-                } else {
-                    law
-                }))
+        if self.kind == UNFILTERED {
+            if let Some((name, _)) = self.arguments.first() {
+                return Err(SimError::Control(invariance_control::Error::InvalidLaw {
+                    law: UNFILTERED.to_string(),
+                    reason: format!("unknown parameter {name}; the unfiltered run takes none"),
+                }));
             }
-            LawSpec::Smooth { lambda: None } => Some(Box::new(SmoothBrakingLaw::default())),
-            LawSpec::Smooth {
-                lambda: Some(lambda),
-            } => Some(Box::new(SmoothBrakingLaw::new(lambda)?)),
-        })
+            return Ok(None);
+        }
+        let arguments: Vec<(&str, ParameterValue)> = self
+            .arguments
+            .iter()
+            .map(|(name, value)| (name.as_str(), value.clone()))
+            .collect();
+        Ok(Some(build_law(&self.kind, &arguments)?))
+    }
+}
+
+/// A law table's parameter value: a number, a list of numbers, or a flag.
+fn parameter_value(key: &str, value: &toml::Value) -> Result<ParameterValue, String> {
+    let number = |v: &toml::Value| match v {
+        toml::Value::Float(f) => Some(*f),
+        toml::Value::Integer(i) => Some(*i as f64),
+        _ => None,
+    };
+    match value {
+        toml::Value::Boolean(flag) => Ok(ParameterValue::Flag(*flag)),
+        toml::Value::Array(items) => items
+            .iter()
+            .map(&number)
+            .collect::<Option<Vec<f64>>>()
+            .map(ParameterValue::Numbers)
+            .ok_or_else(|| format!("`{key}`: a list of a law's parameter holds numbers only")),
+        other => number(other).map(ParameterValue::Number).ok_or_else(|| {
+            format!(
+                "`{key}` = {other}: a law's parameter is a number, a list of numbers or true/false"
+            )
+        }),
+    }
+}
+
+/// A `[[law]]` table as a [`LawSpec`] (the kind and the shape of the values;
+/// the registry checks the names and the ranges when the law is built).
+fn law_from_table(mut table: toml::Table) -> Result<LawSpec, String> {
+    let kind = match table.remove("kind") {
+        Some(toml::Value::String(kind)) => kind,
+        Some(other) => return Err(format!("`kind` must be a string, got {other}")),
+        None => return Err("missing field `kind`".to_string()),
+    };
+    let kinds = LawSpec::kinds();
+    if !kinds.contains(&kind.as_str()) {
+        let expected: Vec<String> = kinds.iter().map(|k| format!("`{k}`")).collect();
+        return Err(format!(
+            "unknown law `{kind}`, expected one of {}",
+            expected.join(", ")
+        ));
+    }
+    let name = match table.remove("name") {
+        Some(toml::Value::String(name)) => Some(name),
+        Some(other) => return Err(format!("`name` must be a string, got {other}")),
+        None => None,
+    };
+    let known: Vec<&str> = std::iter::once("name")
+        .chain(
+            invariance_control::law_entry(&kind)
+                .map(|entry| entry.parameters)
+                .unwrap_or(&[])
+                .iter()
+                .map(|p| p.name),
+        )
+        .collect();
+    let mut arguments = Vec::with_capacity(table.len());
+    for (key, value) in &table {
+        if !known.contains(&key.as_str()) {
+            let expected: Vec<String> = known.iter().map(|k| format!("`{k}`")).collect();
+            return Err(format!(
+                "unknown field `{key}` of law `{kind}`, expected one of {}",
+                expected.join(", ")
+            ));
+        }
+        arguments.push((key.clone(), parameter_value(key, value)?));
+    }
+    Ok(LawSpec {
+        kind,
+        name,
+        arguments,
+    })
+}
+
+impl std::fmt::Debug for LawSpec {
+    /// As written in a file: `{ kind = "smooth", lambda = 20.0 }`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        std::fmt::Display::fmt(self, f)
+    }
+}
+
+impl std::fmt::Display for LawSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{{ kind = {:?}", self.kind)?;
+        if let Some(name) = &self.name {
+            write!(f, ", name = {name:?}")?;
+        }
+        for (key, value) in &self.arguments {
+            match value {
+                ParameterValue::Number(v) => write!(f, ", {key} = {v:?}")?,
+                ParameterValue::Numbers(v) => write!(f, ", {key} = {v:?}")?,
+                ParameterValue::Flag(v) => write!(f, ", {key} = {v}")?,
+            }
+        }
+        write!(f, " }}")
     }
 }
 
@@ -144,22 +262,42 @@ mod tests {
     fn every_kind_has_an_example_whose_law_carries_the_kind_as_its_name() {
         let examples = LawSpec::examples();
         let names: Vec<&str> = examples.iter().map(LawSpec::name).collect();
-        assert_eq!(names, LawSpec::KINDS);
+        assert_eq!(names, LawSpec::kinds());
         for spec in &examples {
             let built = spec.build().unwrap();
             let name = built.as_ref().map_or(UNFILTERED, |law| law.name());
             assert_eq!(name, spec.name());
             // The file's `kind` reads back as the same kind.
-            let text = format!("kind = {:?}", spec.name());
-            let table: toml::Table = toml::from_str(&text).unwrap();
-            let parsed: Result<LawSpec, _> = super::super::schema::tagged_value(table);
-            if let Ok(parsed) = parsed {
-                assert_eq!(parsed.name(), spec.name());
-            } else {
-                // Kinds with a required parameter say which one is missing, not
-                // that the kind is unknown.
-                assert!(parsed.unwrap_err().contains("missing field"));
-            }
+            let table: toml::Table = toml::from_str(&format!("kind = {:?}", spec.kind())).unwrap();
+            assert_eq!(read_law(table).unwrap().kind(), spec.kind());
         }
+    }
+
+    #[test]
+    fn a_law_table_reads_its_label_and_parameters() {
+        let text = "kind = \"smooth\"\nname = \"smooth-fast\"\nlambda = [20, 30.5]";
+        let spec = read_law(toml::from_str(text).unwrap()).unwrap();
+        assert_eq!((spec.kind(), spec.name()), ("smooth", "smooth-fast"));
+        assert_eq!(
+            spec.arguments(),
+            &[(
+                "lambda".to_string(),
+                ParameterValue::Numbers(vec![20.0, 30.5])
+            )]
+        );
+        assert_eq!(spec.build().unwrap().unwrap().name(), "smooth");
+        let bad = read_law(toml::from_str("kind = \"novle\"").unwrap()).unwrap_err();
+        assert!(
+            bad.starts_with("unknown law `novle`, expected one of `unfiltered`, `standard`"),
+            "{bad}"
+        );
+        let text = read_law(toml::from_str("kind = \"euler\"\nk = \"x\"").unwrap()).unwrap_err();
+        assert!(text.contains("`k`"), "{text}");
+        let unknown =
+            read_law(toml::from_str("kind = \"smooth\"\nlamda = 3").unwrap()).unwrap_err();
+        assert_eq!(
+            unknown,
+            "unknown field `lamda` of law `smooth`, expected one of `name`, `lambda`"
+        );
     }
 }
