@@ -1,0 +1,229 @@
+//! One full filter sample on the Panda with 428 constraints (8 link spheres against
+//! 50 obstacle spheres, the URDF joint position and velocity limits, built as
+//! `crates/invariance-robot/benches/constraints.rs` builds them), the novel law:
+//! through the C API (`ic_filter_step`, a filter of a type chosen at run time)
+//! beside the Rust filter on the same set, in the same run. The C call is the
+//! Rust one plus the boundary (argument checks, `catch_unwind`, one virtual call
+//! each for the model and the law).
+
+use std::hint::black_box;
+use std::ptr;
+use std::sync::Arc;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use invariance_capi::constraints::*;
+use invariance_capi::filter::*;
+use invariance_capi::law::*;
+use invariance_capi::robot::*;
+use invariance_capi::{IcStatus, IcVec3};
+use invariance_control::{
+    ChatteringReductionLaw, ConstraintModel, InvarianceFilter, LinkSphere, ObstacleSphere,
+    RobotConstraints,
+};
+use invariance_fixtures::SplitMix64;
+use invariance_robot::{link_index, with_joint_position_limits, with_joint_velocity_limits, Model};
+
+const LINKS: [&str; 8] = [
+    "panda_link1",
+    "panda_link2",
+    "panda_link3",
+    "panda_link4",
+    "panda_link5",
+    "panda_link6",
+    "panda_link7",
+    "panda_hand",
+];
+
+fn check(status: IcStatus) {
+    if status != IcStatus::Ok {
+        // SAFETY: the library's thread-local string.
+        let message = unsafe { std::ffi::CStr::from_ptr(invariance_capi::ic_last_error_message()) };
+        panic!("{status:?}: {}", message.to_string_lossy());
+    }
+}
+
+/// The 50 obstacles (centre, radius) of the robot crate's bench: drawn from
+/// SplitMix64 with seed 17, each kept 5 cm clear of every link sphere at `x`.
+fn obstacles(model: &Arc<Model>, links: &[usize], x: &[f64]) -> Vec<([f64; 3], f64)> {
+    let mut random = SplitMix64::new(17);
+    let mut accepted = Vec::new();
+    while accepted.len() < 50 {
+        let centre = [
+            random.uniform(-0.9, 0.9),
+            random.uniform(-0.9, 0.9),
+            random.uniform(0.0, 1.2),
+        ];
+        let radius = random.uniform(0.03, 0.1);
+        let mut candidate = RobotConstraints::new(Arc::clone(model)).unwrap();
+        for &link in links {
+            candidate = candidate
+                .with_keep_out_sphere(
+                    sphere(link),
+                    ObstacleSphere {
+                        center: centre,
+                        radius,
+                    },
+                    -5.0,
+                )
+                .unwrap();
+        }
+        let mut out = candidate.outputs().unwrap();
+        candidate
+            .evaluate(x, &mut candidate.new_data(), &mut out)
+            .unwrap();
+        if (0..out.len()).all(|i| out.xi(i)[0] <= -0.05) {
+            accepted.push((centre, radius));
+        }
+    }
+    accepted
+}
+
+fn sphere(link: usize) -> LinkSphere {
+    LinkSphere {
+        link,
+        center: [0.0; 3],
+        radius: 0.08,
+    }
+}
+
+fn sample(c: &mut Criterion) {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/panda/panda.urdf");
+    let model = Arc::new(Model::from_urdf_file(&path).unwrap());
+    let links: Vec<usize> = LINKS
+        .iter()
+        .map(|name| link_index(&model, name).unwrap())
+        .collect();
+    let q = [0.3, -0.6, 0.4, -1.9, 0.2, 1.4, -0.5];
+    let qd = [0.8, -0.5, 1.0, 0.6, -1.2, 0.9, 1.5];
+    let x: Vec<f64> = q.iter().chain(&qd).copied().collect();
+    let obstacles = obstacles(&model, &links, &x);
+
+    // The Rust filter.
+    let set = RobotConstraints::new(Arc::clone(&model)).unwrap();
+    let set = with_joint_position_limits(set, &model, -5.0, 0.0).unwrap();
+    let mut set = with_joint_velocity_limits(set, &model, -20.0, 1.0).unwrap();
+    for (centre, radius) in &obstacles {
+        for &link in &links {
+            set = set
+                .with_keep_out_sphere(
+                    sphere(link),
+                    ObstacleSphere {
+                        center: *centre,
+                        radius: *radius,
+                    },
+                    -5.0,
+                )
+                .unwrap();
+        }
+    }
+    let rows = set.constraints().len();
+    let mut rust = InvarianceFilter::new(set, ChatteringReductionLaw::new()).unwrap();
+
+    // The same set and law through the C API.
+    let path = std::ffi::CString::new(path.to_str().unwrap()).unwrap();
+    let (mut robot, mut constraints, mut law, mut filter) = (
+        ptr::null_mut(),
+        ptr::null_mut(),
+        ptr::null_mut(),
+        ptr::null_mut(),
+    );
+    // SAFETY: valid arguments; the handles are freed at the end.
+    unsafe {
+        check(ic_robot_from_urdf_file(path.as_ptr(), &mut robot));
+        check(ic_constraints_robot(robot, &mut constraints));
+        check(ic_constraints_add_urdf_joint_limits(constraints, -5.0, 0.0));
+        check(ic_constraints_add_urdf_velocity_limits(
+            constraints,
+            -20.0,
+            1.0,
+        ));
+        for (centre, radius) in &obstacles {
+            for &link in &links {
+                let origin = IcVec3 {
+                    x: 0.0,
+                    y: 0.0,
+                    z: 0.0,
+                };
+                let o = IcVec3 {
+                    x: centre[0],
+                    y: centre[1],
+                    z: centre[2],
+                };
+                check(ic_constraints_add_keep_out_sphere(
+                    constraints,
+                    link,
+                    origin,
+                    0.08,
+                    o,
+                    *radius,
+                    -5.0,
+                ));
+            }
+        }
+        let name = std::ffi::CString::new("novel").unwrap();
+        check(ic_law_new(name.as_ptr(), ptr::null(), 0, &mut law));
+        check(ic_filter_new(constraints, law, ptr::null(), 0, &mut filter));
+        let mut count = 0;
+        check(ic_constraints_count(constraints, &mut count));
+        assert_eq!(count, rows);
+    }
+    println!("constraints: {rows}");
+
+    let u_no = [5.0, -3.0, 2.0, 4.0, -1.0, 1.0, 0.5];
+    let mut u = [0.0; 7];
+    // Both give the same command (checked bit for bit in tests/api.rs for other sets).
+    let expected = rust.step(&x, &u_no, 1e-3).unwrap().to_vec();
+    // SAFETY: live handles, buffers of the stated lengths.
+    check(unsafe {
+        ic_filter_step(
+            filter,
+            x.as_ptr(),
+            14,
+            u_no.as_ptr(),
+            7,
+            1e-3,
+            u.as_mut_ptr(),
+            7,
+        )
+    });
+    assert_eq!(expected, u);
+    println!("active: {}", rust.report().active().len());
+
+    let mut group = c.benchmark_group("panda 428 constraints, novel law");
+    group.bench_function("Rust InvarianceFilter::step", |b| {
+        b.iter(|| {
+            rust.step(black_box(&x), black_box(&u_no), 1e-3)
+                .map(|u| u[0])
+                .unwrap_or(f64::NAN)
+        })
+    });
+    group.bench_function("C ic_filter_step", |b| {
+        b.iter(|| {
+            // SAFETY: as above.
+            unsafe {
+                ic_filter_step(
+                    filter,
+                    black_box(x.as_ptr()),
+                    14,
+                    black_box(u_no.as_ptr()),
+                    7,
+                    1e-3,
+                    u.as_mut_ptr(),
+                    7,
+                )
+            }
+        })
+    });
+    group.finish();
+    // SAFETY: live handles, freed once.
+    unsafe {
+        ic_filter_free(filter);
+        ic_law_free(law);
+        ic_constraints_free(constraints);
+        ic_robot_free(robot);
+    }
+}
+
+criterion_group!(benches, sample);
+criterion_main!(benches);
