@@ -83,15 +83,20 @@ public:
     constexpr Span(T *data, std::size_t size) noexcept : data_(data), size_(size) {}
     template <std::size_t N>
     constexpr Span(T (&values)[N]) noexcept : data_(values), size_(N) {}
-    /// Any container with data() and size(): std::vector, std::array, std::string.
-    template <class C, class = std::enable_if_t<std::is_convertible_v<
-                           decltype(std::declval<C &>().data()), T *>>>
+    /// Any container with data() and size() (std::vector, std::array): a mutable
+    /// view of a mutable container.
+    template <class C, class U = T,
+              class = std::enable_if_t<!std::is_const_v<U> &&
+                                       std::is_convertible_v<decltype(std::declval<C &>().data()), T *>>>
     constexpr Span(C &container) noexcept : data_(container.data()), size_(container.size()) {}
-    /// A braced list for a read-only argument; it lives until the end of the call.
-    template <class U = T, class = std::enable_if_t<std::is_const_v<U>>>
-    constexpr Span(std::initializer_list<std::remove_const_t<T>> values) noexcept
-        : data_(values.begin()), size_(values.size()) {}
-
+    /// A read-only view of any container, a temporary one too (it lives until the
+    /// end of the call it is passed to).
+    template <class C, class U = T,
+              class = std::enable_if_t<std::is_const_v<U> &&
+                                       std::is_convertible_v<decltype(std::declval<const C &>().data()), T *>>,
+              class = void>
+    constexpr Span(const C &container) noexcept
+        : data_(container.data()), size_(container.size()) {}
     constexpr T *data() const noexcept { return data_; }
     constexpr std::size_t size() const noexcept { return size_; }
     constexpr T &operator[](std::size_t i) const noexcept { return data_[i]; }

@@ -108,19 +108,6 @@ impl From<CommandSource> for IcCommandSource {
     }
 }
 
-/// Every case, in the order of [`IcCase`]'s values.
-const CASES: [Case; 9] = [
-    Case::None,
-    Case::Case1,
-    Case::Case2a,
-    Case::Case2b,
-    Case::Case3a,
-    Case::Case3b,
-    Case::Boundary,
-    Case::LookAhead,
-    Case::Barrier,
-];
-
 /// The library's case labels (`Case::label`) as C strings, indexed by [`IcCase`]:
 /// literals, so that reading one allocates nothing; a unit test checks them
 /// against the library's.
@@ -508,6 +495,19 @@ pub unsafe extern "C" fn ic_report_case_label(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+/// Every case, in the order of [`IcCase`]'s values.
+const CASES: [Case; 9] = [
+    Case::None,
+    Case::Case1,
+    Case::Case2a,
+    Case::Case2b,
+    Case::Case3a,
+    Case::Case3b,
+    Case::Boundary,
+    Case::LookAhead,
+    Case::Barrier,
+];
 
     #[test]
     fn the_c_case_labels_are_the_librarys_in_the_order_of_the_c_values() {

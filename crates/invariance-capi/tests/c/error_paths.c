@@ -133,11 +133,18 @@ int main(int argc, char **argv) {
            IC_STATUS_DIMENSION_MISMATCH, "ic_constraints_add_keep_out_sphere: link index",
            "a link out of range");
     expect(ic_constraints_add_urdf_joint_limits(set, -5.0, 0.0), IC_STATUS_OK, NULL, "limits");
-    const double knots[2] = {0.0, 1.0}, coefficients[2] = {0.0, 0.1};
+    const double knots[3] = {0.0, 1.0, 2.0}, coefficients[3] = {0.0, 0.1, 0.1};
     IcMotion *motion = NULL;
-    expect(ic_motion_new(knots, 2, coefficients, 3, &motion), IC_STATUS_DIMENSION_MISMATCH,
-           "ic_motion_new: coefficients", "coefficients of no piece");
+    expect(ic_motion_new(knots, 3, coefficients, 3, &motion), IC_STATUS_DIMENSION_MISMATCH,
+           "ic_motion_new: coefficients: expected a positive multiple of the 2 pieces",
+           "coefficients not split into the pieces");
     expect(ic_motion_new(knots, 2, coefficients, 2, &motion), IC_STATUS_OK, NULL, "a motion");
+    double value = 0.0;
+    expect(ic_motion_value(motion, 0.5, &value), IC_STATUS_OK, NULL, "its value");
+    if (value != 0.05) {
+        fprintf(stderr, "error_paths: m(0.5) = %g, want 0.05\n", value);
+        ++failures;
+    }
     expect(ic_constraints_set_obstacle_motion(set, 0, motion, NULL, NULL), IC_STATUS_OK, NULL,
            "the obstacle moves");
     expect(ic_constraints_set_plane_motion(set, 0, motion), IC_STATUS_INVALID_ARGUMENT,
