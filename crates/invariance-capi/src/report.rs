@@ -496,18 +496,18 @@ pub unsafe extern "C" fn ic_report_case_label(
 mod tests {
     use super::*;
 
-/// Every case, in the order of [`IcCase`]'s values.
-const CASES: [Case; 9] = [
-    Case::None,
-    Case::Case1,
-    Case::Case2a,
-    Case::Case2b,
-    Case::Case3a,
-    Case::Case3b,
-    Case::Boundary,
-    Case::LookAhead,
-    Case::Barrier,
-];
+    /// Every case, in the order of [`IcCase`]'s values.
+    const CASES: [Case; 9] = [
+        Case::None,
+        Case::Case1,
+        Case::Case2a,
+        Case::Case2b,
+        Case::Case3a,
+        Case::Case3b,
+        Case::Boundary,
+        Case::LookAhead,
+        Case::Barrier,
+    ];
 
     #[test]
     fn the_c_case_labels_are_the_librarys_in_the_order_of_the_c_values() {
