@@ -17,8 +17,8 @@ use invariance_capi::law::*;
 use invariance_capi::robot::*;
 use invariance_capi::{IcStatus, IcVec3};
 use invariance_control::{
-    ChatteringReductionLaw, ConstraintModel, InvarianceFilter, LinkSphere, ObstacleSphere,
-    RobotConstraints,
+    build_law, ChatteringReductionLaw, ConstraintModel, DynConstraintModel, InvarianceFilter,
+    LinkSphere, ObstacleSphere, RobotConstraints,
 };
 use invariance_fixtures::SplitMix64;
 use invariance_robot::{link_index, with_joint_position_limits, with_joint_velocity_limits, Model};
@@ -118,6 +118,13 @@ fn sample(c: &mut Criterion) {
         }
     }
     let rows = set.constraints().len();
+    // The same model and law behind the types a filter chosen at run time has (the
+    // C API's), to tell the boundary's cost from that of the dynamic dispatch.
+    let mut rust_dyn = InvarianceFilter::new(
+        DynConstraintModel::new(set.clone()),
+        build_law("novel", &[]).unwrap(),
+    )
+    .unwrap();
     let mut rust = InvarianceFilter::new(set, ChatteringReductionLaw::new()).unwrap();
 
     // The same set and law through the C API.
@@ -188,6 +195,7 @@ fn sample(c: &mut Criterion) {
         )
     });
     assert_eq!(expected, u);
+    assert_eq!(expected, rust_dyn.step(&x, &u_no, 1e-3).unwrap());
     println!("active: {}", rust.report().active().len());
 
     let mut group = c.benchmark_group("panda 428 constraints, novel law");
@@ -198,6 +206,17 @@ fn sample(c: &mut Criterion) {
                 .unwrap_or(f64::NAN)
         })
     });
+    group.bench_function(
+        "Rust InvarianceFilter<DynConstraintModel, DynLaw>::step",
+        |b| {
+            b.iter(|| {
+                rust_dyn
+                    .step(black_box(&x), black_box(&u_no), 1e-3)
+                    .map(|u| u[0])
+                    .unwrap_or(f64::NAN)
+            })
+        },
+    );
     group.bench_function("C ic_filter_step", |b| {
         b.iter(|| {
             // SAFETY: as above.
