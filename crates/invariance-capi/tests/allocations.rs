@@ -64,10 +64,19 @@ fn read_report(
 
 #[test]
 fn the_paper_plant_loop_through_the_c_api_allocates_nothing() {
+    use invariance_fixtures::paper::PLANES;
     let set = paper_constraints();
     for name in ["novel", "standard", "euler", "smooth"] {
         let law = law(name);
         let filter = filter(set, law, &[]);
+        let degrees = [2_usize; 4];
+        let mut outputs_filter = ptr::null_mut();
+        // SAFETY: valid arguments.
+        ok(unsafe {
+            ic_output_filter_new(3, degrees.as_ptr(), 4, &-18.0, 1, law, &mut outputs_filter)
+        });
+        let (mut xi, mut a, b) = ([0.0; 8], [0.0; 12], [0.0; 4]);
+        let (mut h, mut u_outputs) = ([0.0; 4], [0.0; 3]);
         let mut x = START;
         let target = [0.80, 0.45, 0.0];
         let (mut u_no, mut u) = ([0.0; 3], [0.0; 3]);
@@ -80,8 +89,9 @@ fn the_paper_plant_loop_through_the_c_api_allocates_nothing() {
             let before = allocations();
             // SAFETY: live handles, buffers of the stated lengths.
             let status = unsafe {
-                ic_filter_step(
+                ic_filter_step_at(
                     filter,
+                    0.0,
                     x.as_ptr(),
                     6,
                     u_no.as_ptr(),
@@ -93,8 +103,43 @@ fn the_paper_plant_loop_through_the_c_api_allocates_nothing() {
             };
             let view = report(filter);
             let active = read_report(view, &mut indices, &mut values, &mut cases);
+            // The output filter on the same outputs: xi = (n^T q + d, n^T q'),
+            // a = n / M, b = 0.
+            for (i, (n, d)) in PLANES.iter().enumerate() {
+                xi[2 * i] = n[0] * x[0] + n[1] * x[1] + n[2] * x[2] + d;
+                xi[2 * i + 1] = n[0] * x[3] + n[1] * x[4] + n[2] * x[5];
+                for k in 0..3 {
+                    a[3 * i + k] = n[k] / MASS;
+                }
+            }
+            // SAFETY: as above.
+            let outputs_status = unsafe {
+                ok(ic_filter_constraint_values(filter, h.as_mut_ptr(), 4));
+                ic_output_filter_step(
+                    outputs_filter,
+                    xi.as_ptr(),
+                    8,
+                    a.as_ptr(),
+                    12,
+                    b.as_ptr(),
+                    4,
+                    u_no.as_ptr(),
+                    3,
+                    T_A,
+                    u_outputs.as_mut_ptr(),
+                    3,
+                )
+            };
             count += allocations() - before;
             ok(status);
+            ok(outputs_status);
+            assert!(
+                u.iter()
+                    .zip(&u_outputs)
+                    .all(|(p, q)| (p - q).abs() <= 1e-9 * (1.0 + p.abs())),
+                "{name}: the output filter gives the state filter's command"
+            );
+            assert!((h[2] - (x[0] - 0.70)).abs() < 1e-15, "the wall's value");
             most_active = most_active.max(active);
             for k in 0..3 {
                 let acceleration = u[k] / MASS;
@@ -106,6 +151,7 @@ fn the_paper_plant_loop_through_the_c_api_allocates_nothing() {
         assert_eq!(most_active, 2, "{name}: the loop reaches the corner");
         // SAFETY: live handles.
         unsafe {
+            ic_output_filter_free(outputs_filter);
             ic_filter_free(filter);
             ic_law_free(law);
         }
@@ -182,6 +228,13 @@ fn the_panda_loop_through_the_c_api_allocates_nothing() {
             ));
             ok(ic_robot_mass_matrix(robot, mass.as_mut_ptr(), 49));
             ok(ic_robot_bias(robot, bias.as_mut_ptr(), n));
+            ok(ic_robot_point_position(
+                robot,
+                hand,
+                vec3(0.0, 0.0, 0.1),
+                position.as_mut_ptr(),
+                3,
+            ));
             // Gravity compensation and a push of the hand down and forward
             // through J^T f: the plane and the ball stop it.
             for j in 0..n {
