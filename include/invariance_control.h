@@ -51,9 +51,10 @@
 // `IcLawParameter.kind`: a flag.
 #define IC_PARAMETER_FLAG 2
 
-// What a call of the C API returned. `IC_STATUS_OK` (0) is success; on every
-// other status the call changed none of its outputs and
-// `ic_last_error_message()` says what went wrong, naming the argument.
+// What a call of the C API returned. `IC_STATUS_OK` (0) is success. On every
+// other status `ic_last_error_message()` says what went wrong, naming the
+// argument, and the call's outputs are not to be read (the step functions leave
+// the command buffer as it was).
 typedef enum IcStatus {
   // Success.
   IC_STATUS_OK = 0,

@@ -9,9 +9,10 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use invariance_control::Error;
 use invariance_robot::RobotError;
 
-/// What a call of the C API returned. `IC_STATUS_OK` (0) is success; on every
-/// other status the call changed none of its outputs and
-/// `ic_last_error_message()` says what went wrong, naming the argument.
+/// What a call of the C API returned. `IC_STATUS_OK` (0) is success. On every
+/// other status `ic_last_error_message()` says what went wrong, naming the
+/// argument, and the call's outputs are not to be read (the step functions leave
+/// the command buffer as it was).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum IcStatus {
