@@ -77,6 +77,7 @@
 
 pub mod barrier;
 pub mod corrective;
+pub mod dense_qp;
 pub mod diagnostics;
 pub mod error;
 pub mod filter;
