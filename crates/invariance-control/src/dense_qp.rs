@@ -436,6 +436,9 @@ impl DenseQp {
                 })
             }
         };
+        if self.m == 0 {
+            return Err(Error::Empty { what: "input" });
+        }
         mismatch("qp inputs", self.m, h.input_dim())?;
         mismatch("u", self.m, u.len())?;
         crate::outputs::check_vector("nominal", problem.nominal, self.m)?;
@@ -809,38 +812,49 @@ impl DenseQp {
         }
     }
 
-    /// `x` = the equality projection of `center` onto the active rows, refined
-    /// once (`refine`), box sides exact. False on overflow.
+    /// `x` = the equality projection of `center` onto the active rows,
+    /// `x = center + Q R^-T (c_A - N_A^T center)`, then (`refine`) one step of
+    /// iterative refinement on the compensated residuals where a row misses its
+    /// bound beyond its share of the tolerance (SPEC 6a); box sides exact. False
+    /// on overflow.
     fn project<H: Halfspaces + ?Sized>(
         &mut self,
         problem: &QpProblem<'_, H>,
         refine: bool,
     ) -> bool {
         let q = self.active.len();
-        let m = self.m;
         self.x.copy_from_slice(&self.center);
         if q == 0 {
             return self.x.iter().all(|v| v.is_finite());
         }
-        let passes = if refine { 2 } else { 1 };
-        for pass in 0..passes {
+        for k in 0..q {
+            let id = self.active[k];
+            self.direction[k] = -self.plain_oriented_residual(problem, id, &self.center);
+        }
+        self.step_along_basis();
+        if refine {
+            let mut needed = false;
             for k in 0..q {
                 let id = self.active[k];
-                let residual = if pass == 0 {
-                    self.plain_oriented_residual(problem, id, &self.center)
+                let residual = if id < self.rows {
+                    let h = problem.halfspaces;
+                    let bound = problem.bounds[id];
+                    let share = VIOLATION_SHARE * target_tolerance(h, id, bound);
+                    match residual_beyond(h, id, &self.x, bound, share, true) {
+                        Some(r) => {
+                            needed = true;
+                            self.orientation(id) * r
+                        }
+                        None => self.plain_oriented_residual(problem, id, &self.x),
+                    }
                 } else {
-                    self.compensated_oriented_residual(problem, id, &self.x)
+                    self.plain_oriented_residual(problem, id, &self.x)
                 };
                 self.direction[k] = -residual;
             }
-            let mut direction = std::mem::take(&mut self.direction);
-            self.solve_rt(&mut direction);
-            for (column, step) in self.basis.chunks_exact(m).zip(&direction[..q]) {
-                for (xj, qj) in self.x.iter_mut().zip(column) {
-                    *xj += step * qj;
-                }
+            if needed {
+                self.step_along_basis();
             }
-            self.direction = direction;
         }
         for &id in &self.active {
             if id >= self.rows {
@@ -853,6 +867,68 @@ impl DenseQp {
             }
         }
         self.x.iter().all(|v| v.is_finite())
+    }
+
+    /// `x += Q R^-T v` for `v` in the first `q` entries of `direction`.
+    fn step_along_basis(&mut self) {
+        let q = self.active.len();
+        let mut direction = std::mem::take(&mut self.direction);
+        self.solve_rt(&mut direction);
+        for (column, step) in self.basis.chunks_exact(self.m).zip(&direction[..q]) {
+            for (xj, qj) in self.x.iter_mut().zip(column) {
+                *xj += step * qj;
+            }
+        }
+        self.direction = direction;
+    }
+
+    /// Corrective control (17) on `rows` as equalities: `u = u_no + N^+ (c -
+    /// N^T u_no - b)` with `N^+ = Q R^-T` from the QR factorisation of the rows
+    /// (its conditioning is that of the rows, not of their Gram matrix), refined
+    /// once on the compensated residuals. False, with `u` untouched, when there
+    /// are more rows than inputs (Assumption 5) or a row fails the rank test of
+    /// [`RANK_TOLERANCE`] against those before it (Assumption 7).
+    pub(crate) fn equality_projection<H: Halfspaces + ?Sized>(
+        &mut self,
+        h: &H,
+        rows: &[usize],
+        bounds: &[f64],
+        nominal: &[f64],
+        u: &mut [f64],
+    ) -> bool {
+        if rows.len() > self.capacity || nominal.len() != self.m || u.len() != self.m {
+            return false;
+        }
+        let problem = QpProblem {
+            halfspaces: h,
+            hard: rows,
+            soft: &[],
+            bounds,
+            lower: &[],
+            upper: &[],
+            nominal,
+        };
+        self.clear_active();
+        for &k in rows {
+            if k >= self.rows {
+                return false;
+            }
+            self.reversed[k] = false;
+            self.norm[k] = dot(h.normal(k), h.normal(k)).sqrt();
+            let mut work = std::mem::take(&mut self.work);
+            self.load_normal(h, k, &mut work);
+            self.work = work;
+            let norm = self.orthogonalize();
+            if !(norm > rank_sine() * self.norm[k] && norm.is_finite()) {
+                self.clear_active();
+                return false;
+            }
+            self.append(k, 0.0, norm);
+        }
+        self.center.copy_from_slice(nominal);
+        self.project(&problem, true);
+        u.copy_from_slice(&self.x);
+        true
     }
 
     fn plain_oriented_residual<H: Halfspaces + ?Sized>(

@@ -105,13 +105,13 @@ pub enum Error {
         active: usize,
     },
     /// The command misses the target pseudo input of an active constraint by more
-    /// than the tolerance ([`crate::TARGET_TOLERANCE`]): the nominal command or the
-    /// state is so large that the correction cannot be represented in the command
-    /// (`u` holds `u_no`).
+    /// than the tolerance ([`crate::TARGET_TOLERANCE`]) and `cause` says why: the
+    /// correction is below the rounding of the command's other components (a
+    /// nominal command too large for it to be represented), or the active rows
+    /// are too close to dependent for it to be computed (`u` holds `u_no`).
     #[error(
         "constraint {constraint}: the corrective command misses its target pseudo input \
-         {target:e} by {residual:e} (tolerance {tolerance:e}); the nominal command is too \
-         large for the correction to be represented"
+         {target:e} by {residual:e} (tolerance {tolerance:e}): {cause}"
     )]
     TargetNotMet {
         /// Constraint index.
@@ -122,6 +122,8 @@ pub enum Error {
         residual: f64,
         /// The tolerance it exceeds.
         tolerance: f64,
+        /// Why the command cannot meet it.
+        cause: &'static str,
     },
     /// Input limits with a NaN bound, `lower > upper`, `lower = +inf` or
     /// `upper = -inf` (no finite command in the box) at input `input`.

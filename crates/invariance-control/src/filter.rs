@@ -65,6 +65,7 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
                     got: limits.len(),
                 });
             }
+            self.workspace.reserve_input_limits();
         }
         self.limits = limits;
         Ok(())
@@ -105,16 +106,15 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
             &mut self.workspace,
             &mut self.command,
         )?;
-        if let Some(limits) = &self.limits {
-            limits.enforce(
-                &self.law,
-                &self.outputs,
-                u_no,
-                sampling_interval,
-                self.workspace.report_mut(),
-                &mut self.command,
-            );
-        }
+        crate::input_limits::enforce(
+            self.limits.as_ref(),
+            &self.law,
+            &self.outputs,
+            u_no,
+            sampling_interval,
+            &mut self.workspace,
+            &mut self.command,
+        );
         Ok(&self.command)
     }
 

@@ -23,37 +23,28 @@
 //! law's guarantee ([`CorrectiveLaw::guaranteeing_target`]: for the novel law
 //! `gamma`, `0` or `z_c1` by case instead of `min(z_c1, z_c2)`), and the bounded QP
 //! is solved again; the report's targets are then the relaxed ones. Only when that
-//! fails too, the slack QP (SPEC 10.2) gives the command that misses them least, reported as
+//! fails too, the least-shortfall command (SPEC 10.2) gives the command that
+//! misses them least, keeping the bounds of the constraints still inside their
+//! invariant sets where the box can: reported as
 //! [`CommandSource::TargetsMissed`] with the shortfall per constraint
 //! ([`crate::Report::shortfall`]): never silently, never a non-finite command.
+//!
+//! Without a box the same procedure runs where the law's own targets contradict
+//! each other (the law's command is [`CommandSource::LeastShortfall`]): relaxed
+//! targets first, then the least shortfall over them.
 //!
 //! Whether the box can brake at `gamma` at all is decided before a run for linear
 //! constraints without drift (`M q'' = u`, integrator chains) by
 //! [`crate::LinearConstraints::braking_reachability`] (SPEC 10.3).
 //!
-//! A sample inside the box allocates nothing; a sample where the box changes a
-//! command with constraints to respect builds a Clarabel problem and allocates
-//! (as the QP fallback of SPEC 4.1 does).
+//! Every QP here is the dense one ([`crate::dense_qp`]) in buffers sized when the
+//! limits are set: no sample allocates.
 
-use crate::corrective::{residual, CommandSource, ACTIVE_TOLERANCE, QP_TARGET_TOLERANCE};
+use crate::corrective::{inside_invariant_set, record_shortfall, CommandSource, CorrectiveControl};
+use crate::dense_qp::{residual, target_tolerance, QpOutcome, QpProblem};
 use crate::error::Error;
-use crate::laws::{Case, CorrectiveLaw, Report};
+use crate::laws::{Case, CorrectiveLaw, Report, Workspace};
 use crate::outputs::ConstraintOutputs;
-use crate::qp::{bounded_projection, box_rows, slack_projection, BoundedProjection, Projection};
-use crate::TARGET_TOLERANCE;
-use nalgebra::{DMatrix, DVector};
-
-/// Weight of the slacks in the slack QP (SPEC 10.2), relative to the size of the
-/// commands: the penalty is `SLACK_WEIGHT (1 + ||u_no||_inf + ||u_c||_inf)` times
-/// the sum of the missing forces `sigma_i = shortfall_i / ||a_i||`. A linear
-/// penalty is exact: a row that the box can meet gets no shortfall at all as soon
-/// as the weight exceeds the row's Lagrange multiplier in the bounded QP, which is
-/// at most `2 ||u - u_no||` along the row, a few times the size of the commands;
-/// `1e3` leaves three orders of margin. Among the commands that miss, the one with
-/// the least total missing force is taken, and among those the closest to `u_no`.
-/// Larger weights bring nothing the interior-point solver can resolve (its
-/// tolerances are `1e-8` relative to the data).
-pub const SLACK_WEIGHT: f64 = 1e3;
 
 /// Relative margin by which [`BrakingReachability::proposed_gammas`] stays inside
 /// the largest reachable `|gamma|`, so that the LP of SPEC 10.3 accepts the
@@ -143,239 +134,251 @@ impl InputLimits {
             *x = x.clamp(lo, hi);
         }
     }
+}
 
-    /// Applies the box to the command `u` a law computed from `u_no` and
-    /// described in `report` (module docs, SPEC 10): no change inside the box,
-    /// else the bounded QP, else the slack QP. `u` stays finite and in the box.
-    pub(crate) fn enforce(
-        &self,
-        law: &impl CorrectiveLaw,
-        outputs: &ConstraintOutputs,
-        u_no: &[f64],
-        sampling_interval: f64,
-        report: &mut Report,
-        u: &mut [f64],
-    ) {
-        if self.contains(u) {
-            return;
-        }
-        report.saturated = true;
-        let l = outputs.len();
-        // The law's bounds: targets in K, pseudo inputs under u_c outside it.
-        let mut bounds = report.targets.clone();
-        let unenforced = report.is_unenforced.clone();
-        let enforced = |i: usize| !unenforced[i];
-        let mut rows: Vec<usize> = (0..l).filter(|&i| report.is_active[i]).collect();
-        let law_command = u.to_vec();
-        let mut candidate = vec![0.0; u.len()];
-        let mut missed = false;
-        let mut relaxed = false;
-        // The largest bound that still keeps the law's guarantee (SPEC 10.2), for
-        // when the box cannot give the law's own target.
-        let relax = |i: usize, bound: f64| {
-            law.guaranteeing_target(outputs, i, sampling_interval)
-                .map_or(bound, |t| t.max(bound))
-        };
-        loop {
-            if !missed {
-                missed = !self.bounded(outputs, u_no, &rows, &bounds, &mut candidate);
-            }
-            if missed && !relaxed {
-                relaxed = true;
-                let mut changed = false;
-                for &i in &rows {
-                    let bound = relax(i, bounds[i]);
-                    changed |= bound != bounds[i];
-                    bounds[i] = bound;
-                }
-                if changed {
-                    missed = !self.bounded(outputs, u_no, &rows, &bounds, &mut candidate);
-                }
-            }
-            if missed {
-                self.least_shortfall(outputs, u_no, &rows, &bounds, &law_command, &mut candidate);
-            }
-            let before = rows.len();
-            for (i, bound) in bounds.iter_mut().enumerate() {
-                if !enforced(i)
-                    || rows.contains(&i)
-                    || residual(outputs, i, &candidate, *bound) <= 0.0
-                {
-                    continue;
-                }
-                let z = outputs.pseudo_input(i, &candidate);
-                match law.constraint_target(outputs, i, z, sampling_interval) {
-                    TargetQuery::NoCorrection => continue,
-                    TargetQuery::Unknown => {}
-                    TargetQuery::Target(case, target) => {
-                        *bound = if relaxed { relax(i, target) } else { target };
-                        report.cases[i] = case;
-                        report.is_active[i] = true;
-                        report.active.push(i);
-                    }
-                }
-                rows.push(i);
-            }
-            if rows.len() == before {
-                break;
-            }
-        }
-        u.copy_from_slice(&candidate);
-        report.source = match (missed, rows.is_empty()) {
-            (true, _) => CommandSource::TargetsMissed,
-            (false, true) => CommandSource::Clipped,
-            (false, false) => CommandSource::BoundedQuadraticProgram,
-        };
-        for (i, &bound) in bounds.iter().enumerate() {
-            if missed && enforced(i) {
-                report.shortfall[i] = residual(outputs, i, u, bound).max(0.0);
-            }
-            if report.is_active[i] {
-                report.targets[i] = bound;
-            } else if !report.is_unenforced[i] {
-                report.targets[i] = outputs.pseudo_input(i, u);
-            }
+/// Buffers of the input limits (SPEC 10), sized once for a constraint set: the
+/// bounds of `R`, its rows, the law's command and the candidate command, and the
+/// partition of a least-shortfall problem.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct LimitBuffers {
+    bounds: Vec<f64>,
+    rows: Vec<usize>,
+    in_rows: Vec<bool>,
+    law_command: Vec<f64>,
+    candidate: Vec<f64>,
+    hard: Vec<usize>,
+    soft: Vec<usize>,
+}
+
+impl LimitBuffers {
+    pub(crate) fn new(constraints: usize, inputs: usize) -> Self {
+        Self {
+            bounds: vec![0.0; constraints],
+            rows: Vec::with_capacity(constraints),
+            in_rows: vec![false; constraints],
+            law_command: vec![0.0; inputs],
+            candidate: vec![0.0; inputs],
+            hard: Vec::with_capacity(constraints),
+            soft: Vec::with_capacity(constraints),
         }
     }
+}
 
-    /// The slack QP (SPEC 10.2) into `u`, then made exact: the bounded QP again
-    /// with each bound raised by the shortfall the slack QP left (none where that
-    /// is within [`TARGET_TOLERANCE`]), polished as the bounded QP is. Falls back
-    /// to the slack QP's point, and without one to the law's command, clipped.
-    fn least_shortfall(
-        &self,
-        outputs: &ConstraintOutputs,
-        u_no: &[f64],
-        rows: &[usize],
-        bounds: &[f64],
-        law_command: &[f64],
-        u: &mut [f64],
-    ) {
-        let size = |v: &[f64]| v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-        let weight = SLACK_WEIGHT * (1.0 + size(u_no) + size(law_command));
-        let slack = slack_projection(
-            outputs,
-            u_no,
-            rows,
-            bounds,
-            &self.lower,
-            &self.upper,
-            weight,
-        );
-        match slack {
-            Some(x) => u.copy_from_slice(&x),
-            None => u.copy_from_slice(law_command),
-        }
-        self.clip(u);
-        let mut relaxed = bounds.to_vec();
-        for &i in rows {
-            let r = residual(outputs, i, u, bounds[i]);
-            if r > TARGET_TOLERANCE * (1.0 + bounds[i].abs() + outputs.b(i).abs()) {
-                relaxed[i] = bounds[i] + r;
-            }
-        }
-        let mut exact = vec![0.0; u.len()];
-        if self.bounded(outputs, u_no, rows, &relaxed, &mut exact) {
-            u.copy_from_slice(&exact);
+/// The box sides as the dense QP takes them: empty slices without limits.
+fn sides(limits: Option<&InputLimits>) -> (&[f64], &[f64]) {
+    match limits {
+        Some(limits) => (&limits.lower, &limits.upper),
+        None => (&[], &[]),
+    }
+}
+
+/// Applies the input limits `limits` (if any) to the command `u` that `law`
+/// computed from `u_no` and described in the workspace's report (module docs,
+/// SPEC 10): no change inside the box, else the bounded QP, else the least
+/// shortfall; and, without a box, resolves targets of the law that contradict
+/// each other the same way. `u` stays finite and in the box.
+pub(crate) fn enforce(
+    limits: Option<&InputLimits>,
+    law: &impl CorrectiveLaw,
+    outputs: &ConstraintOutputs,
+    u_no: &[f64],
+    sampling_interval: f64,
+    workspace: &mut Workspace,
+    u: &mut [f64],
+) {
+    let (report, control) = workspace.limit_parts();
+    let boxed = limits.filter(|limits| !limits.contains(u));
+    let contradiction = report.source == CommandSource::LeastShortfall;
+    if boxed.is_none() && !contradiction {
+        return;
+    }
+    report.saturated = boxed.is_some();
+    let (lower, upper) = sides(boxed);
+    let mut buffers = std::mem::take(control.limit_buffers());
+    let b = &mut buffers;
+    let l = outputs.len();
+    // The law's bounds: targets in K, pseudo inputs under u_c outside it.
+    b.bounds.copy_from_slice(&report.targets);
+    b.rows.clear();
+    b.in_rows.fill(false);
+    for i in 0..l {
+        if report.is_active[i] {
+            b.rows.push(i);
+            b.in_rows[i] = true;
         }
     }
-
-    /// The QP (16) with the box over `rows` into `u`, made exact on its binding
-    /// rows where possible; false when no command in the box meets the bounds
-    /// (or the solver failed).
-    fn bounded(
-        &self,
-        outputs: &ConstraintOutputs,
-        u_no: &[f64],
-        rows: &[usize],
-        bounds: &[f64],
-        u: &mut [f64],
-    ) -> bool {
-        if rows.is_empty() {
-            u.copy_from_slice(u_no);
-            self.clip(u);
-            return true;
+    b.law_command.copy_from_slice(u);
+    // The law's targets contradict each other without the box: relax at once.
+    let mut missed = boxed.is_none();
+    let mut relaxed = false;
+    // The largest bound that still keeps the law's guarantee (SPEC 10.2), for
+    // when the law's own target cannot be given.
+    let relax = |i: usize, bound: f64| {
+        law.guaranteeing_target(outputs, i, sampling_interval)
+            .map_or(bound, |t| t.max(bound))
+    };
+    loop {
+        if !missed {
+            missed = !bounded(control, report, outputs, u_no, b, lower, upper);
         }
-        let qp = match bounded_projection(outputs, u_no, rows, bounds, &self.lower, &self.upper) {
-            BoundedProjection::Solved(qp) => qp,
-            BoundedProjection::Infeasible | BoundedProjection::Failed => return false,
-        };
-        let meets = |u: &[f64], relative: f64| {
-            rows.iter().all(|&i| {
-                residual(outputs, i, u, bounds[i])
-                    <= relative * (1.0 + bounds[i].abs() + outputs.b(i).abs())
-            })
-        };
-        if self.polish(outputs, u_no, rows, bounds, &qp, u) && meets(u, TARGET_TOLERANCE) {
-            return true;
+        if missed && !relaxed {
+            relaxed = true;
+            let mut changed = false;
+            for &i in &b.rows {
+                let bound = relax(i, b.bounds[i]);
+                changed |= bound != b.bounds[i];
+                b.bounds[i] = bound;
+            }
+            if changed {
+                missed = !bounded(control, report, outputs, u_no, b, lower, upper);
+            }
         }
-        u.copy_from_slice(&qp.x);
-        self.clip(u);
-        meets(u, QP_TARGET_TOLERANCE)
+        if missed {
+            least_shortfall(control, report, outputs, u_no, b, lower, upper);
+        }
+        let before = b.rows.len();
+        for i in 0..l {
+            if report.is_unenforced[i]
+                || b.in_rows[i]
+                || residual(outputs, i, &b.candidate, b.bounds[i])
+                    <= target_tolerance(outputs, i, b.bounds[i])
+            {
+                continue;
+            }
+            let z = outputs.pseudo_input(i, &b.candidate);
+            match law.constraint_target(outputs, i, z, sampling_interval) {
+                TargetQuery::NoCorrection => continue,
+                TargetQuery::Unknown => {}
+                TargetQuery::Target(case, target) => {
+                    b.bounds[i] = if relaxed { relax(i, target) } else { target };
+                    report.cases[i] = case;
+                    report.is_active[i] = true;
+                    report.active.push(i);
+                }
+            }
+            b.rows.push(i);
+            b.in_rows[i] = true;
+        }
+        if b.rows.len() == before {
+            break;
+        }
     }
+    u.copy_from_slice(&b.candidate);
+    report.shortfall.fill(0.0);
+    let short = missed && record_shortfall(outputs, &b.rows, &b.bounds, u, &mut report.shortfall);
+    report.source = match (boxed.is_some(), short, b.rows.is_empty()) {
+        (true, true, _) => CommandSource::TargetsMissed,
+        (true, false, true) => CommandSource::Clipped,
+        (true, false, false) => CommandSource::BoundedQuadraticProgram,
+        (false, true, _) => CommandSource::LeastShortfall,
+        (false, false, _) => CommandSource::QuadraticProgram,
+    };
+    for i in 0..l {
+        if report.is_active[i] {
+            report.targets[i] = b.bounds[i];
+        } else if !report.is_unenforced[i] {
+            report.targets[i] = outputs.pseudo_input(i, u);
+        }
+    }
+    *control.limit_buffers() = buffers;
+}
 
-    /// The exact point of the bounded QP from Clarabel's: the inputs whose box
-    /// side binds are fixed at it, and on the others the equality projection of
-    /// `u_no` onto the binding constraint rows is taken (SPEC 10.1), through an
-    /// SVD pseudo-inverse. False when it leaves the box or is not finite.
-    fn polish(
-        &self,
-        outputs: &ConstraintOutputs,
-        u_no: &[f64],
-        rows: &[usize],
-        bounds: &[f64],
-        qp: &Projection,
-        u: &mut [f64],
-    ) -> bool {
-        let m = u_no.len();
-        let binds = |p: usize, excess: f64, rhs: f64| {
-            qp.z[p] > qp.s[p] || excess >= -ACTIVE_TOLERANCE * (1.0 + rhs.abs())
+/// The QP (16) with the box over `R` into `b.candidate`, exact on its active rows
+/// (the dense QP, warm-started from the last sample's active set); false when no
+/// command in the box meets the bounds, or the solve did not settle.
+fn bounded(
+    control: &mut CorrectiveControl,
+    report: &mut Report,
+    outputs: &ConstraintOutputs,
+    u_no: &[f64],
+    b: &mut LimitBuffers,
+    lower: &[f64],
+    upper: &[f64],
+) -> bool {
+    if b.rows.is_empty() {
+        b.candidate.copy_from_slice(u_no);
+        clip_to(lower, upper, &mut b.candidate);
+        return true;
+    }
+    let problem = QpProblem {
+        halfspaces: outputs,
+        hard: &b.rows,
+        soft: &[],
+        bounds: &b.bounds,
+        lower,
+        upper,
+        nominal: u_no,
+    };
+    match control.qp().solve(&problem, true, &mut b.candidate) {
+        Ok(QpOutcome::Solved) => true,
+        Ok(QpOutcome::IterationLimit) => {
+            report.iteration_limit = true;
+            false
+        }
+        _ => false,
+    }
+}
+
+/// The least-shortfall command over `R` (SPEC 10.2) into `b.candidate`: the
+/// constraints inside their invariant sets keep their bounds where the box can
+/// hold them all, the others miss theirs by the least total missing force, the
+/// closest command to `u_no` among those; all are missed least when the box
+/// cannot hold those inside. Without any solution (an overflow), the law's
+/// command clipped to the box.
+fn least_shortfall(
+    control: &mut CorrectiveControl,
+    report: &mut Report,
+    outputs: &ConstraintOutputs,
+    u_no: &[f64],
+    b: &mut LimitBuffers,
+    lower: &[f64],
+    upper: &[f64],
+) {
+    b.hard.clear();
+    b.soft.clear();
+    for &i in &b.rows {
+        if inside_invariant_set(outputs, i) {
+            b.hard.push(i);
+        } else {
+            b.soft.push(i);
+        }
+    }
+    let mut outcome = Ok(QpOutcome::Infeasible);
+    for attempt in 0..2 {
+        if attempt == 1 {
+            b.soft.append(&mut b.hard);
+        }
+        let problem = QpProblem {
+            halfspaces: outputs,
+            hard: &b.hard,
+            soft: &b.soft,
+            bounds: &b.bounds,
+            lower,
+            upper,
+            nominal: u_no,
         };
-        u.copy_from_slice(u_no);
-        let mut fixed = vec![false; m];
-        for (p, side) in box_rows(&self.lower, &self.upper).iter().enumerate() {
-            let j = side.input;
-            let (bound, excess) = if side.upper {
-                (self.upper[j], qp.x[j] - self.upper[j])
-            } else {
-                (self.lower[j], self.lower[j] - qp.x[j])
-            };
-            if binds(rows.len() + p, excess, bound) && !fixed[j] {
-                fixed[j] = true;
-                u[j] = bound;
-            }
+        if b.soft.is_empty() {
+            // Every row inside: the hard rows alone are the bounded QP that
+            // failed; all of them are missed least.
+            continue;
         }
-        let binding: Vec<usize> = rows
-            .iter()
-            .enumerate()
-            .filter(|&(p, &i)| {
-                let rhs = bounds[i] - outputs.b(i);
-                binds(p, outputs.pseudo_input(i, &qp.x) - bounds[i], rhs)
-            })
-            .map(|(_, &i)| i)
-            .collect();
-        let free: Vec<usize> = (0..m).filter(|&j| !fixed[j]).collect();
-        if !binding.is_empty() && !free.is_empty() {
-            let a = DMatrix::from_fn(binding.len(), free.len(), |p, c| {
-                outputs.a(binding[p])[free[c]]
-            });
-            let rhs = DVector::from_fn(binding.len(), |p, _| {
-                let i = binding[p];
-                bounds[i] - outputs.pseudo_input(i, u)
-            });
-            let Some(step) =
-                nalgebra::SVD::try_new(a, true, true, f64::EPSILON, 0).and_then(|svd| {
-                    let scale = svd.singular_values.max();
-                    svd.solve(&rhs, scale * 1e-9).ok()
-                })
-            else {
-                return false;
-            };
-            for (c, &j) in free.iter().enumerate() {
-                u[j] += step[c];
-            }
+        outcome = control.qp().solve(&problem, false, &mut b.candidate);
+        if outcome != Ok(QpOutcome::Infeasible) {
+            break;
         }
-        u.iter().all(|x| x.is_finite()) && self.contains(u)
+    }
+    match outcome {
+        Ok(QpOutcome::Solved | QpOutcome::Inexact) => {}
+        Ok(QpOutcome::IterationLimit) => report.iteration_limit = true,
+        _ => b.candidate.copy_from_slice(&b.law_command),
+    }
+    clip_to(lower, upper, &mut b.candidate);
+}
+
+/// Clips `u` to the box `lower <= u <= upper` (no box: empty slices).
+fn clip_to(lower: &[f64], upper: &[f64], u: &mut [f64]) {
+    for (x, (&lo, &hi)) in u.iter_mut().zip(lower.iter().zip(upper)) {
+        *x = x.clamp(lo, hi);
     }
 }
 

@@ -102,12 +102,12 @@ pub use num_dual;
 pub struct ReadmeExample;
 
 pub use barrier::{barrier_bound, barrier_gains, DEFAULT_POLE};
-pub use corrective::{CommandSource, QP_TARGET_TOLERANCE, RANK_TOLERANCE, TARGET_TOLERANCE};
+pub use corrective::{CommandSource, RANK_TOLERANCE, TARGET_TOLERANCE};
+pub use dense_qp::{DenseQp, SLACK_WEIGHT};
 pub use error::Error;
 pub use filter::InvarianceFilter;
 pub use input_limits::{
     BrakingReachability, InputLimits, TargetQuery, UnreachableBraking, PROPOSAL_MARGIN,
-    SLACK_WEIGHT,
 };
 pub use invariance_function::{
     invariance_function, max_over_interval, prediction_polynomial, taylor_step, z_c1, z_c2,
@@ -118,8 +118,8 @@ pub use laws::novel::{corrective_pseudo_input, guaranteeing_pseudo_input, Chatte
 pub use laws::smooth::{barrier_peak_braking, fitted_pole, SmoothBrakingLaw};
 pub use laws::standard::StandardLaw;
 pub use laws::{
-    run_active_set, ActiveSetRounds, Case, CorrectiveLaw, Report, TargetRule, Workspace,
-    MAX_CORRECTION_RATIO,
+    run_active_set, ActiveSetRounds, Case, CorrectiveLaw, GuaranteeLoss, Report, TargetRule,
+    Workspace, MAX_CORRECTION_RATIO,
 };
 pub use models::analytic::AnalyticConstraints;
 pub use models::autodiff::{

@@ -197,16 +197,30 @@ fn infeasible_conditions_give_a_finite_command_and_say_so() {
     let mut u = [f64::NAN];
     law.correct(&out, &[0.0], 1e-3, &mut ws, &mut u).unwrap();
     assert!(u[0].is_finite());
-    // Least squares over both violated rows (1 u = -1, -1 u = -1): u = 0.
+    // Both constraints are outside their invariant sets (y = 1 > 0): the least
+    // shortfall (SPEC 10.2). Every u in [-1, 1] misses the two rows by 2 in
+    // total; the closest to u_no = 0 is 0, each row missed by 1.
     assert!(u[0].abs() < 1e-12, "{u:?}");
-    assert_eq!(ws.report().command_source(), CommandSource::LeastSquares);
+    assert_eq!(ws.report().command_source(), CommandSource::LeastShortfall);
     assert_eq!(ws.report().active(), &[0, 1]);
+    assert!((ws.report().shortfall()[0] - 1.0).abs() < 1e-12);
+    assert!((ws.report().shortfall()[1] - 1.0).abs() < 1e-12);
+    assert!(!ws.report().guarantee_holds());
 
-    // Only the first row is violated by u_no = 5: its least-squares target is -1.
+    // From u_no = 5 the closest of those is u = 1: the second row is met, the
+    // first missed by 2 (least squares over the violated row gave -1, which
+    // missed the second row by 2 instead; SPEC 10.2 takes the closest).
     law.correct(&out, &[5.0], 1e-3, &mut ws, &mut u).unwrap();
-    assert!((u[0] + 1.0).abs() < 1e-12, "{u:?}");
-    assert_eq!(ws.report().command_source(), CommandSource::LeastSquares);
-    assert_eq!(ws.report().active(), &[0]);
+    assert!((u[0] - 1.0).abs() < 1e-12, "{u:?}");
+    assert_eq!(ws.report().command_source(), CommandSource::LeastShortfall);
+    assert_eq!(ws.report().active(), &[0, 1]);
+    assert!((ws.report().shortfall()[0] - 2.0).abs() < 1e-12);
+    assert_eq!(ws.report().shortfall()[1], 0.0);
+    assert_eq!(
+        ws.report().guarantee_loss(0),
+        Some(invariance_control::GuaranteeLoss::Missed)
+    );
+    assert_eq!(ws.report().guarantee_loss(1), None);
 }
 
 #[test]
@@ -380,7 +394,7 @@ fn a_reused_solver_recovers_after_an_infeasible_sample() {
     let mut ws = Workspace::new(&infeasible);
     law.correct(&infeasible, &[0.0], 1e-3, &mut ws, &mut u)
         .unwrap();
-    assert_eq!(ws.report().command_source(), CommandSource::LeastSquares);
+    assert_eq!(ws.report().command_source(), CommandSource::LeastShortfall);
     // u <= 0.5 and u >= -0.5: u_no = 2 is projected to 0.5.
     let feasible = contradictory_outputs(-0.5, -0.5);
     law.correct(&feasible, &[2.0], 1e-3, &mut ws, &mut u)

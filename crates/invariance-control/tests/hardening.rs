@@ -7,7 +7,7 @@ mod common;
 use invariance_control::{
     AnalyticConstraints, CbfQpLaw, ChatteringReductionLaw, CommandSource, ConstraintModel,
     ConstraintOutputs, CorrectiveLaw, Error, EulerLookAheadLaw, InvarianceFilter, LinearConstraint,
-    LinearConstraints, StandardLaw, MIN_GAMMA_MAGNITUDE, QP_TARGET_TOLERANCE, TARGET_TOLERANCE,
+    LinearConstraints, StandardLaw, MIN_GAMMA_MAGNITUDE, TARGET_TOLERANCE,
 };
 use nalgebra::DMatrix;
 use proptest::prelude::*;
@@ -128,21 +128,16 @@ fn check_huge_command(law_index: usize, sign: f64, exponent: i32, seed: u64) {
         Ok(()) => {
             assert!(u.iter().all(|v| v.is_finite()), "{u:?}");
             let report = workspace.report();
-            if report.command_source() == CommandSource::LeastSquares {
-                return;
-            }
             for &i in report.active() {
                 let target = report.targets()[i];
-                let r = exact_residual(outputs.a(i), &u, outputs.b(i), target);
-                let relative = if report.command_source() == CommandSource::QuadraticProgram {
-                    QP_TARGET_TOLERANCE
-                } else {
-                    TARGET_TOLERANCE
-                };
-                let tolerance = relative * (1.0 + target.abs() + outputs.b(i).abs());
+                let r =
+                    exact_residual(outputs.a(i), &u, outputs.b(i), target) - report.shortfall()[i];
+                let tolerance =
+                    TARGET_TOLERANCE * (outputs.gamma(i).abs() + target.abs() + outputs.b(i).abs());
                 // Corrective control (17) gives the target exactly; the QP (16) and
                 // the CBF-QP treat their rows as inequalities, so only the unsafe side
-                // counts there.
+                // counts there; a least-shortfall command misses a row by exactly
+                // the shortfall it reports.
                 let equality = report.command_source() == CommandSource::PseudoInverse
                     && law.name() != "cbf_qp";
                 let excess = if equality { r.abs() } else { r };

@@ -18,85 +18,92 @@
 //! ```
 //!
 //! with every constraint in the program, as a CBF-QP filter is run in practice,
-//! solved by Clarabel. By default with a new solver per call: what a typical user
-//! writes, and the law holds no state. [`CbfQpLaw::reusing_solver`] keeps one
-//! solver in the law and only updates `q`, `A` and `b` between calls (presolve
-//! off, `A` stored dense so its pattern never changes), which saves the set-up and
-//! the symbolic factorisation but not the interior-point iterations; the
-//! benchmarks measure both. The command is held
-//! over the sampling interval; unlike the chattering-reduction law (SPEC 4,
-//! Proposition 2) the condition is imposed at the samples only, so the continuous
-//! output may exceed zero between them. On a double integrator under zero-order
-//! hold at `T_A = 1 ms` (tests/cbf_qp.rs) no crossing was measured for
-//! `lambda T_A <= 0.5`, and crossings of 4 um to 1.4 mm for `lambda T_A` from 1 to
-//! 3: keep `lambda T_A` well below 1. `T_A` is validated but otherwise unused.
+//! solved by the dense QP of the library ([`crate::dense_qp`]) in buffers sized
+//! once: no call allocates after the first (or after
+//! [`CorrectiveLaw::prepare`]). By default every call starts from the
+//! unconstrained minimiser `u_no` (the law carries no state from sample to
+//! sample); [`CbfQpLaw::reusing_solver`] starts each call from the last call's
+//! active set instead (a warm start: the same command, fewer steps on a
+//! trajectory). The command is held over the sampling interval; unlike the
+//! chattering-reduction law (SPEC 4, Proposition 2) the condition is imposed at
+//! the samples only, so the continuous output may exceed zero between them. On a
+//! double integrator under zero-order hold at `T_A = 1 ms` (tests/cbf_qp.rs) no
+//! crossing was measured for `lambda T_A <= 0.5`, and crossings of 4 um to 1.4 mm
+//! for `lambda T_A` from 1 to 3: keep `lambda T_A` well below 1. `T_A` is
+//! validated but otherwise unused.
 //!
 //! The [`Report`](super::Report) lists as active the constraints whose condition
-//! binds at the solution (Clarabel's dual variable exceeds the slack, or the
-//! condition is tight within [`ACTIVE_TOLERANCE`]), with case [`Case::Barrier`]
-//! (the command sits on the boundary of that constraint's barrier half-space) and
-//! target `beta_i`; the command source is [`CommandSource::QuadraticProgram`]. Without an
-//! active constraint the unconstrained minimiser `u_no` is feasible, so the command
-//! is set to `u_no` exactly (not to the solver's approximation of it) and the
-//! source is [`CommandSource::PassThrough`], as for the other laws.
+//! binds at the solution (the dense QP's active rows and the rows tight there
+//! within their target tolerance, duplicates of an active row among them), with case
+//! [`Case::Barrier`] (the command sits on the boundary of that constraint's
+//! barrier half-space) and target `beta_i`; the command source is
+//! [`CommandSource::QuadraticProgram`]. Without an active constraint the
+//! unconstrained minimiser `u_no` is feasible and is the command, exactly; the
+//! source is [`CommandSource::PassThrough`], as for the other laws. A condition
+//! that `u_no` violates on a row that is zero or nearly so is left out of the
+//! program and reported unenforced (as the invariance laws do, SPEC 6a).
 //!
 //! When the program has no solution (contradictory barrier conditions, e.g. two
-//! planes whose half-spaces do not meet), the command is the minimum-norm
-//! least-squares correction `u_no + pinv(A_K) (beta_K - z_no,K)` over the
-//! conditions `K` that `u_no` violates, through an SVD (shared with the fallback of
-//! the invariance laws); the report then says [`CommandSource::LeastSquares`] and lists
-//! `K` as active. Should that overflow, the call returns
-//! [`Error::CommandOverflow`] with `u = u_no`: the command is never non-finite.
-//! Every call allocates (the
-//! solver or its problem data, and the solution).
+//! planes whose half-spaces do not meet), the command is the least-shortfall
+//! command of SPEC 10.2 over all conditions: those of constraints inside their
+//! invariant sets kept, the others missed by the least total missing force
+//! ([`CommandSource::LeastShortfall`], [`crate::Report::shortfall`]); the missed
+//! and the binding conditions are listed as active. Should the data overflow,
+//! the call returns [`Error::CommandOverflow`] with `u = u_no`: the command is
+//! never non-finite.
 
-use super::{Case, CorrectiveLaw, Workspace};
+use super::{correctable, Case, CorrectiveLaw, Workspace};
 use crate::barrier::{barrier_bound, BarrierPoles, DEFAULT_POLE};
-use crate::corrective::{least_squares, CommandSource};
+use crate::corrective::CommandSource;
+use crate::corrective::{inside_invariant_set, record_shortfall, target_not_met, worst_residual};
+use crate::dense_qp::{residual_beyond, target_tolerance, DenseQp, QpOutcome, QpProblem};
 use crate::error::Error;
 use crate::outputs::ConstraintOutputs;
-use crate::qp::{project_onto_halfspaces, ReusedProjection};
 
-/// Relative tolerance under which a barrier condition counts as tight at the QP
-/// solution (the one tolerance of the projection QP, shared with corrective
-/// control's fallback).
-pub use crate::corrective::ACTIVE_TOLERANCE;
+/// Buffers sized for one constraint set.
+#[derive(Clone, Debug)]
+struct Buffers {
+    qp: DenseQp,
+    bounds: Vec<f64>,
+    rows: Vec<usize>,
+    hard: Vec<usize>,
+    soft: Vec<usize>,
+}
+
+impl Buffers {
+    fn new(l: usize, m: usize) -> Self {
+        Self {
+            qp: DenseQp::new(m, l, false),
+            bounds: vec![0.0; l],
+            rows: Vec::with_capacity(l),
+            hard: Vec::with_capacity(l),
+            soft: Vec::with_capacity(l),
+        }
+    }
+
+    fn fits(&self, l: usize, m: usize) -> bool {
+        self.bounds.len() == l && self.qp.input_dim() == m
+    }
+}
 
 /// The CBF-QP filter with exponential (high-order) barrier conditions (module
 /// docs): `min ||u - u_no||^2` subject to `a_i^T u + b_i <= -sum_j k_ij xi_i[j]`
 /// for every constraint, with `k_ij` from the pole `-lambda_i`.
+#[derive(Clone, Debug)]
 pub struct CbfQpLaw {
     poles: BarrierPoles,
-    /// `Some` when one solver is reused between calls.
-    reused: Option<ReusedProjection>,
+    warm_start: bool,
+    buffers: Option<Buffers>,
 }
 
 impl Default for CbfQpLaw {
-    /// One pole [`DEFAULT_POLE`] for all constraints, a new solver per call.
+    /// One pole [`DEFAULT_POLE`] for all constraints, each call from `u_no`.
     fn default() -> Self {
         Self {
             poles: BarrierPoles::Uniform(DEFAULT_POLE),
-            reused: None,
+            warm_start: false,
+            buffers: None,
         }
-    }
-}
-
-impl Clone for CbfQpLaw {
-    /// The same parameters; a reused solver is not shared but built anew.
-    fn clone(&self) -> Self {
-        Self {
-            poles: self.poles.clone(),
-            reused: self.reused.as_ref().map(|_| ReusedProjection::default()),
-        }
-    }
-}
-
-impl std::fmt::Debug for CbfQpLaw {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("CbfQpLaw")
-            .field("poles", &self.poles)
-            .field("reuses_solver", &self.reuses_solver())
-            .finish()
     }
 }
 
@@ -108,7 +115,7 @@ impl CbfQpLaw {
     pub fn new(lambda: f64) -> Result<Self, Error> {
         Ok(Self {
             poles: BarrierPoles::uniform(lambda)?,
-            reused: None,
+            ..Self::default()
         })
     }
 
@@ -121,21 +128,20 @@ impl CbfQpLaw {
     pub fn with_poles(lambdas: &[f64]) -> Result<Self, Error> {
         Ok(Self {
             poles: BarrierPoles::per_constraint(lambdas)?,
-            reused: None,
+            ..Self::default()
         })
     }
 
-    /// The same filter keeping one Clarabel solver between calls (module docs):
-    /// only `q`, `A` and `b` are updated, presolve is off. The command is the same
-    /// to solver tolerance.
+    /// The same filter starting every call from the last call's active set (a
+    /// warm start of the dense QP, module docs). The command is the same.
     pub fn reusing_solver(mut self) -> Self {
-        self.reused = Some(ReusedProjection::default());
+        self.warm_start = true;
         self
     }
 
-    /// Whether one solver is kept between calls.
+    /// Whether each call starts from the last call's active set.
     pub fn reuses_solver(&self) -> bool {
-        self.reused.is_some()
+        self.warm_start
     }
 
     /// The pole location `lambda_i` of constraint `i` (the pole is at `-lambda_i`).
@@ -148,6 +154,10 @@ impl CbfQpLaw {
 impl CorrectiveLaw for CbfQpLaw {
     fn name(&self) -> &'static str {
         "cbf_qp"
+    }
+
+    fn prepare(&mut self, outputs: &ConstraintOutputs) {
+        self.buffers = Some(Buffers::new(outputs.len(), outputs.input_dim()));
     }
 
     fn constraint_target(
@@ -178,53 +188,93 @@ impl CorrectiveLaw for CbfQpLaw {
     ) -> Result<(), Error> {
         workspace.begin(outputs, u_no, sampling_interval, u)?;
         self.poles.check(outputs)?;
-        let l = outputs.len();
-        let bounds: Vec<f64> = (0..l)
-            .map(|i| barrier_bound(outputs.xi(i), self.pole(i).unwrap_or(DEFAULT_POLE)))
-            .collect();
-        let every_row: Vec<usize> = (0..l).collect();
-        let qp = match self.reused.as_mut() {
-            None => project_onto_halfspaces(outputs, u_no, &every_row, &bounds),
-            Some(reused) => reused.solve(outputs, u_no, &bounds),
+        let (l, m) = (outputs.len(), outputs.input_dim());
+        let mut buffers = match self.buffers.take() {
+            Some(buffers) if buffers.fits(l, m) => buffers,
+            _ => Buffers::new(l, m),
         };
-        let source = match qp {
-            Some(qp) => {
-                let mut binding = false;
-                for (i, &bound) in bounds.iter().enumerate() {
-                    let rhs = bound - outputs.b(i);
-                    let residual = outputs.pseudo_input(i, &qp.x) - bound;
-                    let tight = residual >= -ACTIVE_TOLERANCE * (1.0 + rhs.abs());
-                    if qp.z[i] > qp.s[i] || tight {
-                        let z = outputs.pseudo_input(i, u_no);
-                        binding |= workspace.activate(outputs, i, Case::Barrier, bound, z, u_no);
-                    }
-                }
-                if binding {
-                    workspace.polish(outputs, u_no, &every_row, &bounds, &qp, u)?;
-                    CommandSource::QuadraticProgram
-                } else {
-                    CommandSource::PassThrough
-                }
+        let result = self.run(outputs, u_no, workspace, &mut buffers, u);
+        self.buffers = Some(buffers);
+        if result.is_err() {
+            u.copy_from_slice(u_no);
+        }
+        result
+    }
+}
+
+impl CbfQpLaw {
+    fn run(
+        &self,
+        outputs: &ConstraintOutputs,
+        u_no: &[f64],
+        workspace: &mut Workspace,
+        b: &mut Buffers,
+        u: &mut [f64],
+    ) -> Result<(), Error> {
+        let l = outputs.len();
+        b.rows.clear();
+        for i in 0..l {
+            let bound = barrier_bound(outputs.xi(i), self.pole(i).unwrap_or(DEFAULT_POLE));
+            b.bounds[i] = bound;
+            let z = outputs.pseudo_input(i, u_no);
+            if z > bound && !correctable(outputs, i, bound, z, u_no) {
+                // A (nearly) zero row whose condition u_no violates: unenforced.
+                workspace.activate(outputs, i, Case::Barrier, bound, z, u_no);
+            } else {
+                b.rows.push(i);
             }
-            None => {
-                for (i, &bound) in bounds.iter().enumerate() {
-                    let z = outputs.pseudo_input(i, u_no);
-                    if z > bound {
+        }
+        let problem = QpProblem {
+            halfspaces: outputs,
+            hard: &b.rows,
+            soft: &[],
+            bounds: &b.bounds,
+            lower: &[],
+            upper: &[],
+            nominal: u_no,
+        };
+        let overflow = |workspace: &Workspace| Error::CommandOverflow {
+            active: workspace.report().active().len(),
+        };
+        let source = match b.qp.solve(&problem, self.warm_start, u)? {
+            QpOutcome::Solved => {
+                // Binding: active in the QP, or tight at its solution (a duplicate
+                // of an active row is as binding as the row itself).
+                for &i in &b.rows {
+                    let bound = b.bounds[i];
+                    let tolerance = target_tolerance(outputs, i, bound);
+                    let tight = b.qp.is_active_row(i)
+                        || residual_beyond(outputs, i, u, bound, tolerance, true)
+                            .is_none_or(|r| r.abs() <= tolerance);
+                    if tight {
+                        let z = outputs.pseudo_input(i, u_no);
                         workspace.activate(outputs, i, Case::Barrier, bound, z, u_no);
                     }
                 }
-                let report = workspace.report();
-                if !report.active().is_empty() {
-                    least_squares(outputs, u_no, report.active(), report.targets(), u);
+                if workspace.report().active().is_empty() {
+                    u.copy_from_slice(u_no);
+                    CommandSource::PassThrough
+                } else {
+                    CommandSource::QuadraticProgram
                 }
-                CommandSource::LeastSquares
+            }
+            QpOutcome::Inexact => {
+                return Err(
+                    match worst_residual(outputs, &b.rows, &b.bounds, u, false) {
+                        Some(i) => target_not_met(outputs, i, &b.bounds, u),
+                        None => overflow(workspace),
+                    },
+                );
+            }
+            QpOutcome::NotFinite => return Err(overflow(workspace)),
+            outcome @ (QpOutcome::Infeasible | QpOutcome::IterationLimit) => {
+                workspace.report.iteration_limit |= outcome == QpOutcome::IterationLimit;
+                self.least_shortfall(outputs, u_no, workspace, b, u)?
             }
         };
         if !u.iter().all(|v| v.is_finite()) {
             u.copy_from_slice(u_no);
-            return Err(Error::CommandOverflow {
-                active: workspace.report().active().len(),
-            });
+            return Err(overflow(workspace));
         }
         workspace.set_command_source(source);
         if !workspace.report().active().is_empty() {
@@ -232,6 +282,70 @@ impl CorrectiveLaw for CbfQpLaw {
         }
         workspace.finish(outputs, u);
         Ok(())
+    }
+
+    /// The least-shortfall command over every condition (module docs).
+    fn least_shortfall(
+        &self,
+        outputs: &ConstraintOutputs,
+        u_no: &[f64],
+        workspace: &mut Workspace,
+        b: &mut Buffers,
+        u: &mut [f64],
+    ) -> Result<CommandSource, Error> {
+        b.hard.clear();
+        b.soft.clear();
+        for &i in &b.rows {
+            if inside_invariant_set(outputs, i) {
+                b.hard.push(i);
+            } else {
+                b.soft.push(i);
+            }
+        }
+        let mut outcome = QpOutcome::Infeasible;
+        for attempt in 0..2 {
+            if attempt == 1 {
+                b.soft.append(&mut b.hard);
+            }
+            if b.soft.is_empty() {
+                continue;
+            }
+            let problem = QpProblem {
+                halfspaces: outputs,
+                hard: &b.hard,
+                soft: &b.soft,
+                bounds: &b.bounds,
+                lower: &[],
+                upper: &[],
+                nominal: u_no,
+            };
+            outcome = b.qp.solve(&problem, false, u)?;
+            if outcome != QpOutcome::Infeasible {
+                break;
+            }
+        }
+        match outcome {
+            QpOutcome::NotFinite | QpOutcome::Infeasible => {
+                return Err(Error::CommandOverflow {
+                    active: workspace.report().active().len(),
+                })
+            }
+            QpOutcome::IterationLimit => workspace.report.iteration_limit = true,
+            QpOutcome::Solved | QpOutcome::Inexact => {}
+        }
+        let shortfall = &mut workspace.report.shortfall;
+        let missed = record_shortfall(outputs, &b.rows, &b.bounds, u, shortfall);
+        for &i in &b.rows {
+            if b.qp.is_active_row(i) || workspace.report.shortfall[i] > 0.0 {
+                let z = outputs.pseudo_input(i, u_no);
+                workspace.activate(outputs, i, Case::Barrier, b.bounds[i], z, u_no);
+            }
+        }
+        Ok(if missed {
+            CommandSource::LeastShortfall
+        } else {
+            CommandSource::QuadraticProgram
+        })
     }
 }
 

@@ -35,7 +35,7 @@ pub mod smooth;
 pub mod standard;
 
 pub use active_set::{run_active_set, ActiveSetRounds, TargetRule};
-pub use report::{Case, Report};
+pub use report::{Case, GuaranteeLoss, Report};
 
 use crate::corrective::{CommandSource, CorrectiveControl};
 use crate::error::Error;
@@ -88,7 +88,7 @@ impl Workspace {
             constraints: outputs.len(),
             input_dim: outputs.input_dim(),
             report: Report::new(outputs.len()),
-            corrective: CorrectiveControl::new(outputs.input_dim()),
+            corrective: CorrectiveControl::new(outputs),
             targets_current: true,
         }
     }
@@ -98,9 +98,16 @@ impl Workspace {
         &self.report
     }
 
-    /// The report, for the input limits of the filter (SPEC 10).
-    pub(crate) fn report_mut(&mut self) -> &mut Report {
-        &mut self.report
+    /// The report and the buffers of corrective control, for the input limits of
+    /// the filter (SPEC 10).
+    pub(crate) fn limit_parts(&mut self) -> (&mut Report, &mut CorrectiveControl) {
+        (&mut self.report, &mut self.corrective)
+    }
+
+    /// Makes room for the sides of input limits in the dense QP (SPEC 10), so that
+    /// a sample the box changes allocates nothing.
+    pub(crate) fn reserve_input_limits(&mut self) {
+        self.corrective.reserve_box();
     }
 
     /// Starts a sample: checks the inputs, clears the report, records the nominal
@@ -193,10 +200,7 @@ impl Workspace {
         u: &mut [f64],
     ) -> Result<(), Error> {
         self.targets_current = false;
-        self.report.source =
-            self.corrective
-                .apply(outputs, u_no, &self.report.active, &self.report.targets, u)?;
-        Ok(())
+        self.corrective.apply(outputs, u_no, &mut self.report, u)
     }
 
     /// Ends a sample: the targets of the constraints outside `K` become their
@@ -212,21 +216,6 @@ impl Workspace {
             }
         }
         self.targets_current = true;
-    }
-
-    /// The command from a solution `qp` of the projection QP over `rows` with
-    /// bounds `bounds`, made exact on its binding rows where possible (see
-    /// `CorrectiveControl::polish`).
-    pub(crate) fn polish(
-        &mut self,
-        outputs: &ConstraintOutputs,
-        u_no: &[f64],
-        rows: &[usize],
-        bounds: &[f64],
-        qp: &crate::qp::Projection,
-        u: &mut [f64],
-    ) -> Result<(), Error> {
-        self.corrective.polish(outputs, u_no, rows, bounds, qp, u)
     }
 
     /// Records a command computed by the law itself (the CBF-QP baseline).

@@ -70,10 +70,30 @@ pub struct Report {
     pub(crate) source: CommandSource,
     pub(super) rounds: usize,
     /// Per constraint, how far the command misses its bound (SPEC 10.2); zeros
-    /// unless the source is [`CommandSource::TargetsMissed`].
+    /// unless the source is [`CommandSource::TargetsMissed`] or
+    /// [`CommandSource::LeastShortfall`].
     pub(crate) shortfall: Vec<f64>,
     /// The input limits changed the law's command.
     pub(crate) saturated: bool,
+    /// A dense QP of this sample stopped at its iteration cap.
+    pub(crate) iteration_limit: bool,
+}
+
+/// Why a constraint's guarantee does not hold at a sample
+/// ([`Report::guarantee_loss`]; SPEC 6a).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum GuaranteeLoss {
+    /// Its row is zero or nearly so: the correction it needs exceeds
+    /// [`MAX_CORRECTION_RATIO`](crate::MAX_CORRECTION_RATIO) times the nominal
+    /// command (Assumption 5 fails for it at this state). It is left out of `K`
+    /// ([`Report::unenforced`]).
+    Unenforced,
+    /// No command (inside the input limits, if any) meets its bound together with
+    /// the others': the command misses it by [`Report::shortfall`]. The
+    /// constraints inside their invariant sets are kept first, so this is one
+    /// outside its invariant set, or one of a set inside that contradict each
+    /// other (or that the box cannot hold).
+    Missed,
 }
 
 impl Report {
@@ -90,6 +110,7 @@ impl Report {
             rounds: 0,
             shortfall: vec![0.0; constraints],
             saturated: false,
+            iteration_limit: false,
         }
     }
 
@@ -104,6 +125,7 @@ impl Report {
         self.rounds = 0;
         self.shortfall.fill(0.0);
         self.saturated = false;
+        self.iteration_limit = false;
     }
 
     /// The case of every constraint.
@@ -146,14 +168,35 @@ impl Report {
 
     /// True when every constraint that needed a correction got it from corrective
     /// control (17) or the QP (16), with the input limits if any: nothing is
-    /// unenforced, the least-squares last resort was not used and no target was
-    /// missed for want of input ([`CommandSource::TargetsMissed`]).
+    /// unenforced and no target was missed ([`Report::guarantee_loss`] is `None`
+    /// for every constraint).
     pub fn guarantee_holds(&self) -> bool {
         self.unenforced.is_empty()
             && !matches!(
                 self.source,
-                CommandSource::LeastSquares | CommandSource::TargetsMissed
+                CommandSource::LeastShortfall | CommandSource::TargetsMissed
             )
+    }
+
+    /// Why the guarantee of constraint `i` does not hold at this sample, `None`
+    /// when it holds (or `i` is out of range). The guarantee is the law's: for
+    /// the novel law, Proposition 2 for a constraint inside its invariant set
+    /// (SPEC 6a says what each law promises).
+    pub fn guarantee_loss(&self, i: usize) -> Option<GuaranteeLoss> {
+        if self.is_unenforced.get(i).copied().unwrap_or(false) {
+            Some(GuaranteeLoss::Unenforced)
+        } else if self.shortfall.get(i).is_some_and(|&s| s > 0.0) {
+            Some(GuaranteeLoss::Missed)
+        } else {
+            None
+        }
+    }
+
+    /// True when a dense QP of this sample stopped at its iteration cap
+    /// ([`crate::dense_qp::iteration_limit`]): its last iterate was used, and a
+    /// constraint it did not settle shows a shortfall.
+    pub fn iteration_limit_reached(&self) -> bool {
+        self.iteration_limit
     }
 
     /// True when the filter's input limits changed the law's command at this
@@ -162,11 +205,13 @@ impl Report {
         self.saturated
     }
 
-    /// Per constraint, `max(0, a_i^T u + b_i - z_c,i)`: how far the command misses
-    /// the bound the law set (its target, or for a constraint outside `K` its
-    /// pseudo input under the law's command), in units of `y_i^(r_i)`. All zero
-    /// unless [`Report::command_source`] is [`CommandSource::TargetsMissed`]
-    /// (SPEC 10.2).
+    /// Per constraint, `a_i^T u + b_i - z_c,i` where that exceeds the target
+    /// tolerance ([`crate::TARGET_TOLERANCE`] `(|gamma_i| + |z_c,i| + |b_i|)`), else
+    /// zero: how far the command misses the bound the law set (its target, or for
+    /// a constraint the input limits had to bound, its pseudo input under the
+    /// law's command), in units of `y_i^(r_i)`. All zero unless
+    /// [`Report::command_source`] is [`CommandSource::TargetsMissed`] or
+    /// [`CommandSource::LeastShortfall`] (SPEC 10.2).
     pub fn shortfall(&self) -> &[f64] {
         &self.shortfall
     }

@@ -21,21 +21,20 @@
 //! a constraint stays in the projection's set only while its multiplier is
 //! positive, so it is released as soon as it stops binding (SPEC 9.4). As in (28)
 //! the constraints are checked again under the projected command until none is
-//! added. The projection is a dense active-set method on at most `m` rows; where
-//! it gives up (dependent rows, more than `m` rows binding at once) Clarabel
-//! solves the same QP. The projection's command is the command of corrective
+//! added. The projection is the dense QP of the library ([`crate::dense_qp`]);
+//! where its bounds contradict each other, the rows go to corrective control's
+//! fallback (the least shortfall, SPEC 6a). The projection's command is the command of corrective
 //! control (17) on the binding rows; it is kept where it passes the target check
 //! of (17) ([`crate::TARGET_TOLERANCE`]), and recomputed by (17) otherwise.
 
 use super::{correctable, Case, CorrectiveLaw, Workspace};
 use crate::barrier::{barrier_bound, BarrierPoles, DEFAULT_POLE};
-use crate::corrective::{least_squares, CommandSource, ACTIVE_TOLERANCE};
+use crate::corrective::CommandSource;
 use crate::error::Error;
 use crate::laws::novel::corrective_pseudo_input;
 use crate::outputs::ConstraintOutputs;
 use crate::polynomial::MAX_RELATIVE_DEGREE;
 use crate::projection::{HalfspaceProjection, ProjectionOutcome};
-use crate::qp::project_onto_halfspaces;
 
 /// Peak braking of the barrier's closed loop from rest, per unit distance and
 /// unit `lambda^r` (SPEC 9.5): the trajectory of `(d/dt + lambda)^r y = 0` from
@@ -160,8 +159,8 @@ impl Buffers {
             self.entry = vec![0.0; l];
             self.cleared = vec![f64::NEG_INFINITY; l];
         }
-        if self.projection.as_ref().map(|p| p.input_dim()) != Some(m) {
-            self.projection = Some(HalfspaceProjection::new(m));
+        if self.projection.as_ref().map(|p| p.size()) != Some((m, l)) {
+            self.projection = Some(HalfspaceProjection::new(m, l));
         }
         self.reset();
     }
@@ -185,7 +184,7 @@ enum Pass {
 /// the barrier bound of `(s + lambda)^r`, the binding constraints combined by the
 /// inequality projection. Buffers are sized by [`CorrectiveLaw::prepare`] (which
 /// [`crate::InvarianceFilter::new`] calls) or else at the first call for a
-/// constraint set; after that no call allocates unless Clarabel's fallback runs.
+/// constraint set; after that no call allocates.
 #[derive(Clone, Debug)]
 pub struct SmoothBrakingLaw {
     poles: BarrierPoles,
@@ -390,7 +389,6 @@ impl SmoothBrakingLaw {
         u: &mut [f64],
         barrier: bool,
     ) -> Result<Pass, Error> {
-        let mut qp = None;
         let mut gave_up = false;
         let mut rounds = 0;
         // Each round adds at least one constraint, so at most l + 1 rounds.
@@ -430,60 +428,28 @@ impl SmoothBrakingLaw {
                 break;
             }
             rounds += 1;
-            if !gave_up {
-                match projection.solve(outputs, u_no, &b.rows, &b.bounds, u) {
-                    ProjectionOutcome::Solved => continue,
-                    ProjectionOutcome::Infeasible => {
-                        if barrier && self.shaped_by_barrier(b) {
-                            return Ok(Pass::Relax);
-                        }
-                        gave_up = true;
-                        qp = None;
-                        break;
-                    }
-                    ProjectionOutcome::GaveUp => {}
+            match projection.solve(outputs, u_no, &b.rows, &b.bounds, u) {
+                ProjectionOutcome::Solved => continue,
+                ProjectionOutcome::Infeasible if barrier && self.shaped_by_barrier(b) => {
+                    return Ok(Pass::Relax);
                 }
-            }
-            // The dense method gave up (SPEC 9.4): Clarabel from here on.
-            gave_up = true;
-            qp = project_onto_halfspaces(outputs, u_no, &b.rows, &b.bounds);
-            match &qp {
-                Some(solution) => u.copy_from_slice(&solution.x),
-                None if barrier && self.shaped_by_barrier(b) => return Ok(Pass::Relax),
-                None => break,
+                ProjectionOutcome::Infeasible | ProjectionOutcome::GaveUp => {
+                    gave_up = true;
+                    break;
+                }
             }
         }
         if rounds == 0 {
             // Nothing binds: the command is u_no.
-        } else if let Some(solution) = &qp {
-            for (p, &i) in b.rows.iter().enumerate() {
-                let rhs = b.bounds[i] - outputs.b(i);
-                let tight = outputs.pseudo_input(i, &solution.x) - b.bounds[i]
-                    >= -ACTIVE_TOLERANCE * (1.0 + rhs.abs());
-                if solution.z[p] > solution.s[p] || tight {
-                    workspace.activate(outputs, i, b.cases[i], b.bounds[i], b.entry[i], u_no);
-                }
-            }
-            workspace.polish(outputs, u_no, &b.rows, &b.bounds, solution, u)?;
-            workspace.set_command_source(CommandSource::QuadraticProgram);
         } else if gave_up {
-            // The bounds contradict: the least-squares last resort over the rows
-            // the nominal command violates, as the CBF-QP.
+            // The bounds contradict (or the projection did not settle): corrective
+            // control's fallback over every row, which keeps the targets of the
+            // constraints inside their invariant sets and misses the others least
+            // (SPEC 6a, 9.3).
             for &i in &b.rows {
-                if outputs.pseudo_input(i, u_no) > b.bounds[i] {
-                    workspace.activate(outputs, i, b.cases[i], b.bounds[i], b.entry[i], u_no);
-                }
+                workspace.activate(outputs, i, b.cases[i], b.bounds[i], b.entry[i], u_no);
             }
-            let report = workspace.report();
-            if !report.active().is_empty() {
-                least_squares(outputs, u_no, report.active(), report.targets(), u);
-            }
-            workspace.set_command_source(CommandSource::LeastSquares);
-            if !u.iter().all(|v| v.is_finite()) {
-                return Err(Error::CommandOverflow {
-                    active: workspace.report().active().len(),
-                });
-            }
+            workspace.correct_active(outputs, u_no, u)?;
         } else {
             // The projection's binding rows are the active set. Its command is the
             // projection onto them as equalities, the command of (17); where it
