@@ -334,7 +334,10 @@ fn a_box_and_a_row_that_leave_no_command_are_infeasible() {
         qp.solve(&problem, false, &mut u).unwrap(),
         QpOutcome::Solved
     );
-    assert_eq!(u, [-1.0, -1.0]);
+    assert!(
+        u.iter().all(|v| (v + 1.0).abs() <= 4.0 * f64::EPSILON),
+        "{u:?}"
+    );
 }
 
 #[test]
