@@ -459,8 +459,10 @@ impl ConstraintModel for LinearConstraints {
 pub(crate) fn inverse_mass(mass: &DMatrix<f64>) -> Result<DMatrix<f64>, Error> {
     let p = mass.nrows();
     check_vector("mass matrix", mass.as_slice(), p * p)?;
+    // The largest entry once, not per pair (it made the check O(p^4)).
+    let largest = mass.amax();
     let symmetric =
-        (0..p).all(|i| (0..i).all(|j| (mass[(i, j)] - mass[(j, i)]).abs() <= 1e-12 * mass.amax()));
+        (0..p).all(|i| (0..i).all(|j| (mass[(i, j)] - mass[(j, i)]).abs() <= 1e-12 * largest));
     match mass.clone().cholesky().filter(|_| symmetric) {
         Some(factor) => Ok(factor.inverse()),
         None => Err(Error::InvalidModel {
