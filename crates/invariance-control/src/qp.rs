@@ -89,10 +89,37 @@ fn box_rows(lower: &[f64], upper: &[f64]) -> Vec<BoxRow> {
     rows
 }
 
+/// The braking LP of SPEC 10.3 for one row alone, in closed form:
+/// `theta = -min_(u in box) row^T u / |gamma|`, each input at the side of the box
+/// that brakes (`+inf` when that side is open, NaN for a zero row).
+fn single_braking_scale(row: &[f64], gamma: f64, lower: &[f64], upper: &[f64]) -> f64 {
+    let least: f64 = row
+        .iter()
+        .zip(lower.iter().zip(upper))
+        .map(|(&a, (&lo, &hi))| {
+            if a > 0.0 {
+                a * lo
+            } else if a < 0.0 {
+                a * hi
+            } else {
+                0.0
+            }
+        })
+        .sum();
+    -least / gamma.abs()
+}
+
 /// The braking LP of SPEC 10.3: the largest `theta` such that some `u` in the box
 /// gives `rows[p]^T u <= theta gammas[p]` for every row `p`. `+inf` when `theta` is
 /// unbounded (the box is open in a direction that brakes every row), `None` on a
 /// numerical failure.
+///
+/// One row alone is the closed form. For several, Clarabel solves the LP in
+/// units of the problem, since its tolerances are absolute (a box of `1e-9` gave
+/// a `theta` the box cannot give): each input in units of its box (`u_j = s_j
+/// v_j`, `s_j` the larger finite side), each row divided by `|gamma_p|` and
+/// `theta` in units of the smallest single-row `theta` (an upper bound of the
+/// set's), so that the data and the answer are of order one.
 pub(crate) fn braking_scale(
     rows: &[&[f64]],
     gammas: &[f64],
@@ -100,15 +127,41 @@ pub(crate) fn braking_scale(
     upper: &[f64],
 ) -> Option<f64> {
     let m = lower.len();
+    if let ([row], [gamma]) = (rows, gammas) {
+        let theta = single_braking_scale(row, *gamma, lower, upper);
+        return (!theta.is_nan()).then_some(theta);
+    }
+    let input_scale: Vec<f64> = lower
+        .iter()
+        .zip(upper)
+        .map(|(&lo, &hi)| {
+            let side = [lo, hi]
+                .into_iter()
+                .filter(|v| v.is_finite())
+                .fold(0.0_f64, |s, v| s.max(v.abs()));
+            if side > 0.0 {
+                side
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let unit = rows
+        .iter()
+        .zip(gammas)
+        .map(|(row, &gamma)| single_braking_scale(row, gamma, lower, upper))
+        .filter(|theta| theta.is_finite() && *theta > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let unit = if unit.is_finite() { unit } else { 1.0 };
     let sides = box_rows(lower, upper);
     let k = rows.len() + sides.len();
-    // Variables (u, theta): minimise -theta.
+    // Variables (v, theta / unit): minimise -theta.
     let a = sparse_rows(k, m + 1, |row, j| {
         if row < rows.len() {
             if j < m {
-                rows[row][j]
+                rows[row][j] * input_scale[j] / (gammas[row].abs() * unit)
             } else {
-                -gammas[row]
+                1.0
             }
         } else {
             let side = sides[row - rows.len()];
@@ -121,10 +174,11 @@ pub(crate) fn braking_scale(
     });
     let mut b = vec![0.0; rows.len()];
     b.extend(sides.iter().map(|side| {
+        let j = side.input;
         if side.upper {
-            upper[side.input]
+            upper[j] / input_scale[j]
         } else {
-            -lower[side.input]
+            -lower[j] / input_scale[j]
         }
     }));
     let mut q = vec![0.0; m + 1];
@@ -135,7 +189,7 @@ pub(crate) fn braking_scale(
     solver.solve();
     match solver.solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => {
-            let theta = *solver.solution.x.get(m)?;
+            let theta = *solver.solution.x.get(m)? * unit;
             theta.is_finite().then_some(theta)
         }
         SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => Some(f64::INFINITY),

@@ -97,14 +97,28 @@ impl EulerLookAheadLaw {
             predicted[j] = xi[j] + t * rate;
         }
         let phi = invariance_function(xi, gamma);
+        // A step so large that the predicted invariance function overflows
+        // (`inf`, or `inf - inf = NaN`) leaves the invariant set by far.
         let phi_hat = invariance_function(&predicted[..r], gamma);
+        let phi_hat = if phi_hat.is_nan() {
+            f64::INFINITY
+        } else {
+            phi_hat
+        };
         if !(phi >= 0.0 || phi_hat > 0.0) {
             return None;
         }
+        // The share of the step beyond the boundary, `Phi_hat / (Phi_hat - Phi_k)`;
+        // where the difference overflows, as `1 / (1 - Phi_k / Phi_hat)`, which
+        // gives 1 for an infinite `Phi_hat` (the quotient gave inf / inf = NaN,
+        // and a NaN gamma_tilde let the nominal command pass, from z ~ 1e160 on).
+        let gap = phi_hat - phi;
         let d = if phi >= 0.0 {
             1.0
+        } else if gap.is_finite() {
+            phi_hat / gap
         } else {
-            phi_hat / (phi_hat - phi)
+            1.0 / (1.0 - phi / phi_hat)
         };
         let gamma_tilde = gamma * (self.alpha_1 + self.alpha_2 * (1.0 - (-self.k * d).exp()));
         (z > gamma_tilde).then_some(gamma_tilde)
