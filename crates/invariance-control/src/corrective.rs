@@ -50,9 +50,11 @@ pub const RANK_TOLERANCE: f64 = 1e-10;
 
 /// Relative tolerance on the pseudo input an active constraint gets: the command of
 /// a step must give `|a_i^T u + b_i - z_c,i| <= TARGET_TOLERANCE (|gamma_i| +
-/// |z_c,i| + |b_i|)` for every `i` in `K`, or the step fails with
-/// [`Error::TargetNotMet`]. Corrective control (17) meets it by about seven orders
-/// on ordinary data.
+/// |z_c,i| + |b_i|)`, plus the rounding of the pseudo input at the command up to
+/// [`crate::dense_qp::ROUNDING_ALLOWANCE`] of those values
+/// ([`crate::dense_qp::target_tolerance`]), for every `i` in `K`, or the step fails
+/// with [`Error::TargetNotMet`]. Corrective control (17) meets it by about seven
+/// orders on ordinary data.
 pub const TARGET_TOLERANCE: f64 = 1e-9;
 
 /// How the corrective command of a sample was obtained.
@@ -333,7 +335,7 @@ pub(crate) fn record_shortfall(
     let mut missed = false;
     for &i in rows {
         let r = residual(outputs, i, u, bounds[i]);
-        let miss = r > target_tolerance(outputs, i, bounds[i]);
+        let miss = r > target_tolerance(outputs, i, bounds[i], u);
         shortfall[i] = if miss { r } else { 0.0 };
         missed |= miss;
     }
@@ -354,7 +356,7 @@ pub(crate) fn worst_residual(
     let mut worst = None;
     let mut worst_ratio = 1.0;
     for &i in active {
-        let tolerance = target_tolerance(outputs, i, targets[i]);
+        let tolerance = target_tolerance(outputs, i, targets[i], u);
         // A row the screen clears has ratio < 1 and cannot be the worst.
         let Some(r) = residual_beyond(outputs, i, u, targets[i], tolerance, two_sided) else {
             continue;
@@ -369,20 +371,21 @@ pub(crate) fn worst_residual(
     worst
 }
 
-/// Cause of a target that cannot be met: the correction is below the rounding of
-/// the command's components.
-const BELOW_ROUNDING: &str = "the correction is below the rounding of the command's other \
-     components: the nominal command is too large for it to be represented";
+/// Cause of a target that cannot be met: the command does not resolve the pseudo
+/// input finely enough.
+const BELOW_ROUNDING: &str = "the command resolves this pseudo input no finer than a \
+     millionth of its values (ROUNDING_ALLOWANCE): its components, the nominal command's \
+     among them, are too large beside the correction for it to be represented";
 
 /// Cause of a target that cannot be met: the active rows are too close to
 /// dependent for the command to be computed to the tolerance.
 const ILL_CONDITIONED: &str = "the active rows passed the rank test but are too close to \
      dependent for the correction to be computed to this tolerance";
 
-/// [`Error::TargetNotMet`] for constraint `i`, with the cause: a residual within
-/// a few roundings of the dot product `a_i^T u` at this command (the a-priori
-/// bound `(m + 2) eps sum_j |a_ij u_j|`) is the command's rounding, anything
-/// larger the conditioning of the rows.
+/// [`Error::TargetNotMet`] for constraint `i`, with the cause: a pseudo input whose
+/// rounding at this command (the a-priori bound `(m + 2) eps sum_j |a_ij u_j|`)
+/// exceeds [`crate::dense_qp::ROUNDING_ALLOWANCE`] of its values is not resolved
+/// by the command; otherwise the rows' conditioning kept the correction from it.
 pub(crate) fn target_not_met(
     outputs: &ConstraintOutputs,
     i: usize,
@@ -392,7 +395,8 @@ pub(crate) fn target_not_met(
     let r = residual(outputs, i, u, targets[i]);
     let terms: f64 = outputs.a(i).iter().zip(u).map(|(a, x)| (a * x).abs()).sum();
     let rounding = (u.len() + 2) as f64 * f64::EPSILON * terms;
-    let cause = if r.abs() <= 16.0 * rounding {
+    let values = outputs.gamma(i).abs() + targets[i].abs() + outputs.b(i).abs();
+    let cause = if rounding > crate::dense_qp::ROUNDING_ALLOWANCE * values {
         BELOW_ROUNDING
     } else {
         ILL_CONDITIONED
@@ -401,7 +405,7 @@ pub(crate) fn target_not_met(
         constraint: i,
         target: targets[i],
         residual: r,
-        tolerance: target_tolerance(outputs, i, targets[i]),
+        tolerance: target_tolerance(outputs, i, targets[i], u),
         cause,
     }
 }

@@ -58,10 +58,11 @@
 //!   times, then [`QpOutcome::Inexact`]).
 //!
 //! All tolerances are relative to the rows' own values: a row is violated when its
-//! residual exceeds `VIOLATION_SHARE * TARGET_TOLERANCE (scale_k + |c_k| + |b_k|)`,
-//! `scale_k` being the unit of the row's values ([`Halfspaces::scale`], `|gamma|`
-//! for a constraint), so that a problem scaled by any power of ten takes the same
-//! decisions.
+//! residual exceeds `VIOLATION_SHARE` of its [`target_tolerance`],
+//! `TARGET_TOLERANCE (scale_k + |c_k| + |b_k|)` plus the rounding of its pseudo
+//! input at the command, `scale_k` being the unit of the row's values
+//! ([`Halfspaces::scale`], `|gamma|` for a constraint), so that a problem scaled by
+//! any power of ten takes the same decisions.
 //!
 //! ## The least shortfall (soft rows, SPEC 10.2)
 //!
@@ -599,7 +600,7 @@ impl DenseQp {
         if id < self.rows {
             let h = problem.halfspaces;
             let bound = problem.bounds[id];
-            let tolerance = target_tolerance(h, id, bound);
+            let tolerance = target_tolerance(h, id, bound, u);
             let residual = residual_beyond(h, id, u, bound, VIOLATION_SHARE * tolerance, true)
                 .unwrap_or_else(|| plain_residual(h, id, u, bound));
             (self.orientation(id) * residual, tolerance)
@@ -839,7 +840,7 @@ impl DenseQp {
                 let residual = if id < self.rows {
                     let h = problem.halfspaces;
                     let bound = problem.bounds[id];
-                    let share = VIOLATION_SHARE * target_tolerance(h, id, bound);
+                    let share = VIOLATION_SHARE * target_tolerance(h, id, bound, &self.x);
                     match residual_beyond(h, id, &self.x, bound, share, true) {
                         Some(r) => {
                             needed = true;
@@ -1081,7 +1082,7 @@ impl DenseQp {
             }
             let residual = self.compensated_oriented_residual(problem, id, &self.x);
             let tolerance = if id < self.rows {
-                target_tolerance(problem.halfspaces, id, problem.bounds[id])
+                target_tolerance(problem.halfspaces, id, problem.bounds[id], &self.x)
             } else {
                 let (j, upper) = self.side(id);
                 let bound = if upper {
@@ -1202,7 +1203,7 @@ impl DenseQp {
             }
             let residual = self.compensated_oriented_residual(problem, id, &self.x);
             let tolerance = if id < self.rows {
-                target_tolerance(h, id, problem.bounds[id])
+                target_tolerance(h, id, problem.bounds[id], &self.x)
             } else {
                 let (j, upper) = self.side(id);
                 let bound = if upper {
@@ -1291,11 +1292,27 @@ const DUAL_TOLERANCE: f64 = 1e-12;
 /// Tolerance of the least-shortfall certificate, on unit normals.
 const CERTIFICATE_TOLERANCE: f64 = 1e-9;
 
-/// The target tolerance of row `k` with bound `bound` (SPEC 6a):
-/// `TARGET_TOLERANCE (scale_k + |bound| + |b_k|)`.
-pub fn target_tolerance<H: Halfspaces + ?Sized>(h: &H, k: usize, bound: f64) -> f64 {
-    TARGET_TOLERANCE * (h.scale(k) + bound.abs() + h.offset(k).abs())
+/// The target tolerance of row `k` with bound `bound` at the command `u` (SPEC
+/// 6a): `TARGET_TOLERANCE (scale_k + |bound| + |b_k|)`, relative to the row's
+/// own values, plus the rounding of its pseudo input at `u`, `(m + 2) eps
+/// sum_j |n_kj u_j|` (the a-priori bound of the dot product): no floating-point
+/// command resolves the pseudo input more finely than that. The rounding counts
+/// up to [`ROUNDING_ALLOWANCE`] times the row's values; beyond, the command
+/// cannot represent a correction precisely enough and the row misses its target.
+pub fn target_tolerance<H: Halfspaces + ?Sized>(h: &H, k: usize, bound: f64, u: &[f64]) -> f64 {
+    let values = h.scale(k) + bound.abs() + h.offset(k).abs();
+    let terms: f64 = h.normal(k).iter().zip(u).map(|(a, x)| (a * x).abs()).sum();
+    let rounding = (u.len() + 2) as f64 * f64::EPSILON * terms;
+    TARGET_TOLERANCE * values + rounding.min(ROUNDING_ALLOWANCE * values)
 }
+
+/// The rounding of a pseudo input that the target check allows, relative to the
+/// constraint's values ([`target_tolerance`]): a command that resolves a pseudo
+/// input to a millionth of its values meets its target where rounding allows
+/// (the 200-link chain's rows `e_j^T M^-1`, whose commands' terms exceed the
+/// pseudo input by five orders), one that resolves it more coarsely (a nominal
+/// command of `1e18` beside a correction of 10) does not.
+pub const ROUNDING_ALLOWANCE: f64 = 1e-6;
 
 /// `n_k^T u + b_k - bound` by a compensated dot product (Ogita, Rump and Oishi's
 /// Dot2): the products' rounding errors are recovered with a fused multiply-add

@@ -241,7 +241,7 @@ pub(crate) fn enforce(
             if report.is_unenforced[i]
                 || b.in_rows[i]
                 || residual(outputs, i, &b.candidate, b.bounds[i])
-                    <= target_tolerance(outputs, i, b.bounds[i])
+                    <= target_tolerance(outputs, i, b.bounds[i], &b.candidate)
             {
                 continue;
             }

@@ -69,7 +69,7 @@ impl HalfspaceProjection {
         u: &[f64],
     ) -> bool {
         self.binding.iter().all(|&i| {
-            let tolerance = target_tolerance(outputs, i, bounds[i]);
+            let tolerance = target_tolerance(outputs, i, bounds[i], u);
             residual_beyond(outputs, i, u, bounds[i], tolerance, true)
                 .is_none_or(|r| r.abs() <= tolerance)
         })

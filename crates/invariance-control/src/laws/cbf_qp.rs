@@ -242,7 +242,7 @@ impl CbfQpLaw {
                 // of an active row is as binding as the row itself).
                 for &i in &b.rows {
                     let bound = b.bounds[i];
-                    let tolerance = target_tolerance(outputs, i, bound);
+                    let tolerance = target_tolerance(outputs, i, bound, u);
                     let tight = b.qp.is_active_row(i)
                         || residual_beyond(outputs, i, u, bound, tolerance, true)
                             .is_none_or(|r| r.abs() <= tolerance);
