@@ -1,6 +1,8 @@
 //! Defects an outside user's test found, each with the input that showed it:
 //! a huge nominal command that cancelled the correction, near-zero rows that gave
-//! enormous commands, and a `gamma` so small that the law could not stay exact.
+//! enormous commands, a `gamma` so small that the law could not stay exact, and
+//! (issue 23) huge nominal commands that the Euler look-ahead let pass or the
+//! CBF-QP zeroed, and long chains whose targets the normal equations lost.
 
 mod common;
 
@@ -170,6 +172,125 @@ proptest! {
         seed in any::<u64>(),
     ) {
         check_huge_command(law, sign, exponent, seed);
+    }
+}
+
+#[test]
+fn every_law_corrects_a_nominal_command_up_to_1e300() {
+    // The unit wall inside its invariant set, a nominal command that crosses it
+    // within the step. The Euler look-ahead passed 1e160 and up (its predicted
+    // invariance function overflowed to a NaN gamma_tilde) with the guarantee
+    // reported as holding; the CBF-QP returned 0 from 1e18 on (the least-squares
+    // fallback cancelled its correction) with the guarantee lost.
+    let x = [-5e-6, 0.01];
+    let euler_gamma = EulerLookAheadLaw::new()
+        .adapted_gamma(&x, -18.0, 1e3, T_A)
+        .expect("active");
+    let barrier = invariance_control::barrier_bound(&x, invariance_control::DEFAULT_POLE);
+    for u_no in [1e18, 1e100, 1e155, 1e160, 1e200, 1e300] {
+        for (law, want, source) in [
+            (
+                Box::new(EulerLookAheadLaw::new()) as Box<dyn CorrectiveLaw>,
+                euler_gamma,
+                CommandSource::PseudoInverse,
+            ),
+            (
+                Box::new(ChatteringReductionLaw::new()),
+                -10.0,
+                CommandSource::PseudoInverse,
+            ),
+            (
+                Box::new(CbfQpLaw::default()),
+                barrier,
+                CommandSource::QuadraticProgram,
+            ),
+        ] {
+            let name = law.name();
+            let mut filter = InvarianceFilter::new(unit_wall(), law).unwrap();
+            let u = filter.step(&x, &[u_no], T_A).unwrap()[0];
+            let report = filter.report();
+            assert!(
+                (u - want).abs() <= 1e-12 * want.abs(),
+                "{name}, u_no {u_no:e}: u = {u}, want {want}"
+            );
+            assert_eq!(report.command_source(), source, "{name}, u_no {u_no:e}");
+            assert_eq!(report.active(), &[0], "{name}, u_no {u_no:e}");
+            assert!(report.guarantee_holds(), "{name}, u_no {u_no:e}");
+        }
+    }
+}
+
+/// The joint-space mass matrix of a planar chain of `n` links of length `1/n`
+/// with a point mass `1/n` at the end of each and a rotor inertia of `1e-3 / n`
+/// per joint, at joint angles `q` (relative): `M = sum_k m_k J_k^T J_k + I_rotor`,
+/// `J_k` the Jacobian of mass `k`.
+fn planar_chain_mass(q: &[f64]) -> DMatrix<f64> {
+    let n = q.len();
+    let (l, m) = (1.0 / n as f64, 1.0 / n as f64);
+    let mut angle = 0.0;
+    let absolute: Vec<f64> = q
+        .iter()
+        .map(|qi| {
+            angle += qi;
+            angle
+        })
+        .collect();
+    let mut mass = DMatrix::from_diagonal_element(n, n, 1e-3 / n as f64);
+    for k in 0..n {
+        let (mut jx, mut jy) = (vec![0.0; n], vec![0.0; n]);
+        let (mut sx, mut sy) = (0.0, 0.0);
+        for j in (0..=k).rev() {
+            sx -= l * absolute[j].sin();
+            sy += l * absolute[j].cos();
+            jx[j] = sx;
+            jy[j] = sy;
+        }
+        for i in 0..=k {
+            for j in 0..=k {
+                mass[(i, j)] += m * (jx[i] * jx[j] + jy[i] * jy[j]);
+            }
+        }
+    }
+    mass
+}
+
+#[test]
+fn a_long_chain_at_its_joint_limits_meets_its_targets() {
+    // Every joint of an n-link chain just below its upper limit and moving up:
+    // all n limits active, rows a_j = e_j^T M^-1 (cond(M) ~ 1e5 to 1e6). The
+    // normal equations of (17) square that: the novel law refused 150 and 200
+    // links with TargetNotMet (residuals on the safe side) blaming the nominal
+    // command; through the QR factor of the rows, and with the rounding of the
+    // pseudo input at the command in the check, every target is met.
+    for n in [50, 100, 150, 200] {
+        let mut rng = common::Rng::new(n as u64);
+        let q: Vec<f64> = (0..n).map(|_| rng.uniform(-0.5, 0.5)).collect();
+        let inverse = planar_chain_mass(&q).try_inverse().expect("M is SPD");
+        let mut outputs = ConstraintOutputs::new(n, &vec![2; n], &vec![-5.0; n]).unwrap();
+        for j in 0..n {
+            let (xi, a, b) = outputs.row_mut(j);
+            xi[0] = -1e-4 * (1 + j % 3) as f64;
+            xi[1] = 0.05 + 0.01 * (j % 5) as f64;
+            a.copy_from_slice(inverse.row(j).transpose().as_slice());
+            *b = 0.0;
+        }
+        let mut workspace = invariance_control::Workspace::new(&outputs);
+        let mut u = vec![0.0; n];
+        ChatteringReductionLaw::new()
+            .correct(&outputs, &vec![1.0; n], T_A, &mut workspace, &mut u)
+            .unwrap_or_else(|e| panic!("{n} links: {e}"));
+        let report = workspace.report();
+        assert_eq!(report.active().len(), n);
+        assert_eq!(report.command_source(), CommandSource::PseudoInverse);
+        for j in 0..n {
+            let target = report.targets()[j];
+            let r = exact_residual(outputs.a(j), &u, 0.0, target);
+            // Well inside the allowance: a millionth of the target's size.
+            assert!(
+                r.abs() <= 1e-6 * (5.0 + target.abs()),
+                "{n} links, joint {j}: {r:e}"
+            );
+        }
     }
 }
 
