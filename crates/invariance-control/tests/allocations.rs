@@ -118,8 +118,8 @@ fn control_steps_do_not_allocate() {
 fn input_limits_that_the_command_stays_inside_allocate_nothing() {
     // This drive asks between 10 and 15 kN at its hardest sample (case 2b into
     // the corner; a 10 kN box binds, 15 kN does not): a 1 MN box never binds, and
-    // checking it costs no allocation (SPEC 10; a sample where the box changes the
-    // command builds a Clarabel problem and allocates).
+    // checking it costs no allocation (SPEC 10; the samples a box changes are in
+    // tests/qp_allocations.rs).
     let limits = InputLimits::symmetric(&[1e6; 3]).unwrap();
     let (allocations, most_active) = count_allocations_with(
         linear_model(Variant::H1),
