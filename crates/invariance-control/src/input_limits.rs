@@ -41,7 +41,7 @@
 //! limits are set: no sample allocates.
 
 use crate::corrective::{inside_invariant_set, record_shortfall, CommandSource, CorrectiveControl};
-use crate::dense_qp::{residual, target_tolerance, QpOutcome, QpProblem};
+use crate::dense_qp::{residual_beyond, target_tolerance, QpOutcome, QpProblem};
 use crate::error::Error;
 use crate::laws::{Case, CorrectiveLaw, Report, Workspace};
 use crate::outputs::ConstraintOutputs;
@@ -238,11 +238,14 @@ pub(crate) fn enforce(
         }
         let before = b.rows.len();
         for i in 0..l {
-            if report.is_unenforced[i]
-                || b.in_rows[i]
-                || residual(outputs, i, &b.candidate, b.bounds[i])
-                    <= target_tolerance(outputs, i, b.bounds[i], &b.candidate)
-            {
+            if report.is_unenforced[i] || b.in_rows[i] {
+                continue;
+            }
+            // Raised beyond its tolerance? The plain residual decides far from it.
+            let tolerance = target_tolerance(outputs, i, b.bounds[i], &b.candidate);
+            let raised = residual_beyond(outputs, i, &b.candidate, b.bounds[i], tolerance, false)
+                .is_some_and(|r| r > tolerance);
+            if !raised {
                 continue;
             }
             let z = outputs.pseudo_input(i, &b.candidate);
