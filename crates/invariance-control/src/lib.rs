@@ -22,8 +22,8 @@
 //!   (28), which keeps the continuous output non-positive between samples
 //!   (Proposition 2);
 //! * [`CbfQpLaw`]: for comparison, a control barrier function QP filter with the
-//!   exponential (high-order) barrier condition on the pseudo input, solved by
-//!   Clarabel at every sample: the optimisation-based baseline;
+//!   exponential (high-order) barrier condition on the pseudo input, solved by the
+//!   dense QP ([`dense_qp`]) at every sample: the optimisation-based baseline;
 //! * [`SmoothBrakingLaw`]: the project's law beyond the paper (SPEC 9): per
 //!   constraint the smaller of the novel law's target and the barrier bound,
 //!   combined by the exact inequality projection, so it keeps Proposition 2 and
@@ -31,8 +31,10 @@
 //!
 //! Active constraints are combined by corrective control (17),
 //! `u = u_no + A_K^+ (z_c,K - z_no,K)`; where more constraints are active than
-//! there are inputs, or their rows are dependent, the QP (16) is solved instead and
-//! the [`Report`] says so. Every step checks that the command meets the active
+//! there are inputs, or their rows are dependent, the QP (16) is solved instead,
+//! where the targets contradict each other the least-shortfall command keeps the
+//! constraints inside their invariant sets, and the [`Report`] says so
+//! ([`Report::guarantee_loss`]). Every step checks that the command meets the active
 //! targets ([`TARGET_TOLERANCE`]) and refuses corrections that a nearly zero row
 //! would turn into an enormous command ([`MAX_CORRECTION_RATIO`],
 //! [`Report::unenforced`]).

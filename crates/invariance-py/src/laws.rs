@@ -98,8 +98,9 @@ impl PyChatteringReductionLaw {
 
 /// The control-barrier-function QP baseline: min ||u - u_no||^2 subject to the
 /// exponential barrier condition of every constraint with its pole at -lam
-/// (rad/s), solved by Clarabel at every sample. `lam` is one number or one per
-/// constraint; `reuse_solver` keeps one solver between samples.
+/// (rad/s), solved by the library's dense QP at every sample. `lam` is one number
+/// or one per constraint; `reuse_solver` starts each sample from the last one's
+/// active set.
 #[pyclass(name = "CbfQpLaw", module = "invariance_control", frozen)]
 pub struct PyCbfQpLaw {
     law: CbfQpLaw,

@@ -70,10 +70,11 @@ impl PyReport {
     }
 
     /// How the command was computed: "nominal" (no correction), "pinv"
-    /// (corrective control (17)), "qp" (the QP (16) fallback), "lsq" (its
-    /// least-squares fallback), and with input limits "clip" (the command
-    /// clipped, nothing to correct), "qp_box" (the QP (16) with the box) or
-    /// "missed" (no command in the box meets the targets; see `shortfall`).
+    /// (corrective control (17)), "qp" (the QP (16) fallback), "shortfall" (the
+    /// least-shortfall command of contradictory targets), and with input limits
+    /// "clip" (the command clipped, nothing to correct), "qp_box" (the QP (16)
+    /// with the box) or "missed" (no command in the box meets the targets; see
+    /// `shortfall`).
     #[getter]
     fn command_source(&self) -> &'static str {
         self.command_source
