@@ -23,9 +23,10 @@
 //! the constraints are checked again under the projected command until none is
 //! added. The projection is the dense QP of the library ([`crate::dense_qp`]);
 //! where its bounds contradict each other, the rows go to corrective control's
-//! fallback (the least shortfall, SPEC 6a). The projection's command is the command of corrective
-//! control (17) on the binding rows; it is kept where it passes the target check
-//! of (17) ([`crate::TARGET_TOLERANCE`]), and recomputed by (17) otherwise.
+//! fallback (the least shortfall, SPEC 6a). The projection's command is the
+//! command of corrective control (17) on the binding rows; it is kept where it
+//! passes the target check of (17) ([`crate::TARGET_TOLERANCE`]), and recomputed
+//! by (17) otherwise.
 
 use super::{correctable, Case, CorrectiveLaw, Workspace};
 use crate::barrier::{barrier_bound, BarrierPoles, DEFAULT_POLE};
