@@ -1310,7 +1310,7 @@ pub fn target_tolerance<H: Halfspaces + ?Sized>(h: &H, k: usize, bound: f64, u: 
 /// constraint's values ([`target_tolerance`]): a command that resolves a pseudo
 /// input to a millionth of its values meets its target where rounding allows
 /// (the 200-link chain's rows `e_j^T M^-1`, whose commands' terms exceed the
-/// pseudo input by five orders), one that resolves it more coarsely (a nominal
+/// pseudo input by seven orders), one that resolves it more coarsely (a nominal
 /// command of `1e18` beside a correction of 10) does not.
 pub const ROUNDING_ALLOWANCE: f64 = 1e-6;
 

@@ -647,3 +647,72 @@ fn a_wall_the_box_cannot_brake_at_is_missed_by_the_least_force() {
     );
     assert_eq!(u, [-1e-9]);
 }
+
+proptest! {
+    #![proptest_config(common::config(512, "proptest-regressions/dense_qp_extreme.txt"))]
+
+    /// Rows, bounds, boxes and nominal commands whose entries span 1e-150 to
+    /// 1e150 (zero rows, duplicates and contradictions among them): the solver
+    /// never panics, and its command is finite and inside the box unless it says
+    /// the data overflowed.
+    #[test]
+    fn extreme_data_gives_an_outcome_and_a_finite_command(
+        seed in any::<u64>(),
+        m in 1usize..=5,
+        rows in 0usize..=12,
+        with_box in any::<bool>(),
+        soft in any::<bool>(),
+    ) {
+        let mut rng = common::Rng::new(seed);
+        let draw = |rng: &mut common::Rng| {
+            let v = rng.signed(1.0, 1.0) * 10f64.powf(rng.uniform(-150.0, 150.0));
+            if rng.uniform(0.0, 1.0) < 0.1 { 0.0 } else { v }
+        };
+        let mut normals = Vec::new();
+        for _ in 0..rows * m {
+            normals.push(draw(&mut rng));
+        }
+        let offsets: Vec<f64> = (0..rows).map(|_| draw(&mut rng)).collect();
+        let bounds: Vec<f64> = (0..rows).map(|_| draw(&mut rng)).collect();
+        let scales: Vec<f64> = (0..rows).map(|_| 10f64.powf(rng.uniform(-150.0, 150.0))).collect();
+        let nominal: Vec<f64> = (0..m).map(|_| draw(&mut rng)).collect();
+        let (mut lower, mut upper) = (Vec::new(), Vec::new());
+        if with_box {
+            for _ in 0..m {
+                let (a, b) = (draw(&mut rng), draw(&mut rng));
+                lower.push(a.min(b));
+                upper.push(a.max(b));
+            }
+        }
+        let halfspaces = DenseHalfspaces::new(m, normals, offsets, scales).unwrap();
+        let all: Vec<usize> = (0..rows).collect();
+        let (hard, soft_rows) = if soft { (&all[..rows / 2], &all[rows / 2..]) } else { (&all[..], &all[..0]) };
+        let mut qp = DenseQp::new(m, rows, true);
+        let mut u = vec![0.0; m];
+        let outcome = qp
+            .solve(
+                &QpProblem {
+                    halfspaces: &halfspaces,
+                    hard,
+                    soft: soft_rows,
+                    bounds: &bounds,
+                    lower: &lower,
+                    upper: &upper,
+                    nominal: &nominal,
+                },
+                seed % 2 == 0,
+                &mut u,
+            )
+            .unwrap();
+        if outcome != QpOutcome::NotFinite {
+            prop_assert!(u.iter().all(|v| v.is_finite()), "{outcome:?} {u:?}");
+            if with_box {
+                for j in 0..m {
+                    prop_assert!(lower[j] <= u[j] && u[j] <= upper[j], "{outcome:?} {u:?}");
+                }
+            }
+        } else {
+            prop_assert_eq!(&u, &nominal);
+        }
+    }
+}
