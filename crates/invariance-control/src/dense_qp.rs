@@ -80,8 +80,9 @@
 //! the result is a minimiser of `S` (the missed rows' unit normals are a
 //! combination of the active rows with the signs of an optimality certificate)
 //! and raises `W` by [`WEIGHT_STEP`] until it is, at most [`WEIGHT_ROUNDS`]
-//! times. The command is then the equality projection of `u_0` onto its active
-//! rows, exact as above.
+//! times (where no weight is certified, the last one's minimiser stands). The
+//! command is then the equality projection of `u_0` onto its active rows, exact
+//! as above.
 //!
 //! Memory: `m * q + q^2` for the factorisation with `q = min(m, rows)` active rows
 //! at most (`q = m` with a box), and a few vectors of length `m` and of the row

@@ -69,13 +69,14 @@ fn full_sample(c: &mut Criterion) {
     let unbounded = busy_sample(&scenario, false);
     let saturated = busy_sample(&scenario, true);
     let mut group = c.benchmark_group("panda_obstacles_full_sample");
-    let cbf_qp = LawSpec::CbfQp {
+    let cbf_qp = |reuse_solver| LawSpec::CbfQp {
         lambda: 20.0,
-        reuse_solver: false,
+        reuse_solver,
     };
     for (name, law, effort_limited) in [
         ("novel", LawSpec::Novel {}, false),
-        ("cbf_qp", cbf_qp, false),
+        ("cbf_qp", cbf_qp(false), false),
+        ("cbf_qp_reused", cbf_qp(true), false),
         ("novel_effort_limited", LawSpec::Novel {}, true),
     ] {
         let Ok(Controller::Filter(mut filter)) = scenario.controller(variant, &law) else {
