@@ -258,10 +258,11 @@ fn planar_chain_mass(q: &[f64]) -> DMatrix<f64> {
 fn a_long_chain_at_its_joint_limits_meets_its_targets() {
     // Every joint of an n-link chain just below its upper limit and moving up:
     // all n limits active, rows a_j = e_j^T M^-1 (cond(M) ~ 1e5 to 1e6). The
-    // normal equations of (17) square that: the novel law refused 150 and 200
-    // links with TargetNotMet (residuals on the safe side) blaming the nominal
-    // command; through the QR factor of the rows, and with the rounding of the
-    // pseudo input at the command in the check, every target is met.
+    // normal equations of (17) square that: the novel law refused 100, 150 and
+    // 200 links with TargetNotMet blaming the nominal command (residuals of 9e-9,
+    // -8e-9 and 1.7e-5 against a tolerance of 6e-9); through the QR factor of the
+    // rows, and with the rounding of the pseudo input at the command in the
+    // check, every target is met.
     for n in [50, 100, 150, 200] {
         let mut rng = common::Rng::new(n as u64);
         let q: Vec<f64> = (0..n).map(|_| rng.uniform(-0.5, 0.5)).collect();
