@@ -185,15 +185,25 @@ fn a_row_of_the_committed_main_sweep_is_reproduced() {
                     && c["law"] == row["law"]
             })
             .unwrap();
-        // Every column of the committed file (metrics added later are new columns).
+        // Every column of the committed file (metrics added later are new columns):
+        // text and counts exactly, real numbers to 1e-6 relative, since a change of
+        // the arithmetic at rounding level (the QR factor of (17), the dense QP)
+        // moves the later digits, which case 2b amplifies near a wall.
         for (column, value) in old {
-            if !is_timing(column) {
-                assert_eq!(
-                    &row[column], value,
-                    "{} {} {column}",
-                    row["variant"], row["law"]
-                );
+            if is_timing(column) {
+                continue;
             }
+            let same = match (row[column].parse::<f64>(), value.parse::<f64>()) {
+                (Ok(a), Ok(b)) if value.contains(['.', 'e']) => {
+                    (a - b).abs() <= 1e-6 * a.abs().max(b.abs())
+                }
+                _ => &row[column] == value,
+            };
+            assert!(
+                same,
+                "{} {} {column}: {} against {value}",
+                row["variant"], row["law"], row[column]
+            );
         }
     }
     // The standard law violates at T_A = 10 ms, the novel law does not.
