@@ -4,8 +4,9 @@
 //! law, without and with input limits (`with_input_limits` sizes the dense QP for
 //! the box: `m` active rows at most).
 //!
-//! Before the timings, the bench prints per `m` the peak of the bytes live during
-//! each build (a global allocator that counts them), for `BENCHMARKS.md`.
+//! Before the timings, the bench prints per `m` the time of one build and the peak
+//! of the bytes live during it (a global allocator that counts them), and what
+//! the filter holds afterwards, for `BENCHMARKS.md`.
 //!
 //! `cargo bench -p invariance-control --bench build`
 
@@ -86,15 +87,17 @@ fn peak_bytes<T>(f: impl FnOnce() -> T) -> (T, usize) {
 fn builds(c: &mut Criterion) {
     for &m in &INPUTS {
         for limited in [false, true] {
+            let started = std::time::Instant::now();
             let (filter, peak) = peak_bytes(|| build(m, limited));
+            let seconds = started.elapsed().as_secs_f64();
             let live = {
                 let before = LIVE.load(Ordering::Relaxed);
                 drop(filter);
                 before - LIVE.load(Ordering::Relaxed)
             };
             eprintln!(
-                "m = {m:3}, input limits {limited:5}: peak {:9.3} MB during the build, \
-                 {:9.3} MB held by the filter",
+                "m = {m:3}, input limits {limited:5}: {seconds:9.4} s, peak {:9.3} MB during \
+                 the build, {:9.3} MB held by the filter",
                 peak as f64 / 1e6,
                 live as f64 / 1e6
             );
