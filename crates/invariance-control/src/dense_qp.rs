@@ -590,20 +590,27 @@ impl DenseQp {
         }
     }
 
-    /// The oriented residual `n^T u + b - c` of `id` (plain arithmetic) and its
-    /// tolerance.
+    /// The oriented residual `n^T u + b - c` of `id` and its tolerance, in one pass
+    /// over the row: the plain residual where it is farther than its rounding
+    /// from `share` of the tolerance (then it decides as the exact one would),
+    /// the compensated one otherwise.
     fn residual_and_tolerance<H: Halfspaces + ?Sized>(
         &self,
         problem: &QpProblem<'_, H>,
         id: Id,
         u: &[f64],
+        share: f64,
     ) -> (f64, f64) {
         if id < self.rows {
             let h = problem.halfspaces;
             let bound = problem.bounds[id];
-            let tolerance = target_tolerance(h, id, bound, u);
-            let residual = residual_beyond(h, id, u, bound, VIOLATION_SHARE * tolerance, true)
-                .unwrap_or_else(|| plain_residual(h, id, u, bound));
+            let pass = RowPass::new(h, id, u, bound);
+            let tolerance = pass.tolerance(h, id, bound);
+            let residual = if pass.decides(share * tolerance) {
+                pass.plain
+            } else {
+                residual(h, id, u, bound)
+            };
             (self.orientation(id) * residual, tolerance)
         } else {
             let (j, upper) = self.side(id);
@@ -625,12 +632,9 @@ impl DenseQp {
             if !self.member[id] || self.is_active[id] {
                 continue;
             }
-            let (residual, tolerance) = self.residual_and_tolerance(problem, id, &self.x);
-            let threshold = if id < self.rows {
-                VIOLATION_SHARE * tolerance
-            } else {
-                tolerance
-            };
+            let share = if id < self.rows { VIOLATION_SHARE } else { 1.0 };
+            let (residual, tolerance) = self.residual_and_tolerance(problem, id, &self.x, share);
+            let threshold = share * tolerance;
             if residual.is_nan() {
                 return Some(id);
             }
@@ -1077,27 +1081,13 @@ impl DenseQp {
     /// hold at `x` within their target tolerance (saturated rows are missed by
     /// design and checked for the reverse side only within the same tolerance).
     fn holds<H: Halfspaces + ?Sized>(&self, problem: &QpProblem<'_, H>) -> bool {
-        for id in 0..self.member.len() {
+        (0..self.member.len()).all(|id| {
             if !self.member[id] {
-                continue;
+                return true;
             }
-            let residual = self.compensated_oriented_residual(problem, id, &self.x);
-            let tolerance = if id < self.rows {
-                target_tolerance(problem.halfspaces, id, problem.bounds[id], &self.x)
-            } else {
-                let (j, upper) = self.side(id);
-                let bound = if upper {
-                    problem.upper[j]
-                } else {
-                    problem.lower[j]
-                };
-                BOX_TOLERANCE * (bound.abs() + self.x[j].abs())
-            };
-            if residual.is_nan() || residual > tolerance {
-                return false;
-            }
-        }
-        true
+            let (residual, tolerance) = self.residual_and_tolerance(problem, id, &self.x, 1.0);
+            !(residual.is_nan() || residual > tolerance)
+        })
     }
 
     /// The plain QP or one weight of the penalty: the method, then the exact
@@ -1293,6 +1283,51 @@ const DUAL_TOLERANCE: f64 = 1e-12;
 /// Tolerance of the least-shortfall certificate, on unit normals.
 const CERTIFICATE_TOLERANCE: f64 = 1e-9;
 
+/// One pass over row `k` at a command: the plain residual `n_k^T u + b_k - bound`
+/// and the size of the dot product's terms `sum_j |n_kj u_j|`, from which both the
+/// target tolerance and the rounding of the plain residual follow.
+struct RowPass {
+    plain: f64,
+    terms: f64,
+    /// `|b_k| + |bound|`.
+    rest: f64,
+    /// `m + 2`, the number of terms summed.
+    count: f64,
+}
+
+impl RowPass {
+    fn new<H: Halfspaces + ?Sized>(h: &H, k: usize, u: &[f64], bound: f64) -> Self {
+        let b = h.offset(k);
+        let (mut sum, mut terms) = (b - bound, 0.0);
+        for (&a, &x) in h.normal(k).iter().zip(u) {
+            let product = a * x;
+            sum += product;
+            terms += product.abs();
+        }
+        Self {
+            plain: sum,
+            terms,
+            rest: b.abs() + bound.abs(),
+            count: (u.len() + 2) as f64,
+        }
+    }
+
+    /// [`target_tolerance`] from this pass.
+    fn tolerance<H: Halfspaces + ?Sized>(&self, h: &H, k: usize, bound: f64) -> f64 {
+        let values = h.scale(k) + bound.abs() + h.offset(k).abs();
+        let rounding = self.count * f64::EPSILON * self.terms;
+        TARGET_TOLERANCE * values + rounding.min(ROUNDING_ALLOWANCE * values)
+    }
+
+    /// Whether the plain residual is farther from `threshold` (in absolute value)
+    /// than its rounding, taken twice over (`residual_beyond`): then it is on the
+    /// same side of it as the exact residual. A NaN or an overflow does not decide.
+    fn decides(&self, threshold: f64) -> bool {
+        let error = 2.0 * self.count * f64::EPSILON * (self.terms + self.rest);
+        (self.plain.abs() - threshold).abs() > error && error.is_finite()
+    }
+}
+
 /// The target tolerance of row `k` with bound `bound` at the command `u` (SPEC
 /// 6a): `TARGET_TOLERANCE (scale_k + |bound| + |b_k|)`, relative to the row's
 /// own values, plus the rounding of its pseudo input at `u`, `(m + 2) eps
@@ -1301,10 +1336,7 @@ const CERTIFICATE_TOLERANCE: f64 = 1e-9;
 /// up to [`ROUNDING_ALLOWANCE`] times the row's values; beyond, the command
 /// cannot represent a correction precisely enough and the row misses its target.
 pub fn target_tolerance<H: Halfspaces + ?Sized>(h: &H, k: usize, bound: f64, u: &[f64]) -> f64 {
-    let values = h.scale(k) + bound.abs() + h.offset(k).abs();
-    let terms: f64 = h.normal(k).iter().zip(u).map(|(a, x)| (a * x).abs()).sum();
-    let rounding = (u.len() + 2) as f64 * f64::EPSILON * terms;
-    TARGET_TOLERANCE * values + rounding.min(ROUNDING_ALLOWANCE * values)
+    RowPass::new(h, k, u, bound).tolerance(h, k, bound)
 }
 
 /// The rounding of a pseudo input that the target check allows, relative to the

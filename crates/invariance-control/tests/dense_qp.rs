@@ -548,7 +548,12 @@ fn brute_force(s: &Shortfall) -> (Vec<f64>, f64) {
         let distance: f64 = u.iter().zip(&p.nominal).map(|(a, b)| (a - b).powi(2)).sum();
         let better = match &best {
             None => true,
-            Some((_, f, d)) => force < f - tolerance || (force <= f + tolerance && distance < *d),
+            Some((_, f, d)) => {
+                // Forces equal to their rounding (relative to the force itself,
+                // which a small normal makes large) are equal.
+                let tolerance = tolerance + 1e-12 * force.max(*f);
+                force < f - tolerance || (force <= f + tolerance && distance < *d)
+            }
         };
         if better {
             best = Some((u, force, distance));

@@ -484,7 +484,7 @@ fn brute_force(rows: &[([f64; 2], f64, bool)], bound: f64, u_no: [f64; 2]) -> [f
     best.expect("the box holds a candidate").0
 }
 
-fn check_least_shortfall(seed: u64) -> Result<(), TestCaseError> {
+fn check_least_shortfall(seed: u64) -> Result<bool, TestCaseError> {
     let mut rng = common::Rng::new(seed);
     let gamma = -rng.log_uniform(0.0, 2.0);
     let model = three_planes(gamma);
@@ -506,7 +506,7 @@ fn check_least_shortfall(seed: u64) -> Result<(), TestCaseError> {
     let u = filter.step(&x, &u_no, 1e-3).unwrap().to_vec();
     let report = filter.report();
     if report.command_source() != CommandSource::TargetsMissed {
-        return Ok(());
+        return Ok(false);
     }
     let outputs = filter.outputs();
     let rows: Vec<([f64; 2], f64, bool)> = report
@@ -535,7 +535,7 @@ fn check_least_shortfall(seed: u64) -> Result<(), TestCaseError> {
             prop_assert_eq!(report.shortfall()[i], 0.0);
         }
     }
-    Ok(())
+    Ok(true)
 }
 
 proptest! {
@@ -549,4 +549,14 @@ proptest! {
     fn the_least_shortfall_through_the_filter_is_the_brute_force_one(seed in any::<u64>()) {
         check_least_shortfall(seed)?;
     }
+}
+
+#[test]
+fn the_property_above_meets_missed_targets() {
+    // Of 200 fixed seeds, a good share reaches the least shortfall (29 when
+    // written): the property checks something.
+    let missed = (0..200)
+        .filter(|&seed| check_least_shortfall(seed).expect("the property holds"))
+        .count();
+    assert!(missed >= 20, "{missed} of 200");
 }
