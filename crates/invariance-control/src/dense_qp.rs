@@ -1286,8 +1286,9 @@ const CERTIFICATE_TOLERANCE: f64 = 1e-9;
 /// One pass over row `k` at a command: the plain residual `n_k^T u + b_k - bound`
 /// and the size of the dot product's terms `sum_j |n_kj u_j|`, from which both the
 /// target tolerance and the rounding of the plain residual follow.
-struct RowPass {
-    plain: f64,
+pub(crate) struct RowPass {
+    /// The plain residual.
+    pub(crate) plain: f64,
     terms: f64,
     /// `|b_k| + |bound|`.
     rest: f64,
@@ -1296,7 +1297,7 @@ struct RowPass {
 }
 
 impl RowPass {
-    fn new<H: Halfspaces + ?Sized>(h: &H, k: usize, u: &[f64], bound: f64) -> Self {
+    pub(crate) fn new<H: Halfspaces + ?Sized>(h: &H, k: usize, u: &[f64], bound: f64) -> Self {
         let b = h.offset(k);
         let (mut sum, mut terms) = (b - bound, 0.0);
         for (&a, &x) in h.normal(k).iter().zip(u) {
@@ -1313,7 +1314,7 @@ impl RowPass {
     }
 
     /// [`target_tolerance`] from this pass.
-    fn tolerance<H: Halfspaces + ?Sized>(&self, h: &H, k: usize, bound: f64) -> f64 {
+    pub(crate) fn tolerance<H: Halfspaces + ?Sized>(&self, h: &H, k: usize, bound: f64) -> f64 {
         let values = h.scale(k) + bound.abs() + h.offset(k).abs();
         let rounding = self.count * f64::EPSILON * self.terms;
         TARGET_TOLERANCE * values + rounding.min(ROUNDING_ALLOWANCE * values)
@@ -1322,7 +1323,7 @@ impl RowPass {
     /// Whether the plain residual is farther from `threshold` (in absolute value)
     /// than its rounding, taken twice over (`residual_beyond`): then it is on the
     /// same side of it as the exact residual. A NaN or an overflow does not decide.
-    fn decides(&self, threshold: f64) -> bool {
+    pub(crate) fn decides(&self, threshold: f64) -> bool {
         let error = 2.0 * self.count * f64::EPSILON * (self.terms + self.rest);
         (self.plain.abs() - threshold).abs() > error && error.is_finite()
     }

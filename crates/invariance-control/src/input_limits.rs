@@ -41,7 +41,7 @@
 //! limits are set: no sample allocates.
 
 use crate::corrective::{inside_invariant_set, record_shortfall, CommandSource, CorrectiveControl};
-use crate::dense_qp::{residual_beyond, target_tolerance, QpOutcome, QpProblem};
+use crate::dense_qp::{residual, QpOutcome, QpProblem, RowPass};
 use crate::error::Error;
 use crate::laws::{Case, CorrectiveLaw, Report, Workspace};
 use crate::outputs::ConstraintOutputs;
@@ -241,10 +241,16 @@ pub(crate) fn enforce(
             if report.is_unenforced[i] || b.in_rows[i] {
                 continue;
             }
-            // Raised beyond its tolerance? The plain residual decides far from it.
-            let tolerance = target_tolerance(outputs, i, b.bounds[i], &b.candidate);
-            let raised = residual_beyond(outputs, i, &b.candidate, b.bounds[i], tolerance, false)
-                .is_some_and(|r| r > tolerance);
+            // Raised beyond its tolerance? One pass over the row; the plain
+            // residual decides far from the tolerance.
+            let bound = b.bounds[i];
+            let pass = RowPass::new(outputs, i, &b.candidate, bound);
+            let tolerance = pass.tolerance(outputs, i, bound);
+            let raised = if pass.decides(tolerance) {
+                pass.plain > tolerance
+            } else {
+                residual(outputs, i, &b.candidate, bound) > tolerance
+            };
             if !raised {
                 continue;
             }
