@@ -22,7 +22,7 @@ use std::hint::black_box;
 static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 /// Measures one law at one sample, after checking its active count and counting
-/// its allocations per step (zero required for the invariance-control laws).
+/// its allocations per step (zero required).
 fn bench_law<L: CorrectiveLaw + 'static>(c: &mut Criterion, group: &str, law: L, sample: &Sample) {
     let filter = checked_filter(paper_model(), law, sample);
     bench_filter(c, group, filter, sample);
@@ -51,9 +51,8 @@ fn bench_filter<L: CorrectiveLaw + 'static>(
         "allocations per step: {name} at {}: {per_step}",
         sample.label
     );
-    if !name.starts_with("cbf_qp") {
-        assert_eq!(per_step, 0.0, "{name} allocates at {}", sample.label);
-    }
+    // Every law, the CBF-QP on the dense QP included, allocates nothing.
+    assert_eq!(per_step, 0.0, "{name} allocates at {}", sample.label);
     c.benchmark_group(group)
         .bench_function(BenchmarkId::new(name, sample.label), |b| {
             b.iter(|| {

@@ -207,13 +207,16 @@ impl CorrectiveControl {
             return Ok(());
         }
         let targets = &report.targets;
-        if self
+        if let Some(clean) = self
             .qp
             .equality_projection(outputs, &report.active, targets, u_no, u)
         {
             if u.iter().all(|x| x.is_finite()) {
-                if let Some(worst) = worst_residual(outputs, &report.active, targets, u, true) {
-                    return Err(target_not_met(outputs, worst, targets, u));
+                // A point met within a thousandth of every tolerance needs no check.
+                if !clean {
+                    if let Some(worst) = worst_residual(outputs, &report.active, targets, u, true) {
+                        return Err(target_not_met(outputs, worst, targets, u));
+                    }
                 }
                 report.source = CommandSource::PseudoInverse;
                 return Ok(());

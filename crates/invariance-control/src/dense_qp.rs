@@ -649,25 +649,33 @@ impl DenseQp {
         worst
     }
 
-    /// `d = Q^T n` and `z = n - Q d` for the normal in `work`, orthogonalised
-    /// twice (classical Gram-Schmidt is accurate with one repetition); returns
-    /// `||z||`.
-    fn orthogonalize(&mut self) -> f64 {
+    /// `d = Q^T n` and `z = n - Q d` for the normal `n` of `id`, in place in `z`
+    /// (classical Gram-Schmidt, repeated once where the first pass cancelled
+    /// more than a factor `sqrt(2)` of the normal: "twice is enough", Giraud et
+    /// al.); returns `||z||`.
+    fn orthogonalize<H: Halfspaces + ?Sized>(&mut self, h: &H, id: Id) -> f64 {
         let q = self.active.len();
         let m = self.m;
-        self.z.copy_from_slice(&self.work);
+        let mut z = std::mem::take(&mut self.z);
+        self.load_normal(h, id, &mut z);
+        let before = dot(&z, &z);
         self.d[..q].fill(0.0);
-        for _ in 0..2 {
-            for k in 0..q {
-                let column = &self.basis[k * m..(k + 1) * m];
-                let c = dot(column, &self.z);
+        let mut norm2 = before;
+        for pass in 0..2 {
+            if q == 0 || (pass == 1 && norm2 > 0.5 * before) {
+                break;
+            }
+            for (k, column) in self.basis.chunks_exact(m).take(q).enumerate() {
+                let c = dot(column, &z);
                 self.d[k] += c;
-                for (zj, qj) in self.z.iter_mut().zip(column) {
+                for (zj, qj) in z.iter_mut().zip(column) {
                     *zj -= c * qj;
                 }
             }
+            norm2 = dot(&z, &z);
         }
-        dot(&self.z, &self.z).sqrt()
+        self.z = z;
+        norm2.sqrt()
     }
 
     /// Appends `id` to `A` with multiplier `dual`, from `d` and `z` of
@@ -754,10 +762,7 @@ impl DenseQp {
             if !self.member[id] || self.is_active[id] || self.active.len() == self.capacity {
                 continue;
             }
-            let mut work = std::mem::take(&mut self.work);
-            self.load_normal(h, id, &mut work);
-            self.work = work;
-            let norm = self.orthogonalize();
+            let norm = self.orthogonalize(h, id);
             if norm > rank_sine() * self.normal_norm(id) && norm.is_finite() {
                 self.append(id, 0.0, norm);
             }
@@ -772,7 +777,7 @@ impl DenseQp {
     /// overflow.
     fn settle<H: Halfspaces + ?Sized>(&mut self, problem: &QpProblem<'_, H>) -> bool {
         loop {
-            if !self.project(problem, true) {
+            if self.project(problem).is_none() {
                 return false;
             }
             // Multipliers lambda = R^-1 Q^T (center - x).
@@ -819,48 +824,48 @@ impl DenseQp {
     }
 
     /// `x` = the equality projection of `center` onto the active rows,
-    /// `x = center + Q R^-T (c_A - N_A^T center)`, then (`refine`) one step of
-    /// iterative refinement on the compensated residuals where a row misses its
-    /// bound beyond its share of the tolerance (SPEC 6a); box sides exact. False
-    /// on overflow.
-    fn project<H: Halfspaces + ?Sized>(
-        &mut self,
-        problem: &QpProblem<'_, H>,
-        refine: bool,
-    ) -> bool {
+    /// `x = center + Q R^-T (c_A - N_A^T center)`, then one step of iterative
+    /// refinement on the compensated residuals where a row misses its bound
+    /// beyond its share of the tolerance (SPEC 6a); box sides exact. `None` on
+    /// overflow, else whether every active row met its bound within that share
+    /// without the refinement (then no check of the point needs a residual).
+    fn project<H: Halfspaces + ?Sized>(&mut self, problem: &QpProblem<'_, H>) -> Option<bool> {
         let q = self.active.len();
         self.x.copy_from_slice(&self.center);
         if q == 0 {
-            return self.x.iter().all(|v| v.is_finite());
+            return self.x.iter().all(|v| v.is_finite()).then_some(true);
         }
         for k in 0..q {
             let id = self.active[k];
             self.direction[k] = -self.plain_oriented_residual(problem, id, &self.center);
         }
         self.step_along_basis();
-        if refine {
-            let mut needed = false;
-            for k in 0..q {
-                let id = self.active[k];
-                let residual = if id < self.rows {
-                    let h = problem.halfspaces;
-                    let bound = problem.bounds[id];
-                    let share = VIOLATION_SHARE * target_tolerance(h, id, bound, &self.x);
-                    match residual_beyond(h, id, &self.x, bound, share, true) {
-                        Some(r) => {
-                            needed = true;
-                            self.orientation(id) * r
-                        }
-                        None => self.plain_oriented_residual(problem, id, &self.x),
-                    }
+        let mut clean = true;
+        for k in 0..q {
+            let id = self.active[k];
+            let residual = if id < self.rows {
+                let h = problem.halfspaces;
+                let bound = problem.bounds[id];
+                let pass = RowPass::new(h, id, &self.x, bound);
+                let share = VIOLATION_SHARE * pass.tolerance(h, id, bound);
+                if pass.decides(share) && pass.plain.abs() <= share {
+                    pass.plain
                 } else {
-                    self.plain_oriented_residual(problem, id, &self.x)
-                };
-                self.direction[k] = -residual;
-            }
-            if needed {
-                self.step_along_basis();
-            }
+                    clean = false;
+                    residual(h, id, &self.x, bound)
+                }
+            } else {
+                let (j, upper) = self.side(id);
+                if upper {
+                    self.x[j] - problem.upper[j]
+                } else {
+                    problem.lower[j] - self.x[j]
+                }
+            };
+            self.direction[k] = -self.orientation(id) * residual;
+        }
+        if !clean {
+            self.step_along_basis();
         }
         for &id in &self.active {
             if id >= self.rows {
@@ -872,7 +877,7 @@ impl DenseQp {
                 };
             }
         }
-        self.x.iter().all(|v| v.is_finite())
+        self.x.iter().all(|v| v.is_finite()).then_some(clean)
     }
 
     /// `x += Q R^-T v` for `v` in the first `q` entries of `direction`.
@@ -891,9 +896,11 @@ impl DenseQp {
     /// Corrective control (17) on `rows` as equalities: `u = u_no + N^+ (c -
     /// N^T u_no - b)` with `N^+ = Q R^-T` from the QR factorisation of the rows
     /// (its conditioning is that of the rows, not of their Gram matrix), refined
-    /// once on the compensated residuals. False, with `u` untouched, when there
-    /// are more rows than inputs (Assumption 5) or a row fails the rank test of
-    /// [`RANK_TOLERANCE`] against those before it (Assumption 7).
+    /// once on the compensated residuals where needed. `None`, with `u`
+    /// untouched, when there are more rows than inputs (Assumption 5) or a row
+    /// fails the rank test of [`RANK_TOLERANCE`] against those before it
+    /// (Assumption 7); else whether every row met its bound within a thousandth
+    /// of its tolerance without refinement (the point then needs no check).
     pub(crate) fn equality_projection<H: Halfspaces + ?Sized>(
         &mut self,
         h: &H,
@@ -901,9 +908,9 @@ impl DenseQp {
         bounds: &[f64],
         nominal: &[f64],
         u: &mut [f64],
-    ) -> bool {
+    ) -> Option<bool> {
         if rows.len() > self.capacity || nominal.len() != self.m || u.len() != self.m {
-            return false;
+            return None;
         }
         let problem = QpProblem {
             halfspaces: h,
@@ -917,24 +924,21 @@ impl DenseQp {
         self.clear_active();
         for &k in rows {
             if k >= self.rows {
-                return false;
+                return None;
             }
             self.reversed[k] = false;
             self.norm[k] = dot(h.normal(k), h.normal(k)).sqrt();
-            let mut work = std::mem::take(&mut self.work);
-            self.load_normal(h, k, &mut work);
-            self.work = work;
-            let norm = self.orthogonalize();
+            let norm = self.orthogonalize(h, k);
             if !(norm > rank_sine() * self.norm[k] && norm.is_finite()) {
                 self.clear_active();
-                return false;
+                return None;
             }
             self.append(k, 0.0, norm);
         }
         self.center.copy_from_slice(nominal);
-        self.project(&problem, true);
+        let clean = self.project(&problem);
         u.copy_from_slice(&self.x);
-        true
+        Some(clean.unwrap_or(false))
     }
 
     fn plain_oriented_residual<H: Halfspaces + ?Sized>(
@@ -993,11 +997,8 @@ impl DenseQp {
                     return QpOutcome::IterationLimit;
                 }
                 self.iterations += 1;
-                let mut work = std::mem::take(&mut self.work);
-                self.load_normal(h, p, &mut work);
-                self.work = work;
                 let norm_p = self.normal_norm(p);
-                let z_norm = self.orthogonalize();
+                let z_norm = self.orthogonalize(h, p);
                 let q = self.active.len();
                 self.direction[..q].copy_from_slice(&self.d[..q]);
                 let mut direction = std::mem::take(&mut self.direction);
@@ -1184,7 +1185,7 @@ impl DenseQp {
         // onto the active rows (module docs): the saturated forces are absorbed
         // by the active multipliers.
         self.center.copy_from_slice(problem.nominal);
-        if !self.project(problem, true) {
+        if self.project(problem).is_none() {
             return QpOutcome::NotFinite;
         }
         self.clip(problem);

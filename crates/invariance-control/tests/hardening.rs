@@ -134,8 +134,13 @@ fn check_huge_command(law_index: usize, sign: f64, exponent: i32, seed: u64) {
                 let target = report.targets()[i];
                 let r =
                     exact_residual(outputs.a(i), &u, outputs.b(i), target) - report.shortfall()[i];
+                // The library's target tolerance at this command: relative to the
+                // constraint's values, plus the rounding of the pseudo input at u
+                // up to a millionth of them (SPEC 6a).
                 let tolerance =
-                    TARGET_TOLERANCE * (outputs.gamma(i).abs() + target.abs() + outputs.b(i).abs());
+                    invariance_control::dense_qp::target_tolerance(&outputs, i, target, &u);
+                let values = outputs.gamma(i).abs() + target.abs() + outputs.b(i).abs();
+                assert!(tolerance <= (TARGET_TOLERANCE + 1e-6) * values * (1.0 + 1e-12));
                 // Corrective control (17) gives the target exactly; the QP (16) and
                 // the CBF-QP treat their rows as inequalities, so only the unsafe side
                 // counts there; a least-shortfall command misses a row by exactly
