@@ -775,11 +775,9 @@ impl DenseQp {
     /// compensated residuals, and its multipliers; a row whose multiplier is
     /// negative (or, soft, above its cap) leaves until none is. False on
     /// overflow.
-    fn settle<H: Halfspaces + ?Sized>(&mut self, problem: &QpProblem<'_, H>) -> bool {
+    fn settle<H: Halfspaces + ?Sized>(&mut self, problem: &QpProblem<'_, H>) -> Option<bool> {
         loop {
-            if self.project(problem).is_none() {
-                return false;
-            }
+            let clean = self.project(problem)?;
             // Multipliers lambda = R^-1 Q^T (center - x).
             let q = self.active.len();
             let m = self.m;
@@ -814,7 +812,7 @@ impl DenseQp {
                 }
             }
             let Some((k, at_cap)) = worst else {
-                return true;
+                return Some(clean);
             };
             if at_cap {
                 self.saturate(problem.halfspaces, self.active[k]);
@@ -1106,25 +1104,39 @@ impl DenseQp {
     }
 
     fn run<H: Halfspaces + ?Sized>(&mut self, problem: &QpProblem<'_, H>) -> QpOutcome {
-        if !self.settle(problem) {
+        let Some(mut clean) = self.settle(problem) else {
             return QpOutcome::NotFinite;
-        }
+        };
         for _ in 0..REFINEMENT_ROUNDS {
+            let steps = self.iterations;
             let outcome = self.iterate(problem);
             if outcome == QpOutcome::NotFinite {
                 return outcome;
             }
-            if !self.settle(problem) {
-                return QpOutcome::NotFinite;
+            if outcome == QpOutcome::Solved && self.iterations == steps && clean {
+                // The settled point met its active rows within a thousandth of
+                // their tolerance and violates no other row beyond that: it is
+                // the solution, and it holds.
+                self.clip(problem);
+                return QpOutcome::Solved;
             }
-            self.clip(problem);
+            let Some(settled) = self.settle(problem) else {
+                return QpOutcome::NotFinite;
+            };
+            clean = settled;
+            // Clipping only ends a solve: in between it would move the iterate
+            // off the hyperplanes of its active rows, which the method no longer
+            // checks (a violated box side enters as a row instead).
             if outcome != QpOutcome::Solved {
+                self.clip(problem);
                 return outcome;
             }
             if self.holds(problem) {
+                self.clip(problem);
                 return QpOutcome::Solved;
             }
         }
+        self.clip(problem);
         QpOutcome::Inexact
     }
 
