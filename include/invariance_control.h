@@ -109,6 +109,20 @@ typedef enum IcCase {
   IC_CASE_BARRIER = 8,
 } IcCase;
 
+// Why a constraint's guarantee does not hold at a sample (the library's
+// `GuaranteeLoss`), or `IC_GUARANTEE_LOSS_NONE` when it holds.
+typedef enum IcGuaranteeLoss {
+  // The guarantee holds for this constraint.
+  IC_GUARANTEE_LOSS_NONE = 0,
+  // Its row is zero or nearly so: it is left out of `K` (unenforced).
+  IC_GUARANTEE_LOSS_UNENFORCED = 1,
+  // No command (inside the input limits, if any) meets its bound with the
+  // others': see the shortfall.
+  IC_GUARANTEE_LOSS_MISSED = 2,
+  // It is outside its invariant set, `Phi_i(gamma_i) > 0` (case 1).
+  IC_GUARANTEE_LOSS_OUTSIDE_INVARIANT_SET = 3,
+} IcGuaranteeLoss;
+
 // How the command of a sample was computed (the library's `CommandSource`).
 typedef enum IcCommandSource {
   // No active constraint: the nominal command passed through.
@@ -129,6 +143,8 @@ typedef enum IcCommandSource {
   IC_COMMAND_SOURCE_TARGETS_MISSED = 6,
   // A decorator law replaced the inner law's command.
   IC_COMMAND_SOURCE_OVERRIDDEN = 7,
+  // The CBF-QP baseline's own QP: its normal path, not a fallback.
+  IC_COMMAND_SOURCE_BARRIER_QUADRATIC_PROGRAM = 8,
 } IcCommandSource;
 
 // A constraint model: linear constraints or constraints on a robot.
@@ -686,6 +702,16 @@ enum IcStatus ic_report_cases(const struct IcReport *report,
                               enum IcCase *cases,
                               size_t len);
 
+// Why the guarantee of every constraint does not hold at the last sample
+// (`IC_GUARANTEE_LOSS_NONE` where it holds; `len` = the constraint count).
+//
+// # Safety
+// `report` is a live report view; `losses` holds `len` writable
+// `IcGuaranteeLoss`.
+enum IcStatus ic_report_guarantee_loss(const struct IcReport *report,
+                                       enum IcGuaranteeLoss *losses,
+                                       size_t len);
+
 // The target pseudo input `z_c,i` of every constraint: the corrective value for
 // active and unenforced constraints, the pseudo input under the final command
 // otherwise (`len` = the constraint count).
@@ -728,9 +754,10 @@ enum IcStatus ic_report_max_shortfall(const struct IcReport *report,
 enum IcStatus ic_report_command_source(const struct IcReport *report,
                                        enum IcCommandSource *source);
 
-// True when every constraint that needed a correction got it (nothing
-// unenforced, no least squares, no target missed for want of input, no bound
-// broken by an overriding command): the law's guarantee holds at this sample.
+// True when the law's guarantee holds at this sample for every constraint:
+// nothing unenforced, no target missed (contradictory targets, the input
+// limits, an overriding command), every constraint inside its invariant set
+// (`ic_report_guarantee_loss` says which fails and why).
 //
 // # Safety
 // `report` is a live report view; `holds` points to a writable bool.

@@ -417,6 +417,9 @@ public:
         detail::check(ic_report_guarantee_holds(report_, &holds));
         return holds;
     }
+    void guarantee_loss(Span<IcGuaranteeLoss> losses) const {
+        detail::check(ic_report_guarantee_loss(report_, losses.data(), losses.size()));
+    }
     bool input_saturated() const {
         bool saturated = false;
         detail::check(ic_report_input_saturated(report_, &saturated));

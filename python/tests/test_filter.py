@@ -183,3 +183,30 @@ def test_reprs_and_help_name_the_contents(paper_model):
     assert "sampling interval" in ic.Filter.step.__doc__
     assert "pseudo input" in ic.OutputFilter.__doc__
     assert ic.__version__.count(".") == 2
+
+
+def test_the_report_says_when_a_constraint_is_outside_its_invariant_set():
+    # 1 cm beyond x1 <= 0.70 at rest: Phi(gamma) > 0, case 1. The target drives the
+    # mass back, but no law promises h <= 0 from there: the guarantee is lost for
+    # that constraint, and only for it.
+    f = ic.Filter(wall(), ic.ChatteringReductionLaw())
+    f.step([0.71, 0.3, 0.0, 0.0, 0.0, 0.0], PUSH, 1e-3)
+    report = f.report()
+    assert report.cases == ["1"]
+    assert report.outside_invariant_set == [True]
+    assert report.guarantee_loss == ["outside"]
+    assert not report.guarantee_holds
+    f.step(WALL_X, PUSH, 1e-3)
+    report = f.report()
+    assert report.outside_invariant_set == [False]
+    assert report.guarantee_loss == [None]
+    assert report.guarantee_holds
+
+
+def test_the_cbf_qp_program_is_its_normal_path_not_a_fallback():
+    f = ic.Filter(wall(), ic.CbfQpLaw())
+    f.step(WALL_X, PUSH, 1e-3)
+    report = f.report()
+    assert report.cases == ["barrier"]
+    assert report.command_source == "cbf_qp"
+    assert not report.is_fallback

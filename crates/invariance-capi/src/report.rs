@@ -1,7 +1,7 @@
 //! `IcReport`: what the law did at a filter's last sample, read through accessors
 //! (a view into the filter: valid while the filter lives, updated by every step).
 
-use invariance_control::{Case, CommandSource, Report};
+use invariance_control::{Case, CommandSource, GuaranteeLoss, Report};
 
 use crate::args::{exact_mut, handle_ref, slice_mut, write_out, Handle};
 use crate::status::{guard, CError, IcStatus};
@@ -93,6 +93,35 @@ pub enum IcCommandSource {
     TargetsMissed = 6,
     /// A decorator law replaced the inner law's command.
     Overridden = 7,
+    /// The CBF-QP baseline's own QP: its normal path, not a fallback.
+    BarrierQuadraticProgram = 8,
+}
+
+/// Why a constraint's guarantee does not hold at a sample (the library's
+/// `GuaranteeLoss`), or `IC_GUARANTEE_LOSS_NONE` when it holds.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum IcGuaranteeLoss {
+    /// The guarantee holds for this constraint.
+    None = 0,
+    /// Its row is zero or nearly so: it is left out of `K` (unenforced).
+    Unenforced = 1,
+    /// No command (inside the input limits, if any) meets its bound with the
+    /// others': see the shortfall.
+    Missed = 2,
+    /// It is outside its invariant set, `Phi_i(gamma_i) > 0` (case 1).
+    OutsideInvariantSet = 3,
+}
+
+impl From<Option<GuaranteeLoss>> for IcGuaranteeLoss {
+    fn from(loss: Option<GuaranteeLoss>) -> Self {
+        match loss {
+            None => IcGuaranteeLoss::None,
+            Some(GuaranteeLoss::Unenforced) => IcGuaranteeLoss::Unenforced,
+            Some(GuaranteeLoss::Missed) => IcGuaranteeLoss::Missed,
+            Some(GuaranteeLoss::OutsideInvariantSet) => IcGuaranteeLoss::OutsideInvariantSet,
+        }
+    }
 }
 
 impl From<CommandSource> for IcCommandSource {
@@ -106,6 +135,7 @@ impl From<CommandSource> for IcCommandSource {
             CommandSource::BoundedQuadraticProgram => IcCommandSource::BoundedQuadraticProgram,
             CommandSource::TargetsMissed => IcCommandSource::TargetsMissed,
             CommandSource::Overridden => IcCommandSource::Overridden,
+            CommandSource::BarrierQuadraticProgram => IcCommandSource::BarrierQuadraticProgram,
         }
     }
 }
@@ -291,6 +321,31 @@ pub unsafe extern "C" fn ic_report_cases(
     })
 }
 
+/// Why the guarantee of every constraint does not hold at the last sample
+/// (`IC_GUARANTEE_LOSS_NONE` where it holds; `len` = the constraint count).
+///
+/// # Safety
+/// `report` is a live report view; `losses` holds `len` writable
+/// `IcGuaranteeLoss`.
+#[no_mangle]
+pub unsafe extern "C" fn ic_report_guarantee_loss(
+    report: *const IcReport,
+    losses: *mut IcGuaranteeLoss,
+    len: usize,
+) -> IcStatus {
+    guard("ic_report_guarantee_loss", || {
+        // SAFETY: the caller's contract.
+        let report = unsafe { report_of(report) }?;
+        let count = report.cases().len();
+        // SAFETY: as above.
+        let out = unsafe { exact_mut(losses, len, count, "losses") }?;
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = report.guarantee_loss(i).into();
+        }
+        Ok(())
+    })
+}
+
 /// Copies one per-constraint array of a report.
 ///
 /// # Safety
@@ -412,9 +467,10 @@ pub unsafe extern "C" fn ic_report_command_source(
     }
 }
 
-/// True when every constraint that needed a correction got it (nothing
-/// unenforced, no least squares, no target missed for want of input, no bound
-/// broken by an overriding command): the law's guarantee holds at this sample.
+/// True when the law's guarantee holds at this sample for every constraint:
+/// nothing unenforced, no target missed (contradictory targets, the input
+/// limits, an overriding command), every constraint inside its invariant set
+/// (`ic_report_guarantee_loss` says which fails and why).
 ///
 /// # Safety
 /// `report` is a live report view; `holds` points to a writable bool.

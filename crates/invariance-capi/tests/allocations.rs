@@ -56,6 +56,9 @@ fn read_report(
         ok(ic_report_shortfall(view, values.as_mut_ptr(), values.len()));
         ok(ic_report_command_source(view, &mut source));
         ok(ic_report_guarantee_holds(view, &mut flag));
+        let mut losses = [IcGuaranteeLoss::None; 64];
+        let rows = cases.len().min(losses.len());
+        ok(ic_report_guarantee_loss(view, losses.as_mut_ptr(), rows));
         ok(ic_report_input_saturated(view, &mut flag));
         active
     }

@@ -79,6 +79,11 @@ fn assert_same_report(view: *const IcReport, rust: &invariance_control::Report) 
         let mut flag = false;
         ok(ic_report_guarantee_holds(view, &mut flag));
         assert_eq!(flag, rust.guarantee_holds());
+        let mut losses = vec![IcGuaranteeLoss::Missed; l];
+        ok(ic_report_guarantee_loss(view, losses.as_mut_ptr(), l));
+        let expected: Vec<IcGuaranteeLoss> =
+            (0..l).map(|i| rust.guarantee_loss(i).into()).collect();
+        assert_eq!(losses, expected);
         ok(ic_report_input_saturated(view, &mut flag));
         assert_eq!(flag, rust.input_saturated());
         ok(ic_report_rounds(view, &mut count));
@@ -958,6 +963,10 @@ fn bad_arguments_are_statuses_with_messages_naming_them() {
         );
         assert_eq!(
             ic_report_guarantee_holds(ptr::null(), &mut false),
+            IcStatus::NullPointer
+        );
+        assert_eq!(
+            ic_report_guarantee_loss(ptr::null(), ptr::null_mut(), 0),
             IcStatus::NullPointer
         );
         // Freeing null is nothing; freeing through the wrong type frees nothing.

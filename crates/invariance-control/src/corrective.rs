@@ -91,10 +91,15 @@ pub enum CommandSource {
     /// ([`crate::Workspace::override_command`]); [`crate::Report::shortfall`] says
     /// which constraint's bound the new command breaks.
     Overridden,
+    /// The CBF-QP baseline's own QP (SPEC 9) gave the command: its normal path
+    /// when a barrier condition binds, not a fallback.
+    BarrierQuadraticProgram,
 }
 
 impl CommandSource {
-    /// True when Assumption 5 or 7 failed and the fallback computed the command.
+    /// True when a fallback computed the command: Assumption 5 or 7 failed (the
+    /// QP (16)), or the targets contradict each other (the least shortfall). The
+    /// CBF-QP's own QP is its normal path ([`CommandSource::BarrierQuadraticProgram`]).
     pub fn is_fallback(self) -> bool {
         matches!(
             self,
@@ -113,7 +118,7 @@ impl CommandSource {
     }
 
     /// Short label for logs and CSV files: `nominal`, `pinv`, `qp`, `shortfall`,
-    /// `clip`, `qp_box`, `missed`, `override`.
+    /// `clip`, `qp_box`, `missed`, `override`, `cbf_qp`.
     pub fn label(self) -> &'static str {
         match self {
             CommandSource::PassThrough => "nominal",
@@ -124,6 +129,7 @@ impl CommandSource {
             CommandSource::BoundedQuadraticProgram => "qp_box",
             CommandSource::TargetsMissed => "missed",
             CommandSource::Overridden => "override",
+            CommandSource::BarrierQuadraticProgram => "cbf_qp",
         }
     }
 }

@@ -433,7 +433,7 @@ impl BrakingReachability {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::laws::Case;
+    use crate::laws::{Case, GuaranteeLoss};
 
     #[test]
     fn limits_are_validated() {
@@ -523,7 +523,13 @@ mod tests {
             assert_eq!(report.command_source(), free_report.command_source());
             assert_eq!(report.targets(), free_report.targets());
             assert!(!report.input_saturated());
-            assert!(report.guarantee_holds());
+            // The state is outside the invariant set: the box meets the target,
+            // but no law promises h <= 0 from there.
+            assert_eq!(
+                report.guarantee_loss(0),
+                Some(GuaranteeLoss::OutsideInvariantSet)
+            );
+            assert!(!report.guarantee_holds());
         }
     }
 
@@ -660,7 +666,13 @@ mod tests {
             CommandSource::BoundedQuadraticProgram
         );
         assert_eq!(report.active(), &[0]);
-        assert!(report.guarantee_holds());
+        // Axis 1 starts outside its invariant set; the floor is inside its own.
+        assert_eq!(
+            report.guarantee_loss(0),
+            Some(GuaranteeLoss::OutsideInvariantSet)
+        );
+        assert_eq!(report.guarantee_loss(1), None);
+        assert_eq!(report.max_shortfall(), 0.0);
         // A law that cannot say keeps the floor at -200, which the box cannot
         // give: the slack QP, with the floor's shortfall of 150.
         let mut opaque = InvarianceFilter::new(wall_and_floor(), Opaque(StandardLaw::new()))

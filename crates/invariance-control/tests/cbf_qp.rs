@@ -67,7 +67,10 @@ fn relative_degree_one_plane_is_a_projection() {
     let report = ws.report();
     assert_eq!(report.active(), &[0]);
     assert_eq!(report.cases()[0], Case::Barrier);
-    assert_eq!(report.command_source(), CommandSource::QuadraticProgram);
+    assert_eq!(
+        report.command_source(),
+        CommandSource::BarrierQuadraticProgram
+    );
     assert!((report.targets()[0] - beta).abs() < 1e-12);
 }
 
@@ -174,7 +177,7 @@ fn duplicated_planes_are_handled_by_the_qp() {
     assert_eq!(ws.report().active(), &[0, 1, 2]);
     assert_eq!(
         ws.report().command_source(),
-        CommandSource::QuadraticProgram
+        CommandSource::BarrierQuadraticProgram
     );
 }
 
@@ -222,7 +225,11 @@ fn infeasible_conditions_give_a_finite_command_and_say_so() {
         ws.report().guarantee_loss(0),
         Some(invariance_control::GuaranteeLoss::Missed)
     );
-    assert_eq!(ws.report().guarantee_loss(1), None);
+    // The second row is met, but its state is outside its invariant set too.
+    assert_eq!(
+        ws.report().guarantee_loss(1),
+        Some(invariance_control::GuaranteeLoss::OutsideInvariantSet)
+    );
 }
 
 #[test]
@@ -404,7 +411,7 @@ fn a_reused_solver_recovers_after_an_infeasible_sample() {
     assert!((u[0] - 0.5).abs() < TOL, "{u:?}");
     assert_eq!(
         ws.report().command_source(),
-        CommandSource::QuadraticProgram
+        CommandSource::BarrierQuadraticProgram
     );
     assert_eq!(ws.report().active(), &[0]);
 }

@@ -207,7 +207,7 @@ fn every_law_corrects_a_nominal_command_up_to_1e300() {
             (
                 Box::new(CbfQpLaw::default()),
                 barrier,
-                CommandSource::QuadraticProgram,
+                CommandSource::BarrierQuadraticProgram,
             ),
         ] {
             let name = law.name();
@@ -339,7 +339,12 @@ fn a_tiny_row_is_reported_as_unenforced_instead_of_an_enormous_command() {
     let u = filter.step(&[1.1, 0.0], &[3.0], T_A).unwrap()[0];
     assert!((u - -18e3).abs() < 1e-6, "{u}");
     assert!(filter.report().unenforced().is_empty());
-    assert!(filter.report().guarantee_holds());
+    // The state, 0.1 beyond the bound, is outside the invariant set: corrected,
+    // but without a guarantee.
+    assert_eq!(
+        filter.report().guarantee_loss(0),
+        Some(invariance_control::GuaranteeLoss::OutsideInvariantSet)
+    );
 }
 
 /// The two-link planar arm (point masses `m1, m2` at the ends of links `l1, l2`)

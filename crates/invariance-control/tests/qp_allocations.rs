@@ -100,7 +100,7 @@ fn the_qp_fallback_and_the_cbf_qp_allocate_nothing() {
     assert!(sources.contains("qp"), "{sources:?}");
     let (count, sources) = drive(model, CbfQpLaw::default(), None);
     assert_eq!(count, 0, "{sources:?}");
-    assert!(sources.contains("qp"), "{sources:?}");
+    assert!(sources.contains("cbf_qp"), "{sources:?}");
     let (count, sources) = drive(
         linear_model(Variant::H1),
         CbfQpLaw::default().reusing_solver(),

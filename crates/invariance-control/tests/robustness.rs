@@ -96,7 +96,15 @@ fn run(case: &Case, rho: f64, robust: bool, delay: bool, predict: bool) -> f64 {
     let filter = if robust {
         let bound = ModelErrorSum::new(
             InputGainError::new(rho).unwrap(),
-            ConstantModelError::uniform(case.disturbance, planes.len()).unwrap(),
+            // The disturbance acts on each axis: plane i feels up to
+            // (|c_i1| + |c_i2|) d of it in its pseudo input.
+            ConstantModelError::new(
+                planes
+                    .iter()
+                    .map(|p| (p[0].abs() + p[1].abs()) * case.disturbance)
+                    .collect(),
+            )
+            .unwrap(),
             planes.len(),
         );
         filter.with_model_error(bound)

@@ -198,8 +198,8 @@ fn chain_spec() -> impl Strategy<Value = ChainSpec> {
 
 /// Runs the law on the chain with `x_1 <= 1`, started at rest at 0 (inside the
 /// invariant set), pushed outward by a random nominal command; returns the
-/// largest output over the samples and the interior points, and the samples the
-/// law corrected.
+/// largest output over the samples and the interior points, and the samples
+/// whose report did not claim the guarantee.
 fn chain_run(spec: &ChainSpec, law: impl CorrectiveLaw) -> (f64, usize) {
     let r = spec.r;
     let mut f = DMatrix::zeros(r, r);
@@ -217,19 +217,18 @@ fn chain_run(spec: &ChainSpec, law: impl CorrectiveLaw) -> (f64, usize) {
     let t = spec.sampling_interval;
     let scale = spec.gamma.abs() * 5.0;
     let mut x = vec![0.0; r];
-    let (mut worst, mut corrected) = (f64::NEG_INFINITY, 0);
+    let (mut worst, mut lost) = (f64::NEG_INFINITY, 0);
     for _ in 0..1500 {
         let u_no = rng.uniform(-0.5, 1.0) * scale;
         let u = filter.step(&x, &[u_no], t).unwrap()[0];
         assert!(u.is_finite());
-        corrected += usize::from(filter.report().guarantee_holds() && u != u_no);
-        assert!(filter.report().guarantee_holds(), "{:?}", filter.report());
+        lost += usize::from(!filter.report().guarantee_holds());
         for s in check_points(t) {
             worst = worst.max(chain_flow(&x, u, s)[0] - 1.0);
         }
         x = chain_flow(&x, u, t);
     }
-    (worst, corrected)
+    (worst, lost)
 }
 
 proptest! {
@@ -240,8 +239,9 @@ proptest! {
     #[test]
     fn proposition_2_chain_of_integrators(spec in chain_spec()) {
         let law = SmoothBrakingLaw::new(spec.lambda).unwrap();
-        let (worst, _) = chain_run(&spec, law);
+        let (worst, lost) = chain_run(&spec, law);
         prop_assert!(worst <= 1e-9, "{spec:?}: {worst:e}");
+        prop_assert_eq!(lost, 0, "{:?}: samples without the guarantee", spec);
     }
 }
 
@@ -289,8 +289,9 @@ fn the_property_catches_a_max_in_place_of_the_min() {
             gamma: -20.0,
             seed,
         };
-        let (law, _) = chain_run(&spec, SmoothBrakingLaw::new(spec.lambda).unwrap());
+        let (law, lost) = chain_run(&spec, SmoothBrakingLaw::new(spec.lambda).unwrap());
         assert!(law <= 1e-9, "{spec:?}: the law itself crossed by {law:e}");
+        assert_eq!(lost, 0, "{spec:?}: samples without the guarantee");
         let (mutant, _) = chain_run(&spec, MaxInsteadOfMin(spec.lambda));
         crossed += usize::from(mutant > 1e-9);
     }

@@ -1,7 +1,7 @@
 //! The one place where the library's per-sample [`Report`] becomes a Python
 //! object: a snapshot taken on request, so that a step pays nothing for it.
 
-use invariance_control::Report;
+use invariance_control::{GuaranteeLoss, Report};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
@@ -18,6 +18,17 @@ pub struct PyReport {
     guarantee_holds: bool,
     input_saturated: bool,
     shortfall: Vec<f64>,
+    outside_invariant_set: Vec<bool>,
+    guarantee_loss: Vec<Option<&'static str>>,
+}
+
+/// The label of a [`GuaranteeLoss`] in Python.
+fn loss_label(loss: GuaranteeLoss) -> &'static str {
+    match loss {
+        GuaranteeLoss::Unenforced => "unenforced",
+        GuaranteeLoss::Missed => "missed",
+        GuaranteeLoss::OutsideInvariantSet => "outside",
+    }
 }
 
 impl From<&Report> for PyReport {
@@ -33,6 +44,10 @@ impl From<&Report> for PyReport {
             guarantee_holds: report.guarantee_holds(),
             input_saturated: report.input_saturated(),
             shortfall: report.shortfall().to_vec(),
+            outside_invariant_set: report.outside_invariant_set().to_vec(),
+            guarantee_loss: (0..report.cases().len())
+                .map(|i| report.guarantee_loss(i).map(loss_label))
+                .collect(),
         }
     }
 }
@@ -71,7 +86,9 @@ impl PyReport {
 
     /// How the command was computed: "nominal" (no correction), "pinv"
     /// (corrective control (17)), "qp" (the QP (16) fallback), "shortfall" (the
-    /// least-shortfall command of contradictory targets), and with input limits
+    /// least-shortfall command of contradictory targets), "cbf_qp" (the CBF-QP
+    /// baseline's own QP, its normal path), "override" (a decorator law's
+    /// command), and with input limits
     /// "clip" (the command clipped, nothing to correct), "qp_box" (the QP (16)
     /// with the box) or "missed" (no command in the box meets the targets; see
     /// `shortfall`).
@@ -80,7 +97,8 @@ impl PyReport {
         self.command_source
     }
 
-    /// True when Assumption 5 or 7 failed and a fallback computed the command.
+    /// True when a fallback computed the command (Assumption 5 or 7 failed, or the
+    /// targets contradict each other); false for the CBF-QP's own QP.
     #[getter]
     fn is_fallback(&self) -> bool {
         self.is_fallback
@@ -92,8 +110,11 @@ impl PyReport {
         self.rounds
     }
 
-    /// Whether the command gives every constraint a target of the law: false
-    /// after a fallback, an unenforced row or targets the input limits missed.
+    /// Whether the law's guarantee holds for every constraint at this sample:
+    /// false for an unenforced row, a missed target (contradictory targets, the
+    /// input limits, an overriding law) or a constraint outside its invariant
+    /// set. With a declared model error the claim covers every plant within the
+    /// bound, and nothing beyond it.
     #[getter]
     fn guarantee_holds(&self) -> bool {
         self.guarantee_holds
@@ -110,6 +131,21 @@ impl PyReport {
     #[getter]
     fn shortfall<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, &self.shortfall)
+    }
+
+    /// Per constraint, whether it is outside its invariant set, Phi(gamma) > 0
+    /// (case 1), at the outputs the law read.
+    #[getter]
+    fn outside_invariant_set(&self) -> Vec<bool> {
+        self.outside_invariant_set.clone()
+    }
+
+    /// Per constraint, why its guarantee does not hold at this sample:
+    /// "unenforced", "missed", "outside" (its invariant set), or None when it
+    /// holds.
+    #[getter]
+    fn guarantee_loss(&self) -> Vec<Option<&'static str>> {
+        self.guarantee_loss.clone()
     }
 
     fn __repr__(&self) -> String {

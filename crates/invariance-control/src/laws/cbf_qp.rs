@@ -37,7 +37,8 @@
 //! within their target tolerance, duplicates of an active row among them), with case
 //! [`Case::Barrier`] (the command sits on the boundary of that constraint's
 //! barrier half-space) and target `beta_i`; the command source is
-//! [`CommandSource::QuadraticProgram`]. Without an active constraint the
+//! [`CommandSource::BarrierQuadraticProgram`] (the law's normal path, not a
+//! fallback: [`CommandSource::is_fallback`] is false). Without an active constraint the
 //! unconstrained minimiser `u_no` is feasible and is the command, exactly; the
 //! source is [`CommandSource::PassThrough`], as for the other laws. A condition
 //! that `u_no` violates on a row that is zero or nearly so is left out of the
@@ -256,7 +257,7 @@ impl CbfQpLaw {
                     u.copy_from_slice(u_no);
                     CommandSource::PassThrough
                 } else {
-                    CommandSource::QuadraticProgram
+                    CommandSource::BarrierQuadraticProgram
                 }
             }
             QpOutcome::Inexact => {
@@ -345,7 +346,7 @@ impl CbfQpLaw {
         Ok(if missed {
             CommandSource::LeastShortfall
         } else {
-            CommandSource::QuadraticProgram
+            CommandSource::BarrierQuadraticProgram
         })
     }
 }

@@ -47,7 +47,7 @@ pub use registry::{
 };
 pub use report::{Case, GuaranteeLoss, Report};
 
-use crate::corrective::{CommandSource, CorrectiveControl, TARGET_TOLERANCE};
+use crate::corrective::{inside_invariant_set, CommandSource, CorrectiveControl, TARGET_TOLERANCE};
 use crate::error::Error;
 use crate::outputs::{check_sampling_interval, check_vector, ConstraintOutputs};
 
@@ -179,6 +179,7 @@ impl Workspace {
             let z = outputs.pseudo_input(i, u_no);
             self.report.nominal[i] = z;
             self.report.targets[i] = z;
+            self.report.outside[i] = !inside_invariant_set(outputs, i);
         }
         u.copy_from_slice(u_no);
         self.targets_current = true;

@@ -77,6 +77,8 @@ pub struct Report {
     pub(crate) saturated: bool,
     /// A dense QP of this sample stopped at its iteration cap.
     pub(crate) iteration_limit: bool,
+    /// Per constraint, `Phi_i(xi_i, gamma_i) > 0` at the outputs the law read.
+    pub(crate) outside: Vec<bool>,
 }
 
 /// Why a constraint's guarantee does not hold at a sample
@@ -94,6 +96,11 @@ pub enum GuaranteeLoss {
     /// outside its invariant set, or one of a set inside that contradict each
     /// other (or that the box cannot hold).
     Missed,
+    /// The constraint is outside its invariant set, `Phi_i(xi_i, gamma_i) > 0`
+    /// (case 1 of the novel law): its target drives it back, but no law promises
+    /// that `h_i` stays non-positive from such a state (Proposition 2 starts
+    /// inside the set; SPEC 6a).
+    OutsideInvariantSet,
 }
 
 impl Report {
@@ -111,6 +118,7 @@ impl Report {
             shortfall: vec![0.0; constraints],
             saturated: false,
             iteration_limit: false,
+            outside: vec![false; constraints],
         }
     }
 
@@ -126,6 +134,7 @@ impl Report {
         self.shortfall.fill(0.0);
         self.saturated = false;
         self.iteration_limit = false;
+        self.outside.fill(false);
     }
 
     /// The case of every constraint.
@@ -168,8 +177,12 @@ impl Report {
 
     /// True when every constraint that needed a correction got it from corrective
     /// control (17) or the QP (16), with the input limits if any: nothing is
-    /// unenforced, no target was missed and no bound is broken by an overriding
-    /// command ([`Report::guarantee_loss`] is `None` for every constraint).
+    /// unenforced, no target was missed, no bound is broken by an overriding
+    /// command, and every constraint is inside its invariant set
+    /// ([`Report::guarantee_loss`] is `None` for every constraint). With a
+    /// declared model error (SPEC 14) the outputs the law read carry it, so the
+    /// claim is for every plant within the declared bound; it says nothing about
+    /// a plant outside it.
     pub fn guarantee_holds(&self) -> bool {
         self.unenforced.is_empty()
             && !matches!(
@@ -177,20 +190,37 @@ impl Report {
                 CommandSource::LeastShortfall | CommandSource::TargetsMissed
             )
             && self.max_shortfall() == 0.0
+            && !self.outside.iter().any(|&o| o)
     }
 
     /// Why the guarantee of constraint `i` does not hold at this sample, `None`
     /// when it holds (or `i` is out of range). The guarantee is the law's: for
     /// the novel law, Proposition 2 for a constraint inside its invariant set
-    /// (SPEC 6a says what each law promises).
+    /// (SPEC 6a says what each law promises). An unenforced row comes first, then
+    /// a missed bound, then a state outside the invariant set.
     pub fn guarantee_loss(&self, i: usize) -> Option<GuaranteeLoss> {
         if self.is_unenforced.get(i).copied().unwrap_or(false) {
             Some(GuaranteeLoss::Unenforced)
         } else if self.shortfall.get(i).is_some_and(|&s| s > 0.0) {
             Some(GuaranteeLoss::Missed)
+        } else if self.is_outside_invariant_set(i) {
+            Some(GuaranteeLoss::OutsideInvariantSet)
         } else {
             None
         }
+    }
+
+    /// Whether constraint `i` is outside its invariant set at this sample,
+    /// `Phi_i(xi_i, gamma_i) > 0` (7) at the outputs the law read (with the
+    /// declared model error and the delay's prediction, if any); false for an
+    /// index out of range.
+    pub fn is_outside_invariant_set(&self, i: usize) -> bool {
+        self.outside.get(i).copied().unwrap_or(false)
+    }
+
+    /// Per constraint, [`Report::is_outside_invariant_set`].
+    pub fn outside_invariant_set(&self) -> &[bool] {
+        &self.outside
     }
 
     /// True when a dense QP of this sample stopped at its iteration cap
