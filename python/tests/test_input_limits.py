@@ -25,7 +25,11 @@ def test_a_box_exactly_enough_changes_nothing_bit_for_bit():
     u = boxed.step(OUTSIDE, [100.0], 1e-3)
     np.testing.assert_array_equal(u, free.step(OUTSIDE, [100.0], 1e-3))
     assert u[0] == pytest.approx(-18.0)
-    assert not boxed.report().input_saturated and boxed.report().guarantee_holds
+    # The box meets the target; the state starts outside the invariant set, so
+    # the report claims no guarantee for it.
+    report = boxed.report()
+    assert not report.input_saturated and report.shortfall[0] == 0.0
+    assert report.guarantee_loss == ["outside"] and not report.guarantee_holds
     lower, upper = boxed.input_limits
     np.testing.assert_array_equal(lower, [-18.0])
     np.testing.assert_array_equal(upper, [18.0])

@@ -13,7 +13,7 @@ import pytest
 import invariance_control as ic
 from conftest import SCENARIOS
 
-TIMING = {"step_time_median_s", "step_time_p99_s", "step_time_max_s"}
+TIMING = {"step_time_median_s", "step_time_p99_s", "step_time_p999_s", "step_time_max_s"}
 
 
 def without_timing(records):

@@ -9,7 +9,7 @@ import pytest
 import invariance_control as ic
 from conftest import SCENARIOS
 
-TIMING = {"run_time_s", "step_time_median_s", "step_time_p99_s", "step_time_max_s"}
+TIMING = {"run_time_s", "step_time_median_s", "step_time_p99_s", "step_time_p999_s", "step_time_max_s"}
 SETS = ["sampling_interval=0.005,0.01", "gamma=-18,-9"]
 LAWS = ["standard", "novel"]
 

@@ -254,6 +254,7 @@ mod tests {
                 rms_tracking: 1.5e-3,
                 step_time_median_s: 2.5e-7,
                 step_time_p99_s: 1e-6,
+                step_time_p999_s: 3e-6,
                 step_time_max_s: 3e-6,
                 saturated_steps: 1,
                 outside_invariant_set_steps: vec![0],

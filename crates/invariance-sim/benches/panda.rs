@@ -7,7 +7,8 @@
 //! 3 s unbounded run of the novel law with the most active constraints, so the law
 //! corrects; and the novel law inside the URDF effort box (the scenario's default)
 //! at the busiest sample of a 3 s run inside the box whose command the box
-//! changed, so the bounded QP of SPEC 10.1 runs.
+//! changed, so the bounded QP of SPEC 10.1 runs; the smooth law (default pole) at
+//! the same two states.
 //!
 //! `cargo bench -p invariance-sim --bench panda`
 
@@ -80,7 +81,9 @@ fn full_sample(c: &mut Criterion) {
         ("novel", LawSpec::of("novel"), false),
         ("cbf_qp", cbf_qp(false), false),
         ("cbf_qp_reused", cbf_qp(true), false),
+        ("smooth", LawSpec::of("smooth"), false),
         ("novel_effort_limited", LawSpec::of("novel"), true),
+        ("smooth_effort_limited", LawSpec::of("smooth"), true),
     ] {
         let Ok(Controller::Filter(mut filter)) = scenario.controller(variant, &law) else {
             panic!("a filter for {name}");

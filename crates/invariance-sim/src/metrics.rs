@@ -26,6 +26,9 @@ pub struct Metrics {
     pub step_time_median_s: f64,
     /// 99th percentile of the controller time per step, seconds.
     pub step_time_p99_s: f64,
+    /// 99.9th percentile of the controller time per step, seconds (nearest rank:
+    /// with fewer than 1000 samples, the largest).
+    pub step_time_p999_s: f64,
     /// Largest controller time per step, seconds.
     pub step_time_max_s: f64,
     /// Samples where the input limits changed the command (SPEC 10); 0 without
@@ -125,12 +128,12 @@ pub fn rms_of_squares(sum: f64, rows: usize) -> f64 {
     }
 }
 
-/// Median, 99th percentile and maximum of `times` (nearest-rank percentiles on
+/// Median, 99th and 99.9th percentiles and maximum of `times` (nearest-rank percentiles on
 /// the sorted values; the median of an even count is the mean of the two middle
 /// values). Zeros for no values.
-pub fn timing_statistics(times: &[f64]) -> (f64, f64, f64) {
+pub fn timing_statistics(times: &[f64]) -> StepTimes {
     if times.is_empty() {
-        return (0.0, 0.0, 0.0);
+        return StepTimes::default();
     }
     let mut sorted = times.to_vec();
     sorted.sort_by(f64::total_cmp);
@@ -140,10 +143,28 @@ pub fn timing_statistics(times: &[f64]) -> (f64, f64, f64) {
     } else {
         0.5 * (sorted[n / 2 - 1] + sorted[n / 2])
     };
-    // Nearest rank: the smallest value with at least 99 % of the values at or below.
-    let rank = (0.99 * n as f64).ceil() as usize;
-    let p99 = sorted[rank.clamp(1, n) - 1];
-    (median, p99, sorted[n - 1])
+    // Nearest rank: the smallest value with at least the fraction q of the values
+    // at or below it.
+    let rank = |q: f64| sorted[((q * n as f64).ceil() as usize).clamp(1, n) - 1];
+    StepTimes {
+        median,
+        p99: rank(0.99),
+        p999: rank(0.999),
+        max: sorted[n - 1],
+    }
+}
+
+/// The controller times of a run ([`timing_statistics`]), seconds.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepTimes {
+    /// The median.
+    pub median: f64,
+    /// The 99th percentile (nearest rank).
+    pub p99: f64,
+    /// The 99.9th percentile (nearest rank).
+    pub p999: f64,
+    /// The largest.
+    pub max: f64,
 }
 
 #[cfg(test)]
@@ -210,10 +231,13 @@ mod tests {
     #[test]
     fn timing_statistics_on_a_known_series() {
         let times: Vec<f64> = (1..=200).map(|i| i as f64).collect();
-        let (median, p99, max) = timing_statistics(&times);
-        assert_eq!(median, 100.5);
-        assert_eq!(p99, 198.0);
-        assert_eq!(max, 200.0);
-        assert_eq!(timing_statistics(&[3.0, 1.0, 2.0]), (2.0, 3.0, 3.0));
+        let t = timing_statistics(&times);
+        assert_eq!((t.median, t.p99, t.p999, t.max), (100.5, 198.0, 200.0, 200.0));
+        let t = timing_statistics(&[3.0, 1.0, 2.0]);
+        assert_eq!((t.median, t.p99, t.p999, t.max), (2.0, 3.0, 3.0, 3.0));
+        // 2000 values: the 99.9th percentile is the 1998th, below the largest.
+        let times: Vec<f64> = (1..=2000).rev().map(|i| i as f64).collect();
+        let t = timing_statistics(&times);
+        assert_eq!((t.p99, t.p999, t.max), (1980.0, 1998.0, 2000.0));
     }
 }

@@ -173,7 +173,7 @@ impl Trace {
             })
             .sum();
         let rows = self.time.len().saturating_sub(1);
-        let (median, p99, max) = metrics::timing_statistics(&self.step_time);
+        let times = metrics::timing_statistics(&self.step_time);
         Metrics {
             max_violation: metrics::max_violation(&self.constraint_values)
                 .max(metrics::max_violation(&self.inter_sample_max)),
@@ -182,9 +182,10 @@ impl Trace {
             total_variation_u: metrics::total_variation(&self.u, self.input_dim),
             max_command_jump: metrics::max_command_jump(&self.u, self.input_dim),
             rms_tracking: metrics::rms_of_squares(squared_errors, rows),
-            step_time_median_s: median,
-            step_time_p99_s: p99,
-            step_time_max_s: max,
+            step_time_median_s: times.median,
+            step_time_p99_s: times.p99,
+            step_time_p999_s: times.p999,
+            step_time_max_s: times.max,
             saturated_steps: self.saturated.iter().filter(|&&s| s).count(),
             outside_invariant_set_steps: metrics::flagged_steps(
                 &self.outside_invariant_set,

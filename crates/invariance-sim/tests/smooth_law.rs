@@ -156,6 +156,7 @@ fn run_chain(r: usize, law: DynLaw) -> Metrics {
         rms_tracking: metrics::rms_of_squares(squares, CHAIN_STEPS),
         step_time_median_s: 0.0,
         step_time_p99_s: 0.0,
+        step_time_p999_s: 0.0,
         step_time_max_s: 0.0,
         saturated_steps: 0,
         outside_invariant_set_steps: vec![0],

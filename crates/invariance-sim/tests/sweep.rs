@@ -22,6 +22,7 @@ fn deterministic(m: &Metrics) -> Metrics {
     Metrics {
         step_time_median_s: 0.0,
         step_time_p99_s: 0.0,
+        step_time_p999_s: 0.0,
         step_time_max_s: 0.0,
         ..m.clone()
     }
