@@ -35,104 +35,14 @@
 //! decisions. The QP's command is checked the same way on the safe side only
 //! (`r_i <= tolerance`), since its rows are inequalities.
 
+pub use crate::dense_qp::{RANK_TOLERANCE, TARGET_TOLERANCE};
+pub use crate::laws::report::CommandSource;
+
 use crate::dense_qp::{residual, residual_beyond, target_tolerance, DenseQp, QpOutcome, QpProblem};
 use crate::error::Error;
-use crate::input_limits::LimitBuffers;
 use crate::invariance_function::invariance_function;
-use crate::laws::Report;
+use crate::laws::report::Report;
 use crate::outputs::ConstraintOutputs;
-
-/// Smallest admissible `sin^2` of the angle between an active row and the span of
-/// the rows before it (the squared diagonal entry of `R` relative to the row's
-/// squared norm). Below it the rows count as linearly dependent (Assumption 7
-/// fails).
-pub const RANK_TOLERANCE: f64 = 1e-10;
-
-/// Relative tolerance on the pseudo input an active constraint gets: the command of
-/// a step must give `|a_i^T u + b_i - z_c,i| <= TARGET_TOLERANCE (|gamma_i| +
-/// |z_c,i| + |b_i|)`, plus the rounding of the pseudo input at the command up to
-/// [`crate::dense_qp::ROUNDING_ALLOWANCE`] of those values
-/// ([`crate::dense_qp::target_tolerance`]), for every `i` in `K`, or the step fails
-/// with [`Error::TargetNotMet`]. Corrective control (17) meets it by about seven
-/// orders on ordinary data.
-pub const TARGET_TOLERANCE: f64 = 1e-9;
-
-/// How the corrective command of a sample was obtained.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum CommandSource {
-    /// No active constraint: the nominal command passed through.
-    #[default]
-    PassThrough,
-    /// Corrective control (17) through the pseudo-inverse of `A_K`.
-    PseudoInverse,
-    /// Assumption 5 or 7 failed: the QP (16) in inequality form, solved by the
-    /// dense QP ([`crate::dense_qp`]); every target met.
-    QuadraticProgram,
-    /// The targets contradict each other (no command meets them all): the
-    /// least-shortfall command of SPEC 10.2 without a box, which keeps the targets
-    /// of the constraints still inside their invariant sets and misses those of
-    /// the others least; [`crate::Report::shortfall`] says by how much per
-    /// constraint. The guarantee does not hold at this sample for a constraint
-    /// with a shortfall.
-    LeastShortfall,
-    /// Input limits ([`crate::InputLimits`]): no constraint needed a correction but
-    /// the command was outside the box, and clipping it to the box changed no
-    /// constraint's pseudo input for the worse (SPEC 10).
-    Clipped,
-    /// Input limits: the law's command was outside the box; the QP (16) with the
-    /// box added gave the command, every target met (SPEC 10).
-    BoundedQuadraticProgram,
-    /// Input limits: no command in the box meets every target; the least-shortfall
-    /// command (SPEC 10.2), [`crate::Report::shortfall`] says by how much per
-    /// constraint. The guarantee does not hold at this sample for a constraint
-    /// with a shortfall.
-    TargetsMissed,
-    /// A law that post-processes another law's command replaced it
-    /// ([`crate::Workspace::override_command`]); [`crate::Report::shortfall`] says
-    /// which constraint's bound the new command breaks.
-    Overridden,
-    /// The CBF-QP baseline's own QP (SPEC 9) gave the command: its normal path
-    /// when a barrier condition binds, not a fallback.
-    BarrierQuadraticProgram,
-}
-
-impl CommandSource {
-    /// True when a fallback computed the command: Assumption 5 or 7 failed (the
-    /// QP (16)), or the targets contradict each other (the least shortfall). The
-    /// CBF-QP's own QP is its normal path ([`CommandSource::BarrierQuadraticProgram`]).
-    pub fn is_fallback(self) -> bool {
-        matches!(
-            self,
-            CommandSource::QuadraticProgram | CommandSource::LeastShortfall
-        )
-    }
-
-    /// True when input limits changed the law's command (SPEC 10).
-    pub fn is_limited(self) -> bool {
-        matches!(
-            self,
-            CommandSource::Clipped
-                | CommandSource::BoundedQuadraticProgram
-                | CommandSource::TargetsMissed
-        )
-    }
-
-    /// Short label for logs and CSV files: `nominal`, `pinv`, `qp`, `shortfall`,
-    /// `clip`, `qp_box`, `missed`, `override`, `cbf_qp`.
-    pub fn label(self) -> &'static str {
-        match self {
-            CommandSource::PassThrough => "nominal",
-            CommandSource::PseudoInverse => "pinv",
-            CommandSource::QuadraticProgram => "qp",
-            CommandSource::LeastShortfall => "shortfall",
-            CommandSource::Clipped => "clip",
-            CommandSource::BoundedQuadraticProgram => "qp_box",
-            CommandSource::TargetsMissed => "missed",
-            CommandSource::Overridden => "override",
-            CommandSource::BarrierQuadraticProgram => "cbf_qp",
-        }
-    }
-}
 
 /// Whether constraint `i` is inside its invariant set at this sample,
 /// `Phi_i(xi_i, gamma_i) <= 0` (7): a fallback that cannot meet every target keeps
@@ -421,6 +331,34 @@ pub(crate) fn target_not_met(
         residual: r,
         tolerance: target_tolerance(outputs, i, targets[i], u),
         cause,
+    }
+}
+
+/// Buffers of the input limits (SPEC 10), sized once for a constraint set: the
+/// bounds of `R`, its rows, the law's command and the candidate command, and the
+/// partition of a least-shortfall problem.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct LimitBuffers {
+    pub(crate) bounds: Vec<f64>,
+    pub(crate) rows: Vec<usize>,
+    pub(crate) in_rows: Vec<bool>,
+    pub(crate) law_command: Vec<f64>,
+    pub(crate) candidate: Vec<f64>,
+    pub(crate) hard: Vec<usize>,
+    pub(crate) soft: Vec<usize>,
+}
+
+impl LimitBuffers {
+    pub(crate) fn new(constraints: usize, inputs: usize) -> Self {
+        Self {
+            bounds: vec![0.0; constraints],
+            rows: Vec::with_capacity(constraints),
+            in_rows: vec![false; constraints],
+            law_command: vec![0.0; inputs],
+            candidate: vec![0.0; inputs],
+            hard: Vec::with_capacity(constraints),
+            soft: Vec::with_capacity(constraints),
+        }
     }
 }
 

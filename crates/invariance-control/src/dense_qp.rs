@@ -88,9 +88,23 @@
 //! at most (`q = m` with a box), and a few vectors of length `m` and of the row
 //! count; nothing is allocated after [`DenseQp::new`].
 
-use crate::corrective::{RANK_TOLERANCE, TARGET_TOLERANCE};
 use crate::error::Error;
 use crate::outputs::{dot, ConstraintOutputs};
+
+/// Smallest admissible `sin^2` of the angle between an active row and the span of
+/// the rows before it (the squared diagonal entry of `R` relative to the row's
+/// squared norm). Below it the rows count as linearly dependent (Assumption 7
+/// fails).
+pub const RANK_TOLERANCE: f64 = 1e-10;
+
+/// Relative tolerance on the pseudo input an active constraint gets: the command of
+/// a step must give `|a_i^T u + b_i - z_c,i| <= TARGET_TOLERANCE (|gamma_i| +
+/// |z_c,i| + |b_i|)`, plus the rounding of the pseudo input at the command up to
+/// [`crate::dense_qp::ROUNDING_ALLOWANCE`] of those values
+/// ([`crate::dense_qp::target_tolerance`]), for every `i` in `K`, or the step fails
+/// with [`Error::TargetNotMet`]. Corrective control (17) meets it by about seven
+/// orders on ordinary data.
+pub const TARGET_TOLERANCE: f64 = 1e-9;
 
 /// Share of a row's target tolerance beyond which the solver counts it as
 /// violated (SPEC 6a): the solution then meets every row with three orders of

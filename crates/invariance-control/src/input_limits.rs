@@ -40,7 +40,9 @@
 //! Every QP here is the dense one ([`crate::dense_qp`]) in buffers sized when the
 //! limits are set: no sample allocates.
 
-use crate::corrective::{inside_invariant_set, record_shortfall, CommandSource, CorrectiveControl};
+use crate::corrective::{
+    inside_invariant_set, record_shortfall, CommandSource, CorrectiveControl, LimitBuffers,
+};
 use crate::dense_qp::{residual, QpOutcome, QpProblem, RowPass};
 use crate::error::Error;
 use crate::laws::{CorrectiveLaw, Report, TargetQuery, Workspace};
@@ -132,34 +134,6 @@ impl InputLimits {
     pub fn clip(&self, u: &mut [f64]) {
         for (x, (&lo, &hi)) in u.iter_mut().zip(self.lower.iter().zip(&self.upper)) {
             *x = x.clamp(lo, hi);
-        }
-    }
-}
-
-/// Buffers of the input limits (SPEC 10), sized once for a constraint set: the
-/// bounds of `R`, its rows, the law's command and the candidate command, and the
-/// partition of a least-shortfall problem.
-#[derive(Clone, Debug, Default)]
-pub(crate) struct LimitBuffers {
-    bounds: Vec<f64>,
-    rows: Vec<usize>,
-    in_rows: Vec<bool>,
-    law_command: Vec<f64>,
-    candidate: Vec<f64>,
-    hard: Vec<usize>,
-    soft: Vec<usize>,
-}
-
-impl LimitBuffers {
-    pub(crate) fn new(constraints: usize, inputs: usize) -> Self {
-        Self {
-            bounds: vec![0.0; constraints],
-            rows: Vec::with_capacity(constraints),
-            in_rows: vec![false; constraints],
-            law_command: vec![0.0; inputs],
-            candidate: vec![0.0; inputs],
-            hard: Vec::with_capacity(constraints),
-            soft: Vec::with_capacity(constraints),
         }
     }
 }

@@ -36,7 +36,7 @@ pub mod cbf_qp;
 pub mod euler;
 pub mod novel;
 pub mod registry;
-mod report;
+pub(crate) mod report;
 pub mod smooth;
 pub mod standard;
 

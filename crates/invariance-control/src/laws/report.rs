@@ -1,7 +1,82 @@
 //! What a law did at one sample: the case of every constraint, the active set, the
 //! targets, the nominal pseudo inputs and how the command was computed.
 
-use crate::corrective::CommandSource;
+/// How the corrective command of a sample was obtained.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum CommandSource {
+    /// No active constraint: the nominal command passed through.
+    #[default]
+    PassThrough,
+    /// Corrective control (17) through the pseudo-inverse of `A_K`.
+    PseudoInverse,
+    /// Assumption 5 or 7 failed: the QP (16) in inequality form, solved by the
+    /// dense QP ([`crate::dense_qp`]); every target met.
+    QuadraticProgram,
+    /// The targets contradict each other (no command meets them all): the
+    /// least-shortfall command of SPEC 10.2 without a box, which keeps the targets
+    /// of the constraints still inside their invariant sets and misses those of
+    /// the others least; [`crate::Report::shortfall`] says by how much per
+    /// constraint. The guarantee does not hold at this sample for a constraint
+    /// with a shortfall.
+    LeastShortfall,
+    /// Input limits ([`crate::InputLimits`]): no constraint needed a correction but
+    /// the command was outside the box, and clipping it to the box changed no
+    /// constraint's pseudo input for the worse (SPEC 10).
+    Clipped,
+    /// Input limits: the law's command was outside the box; the QP (16) with the
+    /// box added gave the command, every target met (SPEC 10).
+    BoundedQuadraticProgram,
+    /// Input limits: no command in the box meets every target; the least-shortfall
+    /// command (SPEC 10.2), [`crate::Report::shortfall`] says by how much per
+    /// constraint. The guarantee does not hold at this sample for a constraint
+    /// with a shortfall.
+    TargetsMissed,
+    /// A law that post-processes another law's command replaced it
+    /// ([`crate::Workspace::override_command`]); [`crate::Report::shortfall`] says
+    /// which constraint's bound the new command breaks.
+    Overridden,
+    /// The CBF-QP baseline's own QP (SPEC 9) gave the command: its normal path
+    /// when a barrier condition binds, not a fallback.
+    BarrierQuadraticProgram,
+}
+
+impl CommandSource {
+    /// True when a fallback computed the command: Assumption 5 or 7 failed (the
+    /// QP (16)), or the targets contradict each other (the least shortfall). The
+    /// CBF-QP's own QP is its normal path ([`CommandSource::BarrierQuadraticProgram`]).
+    pub fn is_fallback(self) -> bool {
+        matches!(
+            self,
+            CommandSource::QuadraticProgram | CommandSource::LeastShortfall
+        )
+    }
+
+    /// True when input limits changed the law's command (SPEC 10).
+    pub fn is_limited(self) -> bool {
+        matches!(
+            self,
+            CommandSource::Clipped
+                | CommandSource::BoundedQuadraticProgram
+                | CommandSource::TargetsMissed
+        )
+    }
+
+    /// Short label for logs and CSV files: `nominal`, `pinv`, `qp`, `shortfall`,
+    /// `clip`, `qp_box`, `missed`, `override`, `cbf_qp`.
+    pub fn label(self) -> &'static str {
+        match self {
+            CommandSource::PassThrough => "nominal",
+            CommandSource::PseudoInverse => "pinv",
+            CommandSource::QuadraticProgram => "qp",
+            CommandSource::LeastShortfall => "shortfall",
+            CommandSource::Clipped => "clip",
+            CommandSource::BoundedQuadraticProgram => "qp_box",
+            CommandSource::TargetsMissed => "missed",
+            CommandSource::Overridden => "override",
+            CommandSource::BarrierQuadraticProgram => "cbf_qp",
+        }
+    }
+}
 
 /// Which branch of a law a constraint fell in at this sample.
 ///
