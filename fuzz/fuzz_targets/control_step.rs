@@ -3,7 +3,10 @@
 //!
 //! The contract under test (SPEC 4.1, `CorrectiveLaw::correct`, `InvarianceFilter::step`):
 //! whatever the numbers, a call returns an error or a finite command, and never
-//! panics. Every law runs on every decoded problem, so one input checks all three.
+//! panics. Every law runs on every decoded problem, so one input checks all of them;
+//! with fuzzed input limits (SPEC 10: the bounded QP and the least shortfall on the
+//! dense QP of SPEC 6a.1) and a fuzzed declared model error (SPEC 14.1) where the
+//! input carries them, and the report must not claim a guarantee it lost.
 
 #![no_main]
 
@@ -11,8 +14,8 @@ use arbitrary::Arbitrary;
 use invariance_control::diagnostics::{invariance_condition, stability_condition};
 use invariance_control::{
     CbfQpLaw, ChatteringReductionLaw, ConstraintModel, ConstraintOutputs, CorrectiveLaw,
-    EulerLookAheadLaw, InvarianceFilter, LinearConstraint, LinearConstraints, StandardLaw,
-    Workspace,
+    EulerLookAheadLaw, InputLimits, InvarianceFilter, LinearConstraint, LinearConstraints,
+    OutputFilter, Report, SmoothBrakingLaw, StandardLaw, Workspace,
 };
 use libfuzzer_sys::fuzz_target;
 use nalgebra::DMatrix;
@@ -127,6 +130,10 @@ struct Input {
     pole: Num,
     samples: Vec<Sample>,
     lyapunov_gradient: Vec<Num>,
+    /// Input limits: the lower bounds and the widths added to them.
+    limits: Option<(Vec<Num>, Vec<Num>)>,
+    /// A declared model error per constraint (OutputFilter::set_model_error).
+    model_error: Option<Vec<Num>>,
 }
 
 const MAX_CONSTRAINTS: usize = 6;
@@ -139,6 +146,28 @@ fn assert_finite(law: &str, u: &[f64]) {
     );
 }
 
+/// A report whose guarantee holds has nothing unenforced, no shortfall and no
+/// constraint outside its invariant set.
+fn assert_consistent(law: &str, report: &Report) {
+    if report.guarantee_holds() {
+        assert!(report.unenforced().is_empty(), "{law}: {report:?}");
+        assert!(report.max_shortfall() == 0.0, "{law}: {report:?}");
+        assert!(
+            !report.outside_invariant_set().iter().any(|&o| o),
+            "{law}: {report:?}"
+        );
+    }
+    assert!(report.shortfall().iter().all(|s| *s >= 0.0), "{law}: {report:?}");
+}
+
+/// Input limits from the fuzzed bounds, for `m` inputs, if they are valid.
+fn limits(input: &Input, m: usize) -> Option<InputLimits> {
+    let (lower, width) = input.limits.as_ref()?;
+    let lower = fill(lower, m);
+    let upper: Vec<f64> = lower.iter().zip(fill(width, m)).map(|(l, w)| l + w).collect();
+    InputLimits::new(lower, upper).ok()
+}
+
 fn laws(euler: &Option<(Num, Num, Num)>, pole: Num) -> Vec<Box<dyn CorrectiveLaw>> {
     let mut laws: Vec<Box<dyn CorrectiveLaw>> = vec![
         Box::new(StandardLaw::new()),
@@ -146,6 +175,9 @@ fn laws(euler: &Option<(Num, Num, Num)>, pole: Num) -> Vec<Box<dyn CorrectiveLaw
         Box::new(ChatteringReductionLaw::new()),
     ];
     if let Ok(law) = CbfQpLaw::new(pole.get()) {
+        laws.push(Box::new(law));
+    }
+    if let Ok(law) = SmoothBrakingLaw::new(pole.get()) {
         laws.push(Box::new(law));
     }
     if let Some((a1, a2, k)) = euler {
@@ -188,13 +220,23 @@ fn run_model(model: LinearConstraints, input: &Input, input_matrix: Option<&DMat
         let Ok(mut filter) = InvarianceFilter::new(model.clone(), law) else {
             continue;
         };
+        if let Some(limits) = limits(input, m) {
+            if filter.set_input_limits(Some(limits)).is_err() {
+                continue;
+            }
+        }
         for sample in input.samples.iter().take(MAX_SAMPLES) {
             let (x, u_no) = sized(sample, n, m);
             let t = sample.sampling_interval.get();
-            if let Ok(u) = filter.step(&x, &u_no, t) {
+            if let Ok(u) = filter.step(&x, &u_no, t).map(<[f64]>::to_vec) {
+                let u = u.as_slice();
                 assert_finite(name, u);
                 assert_eq!(u.len(), m);
+                if let Some(limits) = filter.input_limits() {
+                    assert!(limits.contains(u), "{name}: {u:?} outside the box");
+                }
                 let report = filter.report();
+                assert_consistent(name, report);
                 assert!(report.active().iter().all(|&i| i < model.len()));
                 let _ = invariance_condition(filter.model(), filter.outputs(), report);
                 if let Some(g) = input_matrix {
@@ -232,6 +274,36 @@ fn run_outputs(m: usize, rows: &[OutputRow], input: &Input) {
                 .is_ok()
             {
                 assert_finite(law.name(), &u);
+                assert_consistent(law.name(), workspace.report());
+            }
+        }
+    }
+    // The output-level filter: the law, then the declared model error and the
+    // input limits through the same corrector as InvarianceFilter.
+    for law in laws(&input.euler, input.pole) {
+        let name = law.name();
+        let mut filter = OutputFilter::new(outputs.clone(), law);
+        if let Some(limits) = limits(input, m) {
+            match filter.with_input_limits(limits) {
+                Ok(limited) => filter = limited,
+                Err(_) => continue,
+            }
+        }
+        if let Some(eps) = &input.model_error {
+            if filter.set_model_error(&fill(eps, rows.len())).is_err() {
+                continue;
+            }
+        }
+        for sample in input.samples.iter().take(MAX_SAMPLES) {
+            let (_, u_no) = sized(sample, 0, m);
+            let t = sample.sampling_interval.get();
+            if let Ok(u) = filter.step(&u_no, t).map(<[f64]>::to_vec) {
+                let u = u.as_slice();
+                assert_finite(name, u);
+                if let Some(limits) = filter.input_limits() {
+                    assert!(limits.contains(u), "{name}: {u:?} outside the box");
+                }
+                assert_consistent(name, filter.report());
             }
         }
     }

@@ -161,12 +161,16 @@ pub(crate) fn enforce(
     u: &mut [f64],
 ) {
     let (report, control) = workspace.limit_parts();
-    let boxed = limits.filter(|limits| !limits.contains(u));
+    let outside = limits.is_some_and(|limits| !limits.contains(u));
     let contradiction = report.source == CommandSource::LeastShortfall;
-    if boxed.is_none() && !contradiction {
+    if !outside && !contradiction {
         return;
     }
-    report.saturated = boxed.is_some();
+    report.saturated = outside;
+    // Whatever is recomputed here stays in the box, if there is one: a
+    // contradiction resolved without it could leave it (found by fuzzing a
+    // CBF-QP whose least-shortfall command sat inside a box of width zero).
+    let boxed = limits;
     let (lower, upper) = sides(boxed);
     let mut buffers = std::mem::take(control.limit_buffers());
     let b = &mut buffers;
