@@ -1,4 +1,4 @@
-//! A serial robot arm loaded from URDF (`invariance-robot`) as a plant of the
+//! A robot arm loaded from URDF or MJCF (`invariance-robot`) as a plant of the
 //! sampled-data loop, with its nominal controller:
 //!
 //! * [`ArmDynamics`]: the robot's rigid-body dynamics with viscous joint damping
@@ -8,6 +8,8 @@
 //!   state `x = (q, q')`, output `y_out` the tool point's base-frame position,
 //!   integrated by classical Runge-Kutta (RK4) on fixed sub-steps whose boundaries
 //!   include the inter-sample points (as [`crate::plant::ControlAffinePlant`]);
+//!   `M(q)` includes each joint's armature (the robot crate adds it to the diagonal,
+//!   as MuJoCo's `mj_fullM` does);
 //! * [`CartesianImpedance`]: Cartesian impedance control of the tool point with
 //!   gravity compensation, an alignment of a tool axis with a direction and
 //!   null-space posture damping.
@@ -15,6 +17,11 @@
 //! All three share one immutable robot [`Model`] through an `Arc` (the plant, the
 //! nominal controller and every filter of a run, and the runs of a scenario); each
 //! holds the per-state buffers it needs itself, so nothing locks.
+//!
+//! The damping `D` of [`ArmDynamics`] and [`RobotArm`] is the robot file's by
+//! default ([`invariance_robot::Joint::damping`]: URDF `<dynamics damping>`, MJCF
+//! joint `damping`); `with_damping` replaces it, for the plant and the filter's model
+//! alike when both are given the same values (a scenario's `damping = [...]`).
 
 use crate::error::SimError;
 use crate::nominal::NominalController;
@@ -43,6 +50,11 @@ fn check_damping(model: &Model, damping: &[f64]) -> Result<(), SimError> {
     }
 }
 
+/// The robot file's viscous damping, one value per joint (checked by the loader).
+fn model_damping(model: &Model) -> Vec<f64> {
+    model.joints().iter().map(|j| j.damping).collect()
+}
+
 /// The robot's dynamics with viscous joint damping: the library's
 /// [`RigidBodyDynamics`] with the bias `c(q, q') + g(q) + D q'`, so that the
 /// pseudo input `b(x)` of every constraint includes the damping (SPEC 1, (8)).
@@ -60,22 +72,33 @@ pub struct ArmData {
 }
 
 impl ArmDynamics {
-    /// `model` with damping `D = diag(damping)`.
+    /// `model` with the robot file's damping, `D = diag(d_j)` from its joints.
+    pub fn new(model: Arc<Model>) -> Self {
+        Self {
+            damping: model_damping(&model),
+            robot: model,
+        }
+    }
+
+    /// The same model with damping `D = diag(damping)` instead of the file's.
     ///
     /// # Errors
     /// [`SimError`] for a damping list of the wrong length or with a negative or
     /// non-finite entry.
-    pub fn new(model: Arc<Model>, damping: Vec<f64>) -> Result<Self, SimError> {
-        check_damping(&model, &damping)?;
-        Ok(Self {
-            robot: model,
-            damping,
-        })
+    pub fn with_damping(mut self, damping: Vec<f64>) -> Result<Self, SimError> {
+        check_damping(&self.robot, &damping)?;
+        self.damping = damping;
+        Ok(self)
     }
 
-    /// The robot without damping.
+    /// The robot (its bias without the damping).
     pub fn robot(&self) -> &Model {
         &self.robot
+    }
+
+    /// The damping `d_j` per joint, N m s/rad (or N s/m).
+    pub fn damping(&self) -> &[f64] {
+        &self.damping
     }
 }
 
@@ -153,8 +176,9 @@ struct Scratch {
     torque: Vec<f64>,
 }
 
-/// The arm as a plant: `M(q) q'' + c + g + D q' = tau`, `tau` held over each
-/// interval, RK4 with `substeps` steps between consecutive inter-sample points.
+/// The arm as a plant: `M(q) q'' + c + g + D q' = tau` (`M` with the armature),
+/// `tau` held over each interval, RK4 with `substeps` steps between consecutive
+/// inter-sample points.
 #[derive(Debug)]
 pub struct RobotArm {
     model: Arc<Model>,
@@ -165,18 +189,12 @@ pub struct RobotArm {
 }
 
 impl RobotArm {
-    /// The arm `model` with tool frame `tool` (the output), damping
-    /// `D = diag(damping)` and `substeps >= 1`.
+    /// The arm `model` with tool frame `tool` (the output), the robot file's damping
+    /// and `substeps >= 1`.
     ///
     /// # Errors
-    /// [`SimError`] for bad damping or `substeps == 0`.
-    pub fn new(
-        model: Arc<Model>,
-        tool: FrameId,
-        damping: Vec<f64>,
-        substeps: usize,
-    ) -> Result<Self, SimError> {
-        check_damping(&model, &damping)?;
+    /// [`SimError`] for an unknown tool frame or `substeps == 0`.
+    pub fn new(model: Arc<Model>, tool: FrameId, substeps: usize) -> Result<Self, SimError> {
         model.frame(tool)?;
         if substeps == 0 {
             return Err(SimError::InvalidParameter {
@@ -192,17 +210,33 @@ impl RobotArm {
             torque: vec![0.0; n],
         };
         Ok(Self {
+            damping: model_damping(&model),
             model,
             tool,
-            damping,
             substeps,
             scratch,
         })
     }
 
+    /// The same arm with damping `D = diag(damping)` instead of the file's.
+    ///
+    /// # Errors
+    /// [`SimError`] for a damping list of the wrong length or with a negative or
+    /// non-finite entry.
+    pub fn with_damping(mut self, damping: Vec<f64>) -> Result<Self, SimError> {
+        check_damping(&self.model, &damping)?;
+        self.damping = damping;
+        Ok(self)
+    }
+
     /// The model.
     pub fn model(&self) -> &Model {
         &self.model
+    }
+
+    /// The damping `d_j` per joint, N m s/rad (or N s/m).
+    pub fn damping(&self) -> &[f64] {
+        &self.damping
     }
 }
 
@@ -559,5 +593,111 @@ impl ArmMetrics {
             max_torque_ratio,
             max_violation_by_kind: by_kind,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One hinge about the vertical axis (gravity along it does no work), the body's
+    /// centre of mass `R = 0.1 m` off the axis: joint inertia `J = I_zz + m R^2 =
+    /// 0.02 + 0.5 * 0.01 = 0.025 kg m^2`, plus armature `0.125`, damping `0.3`.
+    const HINGE: &str = r#"
+<mujoco model="hinge">
+  <worldbody>
+    <body name="link" pos="0 0 0.5">
+      <joint name="hinge" type="hinge" axis="0 0 1" armature="0.125" damping="0.3"/>
+      <inertial pos="0.1 0 0" mass="0.5" diaginertia="0.01 0.01 0.02"/>
+      <site name="tip" pos="0.2 0 0"/>
+    </body>
+  </worldbody>
+</mujoco>"#;
+
+    const INERTIA: f64 = 0.025;
+    const ARMATURE: f64 = 0.125;
+
+    fn hinge() -> Arc<Model> {
+        Arc::new(Model::from_mjcf_str(HINGE).unwrap())
+    }
+
+    /// `(J + a) q'' + d q' = tau` from rest, `tau` constant: with `T = (J + a) / d`,
+    /// `q'(t) = tau / d (1 - e^(-t/T))`, `q(t) = tau / d (t - T (1 - e^(-t/T)))`.
+    fn closed_form(t: f64, tau: f64, damping: f64) -> [f64; 2] {
+        let time_constant = (INERTIA + ARMATURE) / damping;
+        let decay = 1.0 - (-t / time_constant).exp();
+        [
+            tau / damping * (t - time_constant * decay),
+            tau / damping * decay,
+        ]
+    }
+
+    /// The state after `samples` intervals of 10 ms under the torque `tau`.
+    fn run(arm: &mut RobotArm, tau: f64, samples: usize) -> Vec<f64> {
+        let (mut x, mut next, mut interior) = (vec![0.0, 0.0], vec![0.0; 2], vec![0.0; 20]);
+        for _ in 0..samples {
+            arm.step(&x, &[tau], 1e-2, &mut next, &mut interior).unwrap();
+            x.copy_from_slice(&next);
+        }
+        x
+    }
+
+    #[test]
+    fn the_plant_integrates_armature_and_the_files_damping_as_the_closed_form() {
+        let model = hinge();
+        assert_eq!(model.joints()[0].armature, ARMATURE);
+        let tool = model.frame_id("tip").unwrap();
+        let mut arm = RobotArm::new(model, tool, 1).unwrap();
+        assert_eq!(arm.damping(), [0.3]);
+        // 2 s, four time constants of 0.5 s.
+        let x = run(&mut arm, 0.6, 200);
+        let want = closed_form(2.0, 0.6, 0.3);
+        for (got, want) in x.iter().zip(want) {
+            assert!((got - want).abs() <= 1e-9 * want.abs(), "{x:?} vs {want}");
+        }
+        // Without the armature the time constant would be 6 times shorter.
+        let light = 0.6 / 0.3 * (2.0 - INERTIA / 0.3 * (1.0 - (-2.0 * 0.3 / INERTIA).exp()));
+        assert!((x[0] - light).abs() > 0.5, "{} vs {light}", x[0]);
+    }
+
+    #[test]
+    fn a_damping_of_the_scenario_replaces_the_files_in_plant_and_model() {
+        let model = hinge();
+        let tool = model.default_tool();
+        let mut arm = RobotArm::new(model.clone(), tool, 2)
+            .unwrap()
+            .with_damping(vec![0.9])
+            .unwrap();
+        let x = run(&mut arm, -0.45, 100);
+        let want = closed_form(1.0, -0.45, 0.9);
+        for (got, want) in x.iter().zip(want) {
+            assert!((got - want).abs() <= 1e-9 * want.abs(), "{x:?} vs {want}");
+        }
+        // The filter's model: q'' = M^-1 (tau - c - g - D q') with the same M and D.
+        for damping in [None, Some(0.9)] {
+            let dynamics = match damping {
+                None => ArmDynamics::new(model.clone()),
+                Some(d) => ArmDynamics::new(model.clone()).with_damping(vec![d]).unwrap(),
+            };
+            let d = damping.unwrap_or(0.3);
+            assert_eq!(dynamics.damping(), [d]);
+            let mut data = dynamics.new_data();
+            let (q, qd, tau) = (0.4, -1.5, 0.2);
+            dynamics.update(&mut data, &[q], &[qd]).unwrap();
+            let bias = dynamics.bias(&data).unwrap()[0];
+            assert!((bias - d * qd).abs() < 1e-15, "{bias}");
+            let mut qdd = [tau - bias];
+            dynamics.solve_mass(&data, &mut qdd).unwrap();
+            let want = (tau - d * qd) / (INERTIA + ARMATURE);
+            assert!((qdd[0] - want).abs() < 1e-12 * want.abs(), "{qdd:?} vs {want}");
+        }
+        // Bad damping is refused with its reason, in both.
+        for bad in [vec![-0.1], vec![f64::NAN], vec![0.1, 0.1]] {
+            assert!(ArmDynamics::new(model.clone())
+                .with_damping(bad.clone())
+                .is_err());
+            let arm = RobotArm::new(model.clone(), tool, 1).unwrap();
+            assert!(arm.with_damping(bad).is_err());
+        }
     }
 }

@@ -217,7 +217,8 @@ impl Scenario {
             probe,
             warnings: Vec::new(),
         };
-        let mut warnings = laws::deprecation_warnings(text);
+        let mut warnings = scenario.file.plant.kind().load_warnings();
+        warnings.extend(laws::deprecation_warnings(text));
         for variant in &scenario.variants {
             warnings.extend(
                 scenario
@@ -305,7 +306,8 @@ impl Scenario {
         Ok(warnings)
     }
 
-    /// The warnings found when the scenario was built: law kinds written with a
+    /// The warnings found when the scenario was built: what the plant's files were
+    /// accepted with (a robot file's non-physical inertias), law kinds written with a
     /// deprecated name, what the input limits of each variant cannot brake (SPEC
     /// 10.3). `invctl check` and `invctl run` print them.
     pub fn warnings(&self) -> &[String] {

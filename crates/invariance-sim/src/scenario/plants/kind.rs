@@ -39,6 +39,11 @@ pub trait PlantKind {
         let _ = (check, scenario);
         Ok(())
     }
+    /// What loading the kind's files accepted with a warning (a robot file's
+    /// non-physical inertias), one line each, for `Scenario::warnings`.
+    fn load_warnings(&self) -> Vec<String> {
+        Vec::new()
+    }
     /// Checks the fields of `[plant]`.
     ///
     /// # Errors

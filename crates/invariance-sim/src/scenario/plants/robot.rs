@@ -1,20 +1,39 @@
-//! The plant kind `robot`: a serial arm from a URDF file ([`crate::arm`]) whose
-//! constraints are the robot kinds' rows of the library's `RobotConstraints`.
+//! The plant kind `robot`: an arm (a serial chain or a tree with a fixed base) from a
+//! URDF or MJCF file ([`crate::arm`]) whose constraints are the robot kinds' rows of
+//! the library's `RobotConstraints`.
 //!
 //! ```toml
 //! [plant]
 //! kind = "robot"
-//! urdf = "../robots/panda/panda.urdf"   # relative to the scenario file
-//! tool = "panda_hand_tcp"               # default: the URDF's last link
+//! urdf = "../robots/panda/panda.urdf"   # relative to the scenario file; or
+//! # mjcf = "../robots/panda/panda.xml"  # exactly one of urdf and mjcf
+//! tool = "panda_tcp"                    # default: the model's default tool
 //! configuration = [0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785]   # q(0) and posture
-//! damping = [0.5, 0.5, 0.5, 0.5, 0.2, 0.2, 0.2]             # default 0, Nms/rad
+//! damping = [0.5, 0.5, 0.5, 0.5, 0.2, 0.2, 0.2]   # default: the file's, Nms/rad
 //! substeps = 1                          # RK4 steps between inter-sample points
-//! effort_limits = true                  # default: the URDF efforts bound the torques
+//! effort_limits = true                  # default: the file's efforts bound the torques
+//! lock = { finger_joint = 0.02 }        # joints held at positions (rad or m)
+//! accept_nonphysical_inertia = true     # default false
 //! ```
 //!
-//! The URDF effort limits are the input box `|tau_j| <= effort_j` of every variant
-//! whose file sets no `input_limits` (a joint with effort 0 has none); write
-//! `effort_limits = false` for an unbounded arm (SPEC 10.4).
+//! The file is read with the robot crate's loader (`Model::load_urdf_file`,
+//! `Model::load_mjcf_file`) and its `LoadOptions`: `lock` holds the named joints at
+//! the given positions (the model then has the remaining joints, in file order, and
+//! `configuration` and `damping` have one entry per remaining joint);
+//! `accept_nonphysical_inertia = true` loads a file whose inertia tensors have a
+//! negative principal moment or break the triangle inequality, and every link so
+//! accepted is one line of [`crate::Scenario::warnings`].
+//!
+//! The plant and the filter's model both carry the file's joint armature (in
+//! `M(q)`) and its viscous damping `D q'` (URDF `<dynamics damping>`, MJCF joint
+//! `damping`); a `damping = [...]` of the scenario replaces the file's damping in
+//! both.
+//!
+//! The file's effort limits (URDF `<limit effort>`; MJCF motor `ctrlrange` times
+//! `gear`, `forcerange` or the joint's `actuatorfrcrange`) are the input box
+//! `|tau_j| <= effort_j` of every variant whose file sets no `input_limits` (a joint
+//! without one has none); write `effort_limits = false` for an unbounded arm
+//! (SPEC 10.4).
 //!
 //! On a robot, `plane` constrains the tool point (`normal` has 3 entries), and
 //! `box`, `keep_out_sphere`, `keep_out_spheres`, `joint_limits`,
@@ -33,31 +52,42 @@ use crate::arm::{ArmDynamics, RobotArm};
 use crate::error::{ScenarioError, SimError};
 use crate::plant::Plant;
 use invariance_control::{InputLimits, RobotConstraints};
-use invariance_robot::{FrameId, Model};
+use invariance_robot::{FrameId, LoadOptions, Model, RobotError};
 use serde::Deserialize;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// A serial robot arm from URDF; see the module docs.
+/// A robot arm from URDF or MJCF; see the module docs.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSpec {
-    /// The URDF file, relative to the scenario file.
-    pub urdf: PathBuf,
-    /// Tool frame (a URDF link name); default: the model's default tool.
+    /// The URDF file, relative to the scenario file (or `mjcf`).
+    pub urdf: Option<PathBuf>,
+    /// The MJCF file, relative to the scenario file (or `urdf`).
+    pub mjcf: Option<PathBuf>,
+    /// Tool frame (a link name: URDF link, MJCF body or site); default: the
+    /// model's default tool.
     pub tool: Option<String>,
     /// Joint configuration at `t = 0` and posture of the null-space control, rad.
     pub configuration: Vec<f64>,
-    /// Viscous joint damping per joint, Nms/rad; default 0.
+    /// Viscous joint damping per joint, Nms/rad; default: the robot file's.
     pub damping: Option<Vec<f64>>,
     /// RK4 steps between consecutive inter-sample points; default 1.
     pub substeps: Option<usize>,
-    /// The URDF effort limits as the input box when the file sets no
+    /// The file's effort limits as the input box when the file sets no
     /// `input_limits`; default true.
     pub effort_limits: Option<bool>,
+    /// Joints held at positions (rad or m), by name: `LoadOptions::locked`.
+    pub lock: Option<BTreeMap<String, f64>>,
+    /// Accept non-physical inertia tensors with a warning; default false.
+    pub accept_nonphysical_inertia: Option<bool>,
     /// The model, loaded by [`PlantKind::load`] when the file is read.
     #[serde(skip)]
     pub model: Option<Arc<Model>>,
+    /// The loader's warnings, one line each, for [`crate::Scenario::warnings`].
+    #[serde(skip)]
+    pub load_warnings: Vec<String>,
 }
 
 /// The model of a spec whose `load` failed: never built, `check` says why.
@@ -69,7 +99,71 @@ fn unloaded() -> SimError {
     }
 }
 
+/// The format of a robot file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Format {
+    Urdf,
+    Mjcf,
+}
+
+impl Format {
+    /// The scenario field that names a file of this format.
+    fn field(self) -> &'static str {
+        match self {
+            Format::Urdf => "plant.urdf",
+            Format::Mjcf => "plant.mjcf",
+        }
+    }
+
+    /// The format's name in messages.
+    fn name(self) -> &'static str {
+        match self {
+            Format::Urdf => "URDF",
+            Format::Mjcf => "MJCF",
+        }
+    }
+}
+
 impl RobotSpec {
+    /// The robot file with its format: exactly one of `urdf` and `mjcf`.
+    fn file(&self) -> Option<(Format, &Path)> {
+        match (&self.urdf, &self.mjcf) {
+            (Some(path), None) => Some((Format::Urdf, path)),
+            (None, Some(path)) => Some((Format::Mjcf, path)),
+            _ => None,
+        }
+    }
+
+    /// The field naming the robot file (`plant.urdf` when the file names none or
+    /// both) and the path as written.
+    fn file_field(&self) -> (&'static str, Option<&Path>) {
+        match self.file() {
+            Some((format, path)) => (format.field(), Some(path)),
+            None => ("plant.urdf", self.urdf.as_deref()),
+        }
+    }
+
+    /// The error of a field that needs the model, when the model is missing.
+    fn no_model(&self, check: &Check<'_>, error: &SimError) -> ScenarioError {
+        let (field, path) = self.file_field();
+        check.invalid(field, path, error.to_string())
+    }
+
+    /// The loader's options of the file's `lock` and `accept_nonphysical_inertia`.
+    fn load_options(&self) -> LoadOptions {
+        let options = LoadOptions::default().with_locked(
+            self.lock
+                .iter()
+                .flatten()
+                .map(|(joint, value)| (joint.clone(), *value)),
+        );
+        if self.accept_nonphysical_inertia == Some(true) {
+            options.accepting_nonphysical_inertia()
+        } else {
+            options
+        }
+    }
+
     /// The loaded model.
     ///
     /// # Errors
@@ -101,11 +195,17 @@ impl RobotSpec {
         })
     }
 
-    fn damping(&self) -> Result<Vec<f64>, SimError> {
-        Ok(match &self.damping {
-            Some(d) => d.clone(),
-            None => vec![0.0; self.model()?.dof()],
-        })
+    /// The filter's model of the arm: the file's armature and damping, the
+    /// scenario's `damping` instead of the file's when it gives one.
+    ///
+    /// # Errors
+    /// No model; a `damping` list that does not fit it.
+    pub fn dynamics(&self) -> Result<ArmDynamics, SimError> {
+        let dynamics = ArmDynamics::new(self.model()?.clone());
+        match &self.damping {
+            Some(d) => dynamics.with_damping(d.clone()),
+            None => Ok(dynamics),
+        }
     }
 
     /// The constraint set of `variant`, each constraint's rows in file order,
@@ -119,8 +219,7 @@ impl RobotSpec {
         variant: &Variant,
     ) -> Result<(ArmConstraints, Vec<&'static str>), SimError> {
         let arm = self.arm()?;
-        let dynamics = ArmDynamics::new(arm.model.clone(), self.damping()?)?;
-        let mut set = RobotConstraints::new(dynamics)?;
+        let mut set = RobotConstraints::new(self.dynamics()?)?;
         let mut kinds = Vec::new();
         for c in &variant.constraints {
             let kind = c.shape.robot().ok_or(SimError::InvalidParameter {
@@ -148,44 +247,72 @@ impl PlantKind for RobotSpec {
         if self.effort_limits == Some(false) {
             return Ok(None);
         }
-        // URDF effort 0 means "not given": no limit on that joint.
-        let upper: Vec<f64> = self
-            .model()?
-            .joints()
-            .iter()
-            .map(|j| {
-                if j.limits.effort > 0.0 {
-                    j.limits.effort
-                } else {
-                    f64::INFINITY
-                }
-            })
-            .collect();
-        if upper.iter().all(|e| e.is_infinite()) {
+        // An effort of 0 means "not given": no limit on that joint.
+        let efforts = self.model()?.effort_box();
+        if efforts.is_unbounded() {
             return Ok(None);
         }
-        let lower = upper.iter().map(|e| -e).collect();
-        Ok(Some(InputLimits::new(lower, upper)?))
+        Ok(Some(InputLimits::new(efforts.lower, efforts.upper)?))
     }
 
     fn state_dim(&self) -> usize {
         2 * self.model.as_ref().map_or(0, |m| m.dof())
     }
 
-    /// Loads the URDF file, resolved against the directory of `scenario`.
+    /// Loads the URDF or MJCF file, resolved against the directory of `scenario`,
+    /// with the joints of `lock` held and, if asked, non-physical inertias accepted;
+    /// keeps the loader's warnings.
     fn load(&mut self, check: &Check<'_>, scenario: &Path) -> Result<(), ScenarioError> {
-        let dir = scenario.parent().unwrap_or_else(|| Path::new(""));
-        let path = dir.join(&self.urdf);
-        let model = Model::from_urdf_file(&path)
-            .map_err(|e| check.invalid("plant.urdf", &self.urdf, e.to_string()))?;
-        self.model = Some(Arc::new(model));
+        let (format, file) = match (&self.urdf, &self.mjcf) {
+            (Some(_), Some(mjcf)) => {
+                return Err(check.invalid(
+                    "plant.mjcf",
+                    mjcf,
+                    "give exactly one robot file: urdf or mjcf, not both",
+                ))
+            }
+            (None, None) => {
+                return Err(check.invalid(
+                    "plant.urdf",
+                    "missing",
+                    "give the robot file: urdf = \"...\" or mjcf = \"...\"",
+                ))
+            }
+            (Some(urdf), None) => (Format::Urdf, urdf),
+            (None, Some(mjcf)) => (Format::Mjcf, mjcf),
+        };
+        let path = scenario
+            .parent()
+            .unwrap_or_else(|| Path::new(""))
+            .join(file);
+        let options = self.load_options();
+        let loaded = match format {
+            Format::Urdf => Model::load_urdf_file(&path, &options),
+            Format::Mjcf => Model::load_mjcf_file(&path, &options),
+        };
+        let loaded = loaded.map_err(|e| match e {
+            RobotError::InvalidLock { ref joint, .. } => {
+                let value = self.lock.as_ref().and_then(|l| l.get(joint));
+                check.invalid(format!("plant.lock.{joint}"), value, e.to_string())
+            }
+            e => check.invalid(format.field(), file, e.to_string()),
+        })?;
+        self.load_warnings = loaded
+            .warnings
+            .iter()
+            .map(|w| format!("{} {}: {w}", format.field(), file.display()))
+            .collect();
+        self.model = Some(Arc::new(loaded.model));
         Ok(())
     }
 
+    fn load_warnings(&self) -> Vec<String> {
+        self.load_warnings.clone()
+    }
+
     fn check(&self, check: &Check<'_>) -> Result<(), ScenarioError> {
-        let model = self
-            .model()
-            .map_err(|e| check.invalid("plant.urdf", &self.urdf, e.to_string()))?;
+        let model = self.model().map_err(|e| self.no_model(check, &e))?;
+        let format = self.file().map_or(Format::Urdf, |(format, _)| format);
         let n = model.dof();
         if let Err(e) = self.tool() {
             return Err(check.invalid("plant.tool", &self.tool, e.to_string()));
@@ -197,8 +324,11 @@ impl PlantKind for RobotSpec {
                     format!("plant.configuration[{j}]"),
                     q,
                     format!(
-                        "must lie within the URDF limits [{}, {}] of joint {}",
-                        joint.limits.lower, joint.limits.upper, joint.name
+                        "must lie within the {} limits [{}, {}] of joint {}",
+                        format.name(),
+                        joint.limits.lower,
+                        joint.limits.upper,
+                        joint.name
                     ),
                 ));
             }
@@ -218,19 +348,20 @@ impl PlantKind for RobotSpec {
         at: &str,
         check: &Check<'_>,
     ) -> Result<(), ScenarioError> {
-        let arm = self
-            .arm()
-            .map_err(|e| check.invalid("plant.urdf", &self.urdf, e.to_string()))?;
+        let arm = self.arm().map_err(|e| self.no_model(check, &e))?;
         shape.check_on_arm(&arm, at, check)
     }
 
     fn plant(&self) -> Result<Box<dyn Plant>, SimError> {
-        Ok(Box::new(RobotArm::new(
+        let arm = RobotArm::new(
             self.model()?.clone(),
             self.tool()?,
-            self.damping()?,
             self.substeps.unwrap_or(1),
-        )?))
+        )?;
+        Ok(Box::new(match &self.damping {
+            Some(d) => arm.with_damping(d.clone())?,
+            None => arm,
+        }))
     }
 
     fn constraint_model(
