@@ -1,10 +1,9 @@
 //! The C API's real-time path allocates nothing: with the counting global
 //! allocator of `invariance-fixtures`, the allocations made on this thread by the
 //! step functions, the report accessors and the robot queries are counted over
-//! closed loops that visit samples with no, one and two active constraints. On
-//! the Panda, the samples where the law's QP fallback (SPEC 4.1) runs are left out
-//! of the count: that fallback allocates in the library itself (it builds a
-//! Clarabel problem), through the C API or not.
+//! closed loops that visit samples with no, one and two active constraints and,
+//! on the Panda, the law's QP fallback (SPEC 4.1, on the dense QP of SPEC 6a.1):
+//! every sample is counted.
 
 mod common;
 
@@ -266,15 +265,14 @@ fn the_panda_loop_through_the_c_api_allocates_nothing() {
         let mut source = IcCommandSource::PassThrough;
         // SAFETY: a live view.
         ok(unsafe { ic_report_command_source(report(filter), &mut source) });
-        // The QP fallback of SPEC 4.1 (more active rows than independent
-        // directions) builds a Clarabel problem and allocates, in the library as
-        // through the C API: the regular path is what must not.
-        if matches!(
+        // Every path allocates nothing, the QP fallback of SPEC 4.1 (more active
+        // rows than independent directions, on the dense QP of SPEC 6a.1)
+        // included; the count of its samples shows the loop reaches it.
+        count += made;
+        if !matches!(
             source,
             IcCommandSource::PassThrough | IcCommandSource::PseudoInverse
         ) {
-            count += made;
-        } else {
             fallback += 1;
         }
         for j in 0..n {
@@ -285,9 +283,9 @@ fn the_panda_loop_through_the_c_api_allocates_nothing() {
     }
     assert_eq!(
         count, 0,
-        "allocations in the 1500 - {fallback} samples of the regular path"
+        "allocations in the 1500 samples ({fallback} of them on the QP fallback)"
     );
-    assert!(fallback < 50, "{fallback} samples of the QP fallback");
+    assert!(fallback > 0, "the loop must reach the QP fallback");
     assert!(
         corrected > 100,
         "the loop must meet the constraints: {corrected} corrected samples"

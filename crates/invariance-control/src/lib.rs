@@ -22,8 +22,8 @@
 //!   (28), which keeps the continuous output non-positive between samples
 //!   (Proposition 2);
 //! * [`CbfQpLaw`]: for comparison, a control barrier function QP filter with the
-//!   exponential (high-order) barrier condition on the pseudo input, solved by
-//!   Clarabel at every sample: the optimisation-based baseline;
+//!   exponential (high-order) barrier condition on the pseudo input, solved by the
+//!   dense QP ([`dense_qp`]) at every sample: the optimisation-based baseline;
 //! * [`SmoothBrakingLaw`]: the project's law beyond the paper (SPEC 9): per
 //!   constraint the smaller of the novel law's target and the barrier bound,
 //!   combined by the exact inequality projection, so it keeps Proposition 2 and
@@ -31,8 +31,10 @@
 //!
 //! Active constraints are combined by corrective control (17),
 //! `u = u_no + A_K^+ (z_c,K - z_no,K)`; where more constraints are active than
-//! there are inputs, or their rows are dependent, the QP (16) is solved instead and
-//! the [`Report`] says so. Every step checks that the command meets the active
+//! there are inputs, or their rows are dependent, the QP (16) is solved instead,
+//! where the targets contradict each other the least-shortfall command keeps the
+//! constraints inside their invariant sets, and the [`Report`] says so
+//! ([`Report::guarantee_loss`]). Every step checks that the command meets the active
 //! targets ([`TARGET_TOLERANCE`]) and refuses corrections that a nearly zero row
 //! would turn into an enormous command ([`MAX_CORRECTION_RATIO`],
 //! [`Report::unenforced`]).
@@ -104,6 +106,7 @@
 pub mod barrier;
 pub mod constraint_model;
 pub mod corrective;
+pub mod dense_qp;
 pub mod diagnostics;
 pub mod error;
 pub mod filter;
@@ -132,12 +135,11 @@ pub struct ReadmeExample;
 
 pub use barrier::{barrier_bound, barrier_gains, DEFAULT_POLE};
 pub use constraint_model::{check_time, ConstraintModel, DynConstraintModel, DynModelData};
-pub use corrective::{CommandSource, QP_TARGET_TOLERANCE, RANK_TOLERANCE, TARGET_TOLERANCE};
+pub use corrective::{CommandSource, RANK_TOLERANCE, TARGET_TOLERANCE};
+pub use dense_qp::{DenseQp, SLACK_WEIGHT};
 pub use error::Error;
 pub use filter::{InvarianceFilter, OutputFilter};
-pub use input_limits::{
-    BrakingReachability, InputLimits, UnreachableBraking, PROPOSAL_MARGIN, SLACK_WEIGHT,
-};
+pub use input_limits::{BrakingReachability, InputLimits, UnreachableBraking, PROPOSAL_MARGIN};
 pub use invariance_function::{
     invariance_function, max_over_interval, prediction_polynomial, taylor_step, z_c1, z_c2,
 };
@@ -148,8 +150,8 @@ pub use laws::smooth::{barrier_peak_braking, fitted_gamma, fitted_pole, SmoothBr
 pub use laws::standard::StandardLaw;
 pub use laws::{
     build_law, law_entry, run_active_set, ActiveSetRounds, Case, CorrectiveLaw, DynLaw,
-    LawArguments, LawEntry, LawParameter, ParameterKind, ParameterValue, Report, TargetQuery,
-    TargetRule, Workspace, MAX_CORRECTION_RATIO,
+    GuaranteeLoss, LawArguments, LawEntry, LawParameter, ParameterKind, ParameterValue, Report,
+    TargetQuery, TargetRule, Workspace, MAX_CORRECTION_RATIO,
 };
 pub use measurement::{Measurement, ObstacleState, OffsetState};
 pub use model_error::{ConstantModelError, InputGainError, ModelErrorBound, ModelErrorSum};

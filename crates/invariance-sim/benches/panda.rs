@@ -12,7 +12,7 @@
 //! `cargo bench -p invariance-sim --bench panda`
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use invariance_control::ConstraintModel;
+use invariance_control::{ConstraintModel, ParameterValue};
 use invariance_sim::{Controller, LawSpec, Scenario};
 use std::hint::black_box;
 
@@ -70,10 +70,16 @@ fn full_sample(c: &mut Criterion) {
     let unbounded = busy_sample(&scenario, false);
     let saturated = busy_sample(&scenario, true);
     let mut group = c.benchmark_group("panda_obstacles_full_sample");
-    let cbf_qp = LawSpec::of("cbf_qp");
+    let cbf_qp = |reuse_solver| {
+        LawSpec::with_arguments(
+            "cbf_qp",
+            vec![("reuse_solver".into(), ParameterValue::Flag(reuse_solver))],
+        )
+    };
     for (name, law, effort_limited) in [
         ("novel", LawSpec::of("novel"), false),
-        ("cbf_qp", cbf_qp, false),
+        ("cbf_qp", cbf_qp(false), false),
+        ("cbf_qp_reused", cbf_qp(true), false),
         ("novel_effort_limited", LawSpec::of("novel"), true),
     ] {
         let Ok(Controller::Filter(mut filter)) = scenario.controller(variant, &law) else {

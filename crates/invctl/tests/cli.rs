@@ -219,12 +219,25 @@ fn a_user_error_prints_its_message_and_no_backtrace_even_with_rust_backtrace_set
 #[test]
 fn check_rejects_what_the_first_samples_of_a_run_would_reject() {
     let dir = scratch("dry-run");
+    // A normal of 1e308 made the standard law fail at the first sample while
+    // (17) went through the Gram matrix; through the QR factor of the active
+    // rows the run goes through with finite commands, and the dry run accepts
+    // what the run accepts.
+    let huge = write(
+        &dir,
+        "overflow.toml",
+        &SCENARIO.replace("normal = [1.0, 0.0, 0.0]", "normal = [1e308, 0.0, 0.0]"),
+    );
+    let out = invctl()
+        .args(["check", huge.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     for (name, text, expected) in [
-        (
-            "overflow.toml",
-            SCENARIO.replace("normal = [1.0, 0.0, 0.0]", "normal = [1e308, 0.0, 0.0]"),
-            "law `standard`",
-        ),
         (
             "stiff.toml",
             SCENARIO.replace(
@@ -232,6 +245,14 @@ fn check_rejects_what_the_first_samples_of_a_run_would_reject() {
                 "stiffness = [1e300, 1e300, 1e300]",
             ),
             "not finite",
+        ),
+        (
+            "light.toml",
+            SCENARIO.replace(
+                "mass = [15.0, 15.0, 15.0]",
+                "mass = [1e-300, 1e-300, 1e-300]",
+            ),
+            "plant state is not finite",
         ),
     ] {
         let file = write(&dir, name, &text);
