@@ -636,7 +636,8 @@ mod tests {
     fn run(arm: &mut RobotArm, tau: f64, samples: usize) -> Vec<f64> {
         let (mut x, mut next, mut interior) = (vec![0.0, 0.0], vec![0.0; 2], vec![0.0; 20]);
         for _ in 0..samples {
-            arm.step(&x, &[tau], 1e-2, &mut next, &mut interior).unwrap();
+            arm.step(&x, &[tau], 1e-2, &mut next, &mut interior)
+                .unwrap();
             x.copy_from_slice(&next);
         }
         x
@@ -677,7 +678,9 @@ mod tests {
         for damping in [None, Some(0.9)] {
             let dynamics = match damping {
                 None => ArmDynamics::new(model.clone()),
-                Some(d) => ArmDynamics::new(model.clone()).with_damping(vec![d]).unwrap(),
+                Some(d) => ArmDynamics::new(model.clone())
+                    .with_damping(vec![d])
+                    .unwrap(),
             };
             let d = damping.unwrap_or(0.3);
             assert_eq!(dynamics.damping(), [d]);
@@ -689,7 +692,10 @@ mod tests {
             let mut qdd = [tau - bias];
             dynamics.solve_mass(&data, &mut qdd).unwrap();
             let want = (tau - d * qd) / (INERTIA + ARMATURE);
-            assert!((qdd[0] - want).abs() < 1e-12 * want.abs(), "{qdd:?} vs {want}");
+            assert!(
+                (qdd[0] - want).abs() < 1e-12 * want.abs(),
+                "{qdd:?} vs {want}"
+            );
         }
         // Bad damping is refused with its reason, in both.
         for bad in [vec![-0.1], vec![f64::NAN], vec![0.1, 0.1]] {

@@ -525,6 +525,73 @@ fn every_robot_field_with_a_broken_value_is_named() {
             "angle = 0.3\nlink = \"nowhere\"",
             &["`constraint[6].link`", "nowhere"],
         ),
+        (
+            "urdf = \"../robots/panda/panda.urdf\"",
+            "urdf = \"../robots/panda/panda.urdf\"\nmjcf = \"../robots/panda/panda.xml\"",
+            &["`plant.mjcf`", "exactly one", "panda.xml"],
+        ),
+        (
+            "urdf = \"../robots/panda/panda.urdf\"",
+            "",
+            &["`plant.urdf`", "mjcf = "],
+        ),
+        (
+            "urdf = \"../robots/panda/panda.urdf\"",
+            "mjcf = \"nowhere.xml\"",
+            &["`plant.mjcf`", "nowhere.xml"],
+        ),
+        (
+            "urdf = \"../robots/panda/panda.urdf\"",
+            "mjcf = \"../robots/panda/panda.urdf\"",
+            &["`plant.mjcf`", "panda.urdf"],
+        ),
+        (
+            "urdf = \"../robots/panda/panda.urdf\"",
+            "mjcf = 3",
+            &["mjcf"],
+        ),
+        (
+            "damping = [0.1, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05]",
+            "lock = { panda_joint9 = 0.0 }",
+            &[
+                "`plant.lock.panda_joint9`",
+                "no moving joint",
+                "panda_joint7",
+            ],
+        ),
+        (
+            "damping = [0.1, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05]",
+            "lock = { panda_joint4 = 1.0 }",
+            &["`plant.lock.panda_joint4`", "1.0", "outside its limits"],
+        ),
+        (
+            "damping = [0.1, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05]",
+            "lock = { panda_joint4 = nan }",
+            &["`plant.lock.panda_joint4`", "NaN"],
+        ),
+        (
+            "damping = [0.1, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05]",
+            "lock = { panda_joint4 = \"bent\" }",
+            &["lock", "f64"],
+        ),
+        (
+            "damping = [0.1, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05]",
+            "lock = { panda_joint1 = 0.0, panda_joint2 = 0.0, panda_joint3 = 0.0, \
+             panda_joint4 = -2.0, panda_joint5 = 0.0, panda_joint6 = 1.9, panda_joint7 = 0.0 }",
+            &["`plant.lock`", "every one is locked"],
+        ),
+        (
+            // One joint locked: the configuration and damping have one entry per
+            // remaining joint.
+            "damping = [0.1, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05]",
+            "lock = { panda_joint7 = 0.785 }",
+            &["`plant.configuration`", "6 entries"],
+        ),
+        (
+            "damping = [0.1, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05]",
+            "accept_nonphysical_inertia = \"yes\"",
+            &["accept_nonphysical_inertia", "bool"],
+        ),
     ];
     for (from, to, parts) in cases {
         assert!(ROBOT.contains(from), "{from}");
@@ -532,6 +599,133 @@ fn every_robot_field_with_a_broken_value_is_named() {
         assert_mentions(&e, parts);
         assert_mentions(&e, &["broken.toml"]);
     }
+}
+
+#[test]
+fn an_mjcf_file_and_a_locked_joint_build_with_the_files_armature_and_damping() {
+    let rows = |scenario: &Scenario| {
+        scenario
+            .constraint_model(&scenario.variants()[0])
+            .unwrap()
+            .relative_degrees()
+            .len()
+    };
+    // The MJCF Panda without a damping of its own: the file's armature 0.1 and
+    // damping 1 in the filter's model. MJCF has no velocity limits: the kind is
+    // refused, named.
+    let text = ROBOT
+        .replacen(
+            "urdf = \"../robots/panda/panda.urdf\"",
+            "mjcf = \"../robots/panda/panda.xml\"",
+            1,
+        )
+        .replacen("damping = [0.1, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05]\n", "", 1);
+    assert_mentions(
+        &robot_error(&text),
+        &["`constraint[5].kind`", "no joint a velocity limit"],
+    );
+    let velocity = "[[constraint]]\nkind = \"joint_velocity_limits\"\nfraction = 0.5\n\n";
+    assert!(text.contains(velocity));
+    let text = text.replacen(velocity, "", 1);
+    let scenario =
+        Scenario::from_toml(&text, format!("{DIR}/arm.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let robot = scenario.file().plant.robot().unwrap();
+    let model = robot.model().unwrap();
+    assert!(model.joints().iter().all(|j| j.armature == 0.1));
+    assert_eq!(robot.dynamics().unwrap().damping(), [1.0; 7]);
+    // 1 + 2 faces + 1 + 2 + 14 + 1.
+    assert_eq!(rows(&scenario), 21);
+    assert!(
+        scenario.warnings().iter().all(|w| !w.contains("plant.")),
+        "{:?}",
+        scenario.warnings()
+    );
+    scenario.dry_run().unwrap();
+    // The URDF Panda with the scenario's damping, which replaces the file's 1.
+    let scenario = Scenario::from_toml(ROBOT, format!("{DIR}/arm.toml")).unwrap();
+    let robot = scenario.file().plant.robot().unwrap();
+    assert_eq!(
+        robot.dynamics().unwrap().damping(),
+        [0.1, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05]
+    );
+    assert!(robot
+        .model()
+        .unwrap()
+        .joints()
+        .iter()
+        .all(|j| j.damping == 1.0));
+    // Joint 7 held: six joints, two joint-limit and two velocity-limit rows fewer.
+    let text = ROBOT.replacen(
+        "configuration = [0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785]\n\
+         damping = [0.1, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05]",
+        "configuration = [0.0, -0.3, 0.0, -2.2, 0.0, 1.9]\nlock = { panda_joint7 = 0.785 }",
+        1,
+    );
+    assert!(text.contains("lock = "));
+    let scenario =
+        Scenario::from_toml(&text, format!("{DIR}/arm.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let model = scenario.file().plant.robot().unwrap().model().unwrap();
+    assert_eq!(model.dof(), 6);
+    assert!(model.joints().iter().all(|j| j.name != "panda_joint7"));
+    assert_eq!(rows(&scenario), 31);
+    scenario.dry_run().unwrap();
+}
+
+#[test]
+fn a_nonphysical_inertia_is_refused_unless_accepted_and_then_warned_of() {
+    let dir = std::env::temp_dir().join(format!("invariance-sim-panda-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = shipped("../robots/panda/panda.urdf");
+    let good = r#"<inertia ixx="0.00315" ixy="8.2904e-7""#;
+    assert_eq!(urdf.matches(good).count(), 1);
+    let bad = urdf.replacen(good, r#"<inertia ixx="-0.00315" ixy="8.2904e-7""#, 1);
+    std::fs::write(dir.join("negative.urdf"), bad).unwrap();
+    let text = ROBOT.replacen(
+        "urdf = \"../robots/panda/panda.urdf\"",
+        "urdf = \"negative.urdf\"",
+        1,
+    );
+    let scenario_path = dir.join("negative.toml");
+    let e = match Scenario::from_toml(&text, &scenario_path) {
+        Ok(_) => panic!("accepted a negative principal moment"),
+        Err(e) => e.to_string(),
+    };
+    assert_mentions(
+        &e,
+        &[
+            "`plant.urdf`",
+            "negative.urdf",
+            "accept_nonphysical_inertia",
+        ],
+    );
+    let text = text.replacen(
+        "urdf = \"negative.urdf\"",
+        "urdf = \"negative.urdf\"\naccept_nonphysical_inertia = true",
+        1,
+    );
+    let scenario = Scenario::from_toml(&text, &scenario_path).unwrap_or_else(|e| panic!("{e}"));
+    // The loader's warning first, then the variant's (the effort box's braking).
+    let warnings = scenario.warnings();
+    assert_eq!(warnings.len(), 2, "{warnings:?}");
+    assert!(warnings[1].starts_with("variant `base`"), "{warnings:?}");
+    assert_mentions(
+        &warnings[0],
+        &[
+            "plant.urdf",
+            "negative.urdf",
+            "panda_link0",
+            "positive semidefinite",
+            "kept as written",
+        ],
+    );
+    // `false` is the default: refused again.
+    let text = text.replacen(
+        "accept_nonphysical_inertia = true",
+        "accept_nonphysical_inertia = false",
+        1,
+    );
+    assert!(Scenario::from_toml(&text, &scenario_path).is_err());
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

@@ -1,5 +1,5 @@
 //! `joint_velocity_limits`: a fraction of every joint's URDF velocity limit
-//! (robot plants).
+//! (robot plants; a file that gives none, as MJCF, is refused).
 
 use super::super::check::Check;
 use super::robot::{Arm, ArmConstraints, RobotKind};
@@ -16,10 +16,19 @@ pub struct JointVelocityLimits {
 }
 
 impl RobotKind for JointVelocityLimits {
-    fn check(&self, _arm: &Arm<'_>, at: &str, check: &Check<'_>) -> Result<(), ScenarioError> {
+    fn check(&self, arm: &Arm<'_>, at: &str, check: &Check<'_>) -> Result<(), ScenarioError> {
         let fraction = self.fraction.unwrap_or(1.0);
         if !(fraction > 0.0 && fraction <= 1.0) {
             return Err(check.invalid(format!("{at}.fraction"), fraction, "must lie in (0, 1]"));
+        }
+        // A constraint without rows would be listed and enforce nothing.
+        if arm.model.joints().iter().all(|j| j.limits.velocity <= 0.0) {
+            return Err(check.invalid(
+                format!("{at}.kind"),
+                "joint_velocity_limits",
+                "the robot file gives no joint a velocity limit (URDF <limit velocity>; \
+                 MJCF has none)",
+            ));
         }
         Ok(())
     }

@@ -292,8 +292,14 @@ impl PlantKind for RobotSpec {
         };
         let loaded = loaded.map_err(|e| match e {
             RobotError::InvalidLock { ref joint, .. } => {
-                let value = self.lock.as_ref().and_then(|l| l.get(joint));
-                check.invalid(format!("plant.lock.{joint}"), value, e.to_string())
+                let field = format!("plant.lock.{joint}");
+                match self.lock.as_ref().and_then(|l| l.get(joint)) {
+                    Some(value) => check.invalid(field, value, e.to_string()),
+                    None => check.invalid(field, joint, e.to_string()),
+                }
+            }
+            RobotError::NoMovingJoints if self.lock.as_ref().is_some_and(|l| !l.is_empty()) => {
+                check.invalid("plant.lock", &self.lock, e.to_string())
             }
             e => check.invalid(format.field(), file, e.to_string()),
         })?;
