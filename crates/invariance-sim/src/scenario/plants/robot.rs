@@ -298,9 +298,10 @@ impl PlantKind for RobotSpec {
                     None => check.invalid(field, joint, e.to_string()),
                 }
             }
-            RobotError::NoMovingJoints if self.lock.as_ref().is_some_and(|l| !l.is_empty()) => {
-                check.invalid("plant.lock", &self.lock, e.to_string())
-            }
+            RobotError::NoMovingJoints => match &self.lock {
+                Some(lock) if !lock.is_empty() => check.invalid("plant.lock", lock, e.to_string()),
+                _ => check.invalid(format.field(), file, e.to_string()),
+            },
             e => check.invalid(format.field(), file, e.to_string()),
         })?;
         self.load_warnings = loaded
