@@ -10,15 +10,13 @@
 use invariance_sim::Scenario;
 
 mod common;
-use common::{shipped, shortened_text};
+use common::{shipped, shortened, shortened_text};
 
 const FILE: &str = "ur5e-workspace.toml";
 
-/// The shipped file with `extra` added before its first `gamma` line and only `laws`.
-fn scenario(extra: &str, laws: &[&str]) -> Scenario {
-    let text = shipped(FILE).replacen("\ngamma = ", &format!("\n{extra}gamma = "), 1);
-    assert!(text.contains(extra));
-    shortened_text(FILE, text, "10.0", laws)
+/// The whole shipped file (10 s) with only `laws`.
+fn scenario(laws: &[&str]) -> Scenario {
+    shortened(FILE, "10.0", laws)
 }
 
 fn worst(values: &[f64]) -> f64 {
@@ -28,7 +26,7 @@ fn worst(values: &[f64]) -> f64 {
 #[test]
 fn the_smooth_law_keeps_the_ur5e_to_the_drift_and_exactly_with_a_margin_the_novel_law_not_its_wrist_velocities(
 ) {
-    let scenario = scenario("", &["unfiltered", "novel", "smooth"]);
+    let scenario = scenario(&["unfiltered", "novel", "smooth"]);
     let variant = &scenario.variants()[0];
     // The URDF effort box is the input box: 150 N m on the shoulder and elbow,
     // 28 N m on the wrist.
@@ -79,7 +77,9 @@ fn the_smooth_law_keeps_the_ur5e_to_the_drift_and_exactly_with_a_margin_the_nove
     );
 
     // A margin of 1e-7 on every constraint: the smooth law exactly.
-    let tightened = self::scenario("constraint_margin = 1e-7\n", &["smooth"]);
+    let text = shipped(FILE).replacen("\ngamma = ", "\nconstraint_margin = 1e-7\ngamma = ", 1);
+    assert!(text.contains("constraint_margin = 1e-7"));
+    let tightened = shortened_text(FILE, text, "10.0", &["smooth"]);
     let exact = tightened
         .run(&tightened.variants()[0], &tightened.laws()[0], &mut |_| {})
         .unwrap();
