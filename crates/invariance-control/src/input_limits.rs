@@ -40,7 +40,9 @@
 //! Every QP here is the dense one ([`crate::dense_qp`]) in buffers sized when the
 //! limits are set: no sample allocates.
 
-use crate::corrective::{inside_invariant_set, record_shortfall, CommandSource, CorrectiveControl};
+use crate::corrective::{
+    inside_invariant_set, record_shortfall, CommandSource, CorrectiveControl, LimitBuffers,
+};
 use crate::dense_qp::{residual, QpOutcome, QpProblem, RowPass};
 use crate::error::Error;
 use crate::laws::{CorrectiveLaw, Report, TargetQuery, Workspace};
@@ -132,34 +134,6 @@ impl InputLimits {
     pub fn clip(&self, u: &mut [f64]) {
         for (x, (&lo, &hi)) in u.iter_mut().zip(self.lower.iter().zip(&self.upper)) {
             *x = x.clamp(lo, hi);
-        }
-    }
-}
-
-/// Buffers of the input limits (SPEC 10), sized once for a constraint set: the
-/// bounds of `R`, its rows, the law's command and the candidate command, and the
-/// partition of a least-shortfall problem.
-#[derive(Clone, Debug, Default)]
-pub(crate) struct LimitBuffers {
-    bounds: Vec<f64>,
-    rows: Vec<usize>,
-    in_rows: Vec<bool>,
-    law_command: Vec<f64>,
-    candidate: Vec<f64>,
-    hard: Vec<usize>,
-    soft: Vec<usize>,
-}
-
-impl LimitBuffers {
-    pub(crate) fn new(constraints: usize, inputs: usize) -> Self {
-        Self {
-            bounds: vec![0.0; constraints],
-            rows: Vec::with_capacity(constraints),
-            in_rows: vec![false; constraints],
-            law_command: vec![0.0; inputs],
-            candidate: vec![0.0; inputs],
-            hard: Vec::with_capacity(constraints),
-            soft: Vec::with_capacity(constraints),
         }
     }
 }
@@ -433,7 +407,7 @@ impl BrakingReachability {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::laws::Case;
+    use crate::laws::{Case, GuaranteeLoss};
 
     #[test]
     fn limits_are_validated() {
@@ -523,7 +497,13 @@ mod tests {
             assert_eq!(report.command_source(), free_report.command_source());
             assert_eq!(report.targets(), free_report.targets());
             assert!(!report.input_saturated());
-            assert!(report.guarantee_holds());
+            // The state is outside the invariant set: the box meets the target,
+            // but no law promises h <= 0 from there.
+            assert_eq!(
+                report.guarantee_loss(0),
+                Some(GuaranteeLoss::OutsideInvariantSet)
+            );
+            assert!(!report.guarantee_holds());
         }
     }
 
@@ -660,7 +640,13 @@ mod tests {
             CommandSource::BoundedQuadraticProgram
         );
         assert_eq!(report.active(), &[0]);
-        assert!(report.guarantee_holds());
+        // Axis 1 starts outside its invariant set; the floor is inside its own.
+        assert_eq!(
+            report.guarantee_loss(0),
+            Some(GuaranteeLoss::OutsideInvariantSet)
+        );
+        assert_eq!(report.guarantee_loss(1), None);
+        assert_eq!(report.max_shortfall(), 0.0);
         // A law that cannot say keeps the floor at -200, which the box cannot
         // give: the slack QP, with the floor's shortfall of 150.
         let mut opaque = InvarianceFilter::new(wall_and_floor(), Opaque(StandardLaw::new()))
