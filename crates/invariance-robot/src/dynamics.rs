@@ -15,7 +15,7 @@ use nalgebra::{DVectorViewMut, MatrixViewMut, Vector3, U6};
 
 /// The library error for a robot error: the library's errors carry static text, so a
 /// joint name in the robot error is dropped.
-fn to_control(error: RobotError) -> Error {
+pub(crate) fn to_control(error: RobotError) -> Error {
     match error {
         RobotError::DimensionMismatch {
             what,

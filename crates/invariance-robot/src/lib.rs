@@ -29,6 +29,9 @@
 //! [`dynamics`] makes the [`Model`] (with the [`Workspace`] as its data) the control
 //! library's `RigidBodyDynamics`, for its `RobotConstraints`.
 //!
+//! [`uncertainty`] turns a payload the model lacks and errors of the inertial
+//! parameters into the library's model error bound (SPEC 14.4).
+//!
 //! Nothing allocates after [`Workspace::new`]. Joint armature is part of `M(q)`; viscous
 //! damping is exposed as `D q'` ([`Workspace::damping_torques`]) for the plant and the
 //! filter's model to add; Coulomb friction is read and exposed only.
@@ -48,6 +51,7 @@ pub mod mjcf;
 pub mod model;
 pub mod rnea;
 pub mod spatial;
+pub mod uncertainty;
 pub mod urdf;
 pub mod workspace;
 mod xml;
@@ -59,4 +63,5 @@ pub use model::{
     Body, EffortBox, Frame, FrameId, Joint, JointKind, JointLimits, Model, DEFAULT_GRAVITY,
 };
 pub use spatial::{ForceVector, MotionVector, SpatialInertia, Transform};
+pub use uncertainty::{InertialParameterError, PayloadError};
 pub use workspace::Workspace;
