@@ -76,6 +76,43 @@ pub fn summary_markdown(records: &[RunRecord]) -> String {
         ));
     }
     out.push_str(&arm_markdown(records));
+    out.push_str(&model_error_markdown(records));
+    out
+}
+
+/// When some run's plant is not the filter's model, declares a bound, or had a
+/// claim the plant broke (SPEC 14): per run, the largest model error, its ratio to the
+/// declared bound, the samples without the guarantee and those whose claim the
+/// plant broke.
+fn model_error_markdown(records: &[RunRecord]) -> String {
+    let shown = records.iter().any(|r| {
+        let m = &r.metrics;
+        m.max_model_error > 0.0
+            || m.max_model_error_over_bound.is_some()
+            || m.false_guarantee_steps > 0
+    });
+    if !shown {
+        return String::new();
+    }
+    let mut out = String::from(
+        "\n| variant | law | max_model_error | max_model_error / eps | guarantee_lost_steps | \
+         false_guarantee_steps |\n|---|---|---:|---:|---:|---:|\n",
+    );
+    for r in records {
+        let m = &r.metrics;
+        let ratio = m
+            .max_model_error_over_bound
+            .map_or_else(|| "-".to_string(), |v| format!("{v:.3}"));
+        out.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {} |\n",
+            r.variant,
+            r.law,
+            scientific(m.max_model_error),
+            ratio,
+            m.guarantee_lost_steps,
+            m.false_guarantee_steps,
+        ));
+    }
     out
 }
 
@@ -178,6 +215,17 @@ pub fn write_run_csv(path: &Path, trace: &Trace) -> Result<(), ReportError> {
     header.extend((1..=l).map(|i| format!("case{i}")));
     header.extend((1..=l).map(|i| format!("h{i}")));
     header.extend((1..=l).map(|i| format!("h{i}_inter_max")));
+    // With the true plant's model (SPEC 14): the guarantee the report claimed,
+    // the model error of every constraint and the bound the filter declared.
+    let model_error = trace.model_error.len() == trace.samples() * l
+        && trace.model_error_bound.len() == trace.samples() * l
+        && trace.guarantee_claimed.len() == trace.samples()
+        && !trace.model_error.is_empty();
+    if model_error {
+        header.push("guarantee".into());
+        header.extend((1..=l).map(|i| format!("model_error{i}")));
+        header.extend((1..=l).map(|i| format!("eps{i}")));
+    }
     writer.write_record(&header).map_err(csv_error)?;
 
     let mut row: Vec<String> = Vec::with_capacity(header.len());
@@ -222,6 +270,23 @@ pub fn write_run_csv(path: &Path, trace: &Trace) -> Result<(), ReportError> {
         } else {
             row.extend(std::iter::repeat_n(String::new(), l));
         }
+        if model_error {
+            if k < samples {
+                row.push(u8::from(trace.guarantee_claimed[k]).to_string());
+                row.extend(
+                    trace.model_error[k * l..(k + 1) * l]
+                        .iter()
+                        .map(f64::to_string),
+                );
+                row.extend(
+                    trace.model_error_bound[k * l..(k + 1) * l]
+                        .iter()
+                        .map(f64::to_string),
+                );
+            } else {
+                row.extend(std::iter::repeat_n(String::new(), 1 + 2 * l));
+            }
+        }
         writer.write_record(&row).map_err(csv_error)?;
     }
     let mut inner = writer.into_inner().map_err(|e| ReportError::Io {
@@ -257,6 +322,10 @@ mod tests {
                 step_time_max_s: 3e-6,
                 saturated_steps: 1,
                 outside_invariant_set_steps: vec![0],
+                max_model_error: 0.0,
+                max_model_error_over_bound: None,
+                guarantee_lost_steps: 0,
+                false_guarantee_steps: 0,
             },
         }
     }
@@ -272,6 +341,23 @@ mod tests {
         );
         assert!(rows[3].starts_with("| s | v | novel | 0 | 3 |"));
         assert!(rows[0].contains("| total_variation_u [N] | max_command_jump [N] |"));
+    }
+
+    #[test]
+    fn the_model_error_table_appears_only_with_a_model_error() {
+        let plain = summary_markdown(&[record("novel", 0.0)]);
+        assert!(!plain.contains("max_model_error"));
+        let mut robust = record("novel-robust", 0.0);
+        robust.metrics.max_model_error = 0.25;
+        robust.metrics.max_model_error_over_bound = Some(0.5);
+        robust.metrics.guarantee_lost_steps = 4;
+        let text = summary_markdown(&[record("novel", 0.0), robust]);
+        let rows: Vec<&str> = text.lines().collect();
+        assert_eq!(rows[rows.len() - 2], "| v | novel | 0 | - | 0 | 0 |");
+        assert_eq!(
+            rows[rows.len() - 1],
+            "| v | novel-robust | 2.500e-1 | 0.500 | 4 | 0 |"
+        );
     }
 
     #[test]
@@ -321,6 +407,9 @@ mod tests {
             inter_sample_max: vec![-0.6, -1.6, 0.1, -1.1],
             step_time: vec![1e-7, 2e-7],
             outside_invariant_set: vec![false; 4],
+            guarantee_claimed: vec![true, true],
+            model_error: Vec::new(),
+            model_error_bound: Vec::new(),
         };
         let path = std::env::temp_dir().join(format!("report-{}.csv", std::process::id()));
         write_run_csv(&path, &trace).unwrap();

@@ -5,7 +5,9 @@
 //! ([`plant`]), nominal controllers ([`nominal`]), reference trajectories
 //! ([`mod@reference`]), the sampled-data loop with inter-sample constraint values
 //! ([`simulation`], SPEC 7), the metrics of SPEC 8 ([`metrics`]) and scenario
-//! files ([`scenario`]). It writes no files; `invariance-report` does.
+//! files ([`scenario`]). It writes no files; `invariance-report` does. Plants
+//! that are not the filter's model, and measurement noise, are in
+//! [`perturbation`] (SPEC 14).
 //!
 //! ```
 //! use invariance_sim::scenario::Scenario;
@@ -53,6 +55,7 @@ pub mod error;
 pub mod metrics;
 pub mod monitor;
 pub mod nominal;
+pub mod perturbation;
 pub mod plant;
 pub mod reference;
 pub mod scenario;

@@ -37,6 +37,75 @@ pub struct Metrics {
     /// than the plant can brake (SPEC 11). Counted from the filter's outputs, so
     /// zeros for the unfiltered run.
     pub outside_invariant_set_steps: Vec<usize>,
+    /// With the true plant's model (SPEC 14): the largest `|z_true,i - (a_i^T u +
+    /// b_i)|` over the samples and constraints of a filtered run, at the measured
+    /// state and the applied command; 0 when the plant is the model or without a
+    /// filter.
+    pub max_model_error: f64,
+    /// The largest `|z_true,i - (a_i^T u + b_i)| / eps_i` over the samples and
+    /// constraints with a declared bound `eps_i > 0`: above 1 the declaration was
+    /// wrong. `None` without the true plant's model or without a declared bound.
+    pub max_model_error_over_bound: Option<f64>,
+    /// Samples of a filtered run whose report does not claim the guarantee
+    /// (`Report::guarantee_holds` false: a target missed, a row not enforced); 0
+    /// without a filter.
+    pub guarantee_lost_steps: usize,
+    /// Samples whose report claims the guarantee while some constraint is above 0
+    /// at the next sample or between the two: a claim the plant broke (the drift
+    /// of SPEC 12 counts; a margin covers it).
+    pub false_guarantee_steps: usize,
+}
+
+/// The largest `|v|`; 0 for none. NaN counts as infinite.
+pub fn max_abs(values: &[f64]) -> f64 {
+    values.iter().fold(0.0, |acc: f64, &v| {
+        if v.is_nan() {
+            f64::INFINITY
+        } else {
+            acc.max(v.abs())
+        }
+    })
+}
+
+/// `max |error_j| / bound_j` over the entries with `bound_j > 0`; `None` when
+/// there is none (or the series differ in length: no bound recorded).
+pub fn max_error_over_bound(error: &[f64], bound: &[f64]) -> Option<f64> {
+    if error.len() != bound.len() {
+        return None;
+    }
+    error
+        .iter()
+        .zip(bound)
+        .filter(|(_, b)| **b > 0.0)
+        .map(|(e, b)| {
+            if e.is_nan() {
+                f64::INFINITY
+            } else {
+                e.abs() / b
+            }
+        })
+        .reduce(f64::max)
+}
+
+/// Samples `k` whose report claimed the guarantee (`claimed[k]`) while some
+/// constraint is above 0 at sample `k + 1` (`values`, `N + 1` rows of `l`) or
+/// inside the interval (`inter_sample_max`, `N` rows of `l`).
+pub fn false_guarantee_steps(
+    claimed: &[bool],
+    values: &[f64],
+    inter_sample_max: &[f64],
+    l: usize,
+) -> usize {
+    let l = l.max(1);
+    claimed
+        .iter()
+        .enumerate()
+        .filter(|(k, &claim)| {
+            let next = values.get((k + 1) * l..(k + 2) * l).unwrap_or(&[]);
+            let between = inter_sample_max.get(k * l..(k + 1) * l).unwrap_or(&[]);
+            claim && max_violation(next).max(max_violation(between)) > 0.0
+        })
+        .count()
 }
 
 /// Per constraint, the number of samples flagged in `flags` (`l` flags per
@@ -149,6 +218,33 @@ pub fn timing_statistics(times: &[f64]) -> (f64, f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn model_error_metrics_read_the_declared_bounds() {
+        assert_eq!(max_abs(&[0.5, -2.0, 1.0]), 2.0);
+        assert_eq!(max_abs(&[]), 0.0);
+        assert_eq!(max_abs(&[f64::NAN]), f64::INFINITY);
+        // Only entries with a bound count: 1.5 / 1 here, not 3 / 0.
+        assert_eq!(
+            max_error_over_bound(&[-1.5, 3.0, 0.2], &[1.0, 0.0, 0.4]),
+            Some(1.5)
+        );
+        assert_eq!(max_error_over_bound(&[1.0], &[0.0]), None);
+        assert_eq!(max_error_over_bound(&[1.0], &[]), None);
+        // Two constraints, three samples: the claim at sample 0 is broken at
+        // sample 1, the one at sample 1 between samples 1 and 2; sample 2 claims
+        // nothing.
+        let values = [-1.0, -1.0, 0.0, 0.1, -1.0, -1.0, -1.0, -1.0];
+        let between = [-1.0, -0.5, 0.2, -1.0, 0.3, 0.3];
+        assert_eq!(
+            false_guarantee_steps(&[true, true, false], &values, &between, 2),
+            2
+        );
+        assert_eq!(
+            false_guarantee_steps(&[false, false, false], &values, &between, 2),
+            0
+        );
+    }
 
     #[test]
     fn max_violation_ignores_satisfied_constraints_and_flags_nan() {

@@ -4,11 +4,19 @@
 //! `[t_k, t_k + T_A]` with `u_k` held (zero-order hold). The constraint values are
 //! recorded at the samples and at `P >= 10` equally spaced points inside every
 //! interval, from the plant's exact or sub-stepped solution.
+//!
+//! When the plant is not the filter's model (SPEC 14) the loop can also apply each
+//! command one sample late ([`Simulation::actuation_delay`]), add seeded noise to
+//! the state the controller measures ([`Simulation::measurement_noise`]), and, given
+//! the constraint model of the true plant ([`Simulation::truth`]), record at every
+//! sample the model error `z_true - (a^T u + b)` of every constraint against the
+//! filter's outputs and the bound the filter declared.
 
 use crate::error::SimError;
 use crate::metrics::{self, Metrics};
 use crate::monitor::ConstraintMonitor;
 use crate::nominal::NominalController;
+use crate::perturbation::{MeasurementNoise, TrueConstraintModel};
 use crate::plant::Plant;
 use crate::reference::Reference;
 use invariance_control::{
@@ -92,6 +100,16 @@ pub struct Simulation {
     pub initial_state: Vec<f64>,
     /// Inter-sample points per interval, at least [`MIN_INTER_SAMPLE_POINTS`].
     pub inter_sample_points: usize,
+    /// The plant applies each command one sample late: the command computed at
+    /// `t_k` acts over `[t_(k+1), t_(k+2))`, zero torque over the first interval
+    /// (SPEC 14.3).
+    pub actuation_delay: bool,
+    /// Noise on the state the nominal controller and the filter measure; the
+    /// plant, the constraint values and the metrics keep the true state.
+    pub measurement_noise: Option<MeasurementNoise>,
+    /// The constraint model of the true plant (the filter's constraints on the
+    /// plant's own parameters), for the model error of every sample.
+    pub truth: Option<TrueConstraintModel>,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -101,6 +119,8 @@ impl std::fmt::Debug for Simulation {
             .field("end_time", &self.end_time)
             .field("initial_state", &self.initial_state)
             .field("inter_sample_points", &self.inter_sample_points)
+            .field("actuation_delay", &self.actuation_delay)
+            .field("measurement_noise", &self.measurement_noise)
             .finish_non_exhaustive()
     }
 }
@@ -148,9 +168,29 @@ pub struct Trace {
     /// Per sample and constraint: `Phi_i(xi_i, gamma_i) > 0` at the filter's
     /// outputs, outside the invariant set (SPEC 11); false without a filter.
     pub outside_invariant_set: Vec<bool>,
+    /// Per sample: the filter's report claims the guarantee
+    /// (`Report::guarantee_holds`); false without a filter, which claims none.
+    pub guarantee_claimed: Vec<bool>,
+    /// Per sample and constraint, with a filter and the true plant's model: the
+    /// model error `z_true,i - (a_i^T u + b_i)` at the measured state and the
+    /// command the plant applies (SPEC 14); empty otherwise.
+    pub model_error: Vec<f64>,
+    /// Per sample and constraint, with a filter: the bound `eps_i` it declared
+    /// (zeros without one).
+    pub model_error_bound: Vec<f64>,
 }
 
 impl Trace {
+    /// Samples of a filtered run whose report does not claim the guarantee; 0
+    /// for a run without a filter (which claims none).
+    fn guarantee_lost_steps(&self) -> usize {
+        if self.model_error_bound.is_empty() {
+            0
+        } else {
+            self.guarantee_claimed.iter().filter(|&&g| !g).count()
+        }
+    }
+
     /// Number of control samples `N`.
     pub fn samples(&self) -> usize {
         self.step_time.len()
@@ -188,6 +228,18 @@ impl Trace {
             saturated_steps: self.saturated.iter().filter(|&&s| s).count(),
             outside_invariant_set_steps: metrics::flagged_steps(
                 &self.outside_invariant_set,
+                self.constraints,
+            ),
+            max_model_error: metrics::max_abs(&self.model_error),
+            max_model_error_over_bound: metrics::max_error_over_bound(
+                &self.model_error,
+                &self.model_error_bound,
+            ),
+            guarantee_lost_steps: self.guarantee_lost_steps(),
+            false_guarantee_steps: metrics::false_guarantee_steps(
+                &self.guarantee_claimed,
+                &self.constraint_values,
+                &self.inter_sample_max,
                 self.constraints,
             ),
         }
@@ -307,7 +359,43 @@ impl Simulation {
             inter_sample_max: Vec::with_capacity(samples * l),
             step_time: Vec::with_capacity(samples),
             outside_invariant_set: Vec::with_capacity(samples * l),
+            guarantee_claimed: Vec::with_capacity(samples),
+            model_error: Vec::new(),
+            model_error_bound: Vec::new(),
         };
+        let filtered = matches!(controller, Controller::Filter(_));
+        let mut truth = match (&self.truth, filtered) {
+            (Some(truth), true) => {
+                let model = truth.model();
+                if model.state_dim() != n || model.input_dim() != m {
+                    return Err(SimError::DimensionMismatch {
+                        what: "true plant's constraint model state dimension",
+                        expected: n,
+                        got: model.state_dim(),
+                    });
+                }
+                let data = truth.new_data()?;
+                if data.1.len() != l {
+                    return Err(SimError::DimensionMismatch {
+                        what: "true plant's constraints (one per monitored constraint)",
+                        expected: l,
+                        got: data.1.len(),
+                    });
+                }
+                trace.model_error.reserve(samples * l);
+                Some((truth, data, vec![0.0; l]))
+            }
+            _ => None,
+        };
+        if filtered {
+            trace.model_error_bound.reserve(samples * l);
+        }
+        let mut noise = self.measurement_noise.clone();
+        if let Some(noise) = &mut noise {
+            noise.restart();
+        }
+        let mut measured = vec![0.0; n];
+        let mut applied = vec![0.0; m];
         let mut values = vec![0.0; l];
         let mut x = self.initial_state.clone();
         let mut next = vec![0.0; n];
@@ -333,12 +421,20 @@ impl Simulation {
                 break;
             }
 
-            self.nominal.command(t, &x, &position, &velocity, &mut u_no);
+            let seen: &[f64] = match &mut noise {
+                Some(noise) => {
+                    noise.measure(&x, m, &mut measured);
+                    &measured
+                }
+                None => &x,
+            };
+            self.nominal
+                .command(t, seen, &position, &velocity, &mut u_no);
             let start = Instant::now();
             match controller {
                 Controller::Unfiltered => u.copy_from_slice(&u_no),
                 Controller::Filter(filter) => {
-                    u.copy_from_slice(filter.step_at(t, &x, &u_no, t_a)?);
+                    u.copy_from_slice(filter.step_at(t, seen, &u_no, t_a)?);
                 }
                 Controller::Saturating(limits) => {
                     u.copy_from_slice(&u_no);
@@ -354,6 +450,7 @@ impl Simulation {
                     trace.active.extend((0..l).map(|_| false));
                     trace.outside_invariant_set.extend((0..l).map(|_| false));
                     trace.cases.extend((0..l).map(|_| Case::None));
+                    trace.guarantee_claimed.push(false);
                     trace.solution.push(if clipped {
                         CommandSource::Clipped
                     } else {
@@ -372,10 +469,31 @@ impl Simulation {
                     trace.cases.extend_from_slice(report.cases());
                     trace.solution.push(report.command_source());
                     trace.saturated.push(report.input_saturated());
+                    trace.guarantee_claimed.push(report.guarantee_holds());
+                    trace
+                        .model_error_bound
+                        .extend_from_slice(filter.model_error());
                 }
             }
+            if !self.actuation_delay {
+                applied.copy_from_slice(&u);
+            }
+            if let (Some((truth, data, z)), Controller::Filter(filter)) = (&mut truth, &*controller)
+            {
+                truth.pseudo_inputs(t, seen, &applied, data, z)?;
+                let filled = filter.outputs();
+                trace.model_error.extend(
+                    z.iter()
+                        .enumerate()
+                        .map(|(i, zi)| zi - filled.pseudo_input(i, &applied)),
+                );
+            }
 
-            self.plant.step(&x, &u, t_a, &mut next, &mut interior)?;
+            self.plant
+                .step(&x, &applied, t_a, &mut next, &mut interior)?;
+            if self.actuation_delay {
+                applied.copy_from_slice(&u);
+            }
             if next.iter().any(|v| !v.is_finite()) {
                 return Err(SimError::NonFiniteState { sample: k + 1 });
             }
@@ -427,6 +545,9 @@ mod tests {
             end_time: 1.0,
             initial_state: vec![0.0, 1.0],
             inter_sample_points: points,
+            actuation_delay: false,
+            measurement_noise: None,
+            truth: None,
         };
         let wall = LinearConstraint::new(vec![1.0], 0.0, -1.0);
         let mut monitor = PlaneMonitor::new(1, &[wall]).unwrap();
@@ -477,6 +598,9 @@ mod tests {
             end_time: 1.0,
             initial_state: vec![0.0, 1.0],
             inter_sample_points: 9,
+            actuation_delay: false,
+            measurement_noise: None,
+            truth: None,
         };
         let wall = LinearConstraint::new(vec![1.0], 0.0, -1.0);
         let mut monitor = PlaneMonitor::new(1, &[wall]).unwrap();
@@ -503,6 +627,9 @@ mod tests {
             end_time: 2.5,
             initial_state: vec![0.0; 4],
             inter_sample_points: 10,
+            actuation_delay: false,
+            measurement_noise: None,
+            truth: None,
         };
         let wall = LinearConstraint::new(vec![1.0, 0.0], -1.0, -1.0);
         let mut monitor = PlaneMonitor::new(2, &[wall]).unwrap();

@@ -159,6 +159,10 @@ fn run_chain(r: usize, law: DynLaw) -> Metrics {
         step_time_max_s: 0.0,
         saturated_steps: 0,
         outside_invariant_set_steps: vec![0],
+        max_model_error: 0.0,
+        max_model_error_over_bound: None,
+        guarantee_lost_steps: 0,
+        false_guarantee_steps: 0,
     }
 }
 

@@ -2,6 +2,7 @@
 //! library's registry, by name. A law added to the registry is a kind of scenario
 //! files without an edit here.
 
+use super::true_plant::ModelErrorSpec;
 use crate::error::SimError;
 use invariance_control::laws::registry::LAWS;
 use invariance_control::{build_law, DynLaw, ParameterKind, ParameterValue};
@@ -20,7 +21,39 @@ pub(crate) fn read_law(mut table: toml::Table) -> Result<LawSpec, String> {
             *kind = new.to_string();
         }
     }
-    law_from_table(table)
+    let robust = read_robust_options(&mut table)?;
+    let mut spec = law_from_table(table)?;
+    if (robust.0.is_some() || robust.1) && spec.kind == UNFILTERED {
+        return Err(format!(
+            "the {UNFILTERED} run takes no `model_error` or `actuation_delay` (it has no filter)"
+        ));
+    }
+    (spec.model_error, spec.actuation_delay) = robust;
+    Ok(spec)
+}
+
+/// The keys of a law table that are the filter's, not the law's (SPEC 14), taken
+/// out before the registry reads the others: `model_error = { ... }` and
+/// `actuation_delay = true`.
+fn read_robust_options(table: &mut toml::Table) -> Result<(Option<ModelErrorSpec>, bool), String> {
+    let model_error = match table.remove("model_error") {
+        Some(value) => Some(
+            value
+                .try_into::<ModelErrorSpec>()
+                .map_err(|e| format!("`model_error`: {}", e.to_string().trim_end()))?,
+        ),
+        None => None,
+    };
+    let delay = match table.remove("actuation_delay") {
+        Some(toml::Value::Boolean(flag)) => flag,
+        Some(other) => {
+            return Err(format!(
+                "`actuation_delay` must be true or false, got {other}"
+            ))
+        }
+        None => false,
+    };
+    Ok((model_error, delay))
 }
 
 /// The warnings of the `[[law]]` tables of `text` (a scenario file that parsed)
@@ -58,6 +91,10 @@ pub struct LawSpec {
     kind: String,
     name: Option<String>,
     arguments: Vec<(String, ParameterValue)>,
+    /// The model error the filter declares (SPEC 14.1).
+    model_error: Option<ModelErrorSpec>,
+    /// The filter predicts through one sample of actuation delay (SPEC 14.3).
+    actuation_delay: bool,
 }
 
 impl LawSpec {
@@ -72,6 +109,8 @@ impl LawSpec {
             kind: kind.to_string(),
             name: None,
             arguments: Vec::new(),
+            model_error: None,
+            actuation_delay: false,
         }
     }
 
@@ -87,6 +126,31 @@ impl LawSpec {
     pub fn named(mut self, name: &str) -> Self {
         self.name = Some(name.to_string());
         self
+    }
+
+    /// This law on a filter that declares the model error `spec` (SPEC 14.1).
+    pub fn with_model_error(mut self, spec: ModelErrorSpec) -> Self {
+        self.model_error = Some(spec);
+        self
+    }
+
+    /// This law on a filter that predicts through one sample of actuation delay
+    /// (SPEC 14.3) on the variants whose true plant has that delay
+    /// (`true_plant.actuation_delay`); on the others the filter is prompt.
+    pub fn with_actuation_delay(mut self) -> Self {
+        self.actuation_delay = true;
+        self
+    }
+
+    /// The model error the filter declares, if any.
+    pub fn model_error(&self) -> Option<&ModelErrorSpec> {
+        self.model_error.as_ref()
+    }
+
+    /// Whether the filter predicts through the plant's actuation delay, where
+    /// the plant has one.
+    pub fn actuation_delay(&self) -> bool {
+        self.actuation_delay
     }
 
     /// The kinds, as written in `kind = "..."`: the unfiltered run and every law
@@ -227,6 +291,8 @@ fn law_from_table(mut table: toml::Table) -> Result<LawSpec, String> {
         kind,
         name,
         arguments,
+        model_error: None,
+        actuation_delay: false,
     })
 }
 
@@ -249,6 +315,12 @@ impl std::fmt::Display for LawSpec {
                 ParameterValue::Numbers(v) => write!(f, ", {key} = {v:?}")?,
                 ParameterValue::Flag(v) => write!(f, ", {key} = {v}")?,
             }
+        }
+        if let Some(spec) = &self.model_error {
+            write!(f, ", model_error = {spec}")?;
+        }
+        if self.actuation_delay {
+            write!(f, ", actuation_delay = true")?;
         }
         write!(f, " }}")
     }

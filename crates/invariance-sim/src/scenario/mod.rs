@@ -88,6 +88,7 @@ pub mod plants;
 pub mod reference;
 pub mod schema;
 mod tagged;
+pub mod true_plant;
 pub mod validate;
 pub mod variant;
 
@@ -105,13 +106,16 @@ pub use plants::robot::RobotSpec;
 pub use plants::{CartesianRobotSpec, DampedRobotSpec, IntegratorChainSpec, PlantKind, PlantSpec};
 pub use reference::ReferenceSpec;
 pub use schema::{ScenarioFile, VariantSpec};
+pub use true_plant::{ModelErrorSpec, TruePlantSpec};
 pub use variant::Variant;
 
 use crate::error::{ScenarioError, SimError};
 use crate::monitor::{ConstraintMonitor, ModelMonitor, PlaneMonitor};
 use crate::simulation::{Controller, Simulation, Trace, MIN_INTER_SAMPLE_POINTS};
 use check::Check;
-use invariance_control::{DynConstraintModel, InvarianceFilter, TightenedConstraints};
+use invariance_control::{
+    ConstraintModel, DynConstraintModel, InvarianceFilter, TightenedConstraints,
+};
 use std::path::{Path, PathBuf};
 
 /// Samples of the dry run of [`Scenario::dry_run`].
@@ -217,6 +221,10 @@ impl Scenario {
             probe,
             warnings: Vec::new(),
         };
+        for variant in &scenario.variants {
+            let check = Check::new(&scenario.path);
+            scenario.check_model_errors(&check, variant)?;
+        }
         let mut warnings = laws::deprecation_warnings(text);
         for variant in &scenario.variants {
             warnings.extend(
@@ -233,6 +241,40 @@ impl Scenario {
     /// constraints without drift, each constraint alone or set meeting at a
     /// corner that cannot brake at its `gamma` inside the box, with the `gamma`
     /// that would fit; for other models, that the check happens at run time.
+    /// Every law's declared model error builds on `variant` (SPEC 14): its
+    /// sources fit the plant, and a bound that grows with the command has input
+    /// limits to be bounded by.
+    fn check_model_errors(
+        &self,
+        check: &Check<'_>,
+        variant: &Variant,
+    ) -> Result<(), ScenarioError> {
+        for (i, law) in self.file.laws.iter().enumerate() {
+            let Some(spec) = law.model_error() else {
+                continue;
+            };
+            let at = format!("law[{i}].model_error");
+            if spec.needs_input_limits() && variant.input_limits.is_none() {
+                return Err(check.invalid(
+                    at,
+                    spec,
+                    format!(
+                        "grows with the command: variant `{}` needs input limits to bound it (SPEC 14.2)",
+                        variant.name
+                    ),
+                ));
+            }
+            let rows = self
+                .constraint_model(variant)
+                .and_then(|m| Ok(m.outputs()?.len()))
+                .map_err(|e| self.build_error(variant, e))?;
+            if let Err(e) = self.file.plant.kind().model_error_bound(spec, rows) {
+                return Err(check.invalid(at, spec, e.to_string()));
+            }
+        }
+        Ok(())
+    }
+
     fn braking_warnings(&self, variant: &Variant) -> Result<Vec<String>, SimError> {
         let Some(limits) = &variant.input_limits else {
             return Ok(Vec::new());
@@ -354,11 +396,26 @@ impl Scenario {
                         .default_input_limits()
                         .map_err(|e| check.invalid("plant", "effort limits", e.to_string()))?,
                 };
+                let true_plant = match (&v.true_plant, &f.true_plant) {
+                    (Some(own), _) => {
+                        let at = format!("variant[{i}].true_plant");
+                        f.plant.kind().check_true_plant(own, &at, check)?;
+                        Some(own.clone())
+                    }
+                    (None, Some(shared)) => {
+                        f.plant
+                            .kind()
+                            .check_true_plant(shared, "true_plant", check)?;
+                        Some(shared.clone())
+                    }
+                    (None, None) => None,
+                };
                 Ok(Variant {
                     name: v.name.clone(),
                     constraints,
                     planes,
                     input_limits,
+                    true_plant,
                 })
             })
             .collect()
@@ -411,7 +468,32 @@ impl Scenario {
             end_time: f.end_time,
             initial_state: self.initial_state.clone(),
             inter_sample_points: f.inter_sample_points.unwrap_or(MIN_INTER_SAMPLE_POINTS),
+            actuation_delay: false,
+            measurement_noise: None,
+            truth: None,
         })
+    }
+
+    /// The simulation of `variant`: [`Scenario::simulation`] with the variant's
+    /// true plant (SPEC 14) where it differs from the model: the plant with its
+    /// own parameters and the constraints on it (for the model error metrics),
+    /// the actuation delay and the measurement noise.
+    ///
+    /// # Errors
+    /// As [`Scenario::simulation`], and the true plant's constructors.
+    pub fn simulation_for(&self, variant: &Variant) -> Result<Simulation, SimError> {
+        let mut simulation = self.simulation()?;
+        let Some(truth) = &variant.true_plant else {
+            return Ok(simulation);
+        };
+        let kind = self.file.plant.kind();
+        if truth.changes_dynamics() {
+            simulation.plant = kind.true_plant(truth)?;
+            simulation.truth = kind.true_constraint_model(variant, &self.probe, truth)?;
+        }
+        simulation.actuation_delay = truth.actuation_delay.unwrap_or(false);
+        simulation.measurement_noise = truth.noise()?;
+        Ok(simulation)
     }
 
     /// The model of `variant` built with the scenario when it is one of its
@@ -495,11 +577,16 @@ impl Scenario {
     /// The controller for `law` on `variant`: no filter for the unfiltered run
     /// (its command clipped to the variant's input limits, if any), else an
     /// invariance filter with its own copy of the constraint model (tightened by
-    /// the file's `constraint_margin`, if any) and the input limits.
+    /// the file's `constraint_margin`, if any) and the input limits, and the law's
+    /// declared model error (SPEC 14.1) and, on a variant whose plant applies
+    /// every command one sample late, the prediction through that delay when the
+    /// law asks for it (SPEC 14.3).
     ///
     /// # Errors
-    /// As [`Scenario::constraint_model`] and [`LawSpec::build`].
+    /// As [`Scenario::constraint_model`] and [`LawSpec::build`], and the model
+    /// error bound's checks.
     pub fn controller(&self, variant: &Variant, law: &LawSpec) -> Result<Controller, SimError> {
+        let law_spec = law;
         let limits = variant.input_limits.clone();
         Ok(match (law.build()?, limits) {
             (None, None) => Controller::Unfiltered,
@@ -514,8 +601,23 @@ impl Scenario {
                     }
                     _ => model,
                 };
+                let rows = model.outputs()?.len();
                 let mut filter = InvarianceFilter::new(model, law)?;
                 filter.set_input_limits(limits)?;
+                if let Some(spec) = law_spec.model_error() {
+                    let bound = self.file.plant.kind().model_error_bound(spec, rows)?;
+                    filter = filter.with_model_error(bound);
+                }
+                // The law's `actuation_delay = true` tells the filter the
+                // plant's delay: it predicts through one sample (SPEC 14.3) on the
+                // variants whose plant delays, and on the others runs as it is.
+                let delayed = variant
+                    .true_plant
+                    .as_ref()
+                    .is_some_and(|t| t.actuation_delay == Some(true));
+                if law_spec.actuation_delay() && delayed {
+                    filter = filter.with_actuation_delay();
+                }
                 Controller::Filter(Box::new(filter))
             }
         })
@@ -545,7 +647,7 @@ impl Scenario {
         end_time: f64,
         progress: &mut dyn FnMut(usize),
     ) -> Result<Trace, SimError> {
-        let mut simulation = self.simulation()?;
+        let mut simulation = self.simulation_for(variant)?;
         simulation.end_time = end_time;
         let mut controller = self.controller(variant, law)?;
         let mut monitor = self.monitor(variant)?;

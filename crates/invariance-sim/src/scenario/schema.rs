@@ -8,6 +8,7 @@ use super::nominal::NominalSpec;
 use super::plants::PlantSpec;
 use super::reference::ReferenceSpec;
 use super::tagged::{tagged, tagged_items};
+use super::true_plant::TruePlantSpec;
 use serde::{Deserialize, Deserializer};
 
 /// The file as written.
@@ -59,6 +60,9 @@ pub struct ScenarioFile {
     /// A margin `delta >= 0` the filter adds to every constraint, enforcing
     /// `h + delta <= 0` while the metrics judge `h <= 0` (SPEC 12); default 0.
     pub constraint_margin: Option<f64>,
+    /// The true plant where it differs from the filter's model (SPEC 14), for
+    /// every variant that does not set its own.
+    pub true_plant: Option<TruePlantSpec>,
 }
 
 /// A variant: a name and the constraints it adds to the shared ones.
@@ -76,6 +80,8 @@ pub struct VariantSpec {
     pub constraints: Vec<ConstraintSpec>,
     /// The variant's input limits, instead of the file's.
     pub input_limits: Option<InputLimitsSpec>,
+    /// The variant's true plant (SPEC 14), instead of the file's.
+    pub true_plant: Option<TruePlantSpec>,
 }
 
 fn tagged_laws<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<LawSpec>, D::Error> {

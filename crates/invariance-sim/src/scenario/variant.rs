@@ -2,6 +2,7 @@
 //! limits.
 
 use super::constraints::Constraint;
+use super::true_plant::TruePlantSpec;
 use invariance_control::{InputLimits, LinearConstraint, PiecewisePolynomial};
 
 /// One variant after checking: its name and all its constraints.
@@ -16,6 +17,9 @@ pub struct Variant {
     pub planes: Vec<LinearConstraint>,
     /// Its input limits (its own, else the file's), if any (SPEC 10).
     pub input_limits: Option<InputLimits>,
+    /// Its true plant (its own, else the file's) where it differs from the
+    /// filter's model (SPEC 14).
+    pub true_plant: Option<TruePlantSpec>,
 }
 
 impl Variant {

@@ -3,10 +3,11 @@
 use super::super::check::Check;
 use super::super::constraints::Shape;
 use super::super::model::VariantModel;
+use super::super::true_plant::{sum_of_bounds, ModelErrorSpec, TruePlantSpec};
 use super::super::variant::Variant;
 use crate::error::{ScenarioError, SimError};
 use crate::plant::Plant;
-use invariance_control::{InputLimits, LinearConstraints};
+use invariance_control::{InputLimits, LinearConstraints, ModelErrorBound};
 use std::path::Path;
 
 /// What a plant kind provides.
@@ -78,5 +79,62 @@ pub trait PlantKind {
     /// The state at `t = 0` when the file gives none; `None`: at rest at `y_des(0)`.
     fn initial_state(&self) -> Option<Vec<f64>> {
         None
+    }
+
+    // When the plant is not the model (SPEC 14): the kinds that take true-plant
+    // parameters override these; the defaults take only the delay and the noise.
+
+    /// Checks the true plant's fields at `at` for this kind.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] naming the field.
+    fn check_true_plant(
+        &self,
+        truth: &TruePlantSpec,
+        at: &str,
+        check: &Check<'_>,
+    ) -> Result<(), ScenarioError> {
+        truth.check_common(check, at, self.input_dim(), "this plant", &[])
+    }
+    /// The plant the simulation steps when `truth` changes its dynamics; the
+    /// model's plant otherwise.
+    ///
+    /// # Errors
+    /// The constructors' checks.
+    fn true_plant(&self, truth: &TruePlantSpec) -> Result<Box<dyn Plant>, SimError> {
+        let _ = truth;
+        self.plant()
+    }
+    /// The constraints of `variant` on the true plant, for the model error of
+    /// every sample; `None` when the plant is the model.
+    ///
+    /// # Errors
+    /// The library's model checks.
+    fn true_constraint_model(
+        &self,
+        variant: &Variant,
+        probe: &[f64],
+        truth: &TruePlantSpec,
+    ) -> Result<Option<crate::perturbation::TrueConstraintModel>, SimError> {
+        let _ = (variant, probe, truth);
+        Ok(None)
+    }
+    /// The model error bound a law declares, for `rows` constraint rows.
+    ///
+    /// # Errors
+    /// A source this kind does not take, or the bounds' checks.
+    fn model_error_bound(
+        &self,
+        spec: &ModelErrorSpec,
+        rows: usize,
+    ) -> Result<Box<dyn ModelErrorBound>, SimError> {
+        if spec.payload.is_some() || spec.relative_inertia.is_some() {
+            return Err(SimError::InvalidParameter {
+                name: "model_error",
+                value: f64::NAN,
+                reason: "payload and relative_inertia are bounds of a robot plant",
+            });
+        }
+        sum_of_bounds(spec.common_bounds(rows)?, rows)
     }
 }

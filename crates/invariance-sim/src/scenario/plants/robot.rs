@@ -23,17 +23,23 @@
 //! sphere's obstacle may move, `obstacle_motion = [{ knots, coefficients }, x3]`
 //! (per base axis, added to `obstacle_centre`; SPEC 11), and `keep_out_spheres`
 //! takes one such entry per obstacle in `obstacle_motions`.
+//!
+//! When the plant is not the model (SPEC 14): a `[true_plant]` may carry a payload,
+//! scaled link inertias and joint friction the model lacks, and a law may declare
+//! a `payload` or `relative_inertia` model error ([`super::super::true_plant`]).
 
 use super::super::check::Check;
 use super::super::constraints::{Arm, ArmConstraints, Shape};
 use super::super::model::VariantModel;
+use super::super::true_plant::{sum_of_bounds, ModelErrorSpec, OneOrMany, TruePlantSpec};
 use super::super::variant::Variant;
 use super::kind::PlantKind;
 use crate::arm::{ArmDynamics, RobotArm};
 use crate::error::{ScenarioError, SimError};
+use crate::perturbation::{JointFriction, RigidBodyPlant, TrueConstraintModel};
 use crate::plant::Plant;
-use invariance_control::{InputLimits, RobotConstraints};
-use invariance_robot::{FrameId, Model};
+use invariance_control::{InputLimits, ModelErrorBound, RobotConstraints};
+use invariance_robot::{FrameId, InertialParameterError, Model, PayloadError};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -120,6 +126,17 @@ impl RobotSpec {
     ) -> Result<(ArmConstraints, Vec<&'static str>), SimError> {
         let arm = self.arm()?;
         let dynamics = ArmDynamics::new(arm.model.clone(), self.damping()?)?;
+        self.constraint_set_on(dynamics, variant)
+    }
+
+    /// The constraint set of `variant` on `dynamics` (the model's, or the true
+    /// plant's for the model error metrics).
+    fn constraint_set_on(
+        &self,
+        dynamics: ArmDynamics,
+        variant: &Variant,
+    ) -> Result<(ArmConstraints, Vec<&'static str>), SimError> {
+        let arm = self.arm()?;
         let mut set = RobotConstraints::new(dynamics)?;
         let mut kinds = Vec::new();
         for c in &variant.constraints {
@@ -246,5 +263,117 @@ impl PlantKind for RobotSpec {
         let mut x = self.configuration.clone();
         x.extend(std::iter::repeat_n(0.0, self.configuration.len()));
         Some(x)
+    }
+
+    // The plant that is not the model (SPEC 14): payload, inertias, friction.
+
+    fn check_true_plant(
+        &self,
+        truth: &TruePlantSpec,
+        at: &str,
+        check: &Check<'_>,
+    ) -> Result<(), ScenarioError> {
+        let takes = [
+            "payload",
+            "inertia_scale",
+            "viscous",
+            "coulomb",
+            "friction_velocity",
+        ];
+        truth.check_common(check, at, self.input_dim(), "robot", &takes)?;
+        self.true_model(truth)
+            .map(|_| ())
+            .map_err(|e| check.invalid(at.to_string(), truth, e.to_string()))
+    }
+
+    fn true_plant(&self, truth: &TruePlantSpec) -> Result<Box<dyn Plant>, SimError> {
+        if !truth.changes_dynamics() {
+            return self.plant();
+        }
+        let (viscous, coulomb, velocity) = truth.friction(self.input_dim());
+        let dynamics = JointFriction::new(self.true_dynamics(truth)?, viscous, coulomb, velocity)?;
+        Ok(Box::new(RigidBodyPlant::new(
+            dynamics,
+            self.tool()?.index(),
+            self.substeps.unwrap_or(1),
+        )?))
+    }
+
+    fn true_constraint_model(
+        &self,
+        variant: &Variant,
+        _probe: &[f64],
+        truth: &TruePlantSpec,
+    ) -> Result<Option<TrueConstraintModel>, SimError> {
+        if !truth.changes_dynamics() {
+            return Ok(None);
+        }
+        let (viscous, coulomb, velocity) = truth.friction(self.input_dim());
+        let (set, kinds) = self.constraint_set_on(self.true_dynamics(truth)?, variant)?;
+        let model = VariantModel::new(set, kinds).instance();
+        Ok(Some(
+            TrueConstraintModel::new(model).with_friction(viscous, coulomb, velocity)?,
+        ))
+    }
+
+    fn model_error_bound(
+        &self,
+        spec: &ModelErrorSpec,
+        rows: usize,
+    ) -> Result<Box<dyn ModelErrorBound>, SimError> {
+        let model = self.model()?;
+        let mut bounds = spec.common_bounds(rows)?;
+        if let Some(payload) = &spec.payload {
+            let (lower, upper) = payload.corners().map_err(|_| SimError::InvalidParameter {
+                name: "model_error.payload",
+                value: f64::NAN,
+                reason: "give either `point` or both `lower` and `upper`",
+            })?;
+            let frame = model.frame_id(&payload.link)?;
+            let bound = PayloadError::new(model.clone(), frame, payload.mass, lower, upper)?
+                .with_damping(self.damping()?)?;
+            bounds.push(Box::new(bound));
+        }
+        if let Some(rho) = spec.relative_inertia {
+            let bound =
+                InertialParameterError::new(model.clone(), rho)?.with_damping(self.damping()?)?;
+            bounds.push(Box::new(bound));
+        }
+        sum_of_bounds(bounds, rows)
+    }
+}
+
+impl RobotSpec {
+    /// The true plant's rigid bodies: the model's links scaled by
+    /// `inertia_scale`, then the payload added.
+    ///
+    /// # Errors
+    /// An unknown link, values out of range.
+    fn true_model(&self, truth: &TruePlantSpec) -> Result<Model, SimError> {
+        let model = self.model()?;
+        let mut truth_model = (**model).clone();
+        if let Some(scale) = &truth.inertia_scale {
+            let scale = scale
+                .values(model.dof())
+                .map_err(|_| SimError::DimensionMismatch {
+                    what: "true_plant.inertia_scale (one factor, or one per joint)",
+                    expected: model.dof(),
+                    got: match scale {
+                        OneOrMany::Many(v) => v.len(),
+                        OneOrMany::One(_) => 1,
+                    },
+                })?;
+            truth_model = truth_model.with_scaled_inertias(&scale)?;
+        }
+        if let Some(payload) = &truth.payload {
+            let frame = model.frame_id(&payload.link)?;
+            truth_model = truth_model.with_payload(frame, payload.mass, payload.point)?;
+        }
+        Ok(truth_model)
+    }
+
+    /// The true plant's dynamics without the friction it adds.
+    fn true_dynamics(&self, truth: &TruePlantSpec) -> Result<ArmDynamics, SimError> {
+        ArmDynamics::new(Arc::new(self.true_model(truth)?), self.damping()?)
     }
 }
