@@ -117,8 +117,10 @@ typedef enum IcCommandSource {
   IC_COMMAND_SOURCE_PSEUDO_INVERSE = 1,
   // The QP (16): Assumption 5 or 7 failed.
   IC_COMMAND_SOURCE_QUADRATIC_PROGRAM = 2,
-  // The QP failed too: least squares; the targets are not met.
-  IC_COMMAND_SOURCE_LEAST_SQUARES = 3,
+  // Contradictory targets: the least-shortfall command (SPEC 6a.2); the
+  // constraints inside their invariant sets keep their targets, the others
+  // miss theirs least (see the shortfall).
+  IC_COMMAND_SOURCE_LEAST_SHORTFALL = 3,
   // Input limits: the nominal command clipped to the box.
   IC_COMMAND_SOURCE_CLIPPED = 4,
   // Input limits: the QP (16) with the box, every target met.

@@ -81,8 +81,10 @@ pub enum IcCommandSource {
     PseudoInverse = 1,
     /// The QP (16): Assumption 5 or 7 failed.
     QuadraticProgram = 2,
-    /// The QP failed too: least squares; the targets are not met.
-    LeastSquares = 3,
+    /// Contradictory targets: the least-shortfall command (SPEC 6a.2); the
+    /// constraints inside their invariant sets keep their targets, the others
+    /// miss theirs least (see the shortfall).
+    LeastShortfall = 3,
     /// Input limits: the nominal command clipped to the box.
     Clipped = 4,
     /// Input limits: the QP (16) with the box, every target met.
@@ -99,7 +101,7 @@ impl From<CommandSource> for IcCommandSource {
             CommandSource::PassThrough => IcCommandSource::PassThrough,
             CommandSource::PseudoInverse => IcCommandSource::PseudoInverse,
             CommandSource::QuadraticProgram => IcCommandSource::QuadraticProgram,
-            CommandSource::LeastSquares => IcCommandSource::LeastSquares,
+            CommandSource::LeastShortfall => IcCommandSource::LeastShortfall,
             CommandSource::Clipped => IcCommandSource::Clipped,
             CommandSource::BoundedQuadraticProgram => IcCommandSource::BoundedQuadraticProgram,
             CommandSource::TargetsMissed => IcCommandSource::TargetsMissed,

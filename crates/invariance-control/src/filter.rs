@@ -190,6 +190,7 @@ impl<L: CorrectiveLaw> OutputFilter<L> {
                     got: limits.len(),
                 });
             }
+            self.workspace.reserve_input_limits();
         }
         self.limits = limits;
         Ok(())
@@ -230,16 +231,15 @@ impl<L: CorrectiveLaw> OutputFilter<L> {
             &mut self.workspace,
             &mut self.command,
         )?;
-        if let Some(limits) = &self.limits {
-            limits.enforce(
-                &self.law,
-                outputs,
-                u_no,
-                sampling_interval,
-                self.workspace.report_mut(),
-                &mut self.command,
-            );
-        }
+        crate::input_limits::enforce(
+            self.limits.as_ref(),
+            &self.law,
+            outputs,
+            u_no,
+            sampling_interval,
+            &mut self.workspace,
+            &mut self.command,
+        );
         if let Some(held) = &mut self.held {
             held.copy_from_slice(&self.command);
         }
