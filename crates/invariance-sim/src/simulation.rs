@@ -556,6 +556,60 @@ mod tests {
             .unwrap()
     }
 
+    /// A unit mass at rest under a stiffness of 1 towards 1 m and a constant
+    /// push of -2 N, over two intervals of 1 s, unfiltered.
+    fn pushed(delay: bool, noise: Option<MeasurementNoise>) -> Trace {
+        let mut simulation = Simulation {
+            plant: Box::new(CartesianRobot::diagonal(&[1.0]).unwrap()),
+            nominal: Box::new(
+                Impedance::new(vec![1.0], vec![0.0], ExternalForce::Constant(vec![-2.0])).unwrap(),
+            ),
+            reference: Box::new(Constant::new(vec![1.0])),
+            sampling_interval: 1.0,
+            end_time: 2.0,
+            initial_state: vec![0.0, 0.0],
+            inter_sample_points: 10,
+            actuation_delay: delay,
+            measurement_noise: noise,
+            truth: None,
+        };
+        let wall = LinearConstraint::new(vec![1.0], 0.0, -10.0);
+        let mut monitor = PlaneMonitor::new(1, &[wall]).unwrap();
+        simulation
+            .run(&mut Controller::Unfiltered, &mut monitor, &mut |_| {})
+            .unwrap()
+    }
+
+    #[test]
+    fn a_delayed_plant_holds_zero_then_each_command_one_interval_late() {
+        // u_0 = 1 (1 - 0) - 2 = -1 N; prompt: q(1) = -1/2, q'(1) = -1.
+        let prompt = pushed(false, None);
+        assert_eq!(prompt.u[0], -1.0);
+        assert_eq!(prompt.state[2..4], [-0.5, -1.0]);
+        // Delayed: zero force over [0, 1], the mass stays at rest; u_0 acts over
+        // [1, 2]: the state at 2 is the prompt plant's at 1.
+        let late = pushed(true, None);
+        assert_eq!(late.u[..2], [-1.0, -1.0]);
+        assert_eq!(late.state[2..4], [0.0, 0.0]);
+        assert_eq!(late.state[4..6], [-0.5, -1.0]);
+    }
+
+    #[test]
+    fn measurement_noise_changes_what_the_controller_sees_not_the_plant() {
+        let clean = pushed(false, None);
+        let silent = pushed(false, Some(MeasurementNoise::new(0.0, 0.0, 3).unwrap()));
+        assert_eq!(clean.u, silent.u);
+        let noisy = pushed(false, Some(MeasurementNoise::new(0.1, 0.1, 3).unwrap()));
+        let again = pushed(false, Some(MeasurementNoise::new(0.1, 0.1, 3).unwrap()));
+        // The command reads the noisy position; the plant integrates that
+        // command from the true state (recorded as it is), the same every run.
+        assert_ne!(noisy.u[0], clean.u[0]);
+        assert_eq!(noisy.u, again.u);
+        assert_eq!(noisy.state[..2], [0.0, 0.0]);
+        let q1 = noisy.u[0] / 2.0;
+        assert!((noisy.state[2] - q1).abs() < 1e-15);
+    }
+
     #[test]
     fn violation_between_the_samples_is_measured_on_the_interior_points() {
         let trace = thrown_at_the_wall(10);

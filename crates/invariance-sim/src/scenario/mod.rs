@@ -257,7 +257,7 @@ impl Scenario {
             if spec.needs_input_limits() && variant.input_limits.is_none() {
                 return Err(check.invalid(
                     at,
-                    spec,
+                    format_args!("{spec}"),
                     format!(
                         "grows with the command: variant `{}` needs input limits to bound it (SPEC 14.2)",
                         variant.name
@@ -269,7 +269,7 @@ impl Scenario {
                 .and_then(|m| Ok(m.outputs()?.len()))
                 .map_err(|e| self.build_error(variant, e))?;
             if let Err(e) = self.file.plant.kind().model_error_bound(spec, rows) {
-                return Err(check.invalid(at, spec, e.to_string()));
+                return Err(check.invalid(at, format_args!("{spec}"), e.to_string()));
             }
         }
         Ok(())

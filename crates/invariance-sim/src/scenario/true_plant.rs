@@ -325,3 +325,32 @@ impl std::fmt::Display for ModelErrorSpec {
         write!(f, "{{ {} }}", parts.join(", "))
     }
 }
+
+impl std::fmt::Display for TruePlantSpec {
+    /// The fields that change the plant's dynamics, as written in a file, on
+    /// one line.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut parts = Vec::new();
+        if let Some(p) = &self.payload {
+            parts.push(format!(
+                "payload = {{ link = {:?}, mass = {:?}, point = {:?} }}",
+                p.link, p.mass, p.point
+            ));
+        }
+        match &self.inertia_scale {
+            Some(OneOrMany::One(v)) => parts.push(format!("inertia_scale = {v:?}")),
+            Some(OneOrMany::Many(v)) => parts.push(format!("inertia_scale = {v:?}")),
+            None => {}
+        }
+        for (key, value) in [
+            ("mass", &self.mass),
+            ("viscous", &self.viscous),
+            ("coulomb", &self.coulomb),
+        ] {
+            if let Some(v) = value {
+                parts.push(format!("{key} = {v:?}"));
+            }
+        }
+        write!(f, "{{ {} }}", parts.join(", "))
+    }
+}

@@ -283,7 +283,7 @@ impl PlantKind for RobotSpec {
         truth.check_common(check, at, self.input_dim(), "robot", &takes)?;
         self.true_model(truth)
             .map(|_| ())
-            .map_err(|e| check.invalid(at.to_string(), truth, e.to_string()))
+            .map_err(|e| check.invalid(at.to_string(), format_args!("{truth}"), e.to_string()))
     }
 
     fn true_plant(&self, truth: &TruePlantSpec) -> Result<Box<dyn Plant>, SimError> {
