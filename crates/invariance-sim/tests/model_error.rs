@@ -84,7 +84,10 @@ fn the_recorded_model_error_of_a_heavier_cartesian_plant_is_its_closed_form() {
         }
         assert!(largest > 0.0);
         let recorded = trace.metrics().max_model_error;
-        assert!((recorded - largest).abs() <= 1e-12 * largest, "{recorded} against {largest}");
+        assert!(
+            (recorded - largest).abs() <= 1e-12 * largest,
+            "{recorded} against {largest}"
+        );
         // The plain law declares no bound: no ratio.
         assert_eq!(trace.metrics().max_model_error_over_bound, None);
     }
@@ -106,17 +109,26 @@ fn error_of(text: &str) -> String {
 fn broken_true_plants_and_model_errors_are_named() {
     let paper = shipped("paper-fig3-model-error.toml");
     let panda = shipped("panda-model-error.toml");
-    let cases: [(String, &[&str]); 9] = [
+    let cases: Vec<(String, &[&str])> = vec![
         (
-            paper.replace("mass = [18.0, 18.0, 18.0]   # the plant: 18 kg I3", "mass = [18.0, 0.0, 18.0]"),
+            paper.replace(
+                "mass = [18.0, 18.0, 18.0]   # the plant: 18 kg I3",
+                "mass = [18.0, 0.0, 18.0]",
+            ),
             &["true_plant.mass", "> 0"],
         ),
         (
-            paper.replace("mass = [18.0, 18.0, 18.0]   # the plant: 18 kg I3", "mass = [18.0]"),
+            paper.replace(
+                "mass = [18.0, 18.0, 18.0]   # the plant: 18 kg I3",
+                "mass = [18.0]",
+            ),
             &["true_plant.mass", "3 entries"],
         ),
         (
-            paper.replace("mass = [18.0, 18.0, 18.0]   # the plant: 18 kg I3", "inertia_scale = 1.1"),
+            paper.replace(
+                "mass = [18.0, 18.0, 18.0]   # the plant: 18 kg I3",
+                "inertia_scale = 1.1",
+            ),
             &["true_plant.inertia_scale", "cartesian_robot"],
         ),
         (
@@ -124,7 +136,10 @@ fn broken_true_plants_and_model_errors_are_named() {
             &["variant[3].true_plant.measurement_noise.position"],
         ),
         (
-            paper.replace("gain = 0.16666666666666666 }\nactuation_delay = true\n\n[[law]]\nkind = \"novel\"", "gain = -0.5 }\nactuation_delay = true\n\n[[law]]\nkind = \"novel\""),
+            paper.replace(
+                "gain = 0.16666666666666666 }\nactuation_delay = true\n\n[[law]]\nkind = \"novel\"",
+                "gain = -0.5 }\nactuation_delay = true\n\n[[law]]\nkind = \"novel\"",
+            ),
             &["law[1].model_error", "gain"],
         ),
         (
@@ -136,12 +151,32 @@ fn broken_true_plants_and_model_errors_are_named() {
             &["actuation_delay", "true or false"],
         ),
         (
-            panda.replacen("link = \"panda_hand\", mass = 0.5, point", "link = \"no_such_link\", mass = 0.5, point", 1),
+            panda.replacen(
+                "link = \"panda_hand\", mass = 0.5, point",
+                "link = \"no_such_link\", mass = 0.5, point",
+                1,
+            ),
             &["variant[0].true_plant", "no_such_link"],
         ),
         (
             panda.replacen("relative_inertia = 0.1", "relative_inertia = 1.0", 1),
             &["law[1].model_error", "relative inertia"],
+        ),
+        (
+            paper.replacen("gain = 0.16666666666666666", "relative_inertia = 0.1", 1),
+            &["law[1].model_error", "bounds of a robot plant"],
+        ),
+        (
+            paper.replacen("{ gain = 0.16666666666666666 }", "{}", 1),
+            &["law[1].model_error", "names no source"],
+        ),
+        (
+            paper.replacen(
+                "kind = \"standard\"\n",
+                "kind = \"unfiltered\"\nmodel_error = { gain = 0.1 }\n",
+                1,
+            ),
+            &["unfiltered run takes no"],
         ),
     ];
     for (text, parts) in &cases {
@@ -194,7 +229,11 @@ fn on_the_heavier_plant_the_robust_laws_keep_every_plane_and_the_plain_novel_law
         // The plain novel law crosses (by about a micrometre), and its report
         // claimed the guarantee at samples whose interval the plant broke.
         let (plain, _) = metrics_of(&runs, variant, "novel");
-        assert!(plain.max_violation > 1e-8, "{variant}: {}", plain.max_violation);
+        assert!(
+            plain.max_violation > 1e-8,
+            "{variant}: {}",
+            plain.max_violation
+        );
         assert!(plain.false_guarantee_steps > 0, "{variant}");
         assert_eq!(plain.max_model_error_over_bound, None);
         // The plain smooth law keeps the planes on this plant too (its braking
