@@ -8,6 +8,8 @@
 
 use invariance_sim::{Metrics, Scenario, Trace};
 
+// The shared helpers this file does not use (`shortened`) are for the others.
+#[allow(dead_code)]
 mod common;
 use common::{shipped, SCENARIOS};
 
@@ -308,4 +310,48 @@ fn on_the_panda_the_helpers_bounds_hold_but_leave_no_braking_inside_the_effort_b
         assert!(m.max_violation > 0.0, "{variant}");
         assert!(m.false_guarantee_steps > 0, "{variant}");
     }
+}
+
+#[test]
+fn axis_friction_of_the_plant_enters_the_model_error_as_a_command() {
+    // An 18 kg plant with viscous friction 40 N s/m and Coulomb friction 3 N
+    // (smoothed over 0.01 m/s) per axis: z_true = n^T (u - d v - F tanh(v /
+    // v_s)) / 18, so the error is that minus n^T u / 15, at the recorded state.
+    let text = shipped("paper-fig3-model-error.toml").replace(
+        "true_plant = { mass = [18.0, 18.0, 18.0], actuation_delay = true }",
+        "true_plant = { mass = [18.0, 18.0, 18.0], viscous = [40.0, 40.0, 40.0], coulomb = [3.0, 3.0, 3.0] }",
+    );
+    let text = text.replace("end_time = 60.0", "end_time = 2.0");
+    let scenario =
+        Scenario::from_toml(&text, format!("{SCENARIOS}/paper-fig3-model-error.toml")).unwrap();
+    let variant = scenario
+        .variants()
+        .into_iter()
+        .find(|v| v.name == "h1-delay")
+        .unwrap();
+    let trace = scenario
+        .run(&variant, &scenario.laws()[2], &mut |_| {})
+        .unwrap();
+    let (l, m, n) = (trace.constraints, trace.input_dim, trace.state_dim);
+    let mut largest_speed = 0.0_f64;
+    for k in 0..trace.samples() {
+        let u = &trace.u[k * m..(k + 1) * m];
+        let v = &trace.state[k * n + m..(k + 1) * n];
+        let effective: Vec<f64> = (0..m)
+            .map(|j| u[j] - 40.0 * v[j] - 3.0 * (v[j] / 0.01).tanh())
+            .collect();
+        largest_speed = largest_speed.max(v.iter().fold(0.0, |a: f64, b| a.max(b.abs())));
+        for (i, plane) in variant.planes.iter().enumerate() {
+            let dot = |w: &[f64]| plane.normal.iter().zip(w).map(|(a, b)| a * b).sum::<f64>();
+            let expected = dot(&effective) / 18.0 - dot(u) / 15.0;
+            let got = trace.model_error[k * l + i];
+            assert!(
+                (got - expected).abs() <= 1e-9 * (1.0 + expected.abs()),
+                "sample {k} row {i}: {got} against {expected}"
+            );
+        }
+    }
+    // The plant moved (3e-4 m/s at most in 2 s), so the friction terms, of up
+    // to 40 * 3e-4 + 3 tanh(0.03) = 0.1 N, were far above the tolerance.
+    assert!(largest_speed > 1e-4, "{largest_speed}");
 }

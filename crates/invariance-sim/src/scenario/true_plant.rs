@@ -7,8 +7,9 @@
 //! [true_plant]
 //! payload = { link = "panda_hand", mass = 0.5, point = [0.0, 0.0, 0.05] }  # robot
 //! inertia_scale = 1.1            # robot: one factor, or one per joint's link
-//! mass = [18.0]                  # cartesian_robot, damped_robot: the plant's masses
-//! viscous = [0.2, 0.2]           # friction of the plant only, per joint or axis
+//! mass = [18.0]                  # cartesian_robot: the plant's masses
+//! viscous = [0.2, 0.2]           # robot, cartesian_robot: friction of the plant
+//!                                # only, per joint or axis
 //! coulomb = [0.5, 0.5]           # Coulomb friction, smoothed as F tanh(v / v_s)
 //! friction_velocity = 0.01       # v_s, default 0.01
 //! actuation_delay = true         # each command acts one sample late
@@ -91,7 +92,7 @@ pub struct TruePlantSpec {
     pub payload: Option<PayloadSpec>,
     /// A robot's link inertias scaled: one factor, or one per joint's child link.
     pub inertia_scale: Option<OneOrMany>,
-    /// A Cartesian plant's true masses, one per axis.
+    /// A Cartesian robot's true masses, one per axis.
     pub mass: Option<Vec<f64>>,
     /// Viscous friction of the plant only, one per joint or axis.
     pub viscous: Option<Vec<f64>>,
