@@ -328,7 +328,10 @@ mod tests {
     fn timing_statistics_on_a_known_series() {
         let times: Vec<f64> = (1..=200).map(|i| i as f64).collect();
         let t = timing_statistics(&times);
-        assert_eq!((t.median, t.p99, t.p999, t.max), (100.5, 198.0, 200.0, 200.0));
+        assert_eq!(
+            (t.median, t.p99, t.p999, t.max),
+            (100.5, 198.0, 200.0, 200.0)
+        );
         let t = timing_statistics(&[3.0, 1.0, 2.0]);
         assert_eq!((t.median, t.p99, t.p999, t.max), (2.0, 3.0, 3.0, 3.0));
         // 2000 values: the 99.9th percentile is the 1998th, below the largest.

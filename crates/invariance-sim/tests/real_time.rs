@@ -27,7 +27,10 @@ fn a_panda_run_inside_the_effort_box_allocates_nothing_on_any_sample() {
         let Controller::Filter(mut filter) = scenario.controller(variant, law).unwrap() else {
             panic!("{}: a filter", law.name());
         };
-        assert!(filter.input_limits().is_some(), "the URDF efforts by default");
+        assert!(
+            filter.input_limits().is_some(),
+            "the URDF efforts by default"
+        );
         let (n, m) = (simulation.initial_state.len(), filter.command().len());
         let t_a = simulation.sampling_interval;
         let samples = (simulation.end_time / t_a).round() as usize;
