@@ -179,11 +179,19 @@ class Filter:
         law: Law,
         *,
         input_limits: tuple[ArrayLike, ArrayLike] | None = None,
+        model_error: ArrayLike | None = None,
+        actuation_delay: bool = False,
     ) -> None: ...
     def set_input_limits(
         self, lower: ArrayLike | None = None, upper: ArrayLike | None = None
     ) -> None:
         """The box lower <= u <= upper on the command, or none."""
+    @property
+    def model_error(self) -> Vector:
+        """The declared bound eps_i on each constraint's model error (SPEC 14.1)."""
+    @property
+    def actuation_delay(self) -> bool:
+        """Whether the filter predicts through one sample of delay (SPEC 14.3)."""
     @property
     def input_limits(self) -> tuple[Vector, Vector] | None: ...
     def step_at(

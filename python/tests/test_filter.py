@@ -210,3 +210,36 @@ def test_the_cbf_qp_program_is_its_normal_path_not_a_fallback():
     assert report.cases == ["barrier"]
     assert report.command_source == "cbf_qp"
     assert not report.is_fallback
+
+
+def test_a_declared_model_error_tightens_the_target_by_eps():
+    # On the boundary at rest the standard law asks z = gamma; with the bound eps
+    # it asks a u + b + eps = gamma, so u = M (gamma - eps) (SPEC 14.1).
+    at_rest = [0.70, 0.3, 0.0, 0.0, 0.0, 0.0]
+    exact = ic.Filter(wall(), ic.StandardLaw())
+    robust = ic.Filter(wall(), ic.StandardLaw(), model_error=[2.0])
+    assert exact.step(at_rest, PUSH, 1e-3)[0] == pytest.approx(15.0 * -18.0, rel=1e-14)
+    assert robust.step(at_rest, PUSH, 1e-3)[0] == pytest.approx(15.0 * -20.0, rel=1e-14)
+    np.testing.assert_array_equal(robust.model_error, [2.0])
+    np.testing.assert_array_equal(exact.model_error, [0.0])
+    with pytest.raises(ValueError, match="one bound per constraint"):
+        ic.Filter(wall(), ic.StandardLaw(), model_error=[1.0, 2.0])
+    with pytest.raises(ValueError):
+        ic.Filter(wall(), ic.StandardLaw(), model_error=[-1.0])
+
+
+def test_predicting_through_one_sample_of_delay_brakes_for_the_next_state():
+    # 2.6 mm from the wall at 0.3 m/s. Without the delay the novel law brakes
+    # within one step (case 2b). With one sample of delay it computes the command
+    # for the state one interval later under the held (zero) command, y = -2.3 mm
+    # at 0.3 m/s, where Phi(gamma) = -0.0023 + 0.3^2 / 36 > 0: case 1, braking at
+    # gamma, u = M gamma, and the report claims no guarantee (SPEC 14.3).
+    plain = ic.Filter(wall(), ic.ChatteringReductionLaw())
+    delayed = ic.Filter(wall(), ic.ChatteringReductionLaw(), actuation_delay=True)
+    assert delayed.actuation_delay and not plain.actuation_delay
+    plain.step(WALL_X, PUSH, 1e-3)
+    assert plain.report().cases == ["2b"]
+    u = delayed.step(WALL_X, PUSH, 1e-3)
+    assert delayed.report().cases == ["1"]
+    assert u[0] == pytest.approx(15.0 * -18.0, rel=1e-12)
+    assert delayed.report().guarantee_loss == ["outside"]

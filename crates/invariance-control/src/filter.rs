@@ -356,6 +356,11 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
         self.filter.model_error()
     }
 
+    /// Whether the filter predicts through one sample of actuation delay.
+    pub fn has_actuation_delay(&self) -> bool {
+        self.filter.has_actuation_delay()
+    }
+
     /// The bound at `(t, x)` into the output filter.
     fn apply_model_error(&mut self, t: f64, x: &[f64]) -> Result<(), Error> {
         if let Some((bound, eps)) = &mut self.model_error {

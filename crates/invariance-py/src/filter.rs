@@ -10,8 +10,8 @@ use crate::position::PyPositionConstraints;
 use crate::report::PyReport;
 use crate::robot_constraints::PyRobotConstraints;
 use invariance_control::{
-    ConstraintModel, ConstraintOutputs, DynConstraintModel, InputLimits, InvarianceFilter,
-    Measurement, ObstacleState, OffsetState, OutputFilter,
+    ConstantModelError, ConstraintModel, ConstraintOutputs, DynConstraintModel, InputLimits,
+    InvarianceFilter, Measurement, ObstacleState, OffsetState, OutputFilter,
 };
 use numpy::PyArray1;
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -95,14 +95,31 @@ fn input_limits(lower: &Bound<'_, PyAny>, upper: &Bound<'_, PyAny>) -> PyResult<
 #[pymethods]
 impl PyFilter {
     #[new]
-    #[pyo3(signature = (model, law, *, input_limits = None))]
+    #[pyo3(signature = (model, law, *, input_limits = None, model_error = None, actuation_delay = false))]
     fn new(
         model: &Bound<'_, PyAny>,
         law: &Bound<'_, PyAny>,
         input_limits: Option<(Bound<'_, PyAny>, Bound<'_, PyAny>)>,
+        model_error: Option<&Bound<'_, PyAny>>,
+        actuation_delay: bool,
     ) -> PyResult<Self> {
         let mut inner = InvarianceFilter::new(model_from_python(model)?, law_from_python(law)?)
             .map_err(errors::control)?;
+        if let Some(eps) = model_error {
+            let eps = vector(eps, "model_error")?.as_slice().to_vec();
+            let rows = inner.outputs().len();
+            if eps.len() != rows {
+                return Err(PyValueError::new_err(format!(
+                    "model_error: expected one bound per constraint ({rows}), got {}",
+                    eps.len()
+                )));
+            }
+            let bound = ConstantModelError::new(eps).map_err(errors::control)?;
+            inner = inner.with_model_error(bound);
+        }
+        if actuation_delay {
+            inner = inner.with_actuation_delay();
+        }
         if let Some((lower, upper)) = input_limits {
             inner
                 .set_input_limits(Some(self::input_limits(&lower, &upper)?))
@@ -133,6 +150,21 @@ impl PyFilter {
             }
         };
         self.inner.set_input_limits(limits).map_err(errors::control)
+    }
+
+    /// The declared bound eps_i on the model error of every constraint's pseudo
+    /// input, |z_true - (a u + b)| <= eps_i (SPEC 14.1; zeros without one): every
+    /// law runs on b + eps, so its targets hold for every plant within the bound.
+    #[getter]
+    fn model_error<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.inner.model_error())
+    }
+
+    /// Whether the filter predicts through one sample of actuation delay (SPEC
+    /// 14.3): the command computed at t_k acts from t_(k+1) on.
+    #[getter]
+    fn actuation_delay(&self) -> bool {
+        self.inner.has_actuation_delay()
     }
 
     /// The input limits as (lower, upper) arrays, or None.
