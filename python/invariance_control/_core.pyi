@@ -181,6 +181,7 @@ class Filter:
         input_limits: tuple[ArrayLike, ArrayLike] | None = None,
         model_error: ArrayLike | None = None,
         actuation_delay: bool = False,
+        constraint_margin: float | ArrayLike | None = None,
     ) -> None: ...
     def set_input_limits(
         self, lower: ArrayLike | None = None, upper: ArrayLike | None = None

@@ -243,3 +243,22 @@ def test_predicting_through_one_sample_of_delay_brakes_for_the_next_state():
     assert delayed.report().cases == ["1"]
     assert u[0] == pytest.approx(15.0 * -18.0, rel=1e-12)
     assert delayed.report().guarantee_loss == ["outside"]
+
+
+def test_a_constraint_margin_moves_the_boundary_inward():
+    # The standard law corrects on Phi(gamma) >= 0 (13): at rest 1 mm inside the
+    # wall it does nothing; with a margin of 2 mm the tightened output is 1 mm
+    # beyond the tightened wall, so it brakes at gamma (SPEC 12).
+    inside = [0.699, 0.3, 0.0, 0.0, 0.0, 0.0]
+    plain = ic.Filter(wall(), ic.StandardLaw())
+    tight = ic.Filter(wall(), ic.StandardLaw(), constraint_margin=0.002)
+    per_row = ic.Filter(wall(), ic.StandardLaw(), constraint_margin=[0.002])
+    np.testing.assert_array_equal(plain.step(inside, PUSH, 1e-3), PUSH)
+    for f in (tight, per_row):
+        u = f.step(inside, PUSH, 1e-3)
+        assert u[0] == pytest.approx(15.0 * -18.0, rel=1e-14)
+        assert f.report().cases == ["boundary"]
+    with pytest.raises(ValueError):
+        ic.Filter(wall(), ic.StandardLaw(), constraint_margin=-1e-3)
+    with pytest.raises(ValueError):
+        ic.Filter(wall(), ic.StandardLaw(), constraint_margin=[1e-3, 1e-3])

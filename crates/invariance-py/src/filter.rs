@@ -11,7 +11,7 @@ use crate::report::PyReport;
 use crate::robot_constraints::PyRobotConstraints;
 use invariance_control::{
     ConstantModelError, ConstraintModel, ConstraintOutputs, DynConstraintModel, InputLimits,
-    InvarianceFilter, Measurement, ObstacleState, OffsetState, OutputFilter,
+    InvarianceFilter, Measurement, ObstacleState, OffsetState, OutputFilter, TightenedConstraints,
 };
 use numpy::PyArray1;
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -95,16 +95,31 @@ fn input_limits(lower: &Bound<'_, PyAny>, upper: &Bound<'_, PyAny>) -> PyResult<
 #[pymethods]
 impl PyFilter {
     #[new]
-    #[pyo3(signature = (model, law, *, input_limits = None, model_error = None, actuation_delay = false))]
+    #[pyo3(signature = (
+        model, law, *, input_limits = None, model_error = None, actuation_delay = false,
+        constraint_margin = None
+    ))]
     fn new(
         model: &Bound<'_, PyAny>,
         law: &Bound<'_, PyAny>,
         input_limits: Option<(Bound<'_, PyAny>, Bound<'_, PyAny>)>,
         model_error: Option<&Bound<'_, PyAny>>,
         actuation_delay: bool,
+        constraint_margin: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let mut inner = InvarianceFilter::new(model_from_python(model)?, law_from_python(law)?)
-            .map_err(errors::control)?;
+        let mut model = model_from_python(model)?;
+        if let Some(margin) = constraint_margin {
+            // One margin for every constraint, or one per constraint (SPEC 12).
+            let margins = match margin.extract::<f64>() {
+                Ok(delta) => vec![delta; model.relative_degrees().len()],
+                Err(_) => vector(margin, "constraint_margin")?.as_slice().to_vec(),
+            };
+            model = DynConstraintModel::new(
+                TightenedConstraints::new(model, margins).map_err(errors::control)?,
+            );
+        }
+        let mut inner =
+            InvarianceFilter::new(model, law_from_python(law)?).map_err(errors::control)?;
         if let Some(eps) = model_error {
             let eps = vector(eps, "model_error")?.as_slice().to_vec();
             let rows = inner.outputs().len();
