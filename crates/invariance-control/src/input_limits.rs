@@ -170,8 +170,7 @@ pub(crate) fn enforce(
     // Whatever is recomputed here stays in the box, if there is one: a
     // contradiction resolved without it could leave it (found by fuzzing a
     // CBF-QP whose least-shortfall command sat inside a box of width zero).
-    let boxed = limits;
-    let (lower, upper) = sides(boxed);
+    let (lower, upper) = sides(limits);
     let mut buffers = std::mem::take(control.limit_buffers());
     let b = &mut buffers;
     let l = outputs.len();
@@ -187,7 +186,7 @@ pub(crate) fn enforce(
     }
     b.law_command.copy_from_slice(u);
     // The law's targets contradict each other without the box: relax at once.
-    let mut missed = boxed.is_none();
+    let mut missed = limits.is_none();
     let mut relaxed = false;
     // The largest bound that still keeps the law's guarantee (SPEC 10.2), for
     // when the law's own target cannot be given.
@@ -253,7 +252,7 @@ pub(crate) fn enforce(
     u.copy_from_slice(&b.candidate);
     report.shortfall.fill(0.0);
     let short = missed && record_shortfall(outputs, &b.rows, &b.bounds, u, &mut report.shortfall);
-    report.source = match (boxed.is_some(), short, b.rows.is_empty()) {
+    report.source = match (limits.is_some(), short, b.rows.is_empty()) {
         (true, true, _) => CommandSource::TargetsMissed,
         (true, false, true) => CommandSource::Clipped,
         (true, false, false) => CommandSource::BoundedQuadraticProgram,
