@@ -121,6 +121,9 @@ typedef enum IcGuaranteeLoss {
   IC_GUARANTEE_LOSS_MISSED = 2,
   // It is outside its invariant set, `Phi_i(gamma_i) > 0` (case 1).
   IC_GUARANTEE_LOSS_OUTSIDE_INVARIANT_SET = 3,
+  // The declared model error bound at the command exceeds the bound the law
+  // ran on: its rounds did not settle (SPEC 14.6).
+  IC_GUARANTEE_LOSS_MODEL_ERROR_EXCEEDED = 4,
 } IcGuaranteeLoss;
 
 // How the command of a sample was computed (the library's `CommandSource`).

@@ -111,6 +111,9 @@ pub enum IcGuaranteeLoss {
     Missed = 2,
     /// It is outside its invariant set, `Phi_i(gamma_i) > 0` (case 1).
     OutsideInvariantSet = 3,
+    /// The declared model error bound at the command exceeds the bound the law
+    /// ran on: its rounds did not settle (SPEC 14.6).
+    ModelErrorExceeded = 4,
 }
 
 impl From<Option<GuaranteeLoss>> for IcGuaranteeLoss {
@@ -120,6 +123,7 @@ impl From<Option<GuaranteeLoss>> for IcGuaranteeLoss {
             Some(GuaranteeLoss::Unenforced) => IcGuaranteeLoss::Unenforced,
             Some(GuaranteeLoss::Missed) => IcGuaranteeLoss::Missed,
             Some(GuaranteeLoss::OutsideInvariantSet) => IcGuaranteeLoss::OutsideInvariantSet,
+            Some(GuaranteeLoss::ModelErrorExceeded) => IcGuaranteeLoss::ModelErrorExceeded,
         }
     }
 }

@@ -15,6 +15,17 @@ use crate::model_error::ModelErrorBound;
 use crate::outputs::ConstraintOutputs;
 use crate::polynomial::MAX_RELATIVE_DEGREE;
 
+/// The most times the law runs at one sample with a declared model error that
+/// depends on the command (SPEC 14.6): the bound is evaluated at the law's
+/// command and, where it exceeds the bound the law ran on, the law runs again on
+/// the larger bound, at most this many times in all.
+pub const MODEL_ERROR_ROUNDS: usize = 4;
+
+/// The factor by which a round's bound exceeds the largest bound seen so far
+/// (SPEC 14.6), so that the rounds pass the fixed point of `eps -> eps(u(eps))`
+/// in a few steps instead of approaching it from below.
+pub const MODEL_ERROR_GROWTH: f64 = 1.25;
+
 /// A safety filter on constraint outputs the caller provides: at every sample fill
 /// [`OutputFilter::outputs_mut`] (`xi_i`, `a_i`, `b_i` of every constraint, SPEC 1)
 /// and call [`OutputFilter::step`]. All buffers are allocated in
@@ -303,8 +314,22 @@ pub struct InvarianceFilter<M: ConstraintModel, L> {
     model: M,
     data: M::Data,
     filter: OutputFilter<L>,
-    /// The declared model error and its buffer (SPEC 14).
-    model_error: Option<(Box<dyn ModelErrorBound>, Vec<f64>)>,
+    /// The declared model error and its buffers (SPEC 14).
+    model_error: Option<DeclaredModelError>,
+}
+
+/// A declared model error bound with the buffers of its rounds (SPEC 14.6).
+struct DeclaredModelError {
+    bound: Box<dyn ModelErrorBound>,
+    /// The bound the law runs on.
+    eps: Vec<f64>,
+    /// The bound at the round's command; after the rounds, with the delay, the
+    /// larger of it and `at_held`.
+    at_command: Vec<f64>,
+    /// The bound at the held command (the delay of 14.3).
+    at_held: Vec<f64>,
+    /// The held command of a delayed plant, restored before every round.
+    held: Vec<f64>,
 }
 
 impl<M: ConstraintModel + std::fmt::Debug, L: std::fmt::Debug> std::fmt::Debug
@@ -338,8 +363,14 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
     /// at every sample before the law runs: every law then keeps its targets for
     /// every plant within the bound ([`OutputFilter::set_model_error`]).
     pub fn with_model_error(mut self, bound: impl ModelErrorBound + 'static) -> Self {
-        let eps = vec![0.0; self.filter.outputs().len()];
-        self.model_error = Some((Box::new(bound), eps));
+        let constraints = self.filter.outputs().len();
+        self.model_error = Some(DeclaredModelError {
+            bound: Box::new(bound),
+            eps: vec![0.0; constraints],
+            at_command: vec![0.0; constraints],
+            at_held: vec![0.0; constraints],
+            held: vec![0.0; self.filter.command.len()],
+        });
         self
     }
 
@@ -361,13 +392,109 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
         self.filter.has_actuation_delay()
     }
 
-    /// The bound at `(t, x)` into the output filter.
-    fn apply_model_error(&mut self, t: f64, x: &[f64]) -> Result<(), Error> {
-        if let Some((bound, eps)) = &mut self.model_error {
-            bound.bound(t, x, self.filter.outputs(), self.filter.input_limits(), eps)?;
-            self.filter.set_model_error(eps)?;
+    /// The declared bound evaluated at the last sample's command, per constraint
+    /// (SPEC 14.6): for a bound that depends on the command, its value at the
+    /// command the filter gave (with the delay, the larger of that and its value
+    /// at the held command), at most [`InvarianceFilter::model_error`] where the
+    /// rounds settled; otherwise the bound the law ran on (zeros without a
+    /// bound).
+    pub fn model_error_at_command(&self) -> &[f64] {
+        match &self.model_error {
+            Some(declared) if declared.bound.depends_on_command() => &declared.at_command,
+            _ => self.filter.model_error(),
         }
-        Ok(())
+    }
+
+    /// The output filter's step at `(t, x)` with the declared model error, if
+    /// any: a bound that does not depend on the command is evaluated once; one
+    /// that does is evaluated at the law's command and iterated with the law
+    /// (SPEC 14.6), at most [`MODEL_ERROR_ROUNDS`] law runs, and the report says
+    /// where the last round's bound at its command exceeds the one it ran on.
+    fn filtered_step(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        u_no: &[f64],
+        sampling_interval: f64,
+    ) -> Result<&[f64], Error> {
+        let Some(declared) = &mut self.model_error else {
+            return self.filter.step(u_no, sampling_interval);
+        };
+        let filter = &mut self.filter;
+        let bound = &mut declared.bound;
+        if !bound.depends_on_command() {
+            bound.bound(
+                t,
+                x,
+                &filter.outputs,
+                filter.limits.as_ref(),
+                &mut declared.eps,
+            )?;
+            filter.set_model_error(&declared.eps)?;
+            return filter.step(u_no, sampling_interval);
+        }
+        bound.bound_at_command(
+            t,
+            x,
+            &filter.outputs,
+            u_no,
+            filter.limits.as_ref(),
+            &mut declared.eps,
+        )?;
+        if let Some(held) = &filter.held {
+            // The prediction through the delay runs on the held command (14.3).
+            declared.held.copy_from_slice(held);
+            bound.bound_at_command(
+                t,
+                x,
+                &filter.outputs,
+                &declared.held,
+                filter.limits.as_ref(),
+                &mut declared.at_held,
+            )?;
+            for (e, h) in declared.eps.iter_mut().zip(&declared.at_held) {
+                *e = e.max(*h);
+            }
+        }
+        for e in &mut declared.eps {
+            *e *= MODEL_ERROR_GROWTH;
+        }
+        for round in 0..MODEL_ERROR_ROUNDS {
+            if let Some(held) = &mut filter.held {
+                held.copy_from_slice(&declared.held);
+            }
+            filter.set_model_error(&declared.eps)?;
+            filter.step(u_no, sampling_interval)?;
+            bound.bound_at_command(
+                t,
+                x,
+                &filter.outputs,
+                &filter.command,
+                filter.limits.as_ref(),
+                &mut declared.at_command,
+            )?;
+            let settled = declared
+                .at_command
+                .iter()
+                .zip(&declared.eps)
+                .all(|(at, e)| at <= e);
+            if settled || round + 1 == MODEL_ERROR_ROUNDS {
+                break;
+            }
+            for (e, at) in declared.eps.iter_mut().zip(&declared.at_command) {
+                *e = MODEL_ERROR_GROWTH * e.max(*at);
+            }
+        }
+        let (at, eps) = (&declared.at_command, &declared.eps);
+        filter
+            .workspace
+            .mark_model_error_exceeded(|i| at[i] > eps[i]);
+        if filter.held.is_some() {
+            for (at, h) in declared.at_command.iter_mut().zip(&declared.at_held) {
+                *at = at.max(*h);
+            }
+        }
+        Ok(&filter.command)
     }
 
     /// The filter with input limits (see [`OutputFilter::with_input_limits`]).
@@ -410,8 +537,7 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
     ) -> Result<&[f64], Error> {
         self.model
             .evaluate(x, &mut self.data, self.filter.outputs_mut())?;
-        self.apply_model_error(0.0, x)?;
-        self.filter.step(u_no, sampling_interval)
+        self.filtered_step(0.0, x, u_no, sampling_interval)
     }
 
     /// One sample at time `t` (SPEC 11): as [`InvarianceFilter::step`], with the
@@ -431,8 +557,7 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
         check_time(t)?;
         self.model
             .evaluate_at(t, x, &mut self.data, self.filter.outputs_mut())?;
-        self.apply_model_error(t, x)?;
-        self.filter.step(u_no, sampling_interval)
+        self.filtered_step(t, x, u_no, sampling_interval)
     }
 
     /// As [`InvarianceFilter::step_into`] at time `t` (see

@@ -138,7 +138,7 @@ pub use constraint_model::{check_time, ConstraintModel, DynConstraintModel, DynM
 pub use corrective::{CommandSource, RANK_TOLERANCE, TARGET_TOLERANCE};
 pub use dense_qp::{DenseQp, SLACK_WEIGHT};
 pub use error::Error;
-pub use filter::{InvarianceFilter, OutputFilter};
+pub use filter::{InvarianceFilter, OutputFilter, MODEL_ERROR_GROWTH, MODEL_ERROR_ROUNDS};
 pub use input_limits::{BrakingReachability, InputLimits, UnreachableBraking, PROPOSAL_MARGIN};
 pub use invariance_function::{
     invariance_function, max_over_interval, prediction_polynomial, taylor_step, z_c1, z_c2,

@@ -33,6 +33,35 @@ pub trait ModelErrorBound: Send + Sync {
         limits: Option<&InputLimits>,
         eps: &mut [f64],
     ) -> Result<(), Error>;
+
+    /// Whether the bound depends on the command: then the filter evaluates it at
+    /// the law's own command and iterates it with the law (SPEC 14.6) through
+    /// [`ModelErrorBound::bound_at_command`]; otherwise it calls
+    /// [`ModelErrorBound::bound`] once a sample. False unless overridden.
+    fn depends_on_command(&self) -> bool {
+        false
+    }
+
+    /// Writes into `eps` a bound on `|z_true,i - (a_i^T u + b_i)|` for the one
+    /// command `u` (SPEC 14.6). The default is [`ModelErrorBound::bound`] through
+    /// `limits`, which holds for every command inside them and so for `u` there.
+    /// Must not allocate.
+    ///
+    /// # Errors
+    /// As [`ModelErrorBound::bound`]; [`Error::DimensionMismatch`] for a command
+    /// of the wrong length.
+    fn bound_at_command(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        outputs: &ConstraintOutputs,
+        u: &[f64],
+        limits: Option<&InputLimits>,
+        eps: &mut [f64],
+    ) -> Result<(), Error> {
+        let _ = u;
+        self.bound(t, x, outputs, limits, eps)
+    }
 }
 
 impl<B: ModelErrorBound + ?Sized> ModelErrorBound for Box<B> {
@@ -45,6 +74,22 @@ impl<B: ModelErrorBound + ?Sized> ModelErrorBound for Box<B> {
         eps: &mut [f64],
     ) -> Result<(), Error> {
         (**self).bound(t, x, outputs, limits, eps)
+    }
+
+    fn depends_on_command(&self) -> bool {
+        (**self).depends_on_command()
+    }
+
+    fn bound_at_command(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        outputs: &ConstraintOutputs,
+        u: &[f64],
+        limits: Option<&InputLimits>,
+        eps: &mut [f64],
+    ) -> Result<(), Error> {
+        (**self).bound_at_command(t, x, outputs, u, limits, eps)
     }
 }
 
@@ -155,6 +200,29 @@ impl ModelErrorBound for InputGainError {
         }
         Ok(())
     }
+
+    fn depends_on_command(&self) -> bool {
+        true
+    }
+
+    /// `relative sum_j |a_ij| |u_j|` at the command itself.
+    fn bound_at_command(
+        &mut self,
+        _t: f64,
+        _x: &[f64],
+        outputs: &ConstraintOutputs,
+        u: &[f64],
+        _limits: Option<&InputLimits>,
+        eps: &mut [f64],
+    ) -> Result<(), Error> {
+        check_count(eps.len(), outputs.len())?;
+        crate::outputs::check_vector("command of the model error bound", u, outputs.input_dim())?;
+        for (i, e) in eps.iter_mut().enumerate() {
+            let size: f64 = outputs.a(i).iter().zip(u).map(|(a, u)| (a * u).abs()).sum();
+            *e = self.relative * size;
+        }
+        Ok(())
+    }
 }
 
 /// The sum of two bounds, for errors of two sources (a gain error and a
@@ -189,6 +257,29 @@ impl<A: ModelErrorBound, B: ModelErrorBound> ModelErrorBound for ModelErrorSum<A
         self.first.bound(t, x, outputs, limits, eps)?;
         self.second
             .bound(t, x, outputs, limits, &mut self.scratch)?;
+        for (e, s) in eps.iter_mut().zip(&self.scratch) {
+            *e += s;
+        }
+        Ok(())
+    }
+
+    fn depends_on_command(&self) -> bool {
+        self.first.depends_on_command() || self.second.depends_on_command()
+    }
+
+    fn bound_at_command(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        outputs: &ConstraintOutputs,
+        u: &[f64],
+        limits: Option<&InputLimits>,
+        eps: &mut [f64],
+    ) -> Result<(), Error> {
+        check_count(self.scratch.len(), eps.len())?;
+        self.first.bound_at_command(t, x, outputs, u, limits, eps)?;
+        self.second
+            .bound_at_command(t, x, outputs, u, limits, &mut self.scratch)?;
         for (e, s) in eps.iter_mut().zip(&self.scratch) {
             *e += s;
         }

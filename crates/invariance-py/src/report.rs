@@ -28,6 +28,7 @@ fn loss_label(loss: GuaranteeLoss) -> &'static str {
         GuaranteeLoss::Unenforced => "unenforced",
         GuaranteeLoss::Missed => "missed",
         GuaranteeLoss::OutsideInvariantSet => "outside",
+        GuaranteeLoss::ModelErrorExceeded => "model_error",
     }
 }
 
@@ -141,8 +142,9 @@ impl PyReport {
     }
 
     /// Per constraint, why its guarantee does not hold at this sample:
-    /// "unenforced", "missed", "outside" (its invariant set), or None when it
-    /// holds.
+    /// "unenforced", "missed", "outside" (its invariant set), "model_error"
+    /// (the declared bound at the command exceeds the one the law ran on, SPEC
+    /// 14.6), or None when it holds.
     #[getter]
     fn guarantee_loss(&self) -> Vec<Option<&'static str>> {
         self.guarantee_loss.clone()

@@ -43,7 +43,7 @@
 use crate::dynamics::to_control;
 use crate::error::RobotError;
 use crate::model::{FrameId, Model};
-use crate::spatial::{ForceVector, SpatialInertia};
+use crate::spatial::{ForceVector, MotionVector, SpatialInertia};
 use crate::workspace::Workspace;
 use invariance_control::{ConstraintOutputs, Error, InputLimits, ModelErrorBound};
 use nalgebra::{DMatrix, Matrix3, Matrix6xX, Vector3};
@@ -120,6 +120,14 @@ struct ModelNorms {
     inverse: DMatrix<f64>,
     /// `h = c + g + D q'`.
     bias: Vec<f64>,
+    /// `tau - h` for the bound at one command (SPEC 14.6).
+    difference: Vec<f64>,
+    /// The model's `q'' = M^-1 (tau - h)` at that command.
+    acceleration: Vec<f64>,
+    /// The state the buffers were evaluated at, so that the rounds of SPEC 14.6
+    /// at one sample evaluate the model once.
+    state: Vec<f64>,
+    evaluated: bool,
 }
 
 impl ModelNorms {
@@ -130,6 +138,10 @@ impl ModelNorms {
             damping: vec![0.0; n],
             inverse: DMatrix::zeros(n, n),
             bias: vec![0.0; n],
+            difference: vec![0.0; n],
+            acceleration: vec![0.0; n],
+            state: vec![0.0; 2 * n],
+            evaluated: false,
             model,
         }
     }
@@ -140,11 +152,18 @@ impl ModelNorms {
             return Err(RobotError::NonFiniteInput("joint damping (finite, >= 0)"));
         }
         self.damping = damping;
+        self.evaluated = false;
         Ok(())
     }
 
-    /// Evaluates the model at `x = (q, q')` for the rows of `outputs`.
-    fn update(&mut self, x: &[f64], outputs: &ConstraintOutputs, eps: &[f64]) -> Result<(), Error> {
+    /// Evaluates the model at `x = (q, q')` for the rows of `outputs`; returns
+    /// false when the buffers already hold that state (nothing recomputed).
+    fn update(
+        &mut self,
+        x: &[f64],
+        outputs: &ConstraintOutputs,
+        eps: &[f64],
+    ) -> Result<bool, Error> {
         let n = self.model.dof();
         for (what, expected, got) in [
             ("state (q, q') of the model error bound", 2 * n, x.len()),
@@ -163,6 +182,16 @@ impl ModelNorms {
                 });
             }
         }
+        if self.evaluated
+            && self
+                .state
+                .iter()
+                .zip(x)
+                .all(|(s, v)| s.to_bits() == v.to_bits())
+        {
+            return Ok(false);
+        }
+        self.evaluated = false;
         let (q, qd) = x.split_at(n);
         self.workspace
             .update(&self.model, q, qd)
@@ -180,6 +209,36 @@ impl ModelNorms {
             .zip(qd)
         {
             *h = c + d * v;
+        }
+        self.state.copy_from_slice(x);
+        self.evaluated = true;
+        Ok(true)
+    }
+
+    /// `T(u) = ||u - h||_(M^-1)` at one command (SPEC 14.6).
+    fn command_size(&mut self, u: &[f64]) -> Result<f64, Error> {
+        invariance_control::outputs::check_vector(
+            "command of the model error bound",
+            u,
+            self.model.dof(),
+        )?;
+        for ((d, u), h) in self.difference.iter_mut().zip(u).zip(&self.bias) {
+            *d = u - h;
+        }
+        Ok(self.inverse_norm(&self.difference))
+    }
+
+    /// The model's joint accelerations `q'' = M^-1 (u - h)` at one command.
+    fn model_acceleration(&mut self, u: &[f64]) -> Result<(), Error> {
+        self.command_size(u)?;
+        for (j, a) in self.acceleration.iter_mut().enumerate() {
+            *a = self
+                .inverse
+                .row(j)
+                .iter()
+                .zip(&self.difference)
+                .map(|(m, d)| m * d)
+                .sum();
         }
         Ok(())
     }
@@ -243,6 +302,21 @@ impl ModelNorms {
     }
 }
 
+/// `J v` split into its linear and angular parts, for a `[linear; angular]`
+/// point Jacobian.
+fn jacobian_product(jacobian: &Matrix6xX<f64>, v: &[f64]) -> (Vector3<f64>, Vector3<f64>) {
+    let mut out = [0.0; 6];
+    for (column, vj) in jacobian.column_iter().zip(v) {
+        for (o, c) in out.iter_mut().zip(column.iter()) {
+            *o += c * vj;
+        }
+    }
+    (
+        Vector3::new(out[0], out[1], out[2]),
+        Vector3::new(out[3], out[4], out[5]),
+    )
+}
+
 fn quadratic_form(matrix: &DMatrix<f64>, v: &[f64]) -> f64 {
     let mut sum = 0.0;
     for (k, vk) in v.iter().enumerate() {
@@ -267,6 +341,19 @@ pub struct PayloadError {
     jacobian: Matrix6xX<f64>,
     /// `J_r^T`, then `L^-1 J_r^T` (`M = L L^T`).
     transposed: DMatrix<f64>,
+    /// `(kappa / (1 + kappa), H)` at the state the norms hold.
+    state_terms: (f64, f64),
+    /// The box's centre in the frame's coordinates, its point Jacobian (base
+    /// coordinates, `[linear; angular]`), and per vertex its offset from the
+    /// centre and its `J' q'` (linear), at the state the norms hold (SPEC 14.6).
+    centre: Vector3<f64>,
+    centre_jacobian: Matrix6xX<f64>,
+    offsets: [Vector3<f64>; 8],
+    vertex_jdot: [Vector3<f64>; 8],
+    /// Whether `centre_jacobian`, `offsets`, `vertex_jdot` are of that state.
+    per_command_ready: bool,
+    /// Whether `state_terms` must be recomputed for the state the norms hold.
+    state_terms_stale: bool,
 }
 
 impl PayloadError {
@@ -312,6 +399,13 @@ impl PayloadError {
             vertices,
             jacobian: Matrix6xX::zeros(n),
             transposed: DMatrix::zeros(n, 3),
+            state_terms: (0.0, 0.0),
+            centre: Vector3::from_fn(|k, _| 0.5 * (lower[k] + upper[k])),
+            centre_jacobian: Matrix6xX::zeros(n),
+            offsets: [Vector3::zeros(); 8],
+            vertex_jdot: [Vector3::zeros(); 8],
+            per_command_ready: false,
+            state_terms_stale: true,
         })
     }
 
@@ -356,6 +450,67 @@ impl PayloadError {
     }
 }
 
+impl PayloadError {
+    /// The model at `x`, and the centre's Jacobian and the vertices' offsets
+    /// and `J' q'` there (SPEC 14.6).
+    fn command_terms(
+        &mut self,
+        x: &[f64],
+        outputs: &ConstraintOutputs,
+        eps: &[f64],
+    ) -> Result<(), Error> {
+        if self.norms.update(x, outputs, eps)? {
+            // The (14.4) terms belong to the state too; recompute them on demand.
+            self.per_command_ready = false;
+            self.state_terms_stale = true;
+        }
+        if self.per_command_ready {
+            return Ok(());
+        }
+        let (model, ws) = (&*self.norms.model, &self.norms.workspace);
+        ws.point_jacobian(model, self.frame, &self.centre, &mut self.centre_jacobian)
+            .map_err(to_control)?;
+        let centre = ws
+            .point_position(model, self.frame, &self.centre)
+            .map_err(to_control)?;
+        for (v, r) in self.vertices.iter().enumerate() {
+            self.offsets[v] = ws
+                .point_position(model, self.frame, r)
+                .map_err(to_control)?
+                - centre;
+            let jdot = ws
+                .point_jdot_qdot(model, self.frame, r)
+                .map_err(to_control)?;
+            self.vertex_jdot[v] = Vector3::new(jdot[0], jdot[1], jdot[2]);
+        }
+        self.per_command_ready = true;
+        Ok(())
+    }
+
+    /// The model at `x` and `(||B - I||, H)` of (14.4) there.
+    fn state_terms(
+        &mut self,
+        x: &[f64],
+        outputs: &ConstraintOutputs,
+        eps: &[f64],
+    ) -> Result<(f64, f64), Error> {
+        if self.norms.update(x, outputs, eps)? {
+            self.per_command_ready = false;
+            self.state_terms_stale = true;
+        }
+        if self.state_terms_stale {
+            let (gain, acceleration) = self.vertex_maxima()?;
+            let kappa = self.mass_max * gain;
+            self.state_terms = (
+                kappa / (1.0 + kappa),
+                self.mass_max * gain.sqrt() * acceleration,
+            );
+            self.state_terms_stale = false;
+        }
+        Ok(self.state_terms)
+    }
+}
+
 impl ModelErrorBound for PayloadError {
     fn bound(
         &mut self,
@@ -365,19 +520,48 @@ impl ModelErrorBound for PayloadError {
         limits: Option<&InputLimits>,
         eps: &mut [f64],
     ) -> Result<(), Error> {
-        self.norms.update(x, outputs, eps)?;
+        let (beta_minus_one, bias_change) = self.state_terms(x, outputs, eps)?;
         let command = self.norms.command_reach(limits, "payload model error")?;
-        let (gain, acceleration) = self.vertex_maxima()?;
-        let kappa = self.mass_max * gain;
-        let bias_change = self.mass_max * gain.sqrt() * acceleration;
-        self.norms.write_bounds(
-            outputs,
-            kappa / (1.0 + kappa),
-            command,
-            1.0,
-            bias_change,
-            eps,
-        );
+        self.norms
+            .write_bounds(outputs, beta_minus_one, command, 1.0, bias_change, eps);
+        Ok(())
+    }
+
+    fn depends_on_command(&self) -> bool {
+        true
+    }
+
+    /// `eps_i = m_max max_v |J_v a_i| max_v |p''_v - g|` at the command (SPEC
+    /// 14.6): the payload's inertial force through the row.
+    fn bound_at_command(
+        &mut self,
+        _t: f64,
+        x: &[f64],
+        outputs: &ConstraintOutputs,
+        u: &[f64],
+        _limits: Option<&InputLimits>,
+        eps: &mut [f64],
+    ) -> Result<(), Error> {
+        self.command_terms(x, outputs, eps)?;
+        self.norms.model_acceleration(u)?;
+        let jacobian = &self.centre_jacobian;
+        let (linear, angular) = jacobian_product(jacobian, &self.norms.acceleration);
+        let gravity = self.norms.model.gravity();
+        let specific_force = self
+            .offsets
+            .iter()
+            .zip(&self.vertex_jdot)
+            .map(|(d, jdot)| (linear + angular.cross(d) + jdot - gravity).norm())
+            .fold(0.0_f64, f64::max);
+        for (i, e) in eps.iter_mut().enumerate() {
+            let (l, w) = jacobian_product(jacobian, outputs.a(i));
+            let reach = self
+                .offsets
+                .iter()
+                .map(|d| (l + w.cross(d)).norm())
+                .fold(0.0_f64, f64::max);
+            *e = self.mass_max * reach * specific_force;
+        }
         Ok(())
     }
 }
@@ -394,6 +578,15 @@ pub struct InertialParameterError {
     relative: f64,
     /// One link's share of `c + g`.
     share: Vec<f64>,
+    /// `rho sum_L ||h_L||_(M^-1)` at the state the norms hold.
+    bias_change: f64,
+    /// Whether `bias_change` must be recomputed for the state the norms hold.
+    bias_change_stale: bool,
+    /// Column `L`: link `L`'s share `tau_L` of the inverse dynamics at the
+    /// model's acceleration under a command (SPEC 14.6).
+    shares: DMatrix<f64>,
+    /// The bodies' accelerations beyond the bias pass under that command.
+    extra_acceleration: Vec<MotionVector>,
 }
 
 impl InertialParameterError {
@@ -415,6 +608,10 @@ impl InertialParameterError {
             norms: ModelNorms::new(model),
             relative,
             share: vec![0.0; n],
+            bias_change: 0.0,
+            bias_change_stale: true,
+            shares: DMatrix::zeros(n, n),
+            extra_acceleration: vec![MotionVector::zero(); n + 1],
         })
     }
 
@@ -458,6 +655,79 @@ impl InertialParameterError {
     }
 }
 
+impl InertialParameterError {
+    /// The model at `x` and `H` of (14.4) there.
+    fn bias_change(
+        &mut self,
+        x: &[f64],
+        outputs: &ConstraintOutputs,
+        eps: &[f64],
+    ) -> Result<f64, Error> {
+        if self.norms.update(x, outputs, eps)? || self.bias_change_stale {
+            self.bias_change = self.relative * self.link_shares();
+            self.bias_change_stale = false;
+        }
+        Ok(self.bias_change)
+    }
+
+    fn write_bounds(
+        &self,
+        outputs: &ConstraintOutputs,
+        command: f64,
+        bias_change: f64,
+        eps: &mut [f64],
+    ) {
+        let rho = self.relative;
+        self.norms.write_bounds(
+            outputs,
+            rho / (1.0 - rho),
+            command,
+            1.0 / (1.0 - rho),
+            bias_change,
+            eps,
+        );
+    }
+}
+
+impl InertialParameterError {
+    /// Every link's share `tau_L` of `M q'' + c + g` at the model's acceleration
+    /// `q''` the norms hold (Newton-Euler: the bias pass's body accelerations plus
+    /// those of `q''`, each body's force carried to its ancestors' joints alone;
+    /// the armature is not a link's and is not scaled).
+    fn shares_at_acceleration(&mut self) {
+        let norms = &self.norms;
+        let (model, ws) = (&*norms.model, &norms.workspace);
+        let joints = model.joints();
+        let qdd = &norms.acceleration;
+        self.extra_acceleration[0] = MotionVector::zero();
+        for b in 1..=model.dof() {
+            let parent = joints[b - 1].parent_body;
+            self.extra_acceleration[b] = ws.parent_pose[b]
+                .motion_to_child(&self.extra_acceleration[parent])
+                .add(&ws.subspace[b].scale(qdd[b - 1]));
+        }
+        self.shares.fill(0.0);
+        for b in 1..=model.dof() {
+            let inertia = &model.bodies()[b].inertia;
+            let v = &ws.velocity[b];
+            let acceleration = ws.acceleration[b].add(&self.extra_acceleration[b]);
+            let mut f: ForceVector = inertia
+                .mul_motion(&acceleration)
+                .add(&v.cross_force(&inertia.mul_motion(v)));
+            let mut j = b;
+            loop {
+                self.shares[(j - 1, b - 1)] = ws.subspace[j].dot(&f);
+                let parent = joints[j - 1].parent_body;
+                if parent == 0 {
+                    break;
+                }
+                f = ws.parent_pose[j].force_to_parent(&f);
+                j = parent;
+            }
+        }
+    }
+}
+
 impl ModelErrorBound for InertialParameterError {
     fn bound(
         &mut self,
@@ -467,20 +737,55 @@ impl ModelErrorBound for InertialParameterError {
         limits: Option<&InputLimits>,
         eps: &mut [f64],
     ) -> Result<(), Error> {
-        self.norms.update(x, outputs, eps)?;
+        let bias_change = self.bias_change(x, outputs, eps)?;
         let command = self
             .norms
             .command_reach(limits, "inertial parameter model error")?;
+        self.write_bounds(outputs, command, bias_change, eps);
+        Ok(())
+    }
+
+    fn depends_on_command(&self) -> bool {
+        true
+    }
+
+    /// `eps_i = rho sum_L |a_i^T tau_L| + rho^2 / (1 - rho) ||a_i||_M sum_L
+    /// ||tau_L||_(M^-1)` with the links' shares at the model's acceleration
+    /// under the command (SPEC 14.6).
+    fn bound_at_command(
+        &mut self,
+        _t: f64,
+        x: &[f64],
+        outputs: &ConstraintOutputs,
+        u: &[f64],
+        _limits: Option<&InputLimits>,
+        eps: &mut [f64],
+    ) -> Result<(), Error> {
+        if self.norms.update(x, outputs, eps)? {
+            self.bias_change_stale = true;
+        }
+        self.norms.model_acceleration(u)?;
+        self.shares_at_acceleration();
         let rho = self.relative;
-        let bias_change = rho * self.link_shares();
-        self.norms.write_bounds(
-            outputs,
-            rho / (1.0 - rho),
-            command,
-            1.0 / (1.0 - rho),
-            bias_change,
-            eps,
-        );
+        let total: f64 = self
+            .shares
+            .column_iter()
+            .map(|tau| {
+                quadratic_form(&self.norms.inverse, tau.as_slice())
+                    .max(0.0)
+                    .sqrt()
+            })
+            .sum();
+        let remainder = rho * rho / (1.0 - rho) * total;
+        for (i, e) in eps.iter_mut().enumerate() {
+            let a = outputs.a(i);
+            let first: f64 = self
+                .shares
+                .column_iter()
+                .map(|tau| tau.iter().zip(a).map(|(t, a)| t * a).sum::<f64>().abs())
+                .sum();
+            *e = rho * first + remainder * self.norms.mass_norm(a);
+        }
         Ok(())
     }
 }

@@ -124,6 +124,14 @@ impl Residuals {
     }
 }
 
+/// Where a bound is evaluated: over the effort box (14.4) or at the torque
+/// itself (14.6).
+#[derive(Clone, Copy, PartialEq)]
+enum Evaluated {
+    OverTheBox,
+    AtTheCommand,
+}
+
 /// The largest `|residual_i| / eps_i` over `draws` states and torques, each with
 /// its own plant from `plant`.
 fn worst_ratio(
@@ -131,29 +139,53 @@ fn worst_ratio(
     bound: &mut dyn ModelErrorBound,
     draws: usize,
     seed: u64,
-    mut plant: impl FnMut(&mut Rng) -> Model,
+    plant: impl FnMut(&mut Rng) -> Model,
 ) -> f64 {
+    worst_ratio_evaluated(model, bound, Evaluated::OverTheBox, draws, seed, plant).0
+}
+
+/// As [`worst_ratio`], with the bound evaluated as `how` says; also returns the
+/// median over rows and draws of `eps_i` over the box's `eps_i` (how much
+/// tighter the bound at the command is).
+fn worst_ratio_evaluated(
+    model: &Model,
+    bound: &mut dyn ModelErrorBound,
+    how: Evaluated,
+    draws: usize,
+    seed: u64,
+    mut plant: impl FnMut(&mut Rng) -> Model,
+) -> (f64, f64) {
     let limits = effort_box(model);
     let mut rng = Rng::new(seed);
     let set = rows(model.clone());
     let mut data = set.new_data();
     let mut outputs = set.outputs().unwrap();
     let mut eps = vec![0.0; outputs.len()];
+    let mut over_the_box = vec![0.0; outputs.len()];
     let mut worst = 0.0_f64;
+    let mut tightening = Vec::new();
     for _ in 0..draws {
         let truth = plant(&mut rng);
         let (x, tau) = draw(&mut rng, model, &limits);
         set.evaluate(&x, &mut data, &mut outputs).unwrap();
         bound
-            .bound(0.0, &x, &outputs, Some(&limits), &mut eps)
+            .bound(0.0, &x, &outputs, Some(&limits), &mut over_the_box)
             .unwrap();
+        match how {
+            Evaluated::OverTheBox => eps.copy_from_slice(&over_the_box),
+            Evaluated::AtTheCommand => bound
+                .bound_at_command(0.0, &x, &outputs, &tau, Some(&limits), &mut eps)
+                .unwrap(),
+        }
         let residual = Residuals::new(model, truth).at(&x, &tau);
-        for (r, e) in residual.iter().zip(&eps) {
+        for ((r, e), b) in residual.iter().zip(&eps).zip(&over_the_box) {
             assert!(*e > 0.0 && e.is_finite());
             worst = worst.max(r.abs() / e);
+            tightening.push(e / b);
         }
     }
-    worst
+    tightening.sort_by(f64::total_cmp);
+    (worst, tightening[tightening.len() / 2])
 }
 
 const HAND_LOWER: [f64; 3] = [-0.02, -0.02, 0.0];
@@ -305,4 +337,87 @@ fn a_bound_allocates_nothing() {
         }
         assert_eq!(invariance_fixtures::allocations() - before, 0);
     }
+}
+
+/// The payload bound at the command (SPEC 14.6), `m_max max_v |J_v a_i| max_v
+/// |p''_v - g|`, on the draws of the box test: never exceeded inside the ranges,
+/// exceeded by a payload outside them, and much tighter than the bound over the
+/// box.
+#[test]
+fn a_payload_bound_at_the_command_holds_inside_the_ranges_and_is_tighter() {
+    let model = panda();
+    let hand = model.frame_id("panda_hand").unwrap();
+    let mut bound =
+        PayloadError::new(Arc::new(model.clone()), hand, 0.5, HAND_LOWER, HAND_UPPER).unwrap();
+    let (inside, tightening) =
+        worst_ratio_evaluated(&model, &mut bound, Evaluated::AtTheCommand, 300, 7, |rng| {
+            let r = std::array::from_fn(|k| rng.uniform(HAND_LOWER[k], HAND_UPPER[k]));
+            model.with_payload(hand, rng.uniform(0.0, 0.5), r).unwrap()
+        });
+    assert!(inside <= 1.0, "worst residual / bound {inside}");
+    assert!(inside > 0.3, "worst residual / bound {inside}");
+    assert!(
+        tightening < 0.5,
+        "median bound at the command / over the box {tightening}"
+    );
+    let (outside, _) =
+        worst_ratio_evaluated(&model, &mut bound, Evaluated::AtTheCommand, 300, 7, |_| {
+            model.with_payload(hand, 0.6, [0.02, 0.02, 0.12]).unwrap()
+        });
+    // Measured (seed 7, 300 draws): 0.948 inside, the median bound 0.19 of the
+    // box's; 1.07 with 0.6 kg 2 cm beyond the box.
+    assert!(outside > 1.0, "worst residual / bound {outside}");
+}
+
+/// The inertial-parameter bound at the command (SPEC 14.6), first order per row
+/// plus the second-order remainder: never exceeded inside the range, exceeded
+/// outside it, and tighter than the bound over the box.
+#[test]
+fn scaled_links_bound_at_the_command_holds_inside_the_range_and_is_tighter() {
+    let model = panda();
+    let n = model.dof();
+    let mut bound = InertialParameterError::new(Arc::new(model.clone()), 0.1).unwrap();
+    let ends = |rng: &mut Rng, low: f64, high: f64| -> Vec<f64> {
+        (0..n)
+            .map(|_| {
+                if rng.uniform(0.0, 1.0) < 0.5 {
+                    low
+                } else {
+                    high
+                }
+            })
+            .collect()
+    };
+    let (inside, tightening) = worst_ratio_evaluated(
+        &model,
+        &mut bound,
+        Evaluated::AtTheCommand,
+        300,
+        11,
+        |rng| {
+            let scale = if rng.uniform(0.0, 1.0) < 0.5 {
+                ends(rng, 0.9, 1.1)
+            } else {
+                (0..n).map(|_| rng.uniform(0.9, 1.1)).collect()
+            };
+            model.with_scaled_inertias(&scale).unwrap()
+        },
+    );
+    assert!(inside <= 1.0, "worst residual / bound {inside}");
+    assert!(inside > 0.3, "worst residual / bound {inside}");
+    assert!(
+        tightening < 0.5,
+        "median bound at the command / over the box {tightening}"
+    );
+    let (outside, _) = worst_ratio_evaluated(
+        &model,
+        &mut bound,
+        Evaluated::AtTheCommand,
+        300,
+        11,
+        |rng| model.with_scaled_inertias(&ends(rng, 0.85, 1.15)).unwrap(),
+    );
+    // Measured (seed 11, 300 draws): 0.515 inside, the median bound 0.12 of the
+    // box's; 1.51 with 15 %.
+    assert!(outside > 1.0, "worst residual / bound {outside}");
 }

@@ -473,7 +473,7 @@ impl Simulation {
                     trace.guarantee_claimed.push(report.guarantee_holds());
                     trace
                         .model_error_bound
-                        .extend_from_slice(filter.model_error());
+                        .extend_from_slice(filter.model_error_at_command());
                 }
             }
             if !self.actuation_delay {

@@ -135,6 +135,15 @@ impl Workspace {
         (&mut self.report, &mut self.corrective)
     }
 
+    /// Records, after the law and the input limits, which constraints' declared
+    /// model error bound at the final command exceeds the bound the law ran on
+    /// (SPEC 14.6).
+    pub(crate) fn mark_model_error_exceeded(&mut self, exceeded: impl Fn(usize) -> bool) {
+        for (i, flag) in self.report.model_error_exceeded.iter_mut().enumerate() {
+            *flag = exceeded(i);
+        }
+    }
+
     /// Makes room for the sides of input limits in the dense QP (SPEC 10), so that
     /// a sample the box changes allocates nothing.
     pub(crate) fn reserve_input_limits(&mut self) {

@@ -154,6 +154,9 @@ pub struct Report {
     pub(crate) iteration_limit: bool,
     /// Per constraint, `Phi_i(xi_i, gamma_i) > 0` at the outputs the law read.
     pub(crate) outside: Vec<bool>,
+    /// Per constraint, the declared model error bound at the final command
+    /// exceeds the one the law ran on (SPEC 14.6).
+    pub(crate) model_error_exceeded: Vec<bool>,
 }
 
 /// Why a constraint's guarantee does not hold at a sample
@@ -176,6 +179,11 @@ pub enum GuaranteeLoss {
     /// that `h_i` stays non-positive from such a state (Proposition 2 starts
     /// inside the set; SPEC 6a).
     OutsideInvariantSet,
+    /// The declared model error bound, evaluated at the command the law gave,
+    /// exceeds the bound the law ran on (SPEC 14.6: the iteration of the bound
+    /// with the law did not settle): the law's targets hold for the model plus
+    /// the smaller bound only, not for every plant within the declared one.
+    ModelErrorExceeded,
 }
 
 impl Report {
@@ -194,6 +202,7 @@ impl Report {
             saturated: false,
             iteration_limit: false,
             outside: vec![false; constraints],
+            model_error_exceeded: vec![false; constraints],
         }
     }
 
@@ -210,6 +219,7 @@ impl Report {
         self.saturated = false;
         self.iteration_limit = false;
         self.outside.fill(false);
+        self.model_error_exceeded.fill(false);
     }
 
     /// The case of every constraint.
@@ -257,7 +267,9 @@ impl Report {
     /// ([`Report::guarantee_loss`] is `None` for every constraint). With a
     /// declared model error (SPEC 14) the outputs the law read carry it, so the
     /// claim is for every plant within the declared bound; it says nothing about
-    /// a plant outside it.
+    /// a plant outside it, and it is withheld where the bound at the final
+    /// command exceeds the one the law ran on
+    /// ([`GuaranteeLoss::ModelErrorExceeded`]).
     pub fn guarantee_holds(&self) -> bool {
         self.unenforced.is_empty()
             && !matches!(
@@ -266,13 +278,15 @@ impl Report {
             )
             && self.max_shortfall() == 0.0
             && !self.outside.iter().any(|&o| o)
+            && !self.model_error_exceeded.iter().any(|&o| o)
     }
 
     /// Why the guarantee of constraint `i` does not hold at this sample, `None`
     /// when it holds (or `i` is out of range). The guarantee is the law's: for
     /// the novel law, Proposition 2 for a constraint inside its invariant set
     /// (SPEC 6a says what each law promises). An unenforced row comes first, then
-    /// a missed bound, then a state outside the invariant set.
+    /// a missed bound, then a state outside the invariant set, then a model error
+    /// bound exceeded at the command.
     pub fn guarantee_loss(&self, i: usize) -> Option<GuaranteeLoss> {
         if self.is_unenforced.get(i).copied().unwrap_or(false) {
             Some(GuaranteeLoss::Unenforced)
@@ -280,9 +294,18 @@ impl Report {
             Some(GuaranteeLoss::Missed)
         } else if self.is_outside_invariant_set(i) {
             Some(GuaranteeLoss::OutsideInvariantSet)
+        } else if self.exceeds_model_error(i) {
+            Some(GuaranteeLoss::ModelErrorExceeded)
         } else {
             None
         }
+    }
+
+    /// Whether the declared model error bound of constraint `i`, evaluated at
+    /// the command of this sample, exceeds the bound the law ran on (SPEC 14.6);
+    /// false for an index out of range and without a declared bound.
+    pub fn exceeds_model_error(&self, i: usize) -> bool {
+        self.model_error_exceeded.get(i).copied().unwrap_or(false)
     }
 
     /// Whether constraint `i` is outside its invariant set at this sample,
