@@ -179,7 +179,7 @@ class Filter:
         law: Law,
         *,
         input_limits: tuple[ArrayLike, ArrayLike] | None = None,
-        model_error: ArrayLike | None = None,
+        model_error: float | ArrayLike | dict[str, Any] | None = None,
         actuation_delay: bool = False,
         constraint_margin: float | ArrayLike | None = None,
     ) -> None: ...
@@ -190,6 +190,9 @@ class Filter:
     @property
     def model_error(self) -> Vector:
         """The declared bound eps_i on each constraint's model error (SPEC 14.1)."""
+    @property
+    def model_error_at_command(self) -> Vector:
+        """The declared bound at the last sample's command (SPEC 14.6)."""
     @property
     def actuation_delay(self) -> bool:
         """Whether the filter predicts through one sample of delay (SPEC 14.3)."""

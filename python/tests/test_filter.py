@@ -1,6 +1,8 @@
 """The filter from Python: closed forms, the report, arguments in every accepted
 form, and the low-level entry against the model-based one."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -262,3 +264,53 @@ def test_a_constraint_margin_moves_the_boundary_inward():
         ic.Filter(wall(), ic.StandardLaw(), constraint_margin=-1e-3)
     with pytest.raises(ValueError):
         ic.Filter(wall(), ic.StandardLaw(), constraint_margin=[1e-3, 1e-3])
+
+
+def test_a_gain_error_is_bounded_at_the_filter_command():
+    # model_error={"gain": rho}: |e| <= rho |a u| at the command itself (SPEC 14.6),
+    # with no box of input limits; the law runs on that bound, so the truth for
+    # every gain within rho meets the target.
+    rho = 0.2
+    f = ic.Filter(wall(), ic.ChatteringReductionLaw(), model_error={"gain": rho})
+    u = f.step(WALL_X, PUSH, 1e-3)
+    report = f.report()
+    assert report.active == [0] and report.guarantee_holds
+    a_u = u[0] / 15.0
+    assert f.model_error_at_command[0] == pytest.approx(rho * abs(a_u), rel=1e-12)
+    assert f.model_error_at_command[0] <= f.model_error[0]
+    for gain in (1.0 - rho, 1.0 + rho):
+        assert gain * a_u <= report.targets[0] + 1e-12
+    plain = ic.Filter(wall(), ic.ChatteringReductionLaw())
+    assert plain.step(WALL_X, PUSH, 1e-3)[0] > u[0]
+    # A number is one bound for every constraint; sources add.
+    both = ic.Filter(wall(), ic.ChatteringReductionLaw(), model_error={"gain": rho, "constant": 1.0})
+    both.step(WALL_X, PUSH, 1e-3)
+    assert both.model_error_at_command[0] > f.model_error_at_command[0]
+    with pytest.raises(ValueError, match="unknown field"):
+        ic.Filter(wall(), ic.StandardLaw(), model_error={"gian": 0.2})
+    with pytest.raises(ValueError, match="RobotConstraints"):
+        ic.Filter(wall(), ic.StandardLaw(), model_error={"relative_inertia": 0.1})
+
+
+def test_a_robot_payload_and_inertia_error_from_python():
+    # The robot helpers of SPEC 14.4 from a dict on a RobotConstraints model: the
+    # bound at the command is positive, finite, and grows with the declared mass.
+    panda = ic.Robot.from_urdf(Path(__file__).parents[2] / "robots" / "panda" / "panda.urdf")
+    model = ic.RobotConstraints(panda).plane(panda.tool, [1.0, 0.0, 0.0], -0.6, -10.0)
+    q = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785])
+    x = np.concatenate([q, np.zeros(7)])
+    tau = panda.gravity(q)  # holds the arm: the payload's weight is what it adds
+    bounds = []
+    for mass in (0.25, 0.5):
+        declared = {
+            "payload": {"link": "panda_hand", "mass": mass, "point": [0.0, 0.0, 0.1]},
+            "relative_inertia": 0.1,
+        }
+        f = ic.Filter(model, "smooth", model_error=declared)
+        f.step(x, tau, 1e-3)
+        eps = f.model_error_at_command
+        assert eps.shape == (1,) and np.isfinite(eps).all() and eps[0] > 0.0
+        bounds.append(eps[0])
+    assert bounds[1] > bounds[0]
+    with pytest.raises(ValueError, match="panda_nowhere"):
+        ic.Filter(model, "smooth", model_error={"payload": {"link": "panda_nowhere", "mass": 0.5, "point": [0.0, 0.0, 0.0]}})

@@ -9,13 +9,18 @@ use crate::models::{DynModel, PyLinearConstraints};
 use crate::position::PyPositionConstraints;
 use crate::report::PyReport;
 use crate::robot_constraints::PyRobotConstraints;
+use invariance_control::ModelErrorBound;
 use invariance_control::{
     ConstantModelError, ConstraintModel, ConstraintOutputs, DynConstraintModel, InputLimits,
     InvarianceFilter, Measurement, ObstacleState, OffsetState, OutputFilter, TightenedConstraints,
 };
+use invariance_sim::scenario::plants::robot::robot_model_error;
+use invariance_sim::scenario::true_plant::sum_of_bounds;
+use invariance_sim::scenario::ModelErrorSpec;
 use numpy::PyArray1;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 /// Most plant inputs a filter accepts from Python. The library's workspace holds
 /// one Gram matrix per active-set size `1..=m`, about `m^3 / 3` numbers, so an
@@ -67,6 +72,65 @@ fn model_from_python(model: &Bound<'_, PyAny>) -> PyResult<DynModel> {
     )))
 }
 
+/// The bound of a Python `model_error` argument (SPEC 14): a number or one per
+/// constraint (`ConstantModelError`), or a dict with the keys of a scenario
+/// file's `model_error` (`constant`, `gain`, and on a `RobotConstraints` model
+/// `payload = {"link", "mass", "point" | "lower" + "upper"}` and
+/// `relative_inertia`), whose sources add; the command-dependent ones are
+/// evaluated at the filter's command (SPEC 14.6).
+fn model_error_from_python(
+    model: &Bound<'_, PyAny>,
+    value: &Bound<'_, PyAny>,
+    rows: usize,
+) -> PyResult<Box<dyn ModelErrorBound>> {
+    if let Ok(dict) = value.cast::<PyDict>() {
+        let json: String = value
+            .py()
+            .import("json")?
+            .call_method1("dumps", (dict,))
+            .map_err(|e| {
+                PyValueError::new_err(format!(
+                    "model_error: the dict must hold numbers, lists and dicts only ({e})"
+                ))
+            })?
+            .extract()?;
+        let spec: ModelErrorSpec = serde_json::from_str(&json)
+            .map_err(|e| PyValueError::new_err(format!("model_error: {e}")))?;
+        let robot = match model.cast::<PyRobotConstraints>() {
+            Ok(robot) => Some(robot.try_borrow()?.robot()),
+            Err(_) => None,
+        };
+        let bound = match robot {
+            // The Python robot model's drift has no joint damping (the plant
+            // adds D q'), so neither does the bound's.
+            Some(robot) => robot_model_error(&robot, vec![0.0; robot.dof()], &spec, rows),
+            None if spec.payload.is_some() || spec.relative_inertia.is_some() => {
+                return Err(PyValueError::new_err(
+                    "model_error: payload and relative_inertia are a robot's; the model must \
+                     be a RobotConstraints",
+                ));
+            }
+            None => spec
+                .common_bounds(rows)
+                .and_then(|bounds| sum_of_bounds(bounds, rows)),
+        };
+        return bound.map_err(|e| errors::simulation("model_error", e));
+    }
+    let eps = match value.extract::<f64>() {
+        Ok(eps) => vec![eps; rows],
+        Err(_) => vector(value, "model_error")?.as_slice().to_vec(),
+    };
+    if eps.len() != rows {
+        return Err(PyValueError::new_err(format!(
+            "model_error: expected one bound per constraint ({rows}), got {}",
+            eps.len()
+        )));
+    }
+    Ok(Box::new(
+        ConstantModelError::new(eps).map_err(errors::control)?,
+    ))
+}
+
 /// The invariance filter: a constraint model and a corrective law with their
 /// buffers, one call per sample.
 ///
@@ -76,6 +140,15 @@ fn model_from_python(model: &Bound<'_, PyAny>) -> PyResult<DynModel> {
 /// default parameters ("novel", "standard", "euler", "cbf_qp", "smooth"; `laws()`
 /// lists them).
 /// `input_limits=(lower, upper)` bounds the command (see `set_input_limits`).
+/// `model_error` declares a bound on the model's error (SPEC 14): a number or
+/// one per constraint, or a dict with the keys of a scenario file's
+/// `model_error`: `constant`, `gain` (a relative error of the input gain), and
+/// on a `RobotConstraints` model `payload={"link": ..., "mass": ..., "point":
+/// [...]}` (or `"lower"`, `"upper"` corners of a box of points) and
+/// `relative_inertia`; the sources add, and those that grow with the command
+/// are evaluated at the filter's own command (SPEC 14.6). `actuation_delay`
+/// predicts through one sample of delay (SPEC 14.3); `constraint_margin`
+/// tightens every constraint (SPEC 12).
 /// The filter keeps its own copy of the model and the law.
 #[pyclass(name = "Filter", module = "invariance_control")]
 pub struct PyFilter {
@@ -107,6 +180,7 @@ impl PyFilter {
         actuation_delay: bool,
         constraint_margin: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let python_model = model;
         let mut model = model_from_python(model)?;
         if let Some(margin) = constraint_margin {
             // One margin for every constraint, or one per constraint (SPEC 12).
@@ -120,17 +194,9 @@ impl PyFilter {
         }
         let mut inner =
             InvarianceFilter::new(model, law_from_python(law)?).map_err(errors::control)?;
-        if let Some(eps) = model_error {
-            let eps = vector(eps, "model_error")?.as_slice().to_vec();
+        if let Some(value) = model_error {
             let rows = inner.outputs().len();
-            if eps.len() != rows {
-                return Err(PyValueError::new_err(format!(
-                    "model_error: expected one bound per constraint ({rows}), got {}",
-                    eps.len()
-                )));
-            }
-            let bound = ConstantModelError::new(eps).map_err(errors::control)?;
-            inner = inner.with_model_error(bound);
+            inner = inner.with_model_error(model_error_from_python(python_model, value, rows)?);
         }
         if actuation_delay {
             inner = inner.with_actuation_delay();
@@ -168,11 +234,20 @@ impl PyFilter {
     }
 
     /// The declared bound eps_i on the model error of every constraint's pseudo
-    /// input, |z_true - (a u + b)| <= eps_i (SPEC 14.1; zeros without one): every
-    /// law runs on b + eps, so its targets hold for every plant within the bound.
+    /// input, |z_true - (a u + b)| <= eps_i (SPEC 14.1; zeros without one), that
+    /// the law ran on at the last sample: every law runs on b + eps, so its
+    /// targets hold for every plant within the bound.
     #[getter]
     fn model_error<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, self.inner.model_error())
+    }
+
+    /// The declared bound evaluated at the last sample's command (SPEC 14.6):
+    /// at most `model_error` where the rounds of a command-dependent bound
+    /// settled; where it is larger, `report().guarantee_loss` says "model_error".
+    #[getter]
+    fn model_error_at_command<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.inner.model_error_at_command())
     }
 
     /// Whether the filter predicts through one sample of actuation delay (SPEC

@@ -49,6 +49,11 @@ impl PyRobotConstraints {
         Ok(&self.inner)
     }
 
+    /// The robot's model (shared), for the bounds of its physical uncertainty.
+    pub(crate) fn robot(&self) -> Arc<Model> {
+        self.robot.clone()
+    }
+
     fn link(&self, name: &str) -> PyResult<usize> {
         let model = &self.robot;
         model.frame_id(name).map(|f| f.index()).map_err(|_| {

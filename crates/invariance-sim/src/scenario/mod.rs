@@ -243,8 +243,8 @@ impl Scenario {
     /// corner that cannot brake at its `gamma` inside the box, with the `gamma`
     /// that would fit; for other models, that the check happens at run time.
     /// Every law's declared model error builds on `variant` (SPEC 14): its
-    /// sources fit the plant, and a bound that grows with the command has input
-    /// limits to be bounded by.
+    /// sources fit the plant (a bound that grows with the command needs no input
+    /// limits: the filter evaluates it at its command, SPEC 14.6).
     fn check_model_errors(
         &self,
         check: &Check<'_>,
@@ -255,16 +255,6 @@ impl Scenario {
                 continue;
             };
             let at = format!("law[{i}].model_error");
-            if spec.needs_input_limits() && variant.input_limits.is_none() {
-                return Err(check.invalid(
-                    at,
-                    format_args!("{spec}"),
-                    format!(
-                        "grows with the command: variant `{}` needs input limits to bound it (SPEC 14.2)",
-                        variant.name
-                    ),
-                ));
-            }
             let rows = self
                 .constraint_model(variant)
                 .and_then(|m| Ok(m.outputs()?.len()))

@@ -245,12 +245,6 @@ pub struct ModelErrorSpec {
 }
 
 impl ModelErrorSpec {
-    /// True when some source grows with the command, so the filter needs input
-    /// limits.
-    pub fn needs_input_limits(&self) -> bool {
-        self.payload.is_some() || self.relative_inertia.is_some() || self.gain.is_some()
-    }
-
     /// The bounds every plant kind takes (`gain`, `constant`) for `rows`
     /// constraint rows; `payload` and `relative_inertia` are the robot's.
     ///

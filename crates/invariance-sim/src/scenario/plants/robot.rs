@@ -460,25 +460,7 @@ impl PlantKind for RobotSpec {
         spec: &ModelErrorSpec,
         rows: usize,
     ) -> Result<Box<dyn ModelErrorBound>, SimError> {
-        let model = self.model()?;
-        let mut bounds = spec.common_bounds(rows)?;
-        if let Some(payload) = &spec.payload {
-            let (lower, upper) = payload.corners().map_err(|_| SimError::InvalidParameter {
-                name: "model_error.payload",
-                value: f64::NAN,
-                reason: "give either `point` or both `lower` and `upper`",
-            })?;
-            let frame = model.frame_id(&payload.link)?;
-            let bound = PayloadError::new(model.clone(), frame, payload.mass, lower, upper)?
-                .with_damping(self.damping()?)?;
-            bounds.push(Box::new(bound));
-        }
-        if let Some(rho) = spec.relative_inertia {
-            let bound =
-                InertialParameterError::new(model.clone(), rho)?.with_damping(self.damping()?)?;
-            bounds.push(Box::new(bound));
-        }
-        sum_of_bounds(bounds, rows)
+        robot_model_error(self.model()?, self.damping()?, spec, rows)
     }
 }
 
@@ -521,4 +503,38 @@ impl RobotSpec {
     fn damping(&self) -> Result<Vec<f64>, SimError> {
         Ok(self.dynamics()?.damping().to_vec())
     }
+}
+
+/// The bound a law's `model_error` declares for a robot `model` whose filter
+/// model has the joint damping `damping` in its drift (SPEC 14.4, 14.6): the
+/// payload range and the relative inertia error on the robot, plus the sources
+/// every plant takes, summed. Scenario files and the Python `Filter` build it
+/// here.
+///
+/// # Errors
+/// An unknown link, values out of range, a payload without `point` or both
+/// corners, or no source.
+pub fn robot_model_error(
+    model: &Arc<Model>,
+    damping: Vec<f64>,
+    spec: &ModelErrorSpec,
+    rows: usize,
+) -> Result<Box<dyn ModelErrorBound>, SimError> {
+    let mut bounds = spec.common_bounds(rows)?;
+    if let Some(payload) = &spec.payload {
+        let (lower, upper) = payload.corners().map_err(|_| SimError::InvalidParameter {
+            name: "model_error.payload",
+            value: f64::NAN,
+            reason: "give either `point` or both `lower` and `upper`",
+        })?;
+        let frame = model.frame_id(&payload.link)?;
+        let bound = PayloadError::new(model.clone(), frame, payload.mass, lower, upper)?
+            .with_damping(damping.clone())?;
+        bounds.push(Box::new(bound));
+    }
+    if let Some(rho) = spec.relative_inertia {
+        let bound = InertialParameterError::new(model.clone(), rho)?.with_damping(damping)?;
+        bounds.push(Box::new(bound));
+    }
+    sum_of_bounds(bounds, rows)
 }
