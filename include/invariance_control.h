@@ -182,6 +182,36 @@ typedef struct IcVec3 {
   double z;
 } IcVec3;
 
+// A declared bound on the model's error in every constraint's pseudo input,
+// `|z_true,i - (a_i^T u + b_i)| <= eps_i` (SPEC 14): the sources set here add.
+// Every law then runs on `b + eps`; a source that grows with the command is
+// evaluated at the filter's own command and iterated with the law (SPEC 14.6),
+// and the report's guarantee flags say where that did not settle
+// (`IC_GUARANTEE_LOSS_MODEL_ERROR_EXCEEDED`). A source is off at its zero value.
+typedef struct IcModelError {
+  // Bounds `eps_i >= 0` in the units of each `y_i^(r_i)`: `constant_len` 0 for
+  // none, 1 for the same bound on every constraint, or one per constraint.
+  const double *constant;
+  // The length of `constant`.
+  size_t constant_len;
+  // A relative error `>= 0` of every entry of the input gain `a`
+  // (`InputGainError`: a mass known to within that fraction).
+  double gain;
+  // A robot's payload the model lacks (`PayloadError`): the NUL-terminated
+  // name of the link (frame) it hangs on, or null for none.
+  const char *payload_link;
+  // Its largest mass, kg.
+  double payload_mass;
+  // The box of points it may sit at, in the link's coordinates (equal
+  // corners: a known point).
+  double payload_lower[3];
+  // The box's upper corner.
+  double payload_upper[3];
+  // A robot's relative error of every link's inertial parameters, in `[0, 1)`
+  // (`InertialParameterError`).
+  double relative_inertia;
+} IcModelError;
+
 // One named parameter of a law. `kind` says which field holds the value:
 // `IC_PARAMETER_NUMBER` (`number`), `IC_PARAMETER_NUMBERS` (`numbers`,
 // `numbers_len`: one per constraint) or `IC_PARAMETER_FLAG` (`flag`, nonzero for
@@ -449,6 +479,40 @@ enum IcStatus ic_filter_set_input_limits(struct IcFilter *filter,
                                          size_t lower_len,
                                          const double *upper,
                                          size_t upper_len);
+
+// Declares the model error of `spec` (see `IcModelError`), or removes it when
+// `spec` is null. `payload_link` and `relative_inertia` need a filter built on
+// robot constraints (`ic_constraints_robot`). Between samples; allocates.
+//
+// # Safety
+// `filter` is a live `IcFilter` not used by another thread; `spec` is null or
+// points to an `IcModelError` whose `constant` holds `constant_len` doubles and
+// whose `payload_link` is null or a NUL-terminated string.
+enum IcStatus ic_filter_set_model_error(struct IcFilter *filter,
+                                        const struct IcModelError *spec);
+
+// Turns on (`delayed = true`) or off the prediction through one sample of
+// actuation delay (SPEC 14.3): the command computed at `t_k` acts from
+// `t_(k+1)` on, and the filter predicts every output state to then under the
+// command it gave last (zero when turned on). Between samples; allocates.
+//
+// # Safety
+// `filter` is a live `IcFilter` not used by another thread.
+enum IcStatus ic_filter_set_actuation_delay(struct IcFilter *filter,
+                                            bool delayed);
+
+// The declared model error of the last sample, per constraint (`len` = the
+// number of constraints each): `eps`, the bound the law ran on, and
+// `at_command`, the bound at the command the filter gave (at most `eps` where
+// the rounds of SPEC 14.6 settled); zeros without a bound.
+//
+// # Safety
+// `filter` is a live `IcFilter`; `eps` and `at_command` hold `len` writable
+// doubles each.
+enum IcStatus ic_filter_model_error(const struct IcFilter *filter,
+                                    double *eps,
+                                    double *at_command,
+                                    size_t len);
 
 // Removes the input limits.
 //

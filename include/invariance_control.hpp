@@ -462,6 +462,27 @@ public:
     }
     void clear_input_limits() { detail::check(ic_filter_clear_input_limits(get())); }
 
+    /// Declares a bound on the model's error (SPEC 14; see IcModelError: the
+    /// sources set there add, a zero value is off).
+    void set_model_error(const IcModelError &spec) {
+        detail::check(ic_filter_set_model_error(get(), &spec));
+    }
+    /// Removes the declared model error.
+    void clear_model_error() { detail::check(ic_filter_set_model_error(get(), nullptr)); }
+    /// Predicts through one sample of actuation delay (SPEC 14.3), or stops.
+    void set_actuation_delay(bool delayed) {
+        detail::check(ic_filter_set_actuation_delay(get(), delayed));
+    }
+    /// The last sample's bound the law ran on (`eps`) and the bound at the
+    /// command it gave (`at_command`), one per constraint each (SPEC 14.6).
+    void model_error(Span<double> eps, Span<double> at_command) const {
+        if (eps.size() != at_command.size()) {
+            throw Error(IC_STATUS_DIMENSION_MISMATCH,
+                        "model_error: eps and at_command differ in length");
+        }
+        detail::check(ic_filter_model_error(get(), eps.data(), at_command.data(), eps.size()));
+    }
+
     /// One sample: writes the command into `u`; throws on failure (u unchanged).
     void step(Span<const double> x, Span<const double> u_nominal, double sampling_interval,
               Span<double> u) {

@@ -49,6 +49,14 @@ impl Constraints {
 
     /// The model a filter runs on, tightened by `margins` (SPEC 12) when any are
     /// given: none, one for every constraint, or one per constraint.
+    /// The robot of a robot constraint model.
+    pub(crate) fn robot_model(&self) -> Option<Arc<Model>> {
+        match self {
+            Constraints::Robot { model, .. } => Some(model.clone()),
+            Constraints::Linear(_) => None,
+        }
+    }
+
     pub(crate) fn filter_model(&self, margins: &[f64]) -> Result<DynConstraintModel, CError> {
         fn tightened<M>(model: M, margins: &[f64]) -> Result<DynConstraintModel, CError>
         where

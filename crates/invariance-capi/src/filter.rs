@@ -3,12 +3,17 @@
 //! the caller fills: `OutputFilter`). The step functions write the command into a
 //! caller buffer and allocate nothing on the library's regular path.
 
+use std::ffi::c_char;
+use std::sync::Arc;
+
 use invariance_control::{
-    ConstraintOutputs, DynConstraintModel, DynLaw, InputLimits, InvarianceFilter, OutputFilter,
+    ConstantModelError, ConstraintOutputs, DynConstraintModel, DynLaw, InputGainError, InputLimits,
+    InvarianceFilter, ModelErrorBound, ModelErrorSum, OutputFilter,
 };
+use invariance_robot::{InertialParameterError, Model, PayloadError};
 
 use crate::args::{
-    check_out, exact, exact_mut, free_handle, handle_mut, handle_ref, into_handle, slice,
+    check_out, exact, exact_mut, free_handle, handle_mut, handle_ref, into_handle, slice, string,
     write_out, Handle, Tagged,
 };
 use crate::constraints::{Constraints, IcConstraints};
@@ -69,6 +74,9 @@ pub(crate) struct Filter {
     state_dim: usize,
     input_dim: usize,
     view: Tagged<ReportView>,
+    /// The robot of a robot constraint model, for the bounds of its physical
+    /// uncertainty (SPEC 14.4).
+    robot: Option<Arc<Model>>,
 }
 
 impl Handle for Filter {
@@ -116,6 +124,7 @@ pub unsafe extern "C" fn ic_filter_new(
             state_dim,
             input_dim,
             view: Tagged::new(ReportView::empty()),
+            robot: set.robot_model(),
         };
         // SAFETY: checked above.
         unsafe { write_out(filter, "filter", into_handle(value)) }
@@ -190,6 +199,169 @@ pub unsafe extern "C" fn ic_filter_set_input_limits(
         // SAFETY: as above.
         let limits = unsafe { limits(f.input_dim, lower, lower_len, upper, upper_len) }?;
         Ok(f.inner.set_input_limits(Some(limits))?)
+    })
+}
+
+/// A declared bound on the model's error in every constraint's pseudo input,
+/// `|z_true,i - (a_i^T u + b_i)| <= eps_i` (SPEC 14): the sources set here add.
+/// Every law then runs on `b + eps`; a source that grows with the command is
+/// evaluated at the filter's own command and iterated with the law (SPEC 14.6),
+/// and the report's guarantee flags say where that did not settle
+/// (`IC_GUARANTEE_LOSS_MODEL_ERROR_EXCEEDED`). A source is off at its zero value.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct IcModelError {
+    /// Bounds `eps_i >= 0` in the units of each `y_i^(r_i)`: `constant_len` 0 for
+    /// none, 1 for the same bound on every constraint, or one per constraint.
+    pub constant: *const f64,
+    /// The length of `constant`.
+    pub constant_len: usize,
+    /// A relative error `>= 0` of every entry of the input gain `a`
+    /// (`InputGainError`: a mass known to within that fraction).
+    pub gain: f64,
+    /// A robot's payload the model lacks (`PayloadError`): the NUL-terminated
+    /// name of the link (frame) it hangs on, or null for none.
+    pub payload_link: *const c_char,
+    /// Its largest mass, kg.
+    pub payload_mass: f64,
+    /// The box of points it may sit at, in the link's coordinates (equal
+    /// corners: a known point).
+    pub payload_lower: [f64; 3],
+    /// The box's upper corner.
+    pub payload_upper: [f64; 3],
+    /// A robot's relative error of every link's inertial parameters, in `[0, 1)`
+    /// (`InertialParameterError`).
+    pub relative_inertia: f64,
+}
+
+/// Declares the model error of `spec` (see `IcModelError`), or removes it when
+/// `spec` is null. `payload_link` and `relative_inertia` need a filter built on
+/// robot constraints (`ic_constraints_robot`). Between samples; allocates.
+///
+/// # Safety
+/// `filter` is a live `IcFilter` not used by another thread; `spec` is null or
+/// points to an `IcModelError` whose `constant` holds `constant_len` doubles and
+/// whose `payload_link` is null or a NUL-terminated string.
+#[no_mangle]
+pub unsafe extern "C" fn ic_filter_set_model_error(
+    filter: *mut IcFilter,
+    spec: *const IcModelError,
+) -> IcStatus {
+    guard("ic_filter_set_model_error", || {
+        // SAFETY: the caller's contract.
+        let f = unsafe { handle_mut::<Filter, _>(filter, "filter") }?;
+        if spec.is_null() {
+            f.inner.set_model_error_bound(None);
+            return Ok(());
+        }
+        // SAFETY: non-null, and the caller's contract.
+        let spec = unsafe { *spec };
+        let rows = f.inner.outputs().len();
+        let mut bounds: Vec<Box<dyn ModelErrorBound>> = Vec::new();
+        // SAFETY: the caller's contract.
+        let constant = unsafe { slice(spec.constant, spec.constant_len, "spec.constant") }?;
+        match constant.len() {
+            0 => {}
+            1 => bounds.push(Box::new(ConstantModelError::uniform(constant[0], rows)?)),
+            _ => bounds.push(Box::new(ConstantModelError::new(constant.to_vec())?)),
+        }
+        if spec.gain != 0.0 {
+            bounds.push(Box::new(InputGainError::new(spec.gain)?));
+        }
+        let robot = || {
+            f.robot.clone().ok_or_else(|| {
+                CError::invalid(
+                    "spec: payload_link and relative_inertia need a filter on robot constraints"
+                        .to_string(),
+                )
+            })
+        };
+        if !spec.payload_link.is_null() {
+            let model = robot()?;
+            // SAFETY: the caller's contract.
+            let link = unsafe { string(spec.payload_link, "spec.payload_link") }?;
+            let frame = model
+                .frame_id(link)
+                .map_err(|e| CError::invalid(e.to_string()))?;
+            bounds.push(Box::new(PayloadError::new(
+                model,
+                frame,
+                spec.payload_mass,
+                spec.payload_lower,
+                spec.payload_upper,
+            )?));
+        }
+        if spec.relative_inertia != 0.0 {
+            bounds.push(Box::new(InertialParameterError::new(
+                robot()?,
+                spec.relative_inertia,
+            )?));
+        }
+        let mut bounds = bounds.into_iter();
+        let Some(first) = bounds.next() else {
+            return Err(CError::invalid(
+                "spec: names no source (constant, gain, payload_link, relative_inertia); pass \
+                 null to remove the bound"
+                    .to_string(),
+            ));
+        };
+        let sum = bounds.fold(first, |sum, next| {
+            Box::new(ModelErrorSum::new(sum, next, rows))
+        });
+        f.inner.set_model_error_bound(Some(sum));
+        Ok(())
+    })
+}
+
+/// Turns on (`delayed = true`) or off the prediction through one sample of
+/// actuation delay (SPEC 14.3): the command computed at `t_k` acts from
+/// `t_(k+1)` on, and the filter predicts every output state to then under the
+/// command it gave last (zero when turned on). Between samples; allocates.
+///
+/// # Safety
+/// `filter` is a live `IcFilter` not used by another thread.
+#[no_mangle]
+pub unsafe extern "C" fn ic_filter_set_actuation_delay(
+    filter: *mut IcFilter,
+    delayed: bool,
+) -> IcStatus {
+    guard("ic_filter_set_actuation_delay", || {
+        // SAFETY: the caller's contract.
+        let f = unsafe { handle_mut::<Filter, _>(filter, "filter") }?;
+        f.inner.set_actuation_delay(delayed);
+        Ok(())
+    })
+}
+
+/// The declared model error of the last sample, per constraint (`len` = the
+/// number of constraints each): `eps`, the bound the law ran on, and
+/// `at_command`, the bound at the command the filter gave (at most `eps` where
+/// the rounds of SPEC 14.6 settled); zeros without a bound.
+///
+/// # Safety
+/// `filter` is a live `IcFilter`; `eps` and `at_command` hold `len` writable
+/// doubles each.
+#[no_mangle]
+pub unsafe extern "C" fn ic_filter_model_error(
+    filter: *const IcFilter,
+    eps: *mut f64,
+    at_command: *mut f64,
+    len: usize,
+) -> IcStatus {
+    guard("ic_filter_model_error", || {
+        // SAFETY: the caller's contract.
+        let f = unsafe { handle_ref::<Filter, _>(filter, "filter") }?;
+        let rows = f.inner.outputs().len();
+        // SAFETY: as above.
+        let (eps, at_command) = unsafe {
+            (
+                exact_mut(eps, len, rows, "eps")?,
+                exact_mut(at_command, len, rows, "at_command")?,
+            )
+        };
+        eps.copy_from_slice(f.inner.model_error());
+        at_command.copy_from_slice(f.inner.model_error_at_command());
+        Ok(())
     })
 }
 

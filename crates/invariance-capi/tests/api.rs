@@ -1078,3 +1078,145 @@ fn filters_on_two_threads_share_one_constraint_set_without_a_lock() {
         unsafe { ic_filter_free(f as *mut IcFilter) };
     }
 }
+
+/// An `IcModelError` with no source.
+fn no_model_error() -> IcModelError {
+    IcModelError {
+        constant: ptr::null(),
+        constant_len: 0,
+        gain: 0.0,
+        payload_link: ptr::null(),
+        payload_mass: 0.0,
+        payload_lower: [0.0; 3],
+        payload_upper: [0.0; 3],
+        relative_inertia: 0.0,
+    }
+}
+
+#[test]
+fn a_declared_model_error_and_the_delay_give_the_rust_commands_bit_for_bit() {
+    // The Panda's constraints of every kind with a payload range, a relative
+    // inertia error and a constant, summed, and one sample of delay (SPEC 14):
+    // the C filter against the Rust one built with the same bounds.
+    let model = Arc::new(Model::from_urdf_file(panda_path()).unwrap());
+    let rust_set = rust_panda_set(&model);
+    let robot = robot(&panda_path());
+    let set = c_panda_set(robot);
+    let law = law("smooth");
+    let c_filter = filter(set, law, &[]);
+    let hand = CString::new("panda_hand").unwrap();
+    let constant = [0.01];
+    let spec = IcModelError {
+        constant: constant.as_ptr(),
+        constant_len: 1,
+        payload_link: hand.as_ptr(),
+        payload_mass: 0.5,
+        payload_lower: [-0.02, -0.02, 0.05],
+        payload_upper: [0.02, 0.02, 0.12],
+        relative_inertia: 0.1,
+        ..no_model_error()
+    };
+    // SAFETY: live handles and a valid spec.
+    unsafe {
+        ok(ic_filter_set_model_error(c_filter, &spec));
+        ok(ic_filter_set_actuation_delay(c_filter, true));
+    }
+    let rows = rust_set.constraints().len();
+    let frame = model.frame_id("panda_hand").unwrap();
+    let bound = invariance_control::ModelErrorSum::new(
+        invariance_control::ModelErrorSum::new(
+            invariance_control::ConstantModelError::uniform(0.01, rows).unwrap(),
+            invariance_robot::PayloadError::new(
+                model.clone(),
+                frame,
+                0.5,
+                [-0.02, -0.02, 0.05],
+                [0.02, 0.02, 0.12],
+            )
+            .unwrap(),
+            rows,
+        ),
+        invariance_robot::InertialParameterError::new(model.clone(), 0.1).unwrap(),
+        rows,
+    );
+    let mut rust = InvarianceFilter::new(
+        invariance_control::DynConstraintModel::new(rust_set.clone()),
+        build_law("smooth", &[]).unwrap(),
+    )
+    .unwrap()
+    .with_model_error(bound)
+    .with_actuation_delay();
+    let mut seed = invariance_fixtures::SplitMix64::new(5);
+    let (mut eps, mut at) = (vec![f64::NAN; rows], vec![f64::NAN; rows]);
+    for k in 0..50 {
+        let t = 0.02 * k as f64;
+        let q = [0.3, -0.6, 0.4, -1.9, 0.2, 1.4, -0.5];
+        let mut x: Vec<f64> = q.iter().map(|v| v + seed.uniform(-0.3, 0.3)).collect();
+        x.extend((0..7).map(|_| seed.uniform(-2.2, 2.2)));
+        let u_no: Vec<f64> = (0..7).map(|_| seed.uniform(-60.0, 60.0)).collect();
+        let expected = rust.step_at(t, &x, &u_no, T_A).unwrap().to_vec();
+        let got = step(c_filter, Some(t), &x, &u_no, T_A).unwrap();
+        assert_eq!(bits(&got), bits(&expected), "sample {k}");
+        assert_same_report(report(c_filter), rust.report());
+        // SAFETY: buffers of `rows` doubles.
+        ok(unsafe { ic_filter_model_error(c_filter, eps.as_mut_ptr(), at.as_mut_ptr(), rows) });
+        assert_eq!(bits(&eps), bits(rust.model_error()));
+        assert_eq!(bits(&at), bits(rust.model_error_at_command()));
+        assert!(eps.iter().all(|e| *e >= 0.01 && e.is_finite()));
+    }
+    // SAFETY: live handles; the second filter is on linear constraints.
+    unsafe {
+        // Removing the bound gives zeros.
+        ok(ic_filter_set_model_error(c_filter, ptr::null()));
+        ok(ic_filter_set_actuation_delay(c_filter, false));
+        let x = [
+            0.3, -0.6, 0.4, -1.9, 0.2, 1.4, -0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+        ];
+        step(c_filter, Some(0.0), &x, &[0.0; 7], T_A).unwrap();
+        ok(ic_filter_model_error(
+            c_filter,
+            eps.as_mut_ptr(),
+            at.as_mut_ptr(),
+            rows,
+        ));
+        assert!(eps.iter().chain(&at).all(|e| *e == 0.0));
+        // No source, a robot's source on a linear plant, a bad link, a bad value.
+        assert_eq!(
+            ic_filter_set_model_error(c_filter, &no_model_error()),
+            IcStatus::InvalidArgument
+        );
+        assert!(last_error().contains("names no source"));
+        let nowhere = CString::new("panda_nowhere").unwrap();
+        let bad_link = IcModelError {
+            payload_link: nowhere.as_ptr(),
+            payload_mass: 0.5,
+            ..no_model_error()
+        };
+        assert_ne!(ic_filter_set_model_error(c_filter, &bad_link), IcStatus::Ok);
+        assert!(last_error().contains("panda_nowhere"), "{}", last_error());
+        let negative = IcModelError {
+            gain: -0.1,
+            ..no_model_error()
+        };
+        assert_ne!(ic_filter_set_model_error(c_filter, &negative), IcStatus::Ok);
+        let paper = paper_constraints();
+        let novel = common::law("novel");
+        let linear = filter(paper, novel, &[]);
+        let inertia = IcModelError {
+            relative_inertia: 0.1,
+            ..no_model_error()
+        };
+        assert_eq!(
+            ic_filter_set_model_error(linear, &inertia),
+            IcStatus::InvalidArgument
+        );
+        assert!(last_error().contains("robot constraints"));
+        ic_filter_free(linear);
+        ic_constraints_free(paper);
+        ic_law_free(novel);
+        ic_filter_free(c_filter);
+        ic_law_free(law);
+        ic_constraints_free(set);
+        ic_robot_free(robot);
+    }
+}

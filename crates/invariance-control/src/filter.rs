@@ -363,15 +363,35 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
     /// at every sample before the law runs: every law then keeps its targets for
     /// every plant within the bound ([`OutputFilter::set_model_error`]).
     pub fn with_model_error(mut self, bound: impl ModelErrorBound + 'static) -> Self {
+        self.set_model_error_bound(Some(Box::new(bound)));
+        self
+    }
+
+    /// Declares (`Some`) or removes (`None`) the model error bound between
+    /// samples, as [`InvarianceFilter::with_model_error`]; allocates its buffers.
+    pub fn set_model_error_bound(&mut self, bound: Option<Box<dyn ModelErrorBound>>) {
         let constraints = self.filter.outputs().len();
-        self.model_error = Some(DeclaredModelError {
-            bound: Box::new(bound),
+        self.model_error = bound.map(|bound| DeclaredModelError {
+            bound,
             eps: vec![0.0; constraints],
             at_command: vec![0.0; constraints],
             at_held: vec![0.0; constraints],
             held: vec![0.0; self.filter.command.len()],
         });
-        self
+        if self.model_error.is_none() {
+            self.filter.model_error.fill(0.0);
+        }
+    }
+
+    /// Turns the prediction through one sample of actuation delay on or off
+    /// between samples ([`OutputFilter::with_actuation_delay`]; the held command
+    /// starts at zero when turned on).
+    pub fn set_actuation_delay(&mut self, delayed: bool) {
+        match (delayed, self.filter.held.is_some()) {
+            (true, false) => self.filter.held = Some(vec![0.0; self.filter.command.len()]),
+            (false, true) => self.filter.held = None,
+            _ => {}
+        }
     }
 
     /// The filter for a plant that applies each command one sample late

@@ -137,6 +137,25 @@ int main(int argc, char **argv) {
     state[3] = -2.0;
     state[5] = 1.8;
     arm_filter.step_at(0.5, state, tau_nominal, 1e-3, tau);
+    // A payload range and a relative inertia error on the arm (SPEC 14), with
+    // one sample of delay: the bound the law ran on covers the one at its command
+    // wherever the report claims the guarantee.
+    IcModelError declared = {};
+    declared.payload_link = "panda_hand";
+    declared.payload_mass = 0.5;
+    declared.payload_upper[2] = 0.1;
+    declared.relative_inertia = 0.1;
+    arm_filter.set_model_error(declared);
+    arm_filter.set_actuation_delay(true);
+    arm_filter.step_at(0.5, state, tau_nominal, 1e-3, tau);
+    std::vector<double> eps(15), at_command(15);
+    arm_filter.model_error(eps, at_command);
+    bool covered = true;
+    for (std::size_t i = 0; i < eps.size(); ++i) covered = covered && at_command[i] <= eps[i];
+    expect(eps[0] > 0.0 && (covered || !arm_filter.report().guarantee_holds()),
+           "the declared model error");
+    arm_filter.clear_model_error();
+    arm_filter.set_actuation_delay(false);
     std::vector<double> q(state.begin(), state.begin() + 7), qd(7, 0.0), mass_matrix(49), bias(7),
         qdd(7), jacobian(42);
     robot.update(q, qd);
