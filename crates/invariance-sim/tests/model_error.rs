@@ -145,10 +145,6 @@ fn broken_true_plants_and_model_errors_are_named() {
             &["law[1].model_error", "gain"],
         ),
         (
-            paper.replacen("input_limits = {", "# input_limits = {", 1),
-            &["law[1].model_error", "input limits"],
-        ),
-        (
             paper.replacen("actuation_delay = true\n", "actuation_delay = 1\n", 1),
             &["actuation_delay", "true or false"],
         ),
@@ -181,6 +177,12 @@ fn broken_true_plants_and_model_errors_are_named() {
             &["unfiltered run takes no"],
         ),
     ];
+    // A gain error needs no box: the filter evaluates it at its command (SPEC
+    // 14.6), so the file without its input limits is accepted.
+    let unbounded = paper.replacen("input_limits = {", "# input_limits = {", 1);
+    assert_ne!(unbounded, paper);
+    Scenario::from_toml(&unbounded, format!("{SCENARIOS}/unbounded.toml"))
+        .unwrap_or_else(|e| panic!("a gain error without input limits: {e}"));
     for (text, parts) in &cases {
         assert_ne!(text, &paper, "{parts:?}: the edit did not apply");
         assert_ne!(text, &panda, "{parts:?}: the edit did not apply");
