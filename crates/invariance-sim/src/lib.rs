@@ -7,7 +7,8 @@
 //! ([`simulation`], SPEC 7), the metrics of SPEC 8 ([`metrics`]) and scenario
 //! files ([`scenario`]). It writes no files; `invariance-report` does. Plants
 //! that are not the filter's model, and measurement noise, are in
-//! [`perturbation`] (SPEC 14).
+//! [`perturbation`] (SPEC 14); constraints the filter knows only from measurements
+//! in [`perception`] (SPEC 13).
 //!
 //! ```
 //! use invariance_sim::scenario::Scenario;
@@ -55,6 +56,7 @@ pub mod error;
 pub mod metrics;
 pub mod monitor;
 pub mod nominal;
+pub mod perception;
 pub mod perturbation;
 pub mod plant;
 pub mod reference;

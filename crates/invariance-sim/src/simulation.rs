@@ -16,6 +16,7 @@ use crate::error::SimError;
 use crate::metrics::{self, Metrics};
 use crate::monitor::ConstraintMonitor;
 use crate::nominal::NominalController;
+use crate::perception::PerceivedConstraint;
 use crate::perturbation::{MeasurementNoise, TrueConstraintModel};
 use crate::plant::Plant;
 use crate::reference::Reference;
@@ -110,6 +111,10 @@ pub struct Simulation {
     /// The constraint model of the true plant (the filter's constraints on the
     /// plant's own parameters), for the model error of every sample.
     pub truth: Option<TrueConstraintModel>,
+    /// Constraints the filter knows only from measurements (SPEC 13): before
+    /// every sample each is measured at `t_k` and set on the filter's model; the
+    /// monitor keeps their true geometry.
+    pub perceived: Vec<PerceivedConstraint>,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -121,6 +126,7 @@ impl std::fmt::Debug for Simulation {
             .field("inter_sample_points", &self.inter_sample_points)
             .field("actuation_delay", &self.actuation_delay)
             .field("measurement_noise", &self.measurement_noise)
+            .field("perceived", &self.perceived)
             .finish_non_exhaustive()
     }
 }
@@ -395,6 +401,9 @@ impl Simulation {
         if let Some(noise) = &mut noise {
             noise.restart();
         }
+        for perceived in &mut self.perceived {
+            perceived.restart();
+        }
         let mut measured = vec![0.0; n];
         let mut applied = vec![0.0; m];
         let mut values = vec![0.0; l];
@@ -431,6 +440,11 @@ impl Simulation {
             };
             self.nominal
                 .command(t, seen, &position, &velocity, &mut u_no);
+            if let Controller::Filter(filter) = controller {
+                for perceived in &mut self.perceived {
+                    filter.set_measurement(perceived.row(), &perceived.measure(t))?;
+                }
+            }
             let start = Instant::now();
             match controller {
                 Controller::Unfiltered => u.copy_from_slice(&u_no),
@@ -549,6 +563,7 @@ mod tests {
             actuation_delay: false,
             measurement_noise: None,
             truth: None,
+            perceived: Vec::new(),
         };
         let wall = LinearConstraint::new(vec![1.0], 0.0, -1.0);
         let mut monitor = PlaneMonitor::new(1, &[wall]).unwrap();
@@ -573,6 +588,7 @@ mod tests {
             actuation_delay: delay,
             measurement_noise: noise,
             truth: None,
+            perceived: Vec::new(),
         };
         let wall = LinearConstraint::new(vec![1.0], 0.0, -10.0);
         let mut monitor = PlaneMonitor::new(1, &[wall]).unwrap();
@@ -656,6 +672,7 @@ mod tests {
             actuation_delay: false,
             measurement_noise: None,
             truth: None,
+            perceived: Vec::new(),
         };
         let wall = LinearConstraint::new(vec![1.0], 0.0, -1.0);
         let mut monitor = PlaneMonitor::new(1, &[wall]).unwrap();
@@ -685,6 +702,7 @@ mod tests {
             actuation_delay: false,
             measurement_noise: None,
             truth: None,
+            perceived: Vec::new(),
         };
         let wall = LinearConstraint::new(vec![1.0, 0.0], -1.0, -1.0);
         let mut monitor = PlaneMonitor::new(2, &[wall]).unwrap();

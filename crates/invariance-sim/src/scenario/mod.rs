@@ -84,6 +84,7 @@ pub mod laws;
 pub mod model;
 pub mod motion;
 pub mod nominal;
+pub mod perceived;
 pub mod plants;
 pub mod reference;
 pub mod schema;
@@ -102,6 +103,7 @@ pub use laws::{LawSpec, UNFILTERED};
 pub use model::VariantModel;
 pub use motion::{moving_knots, Motion};
 pub use nominal::{CartesianImpedanceSpec, ForceSpec, NominalSpec};
+pub use perceived::PerceivedSpec;
 pub use plants::robot::RobotSpec;
 pub use plants::{CartesianRobotSpec, DampedRobotSpec, IntegratorChainSpec, PlantKind, PlantSpec};
 pub use reference::ReferenceSpec;
@@ -473,18 +475,22 @@ impl Scenario {
             actuation_delay: false,
             measurement_noise: None,
             truth: None,
+            perceived: Vec::new(),
         })
     }
 
     /// The simulation of `variant`: [`Scenario::simulation`] with the variant's
     /// true plant (SPEC 14) where it differs from the model: the plant with its
     /// own parameters and the constraints on it (for the model error metrics),
-    /// the actuation delay and the measurement noise.
+    /// the actuation delay and the measurement noise; and the measurements of
+    /// the constraints the filter knows only from a sensor (`perceived`, SPEC 13).
     ///
     /// # Errors
-    /// As [`Scenario::simulation`], and the true plant's constructors.
+    /// As [`Scenario::simulation`], the true plant's constructors and
+    /// [`Variant::perceived`].
     pub fn simulation_for(&self, variant: &Variant) -> Result<Simulation, SimError> {
         let mut simulation = self.simulation()?;
+        simulation.perceived = variant.perceived()?;
         let Some(truth) = &variant.true_plant else {
             return Ok(simulation);
         };

@@ -3,6 +3,8 @@
 
 use super::constraints::Constraint;
 use super::true_plant::TruePlantSpec;
+use crate::error::SimError;
+use crate::perception::PerceivedConstraint;
 use invariance_control::{InputLimits, LinearConstraint, PiecewisePolynomial};
 
 /// One variant after checking: its name and all its constraints.
@@ -38,5 +40,32 @@ impl Variant {
     /// centre).
     pub fn moves(&self) -> bool {
         self.constraints.iter().any(|c| c.shape.moves())
+    }
+
+    /// True when the filter knows some constraint only from measurements
+    /// (`perceived`, SPEC 13).
+    pub fn perceives(&self) -> bool {
+        self.constraints
+            .iter()
+            .any(|c| c.shape.perceived().is_some())
+    }
+
+    /// The measurements the simulation gives the filter's model of this variant
+    /// before every sample: one per `perceived` constraint, its row that of the
+    /// constraint (position plants have one row per constraint).
+    ///
+    /// # Errors
+    /// As [`PerceivedConstraint::new`] and the noise's checks.
+    pub fn perceived(&self) -> Result<Vec<PerceivedConstraint>, SimError> {
+        self.constraints
+            .iter()
+            .enumerate()
+            .filter_map(|(row, c)| {
+                let (spec, quantity) = c.shape.perceived()?;
+                Some(spec.noise().and_then(|noise| {
+                    PerceivedConstraint::new(row, quantity, noise, spec.true_acceleration)
+                }))
+            })
+            .collect()
     }
 }

@@ -2,9 +2,14 @@
 
 use super::super::check::Check;
 use super::super::motion::{polynomials, Motion};
-use super::position::{Outline, PositionKind};
-use super::sphere::{check_sphere, circle, squared_distance, squared_distance_at};
+use super::super::perceived::PerceivedSpec;
+use super::position::{Measurable, MeasuredGeometry, Outline, PositionKind};
+use super::sphere::{
+    check_sphere, circle, measured_squared_distance, perceived_centre, squared_distance,
+    squared_distance_at,
+};
 use crate::error::ScenarioError;
+use crate::perception::PerceivedQuantity;
 use invariance_control::{PiecewisePolynomial, Scalar};
 use serde::Deserialize;
 
@@ -21,6 +26,10 @@ pub struct Ball {
     /// (SPEC 11).
     #[serde(default)]
     pub motion: Option<Vec<Motion>>,
+    /// The filter knows the centre only from measurements of this motion
+    /// (SPEC 13): its position and velocity at every sample, with noise.
+    #[serde(default)]
+    pub perceived: Option<PerceivedSpec>,
 }
 
 impl PositionKind for Ball {
@@ -32,9 +41,21 @@ impl PositionKind for Ball {
         squared_distance_at(q, &self.centre, motions, t) - self.radius * self.radius
     }
 
+    fn h_measured<D: Scalar>(&self, q: &[D], measured: &MeasuredGeometry<D>) -> D {
+        measured_squared_distance(q, &self.centre, measured) - self.radius * self.radius
+    }
+
     fn check(&self, axes: usize, at: &str, check: &Check<'_>) -> Result<(), ScenarioError> {
         let motion = self.motion.as_deref();
-        check_sphere(&self.centre, self.radius, motion, axes, at, check)
+        check_sphere(
+            &self.centre,
+            self.radius,
+            motion,
+            self.perceived.as_ref(),
+            axes,
+            at,
+            check,
+        )
     }
 
     fn outline(&self) -> Option<Outline> {
@@ -44,5 +65,17 @@ impl PositionKind for Ball {
     /// One per axis of the centre.
     fn motions(&self) -> Vec<PiecewisePolynomial> {
         self.motion.as_deref().map_or_else(Vec::new, polynomials)
+    }
+
+    fn measurable(&self) -> Option<Measurable> {
+        Some(Measurable::Centre)
+    }
+
+    fn perceived(&self) -> Option<(&PerceivedSpec, PerceivedQuantity)> {
+        perceived_centre(
+            self.perceived.as_ref(),
+            &self.centre,
+            self.motion.as_deref(),
+        )
     }
 }

@@ -17,8 +17,10 @@
 
 use super::check::Check;
 use super::motion::moving_knots;
+use super::perceived::PerceivedSpec;
 use super::tagged::{one_line, tagged_value};
 use crate::error::ScenarioError;
+use crate::perception::PerceivedQuantity;
 use invariance_control::{LinearConstraint, PiecewisePolynomial, Scalar};
 use serde::Deserialize;
 
@@ -37,7 +39,7 @@ pub mod robot;
 mod sphere;
 
 pub use box_faces::BOX_FACES;
-pub use position::{LinearForm, Outline, PositionKind};
+pub use position::{LinearForm, Measurable, MeasuredGeometry, Outline, PositionKind};
 pub use robot::{Arm, ArmConstraints, RobotKind};
 
 /// The registry of constraint kinds: `"name" => module::Type`, one line per kind,
@@ -143,8 +145,23 @@ macro_rules! constraint_kinds {
                 }
             }
 
+            fn h_measured<D: Scalar>(&self, q: &[D], measured: &MeasuredGeometry<D>) -> D {
+                match self {
+                    $(PositionShape::$both(kind) => kind.h_measured(q, measured),)*
+                    $(PositionShape::$position(kind) => kind.h_measured(q, measured),)*
+                }
+            }
+
             fn check(&self, axes: usize, at: &str, check: &Check<'_>) -> Result<(), ScenarioError> {
                 self.kind().check(axes, at, check)
+            }
+
+            fn measurable(&self) -> Option<Measurable> {
+                self.kind().measurable()
+            }
+
+            fn perceived(&self) -> Option<(&PerceivedSpec, PerceivedQuantity)> {
+                self.kind().perceived()
             }
 
             fn linear(&self) -> Option<LinearForm<'_>> {
@@ -249,6 +266,12 @@ impl Shape {
     /// a sphere's centre.
     pub fn moves(&self) -> bool {
         !self.motions().is_empty()
+    }
+
+    /// The `perceived` field of a position kind the filter knows only from
+    /// measurements (SPEC 13), with the true quantity measured.
+    pub fn perceived(&self) -> Option<(&PerceivedSpec, PerceivedQuantity)> {
+        self.position()?.perceived()
     }
 }
 

@@ -3,9 +3,11 @@
 
 use super::super::check::Check;
 use super::super::motion::{check_axis_motions, polynomials, Motion};
-use super::position::{LinearForm, Outline, PositionKind};
+use super::super::perceived::PerceivedSpec;
+use super::position::{LinearForm, Measurable, MeasuredGeometry, Outline, PositionKind};
 use super::robot::{Arm, ArmConstraints, RobotKind};
 use crate::error::{ScenarioError, SimError};
+use crate::perception::PerceivedQuantity;
 use invariance_control::{ConstraintModel, PiecewisePolynomial, Scalar};
 use serde::Deserialize;
 
@@ -26,6 +28,11 @@ pub struct Plane {
     /// differentiation with time as a state, not the exact linear model.
     #[serde(default)]
     pub normal_motion: Option<Vec<Motion>>,
+    /// The filter knows the offset only from measurements of `offset + m(t)`
+    /// (SPEC 13): its value and rate at every sample, with noise. Not on a plane
+    /// that turns.
+    #[serde(default)]
+    pub perceived: Option<PerceivedSpec>,
 }
 
 impl PositionKind for Plane {
@@ -53,6 +60,19 @@ impl PositionKind for Plane {
         h
     }
 
+    /// `normal^T q + d` with the measured offset `d` (a plane that turns takes
+    /// none).
+    fn h_measured<D: Scalar>(&self, q: &[D], measured: &MeasuredGeometry<D>) -> D {
+        let MeasuredGeometry::Offset(offset) = *measured else {
+            return self.h(q);
+        };
+        let mut h = offset;
+        for (&x, &n) in q.iter().zip(&self.normal) {
+            h += x * n;
+        }
+        h
+    }
+
     fn check(&self, axes: usize, at: &str, check: &Check<'_>) -> Result<(), ScenarioError> {
         let field = format!("{at}.normal");
         check.vector(&field, &self.normal, axes, false)?;
@@ -73,6 +93,17 @@ impl PositionKind for Plane {
                 "of the normal",
                 check,
             )?;
+        }
+        if let Some(perceived) = &self.perceived {
+            perceived.check(at, check)?;
+            if let Some(motion) = &self.normal_motion {
+                return Err(check.invalid(
+                    format!("{at}.normal_motion"),
+                    motion,
+                    "a perceived plane is measured through its offset and cannot turn \
+                     (SPEC 13)",
+                ));
+            }
         }
         Ok(())
     }
@@ -115,6 +146,23 @@ impl PositionKind for Plane {
             (None, None) => Vec::new(),
         }
     }
+
+    /// The offset of a plane that does not turn.
+    fn measurable(&self) -> Option<Measurable> {
+        self.normal_motion.is_none().then_some(Measurable::Offset)
+    }
+
+    fn perceived(&self) -> Option<(&PerceivedSpec, PerceivedQuantity)> {
+        let spec = self.perceived.as_ref()?;
+        let motion = self.motion.as_ref().and_then(|m| m.polynomial().ok());
+        Some((
+            spec,
+            PerceivedQuantity::Offset {
+                offset: self.offset,
+                motion,
+            },
+        ))
+    }
 }
 
 impl RobotKind for Plane {
@@ -122,6 +170,14 @@ impl RobotKind for Plane {
     /// move along its normal but not turn.
     fn check(&self, _arm: &Arm<'_>, at: &str, check: &Check<'_>) -> Result<(), ScenarioError> {
         PositionKind::check(self, 3, at, check)?;
+        if let Some(perceived) = &self.perceived {
+            return Err(check.invalid(
+                format!("{at}.perceived"),
+                perceived,
+                "a robot's constraints are not measured from scenario files (perceived \
+                 needs a cartesian_robot, damped_robot or integrator_chain plant)",
+            ));
+        }
         match &self.normal_motion {
             Some(motion) => Err(check.invalid(
                 format!("{at}.normal_motion"),

@@ -5,7 +5,9 @@
 
 use super::super::check::Check;
 use super::super::motion::Motion;
+use super::super::perceived::PerceivedSpec;
 use crate::error::ScenarioError;
+use crate::perception::PerceivedQuantity;
 use invariance_control::{PiecewisePolynomial, Scalar};
 
 /// What a position kind provides. `h` and `h_at` are generic over the scalar, so
@@ -45,6 +47,46 @@ pub trait PositionKind {
     fn motions(&self) -> Vec<PiecewisePolynomial> {
         Vec::new()
     }
+    /// What of the kind a sensor can measure at run time (SPEC 13); `None` for a
+    /// kind that takes no measurement.
+    fn measurable(&self) -> Option<Measurable> {
+        None
+    }
+    /// `h(q, t)` with the geometry as measured (SPEC 13.1): a sphere kind's centre
+    /// or a plane's whole offset, functions of the time state. A kind that takes
+    /// no measurement is never given one (the model refuses it) and ignores it.
+    fn h_measured<D: Scalar>(&self, q: &[D], measured: &MeasuredGeometry<D>) -> D
+    where
+        Self: Sized,
+    {
+        let _ = measured;
+        self.h(q)
+    }
+    /// The kind's `perceived` field (SPEC 13 in scenario files) with the true
+    /// quantity the simulation measures: its centre or offset and their motion;
+    /// `None` for a kind the filter knows in advance.
+    fn perceived(&self) -> Option<(&PerceivedSpec, PerceivedQuantity)> {
+        None
+    }
+}
+
+/// What of a position kind a sensor measures (SPEC 13).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Measurable {
+    /// A sphere's or a ball's centre (an `ObstacleState`).
+    Centre,
+    /// A plane's offset (an `OffsetState`).
+    Offset,
+}
+
+/// A measured geometry as a function of the time state (SPEC 13.1), on the
+/// scalar of automatic differentiation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum MeasuredGeometry<D> {
+    /// The centre, one entry per axis (the unused axes zero).
+    Centre([D; 3]),
+    /// The whole offset of a plane, `normal^T q + offset <= 0`.
+    Offset(D),
 }
 
 /// `h = normal^T q + offset + m(t)`: the exact linear model's plane.

@@ -3,7 +3,7 @@
 //! moves (SPEC 11), and the checks of their masses.
 
 use super::super::check::Check;
-use super::super::constraints::autodiff::PositionConstraints;
+use super::super::constraints::autodiff::{MeasuredConstraints, PositionConstraints};
 use super::super::model::VariantModel;
 use super::super::variant::Variant;
 use super::kind::PlantKind;
@@ -42,7 +42,9 @@ pub(super) fn one_row_each(variant: &Variant) -> Vec<&'static str> {
 
 /// Constraints of a position-output plant through automatic differentiation; a
 /// variant that moves (SPEC 11) takes time as one more state
-/// ([`TimeVaryingConstraints`]), its constraints evaluated at `(x, t)`.
+/// ([`TimeVaryingConstraints`]), its constraints evaluated at `(x, t)`; a variant
+/// with a constraint the filter knows only from measurements (SPEC 13) takes them
+/// on that model ([`MeasuredConstraints`]).
 pub(super) fn autodiff_model<S: ControlAffineSystem + Clone + Debug + 'static>(
     system: S,
     axes: usize,
@@ -52,10 +54,13 @@ pub(super) fn autodiff_model<S: ControlAffineSystem + Clone + Debug + 'static>(
     let gammas: Vec<f64> = variant.constraints.iter().map(|c| c.gamma).collect();
     let search = RelativeDegreeSearch::default();
     let kinds = one_row_each(variant);
-    if variant.moves() {
+    if variant.moves() || variant.perceives() {
         let clock = Some(system.state_dim());
         let functions = PositionConstraints::new(axes, &variant.constraints, clock)?;
         let model = TimeVaryingConstraints::new(system, functions, &gammas, probe, 0.0, search)?;
+        if variant.perceives() {
+            return Ok(VariantModel::new(MeasuredConstraints(model), kinds));
+        }
         return Ok(VariantModel::new(model, kinds));
     }
     let functions = PositionConstraints::new(axes, &variant.constraints, None)?;

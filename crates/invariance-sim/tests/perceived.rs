@@ -1,0 +1,489 @@
+//! Behaviour test: a constraint the filter knows only from measurements (SPEC 13,
+//! issue 24), `scenarios/perceived-obstacle.toml`: the obstacle's true motion
+//! (from rest at 16 s, -0.018 m/s^2 along x1 until 22 s, then 0.108 m/s) is what
+//! the monitor uses and what the simulation measures before every sample.
+
+use invariance_control::{
+    ConstraintModel, ConstraintOutputs, DynConstraintModel, Measurement, ObstacleState,
+};
+use invariance_sim::{Controller, Scenario, ScenarioError, Trace, Variant};
+
+invariance_fixtures::install_counting_allocator!();
+
+mod common;
+use common::{shipped, shortened, shortened_text, SCENARIOS};
+
+const FILE: &str = "perceived-obstacle.toml";
+/// The run is cut after the obstacle has met the robot (21.6 s) and passed.
+const END_TIME: &str = "23.0";
+const RADIUS: f64 = 0.05;
+const MASS: f64 = 15.0;
+
+/// The obstacle's true centre, velocity and acceleration along x1 (closed form of
+/// the file's motion; x2 = 0.30, x3 = 0 at rest).
+fn true_centre(t: f64) -> ([f64; 3], [f64; 3], [f64; 3]) {
+    let (x, v, a) = if t < 16.0 {
+        (0.0, 0.0, 0.0)
+    } else if t < 22.0 {
+        let s = t - 16.0;
+        (-0.009 * s * s, -0.018 * s, -0.018)
+    } else if t < 30.0 {
+        let s = t - 22.0;
+        (-0.324 - 0.108 * s, -0.108, 0.0)
+    } else {
+        (-0.324 - 0.108 * 8.0, 0.0, 0.0)
+    };
+    ([1.0283 + x, 0.30, 0.0], [v, 0.0, 0.0], [a, 0.0, 0.0])
+}
+
+/// `rho^2 - |q - c|^2` and its derivatives on `M q'' = u` (SPEC 11):
+/// `y' = -2 e.(q' - c')`, `a = -2 e / M`, `b = -2 |q' - c'|^2 + 2 e.c''`.
+fn closed_form(x: &[f64], c: [f64; 3], cv: [f64; 3], ca: [f64; 3]) -> (f64, f64, [f64; 3], f64) {
+    let mut y = RADIUS * RADIUS;
+    let (mut dy, mut b) = (0.0, 0.0);
+    let mut a = [0.0; 3];
+    for k in 0..3 {
+        let e = x[k] - c[k];
+        let w = x[3 + k] - cv[k];
+        y -= e * e;
+        dy -= 2.0 * e * w;
+        a[k] = -2.0 * e / MASS;
+        b += -2.0 * w * w + 2.0 * e * ca[k];
+    }
+    (y, dy, a, b)
+}
+
+fn scenario(laws: &[&str]) -> Scenario {
+    shortened(FILE, END_TIME, laws)
+}
+
+fn variant(scenario: &Scenario, name: &str) -> Variant {
+    scenario
+        .variants()
+        .into_iter()
+        .find(|v| v.name == name)
+        .expect("the variant is in the file")
+}
+
+fn outputs_at(model: &DynConstraintModel, t: f64, x: &[f64]) -> ConstraintOutputs {
+    let mut out = model.outputs().unwrap();
+    model
+        .evaluate_at(t, x, &mut model.new_data(), &mut out)
+        .unwrap();
+    out
+}
+
+fn close(a: f64, b: f64, scale: f64) -> bool {
+    (a - b).abs() <= 1e-12 * scale
+}
+
+#[test]
+fn a_measured_centre_gives_the_closed_form_outputs_of_the_known_motion() {
+    let scenario = scenario(&["novel"]);
+    let known = variant(&scenario, "known");
+    let perceived = variant(&scenario, "perceived-exact");
+    assert!(perceived.perceives() && !known.perceives());
+    let mut model = scenario.constraint_model(&perceived).unwrap();
+    let planned = scenario.constraint_model(&known).unwrap();
+    let sensor = perceived.perceived().unwrap();
+    assert_eq!(sensor.len(), 1);
+    assert_eq!(sensor[0].row(), 1, "the plane is row 0, the obstacle row 1");
+    // During the acceleration, near the obstacle, moving towards it.
+    let t = 19.0;
+    let x = [0.9, 0.33, 0.01, 0.1, -0.05, 0.02];
+    let truth = sensor[0].truth(t);
+    model.set_measurement(1, &truth).unwrap();
+    let measured = outputs_at(&model, t, &x);
+    let known_out = outputs_at(&planned, t, &x);
+    let (c, cv, ca) = true_centre(t);
+    let (y, dy, a, b) = closed_form(&x, c, cv, ca);
+    for out in [&measured, &known_out] {
+        assert!(close(out.xi(1)[0], y, 1e-2), "{} {y}", out.xi(1)[0]);
+        assert!(close(out.xi(1)[1], dy, 1e-1), "{} {dy}", out.xi(1)[1]);
+        for k in 0..3 {
+            assert!(close(out.a(1)[k], a[k], 1e-2), "{:?} {a:?}", out.a(1));
+        }
+        assert!(close(out.b(1), b, 1e-1), "{} {b}", out.b(1));
+        // The plane x2 >= 0.13 is not measured.
+        assert_eq!(out.xi(0), [0.13 - x[1], -x[4]]);
+    }
+    // Told zero acceleration, b lacks exactly 2 e.c'' (SPEC 13.1).
+    let Measurement::Obstacle(state) = truth else {
+        panic!("a centre is measured as an obstacle state");
+    };
+    let zero = ObstacleState {
+        acceleration: [0.0; 3],
+        ..state
+    };
+    model
+        .set_measurement(1, &Measurement::Obstacle(zero))
+        .unwrap();
+    let told_zero = outputs_at(&model, t, &x);
+    let missing = 2.0 * (x[0] - c[0]) * ca[0];
+    assert!(missing.abs() > 1e-3);
+    assert!(close(told_zero.b(1), b - missing, 1e-1));
+    assert_eq!(told_zero.xi(1), measured.xi(1));
+    // Between samples the model predicts the centre with the acceleration it
+    // was told: 5 ms later, with the true one, the truth again.
+    let later = t + 0.005;
+    model.set_measurement(1, &truth).unwrap();
+    let predicted = outputs_at(&model, later, &x);
+    let (c, cv, ca) = true_centre(later);
+    let (y, dy, _, b) = closed_form(&x, c, cv, ca);
+    assert!(close(predicted.xi(1)[0], y, 1e-2));
+    assert!(close(predicted.xi(1)[1], dy, 1e-1));
+    assert!(close(predicted.b(1), b, 1e-1));
+    // Clear: back to the planned motion.
+    model.set_measurement(1, &Measurement::Clear).unwrap();
+    let cleared = outputs_at(&model, later, &x);
+    assert!(close(cleared.xi(1)[0], y, 1e-2));
+}
+
+fn run(scenario: &Scenario, variant: &Variant, law: &str) -> (Trace, Controller) {
+    let law = scenario
+        .laws()
+        .iter()
+        .find(|l| l.name() == law)
+        .expect("the law is in the file");
+    let mut simulation = scenario.simulation_for(variant).unwrap();
+    let mut controller = scenario.controller(variant, law).unwrap();
+    let mut monitor = scenario.monitor(variant).unwrap();
+    let trace = simulation
+        .run(&mut controller, monitor.as_mut(), &mut |_| {})
+        .unwrap();
+    (trace, controller)
+}
+
+/// Largest `|u_1 - u_2|` over the run, and the largest `|u|`.
+fn command_difference(one: &Trace, two: &Trace) -> (f64, f64) {
+    let diff = one
+        .u
+        .iter()
+        .zip(&two.u)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    let scale = one.u.iter().map(|u| u.abs()).fold(0.0, f64::max);
+    (diff, scale)
+}
+
+#[test]
+fn measured_exactly_with_the_true_acceleration_the_filter_sees_the_known_motion() {
+    let laws = ["standard", "novel", "smooth", "cbf_qp"];
+    let scenario = scenario(&laws);
+    let known = variant(&scenario, "known");
+    let exact = variant(&scenario, "perceived-exact");
+    let zero = variant(&scenario, "perceived-zero-acceleration");
+    for law in laws {
+        let (planned, _) = run(&scenario, &known, law);
+        let (measured, _) = run(&scenario, &exact, law);
+        assert!(
+            planned.metrics().corrective_steps > 0,
+            "{law}: the obstacle is met"
+        );
+        // Along the planned run's states, the filter's inputs agree to rounding
+        // (the centre c + m(t) is summed in another order).
+        let mut model = scenario.constraint_model(&exact).unwrap();
+        let plan = scenario.constraint_model(&known).unwrap();
+        let mut sensor = exact.perceived().unwrap();
+        let (mut one, mut two) = (model.outputs().unwrap(), model.outputs().unwrap());
+        let (mut data_one, mut data_two) = (model.new_data(), plan.new_data());
+        for k in 0..planned.samples() {
+            let t = planned.time[k];
+            let x = &planned.state[k * 6..(k + 1) * 6];
+            model.set_measurement(1, &sensor[0].measure(t)).unwrap();
+            model.evaluate_at(t, x, &mut data_one, &mut one).unwrap();
+            plan.evaluate_at(t, x, &mut data_two, &mut two).unwrap();
+            assert!(close(one.xi(1)[0], two.xi(1)[0], 1e-2), "{law} t = {t}");
+            assert!(close(one.xi(1)[1], two.xi(1)[1], 1e-1), "{law} t = {t}");
+            assert!(close(one.b(1), two.b(1), 1e-1), "{law} t = {t}");
+            for k in 0..3 {
+                assert!(close(one.a(1)[k], two.a(1)[k], 1e-2), "{law} t = {t}");
+            }
+        }
+        let (diff, scale) = command_difference(&planned, &measured);
+        if law == "novel" {
+            // The novel law's one-sample brakes switch on the sign of `Phi`: a
+            // rounding difference can flip a sample, so the runs agree only
+            // up to the first such flip; they start identical.
+            let first = planned.u.iter().zip(&measured.u).position(|(a, b)| a != b);
+            let first = first.map_or(planned.samples(), |i| i / 3);
+            eprintln!("{law}: first command that differs at sample {first}");
+            assert!(
+                first as f64 * 1e-3 > 21.0,
+                "{law}: first difference at {first}"
+            );
+            continue;
+        }
+        eprintln!("{law}: commands differ by at most {diff:e} (|u| <= {scale})");
+        assert!(
+            diff <= 1e-9 * scale,
+            "{law}: commands differ by {diff} (|u| <= {scale})"
+        );
+        // Told zero acceleration, the filter's commands are not the same.
+        let (told_zero, _) = run(&scenario, &zero, law);
+        let (diff, _) = command_difference(&planned, &told_zero);
+        assert!(diff > 1e-6 * scale, "{law}: {diff}");
+    }
+}
+
+#[test]
+fn told_zero_acceleration_the_cbf_qp_settles_outside_by_the_missing_term_over_lambda_squared() {
+    // The CBF-QP keeps y'' + 2 lambda y' + lambda^2 y <= 0 with b short of the
+    // obstacle's 2 e.c'' (SPEC 13.1): at rest on the boundary it settles where
+    // lambda^2 y = 2 e.c'', at most 2 rho |c''| / lambda^2 = 4.5e-6 m^2.
+    let scenario = scenario(&["cbf_qp"]);
+    let (exact, _) = run(&scenario, &variant(&scenario, "perceived-exact"), "cbf_qp");
+    let (zero, _) = run(
+        &scenario,
+        &variant(&scenario, "perceived-zero-acceleration"),
+        "cbf_qp",
+    );
+    let bound = 2.0 * RADIUS * 0.018 / (20.0 * 20.0);
+    assert_eq!(exact.metrics().max_violation, 0.0);
+    let crossed = zero.metrics().max_violation;
+    assert!(
+        crossed <= bound && crossed >= 0.5 * bound,
+        "{crossed} against {bound}"
+    );
+}
+
+/// The samples' obstacle values `h_2(t_k, x_k)` of the true motion, closed form.
+fn true_values(trace: &Trace) -> Vec<f64> {
+    (0..trace.time.len())
+        .map(|k| {
+            let (c, cv, ca) = true_centre(trace.time[k]);
+            closed_form(&trace.state[k * 6..(k + 1) * 6], c, cv, ca).0
+        })
+        .collect()
+}
+
+#[test]
+fn with_noise_the_filter_sees_the_seeded_measurements_and_the_monitor_the_truth() {
+    let scenario = scenario(&["smooth"]);
+    let noisy = variant(&scenario, "perceived");
+    let (trace, controller) = run(&scenario, &noisy, "smooth");
+    let Controller::Filter(filter) = controller else {
+        panic!("smooth is a filter");
+    };
+    // Replay the sensor: the same seeded draws, one measurement per sample.
+    let mut sensor = noisy.perceived().unwrap();
+    let samples = trace.samples();
+    let mut errors = Vec::with_capacity(3 * samples);
+    let mut last = None;
+    for k in 0..samples {
+        let t = trace.time[k];
+        let (Measurement::Obstacle(seen), Measurement::Obstacle(truth)) =
+            (sensor[0].measure(t), sensor[0].truth(t))
+        else {
+            panic!("a centre is measured as an obstacle state");
+        };
+        for j in 0..3 {
+            errors.push(seen.position[j] - truth.position[j]);
+        }
+        assert_eq!(seen.velocity, truth.velocity, "no velocity noise");
+        assert_eq!(seen.acceleration, [0.0; 3], "zero acceleration told");
+        last = Some(seen);
+    }
+    // The noise is white with the deviation of the file, 1e-4 m.
+    let n = errors.len() as f64;
+    let mean = errors.iter().sum::<f64>() / n;
+    let deviation = (errors.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / n).sqrt();
+    assert!(mean.abs() < 4.0 * 1e-4 / n.sqrt(), "mean {mean}");
+    assert!(
+        (deviation / 1e-4 - 1.0).abs() < 0.02,
+        "deviation {deviation}"
+    );
+    let lag_one = errors.windows(4).map(|w| w[0] * w[3]).sum::<f64>() / (n * deviation * deviation);
+    assert!(
+        lag_one.abs() < 0.02,
+        "correlation between samples {lag_one}"
+    );
+    // The filter's last outputs are those of the last measured centre, at the
+    // last sample's state.
+    let seen = last.expect("samples");
+    let k = samples - 1;
+    let x = &trace.state[k * 6..(k + 1) * 6];
+    let (y, dy, _, _) = closed_form(x, seen.position, seen.velocity, seen.acceleration);
+    let xi = filter.outputs().xi(1);
+    assert!(
+        close(xi[0], y, 1e-2) && close(xi[1], dy, 1e-1),
+        "{xi:?} {y} {dy}"
+    );
+    // The monitor judges the true motion: the closed form of the truth at every
+    // sample, where the measured obstacle differs by the noise.
+    let obstacle: Vec<f64> = trace
+        .constraint_values
+        .chunks_exact(2)
+        .map(|h| h[1])
+        .collect();
+    let truth = true_values(&trace);
+    let worst = obstacle
+        .iter()
+        .zip(&truth)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst <= 1e-14, "monitor against the truth: {worst}");
+    let truth_last = truth[k];
+    assert!(
+        (xi[0] - truth_last).abs() > 1e-7,
+        "the filter saw noise: {}",
+        xi[0] - truth_last
+    );
+}
+
+#[test]
+fn measuring_and_filtering_a_perceived_obstacle_allocates_nothing() {
+    let laws = ["standard", "novel", "smooth", "cbf_qp"];
+    let scenario = scenario(&laws);
+    let noisy = variant(&scenario, "perceived");
+    for law in scenario.laws() {
+        let mut simulation = scenario.simulation_for(&noisy).unwrap();
+        let Controller::Filter(mut filter) = scenario.controller(&noisy, law).unwrap() else {
+            panic!("{}: a filter", law.name());
+        };
+        let t_a = simulation.sampling_interval;
+        let mut x = simulation.initial_state.clone();
+        let (mut next, mut interior) = (vec![0.0; 6], vec![0.0; 60]);
+        let (mut p, mut v) = (vec![0.0; 3], vec![0.0; 3]);
+        let (mut u_no, mut u) = (vec![0.0; 3], vec![0.0; 3]);
+        let mut allocations = 0;
+        let mut corrected = 0;
+        // 20.5-22.5 s: the approach and the contact (started from the state of
+        // the unfiltered circle would do, but the closed loop is cheap enough).
+        for k in 0..22_500 {
+            let t = k as f64 * t_a;
+            simulation.reference.sample(t, &mut p, &mut v);
+            simulation.nominal.command(t, &x, &p, &v, &mut u_no);
+            let before = invariance_fixtures::allocations();
+            for sensor in &mut simulation.perceived {
+                let measurement = sensor.measure(t);
+                filter.set_measurement(sensor.row(), &measurement).unwrap();
+            }
+            let command = filter.step_at(t, &x, &u_no, t_a);
+            if k >= 20_500 {
+                allocations += invariance_fixtures::allocations() - before;
+            }
+            u.copy_from_slice(command.unwrap_or_else(|e| panic!("{}: {e}", law.name())));
+            corrected += usize::from(u != u_no);
+            simulation
+                .plant
+                .step(&x, &u, t_a, &mut next, &mut interior)
+                .unwrap();
+            x.copy_from_slice(&next);
+        }
+        assert_eq!(allocations, 0, "{}", law.name());
+        assert!(corrected > 0, "{}: the obstacle is met", law.name());
+    }
+}
+
+/// The error of the shipped file with `from` replaced by `to`.
+fn broken(from: &str, to: &str) -> String {
+    let text = shipped(FILE);
+    assert!(text.contains(from), "{from}");
+    match Scenario::from_toml(&text.replacen(from, to, 1), format!("{SCENARIOS}/{FILE}")) {
+        Ok(_) => panic!("{to}: accepted"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn broken_perceived_fields_are_refused_with_their_names() {
+    let noisy = "perceived = { position_noise = 1e-4, velocity_noise = 0.0, seed = 1 }";
+    let message = broken(
+        noisy,
+        "perceived = { position_noise = -1e-4, velocity_noise = 0.0, seed = 1 }",
+    );
+    assert!(
+        message.contains("variant[3].constraint[0].perceived.position_noise")
+            && message.contains("must be finite and >= 0"),
+        "{message}"
+    );
+    let message = broken(
+        noisy,
+        "perceived = { position_noise = 1e-4, velocity_noise = nan }",
+    );
+    assert!(message.contains("perceived.velocity_noise"), "{message}");
+    let message = broken(noisy, "perceived = { position_nois = 1e-4 }");
+    assert!(
+        message.contains("unknown field `position_nois`"),
+        "{message}"
+    );
+    let message = broken(noisy, "perceived = { seed = -1 }");
+    assert!(message.contains("seed"), "{message}");
+    let message = broken(noisy, "perceived = { true_acceleration = 1 }");
+    assert!(
+        message.contains("true_acceleration") || message.contains("boolean"),
+        "{message}"
+    );
+    // A plane that turns cannot be measured through its offset.
+    let message = broken(
+        "offset = 0.13\n",
+        "offset = 0.13\nperceived = {}\nnormal_motion = [{ knots = [0.0, 1.0], coefficients = [[0.0]] }, \
+         { knots = [0.0, 1.0], coefficients = [[0.0]] }, { knots = [0.0, 1.0], coefficients = [[0.0]] }]\n",
+    );
+    assert!(
+        message.contains("constraint[0].normal_motion") && message.contains("perceived"),
+        "{message}"
+    );
+}
+
+#[test]
+fn a_robot_plane_is_not_perceived_from_a_scenario_file() {
+    let name = "panda-workspace.toml";
+    let text = shipped(name);
+    let at = text
+        .find("kind = \"plane\"")
+        .expect("the Panda file has a plane");
+    let text = format!(
+        "{}kind = \"plane\"\nperceived = {{ position_noise = 1e-4 }}{}",
+        &text[..at],
+        &text[at + "kind = \"plane\"".len()..]
+    );
+    match Scenario::from_toml(&text, format!("{SCENARIOS}/{name}")) {
+        Ok(_) => panic!("accepted"),
+        Err(e @ ScenarioError::Invalid { .. }) => {
+            let message = e.to_string();
+            assert!(
+                message.contains(".perceived") && message.contains("robot"),
+                "{message}"
+            );
+        }
+        Err(e) => panic!("{e}"),
+    }
+}
+
+#[test]
+fn a_perceived_plane_offset_measured_exactly_gives_the_commands_of_its_known_motion() {
+    // paper-fig3-moving: the wall x1 <= 0.70 - m(t), m of degree 2 with knots on
+    // samples; planes alone go through the exact linear model, which takes the
+    // measured offset itself.
+    let name = "paper-fig3-moving.toml";
+    let text = shipped(name);
+    let wall = "offset = -0.70\n# Pieces";
+    assert!(text.contains(wall));
+    let perceived = text.replacen(
+        wall,
+        "offset = -0.70\nperceived = { true_acceleration = true }\n# Pieces",
+        1,
+    );
+    let known = shortened_text(name, text, "17.0", &["novel", "smooth"]);
+    let measured = shortened_text(name, perceived, "17.0", &["novel", "smooth"]);
+    let v_known = variant(&known, "braking");
+    let v_measured = variant(&measured, "braking");
+    assert!(v_measured.perceives());
+    assert_eq!(v_measured.perceived().unwrap()[0].row(), 3);
+    for law in ["novel", "smooth"] {
+        let (one, _) = run(&known, &v_known, law);
+        let (two, _) = run(&measured, &v_measured, law);
+        assert!(one.metrics().corrective_steps > 0, "{law}");
+        let (diff, scale) = command_difference(&one, &two);
+        assert!(diff <= 1e-9 * scale, "{law}: {diff}");
+        let worst = one
+            .constraint_values
+            .iter()
+            .zip(&two.constraint_values)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(worst <= 1e-12, "{law}: the same truth to rounding: {worst}");
+    }
+}
