@@ -487,3 +487,50 @@ fn a_perceived_plane_offset_measured_exactly_gives_the_commands_of_its_known_mot
         assert!(worst <= 1e-12, "{law}: the same truth to rounding: {worst}");
     }
 }
+
+#[test]
+fn a_perceived_ball_takes_its_measured_centre_and_measured_where_it_is_gives_its_commands() {
+    // obstacle-circle's `workspace`: the ball |x - (0.60, 0.27, 0)| <= 0.13 at rest.
+    let name = "obstacle-circle.toml";
+    let text = shipped(name);
+    let ball = "centre = [0.60, 0.27, 0.0]\nradius = 0.13\n";
+    assert!(text.contains(ball));
+    let perceived = text.replacen(ball, &format!("{ball}perceived = {{}}\n"), 1);
+    let moved = text.replacen(ball, "centre = [0.61, 0.26, 0.0]\nradius = 0.13\n", 1);
+    let laws = ["novel", "smooth"];
+    let known = shortened_text(name, text, "30.0", &laws);
+    let measured = shortened_text(name, perceived, "30.0", &laws);
+    let moved = shortened_text(name, moved, "30.0", &laws);
+    let (v_known, v_measured) = (
+        variant(&known, "workspace"),
+        variant(&measured, "workspace"),
+    );
+    // The model takes a measured centre: the ball built there, to rounding.
+    let mut model = measured.constraint_model(&v_measured).unwrap();
+    let there = moved
+        .constraint_model(&variant(&moved, "workspace"))
+        .unwrap();
+    let row = v_measured.perceived().unwrap()[0].row();
+    let centre = ObstacleState::at_rest(4.0, [0.61, 0.26, 0.0]);
+    model
+        .set_measurement(row, &Measurement::Obstacle(centre))
+        .unwrap();
+    let x = [0.7, 0.35, 0.0, 0.2, 0.1, 0.0];
+    let (one, two) = (outputs_at(&model, 4.0, &x), outputs_at(&there, 4.0, &x));
+    for i in 0..one.len() {
+        assert!(close(one.xi(i)[0], two.xi(i)[0], 1e-1), "row {i}");
+        assert!(close(one.xi(i)[1], two.xi(i)[1], 1.0), "row {i}");
+        assert!(close(one.b(i), two.b(i), 1.0), "row {i}");
+    }
+    // A plane takes no centre.
+    assert!(model
+        .set_measurement(0, &Measurement::Obstacle(centre))
+        .is_err());
+    for law in laws {
+        let (a, _) = run(&known, &v_known, law);
+        let (b, _) = run(&measured, &v_measured, law);
+        assert!(a.metrics().corrective_steps > 0, "{law}: the ball is met");
+        let (diff, scale) = command_difference(&a, &b);
+        assert!(diff <= 1e-9 * scale, "{law}: {diff}");
+    }
+}
