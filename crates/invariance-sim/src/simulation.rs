@@ -22,7 +22,7 @@ use crate::plant::Plant;
 use crate::reference::Reference;
 use invariance_control::{
     invariance_function, Case, CommandSource, ConstraintModel, DynConstraintModel, DynLaw,
-    InputLimits, InvarianceFilter,
+    InputLimits, InvarianceFilter, Measurement,
 };
 use std::time::Instant;
 
@@ -404,6 +404,7 @@ impl Simulation {
         for perceived in &mut self.perceived {
             perceived.restart();
         }
+        let mut sensed = vec![Measurement::Clear; self.perceived.len()];
         let mut measured = vec![0.0; n];
         let mut applied = vec![0.0; m];
         let mut values = vec![0.0; l];
@@ -440,15 +441,18 @@ impl Simulation {
             };
             self.nominal
                 .command(t, seen, &position, &velocity, &mut u_no);
-            if let Controller::Filter(filter) = controller {
-                for perceived in &mut self.perceived {
-                    filter.set_measurement(perceived.row(), &perceived.measure(t))?;
-                }
+            // The sensor's draws are not the controller's time; setting what it
+            // measured on the filter's model is.
+            for (perceived, slot) in self.perceived.iter_mut().zip(&mut sensed) {
+                *slot = perceived.measure(t);
             }
             let start = Instant::now();
             match controller {
                 Controller::Unfiltered => u.copy_from_slice(&u_no),
                 Controller::Filter(filter) => {
+                    for (perceived, measurement) in self.perceived.iter().zip(&sensed) {
+                        filter.set_measurement(perceived.row(), measurement)?;
+                    }
                     u.copy_from_slice(filter.step_at(t, seen, &u_no, t_a)?);
                 }
                 Controller::Saturating(limits) => {
