@@ -475,6 +475,7 @@ mod tests {
                     coefficients: vec![vec![0.0, -0.2]],
                 }),
                 normal_motion: None,
+                perceived: None,
             }),
             gamma: -10.0,
         };

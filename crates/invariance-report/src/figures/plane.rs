@@ -369,6 +369,7 @@ mod tests {
                     motion(vec![0.0]),
                     motion(vec![0.0]),
                 ]),
+                perceived: None,
             }),
             gamma: -18.0,
         };
@@ -377,6 +378,7 @@ mod tests {
                 centre: vec![0.6, 0.3, 0.0],
                 radius: 0.1,
                 motion: None,
+                perceived: None,
             }),
             gamma: -18.0,
         };
