@@ -23,6 +23,11 @@
 //! obstacle's centre (`motion`, one per axis), on a `robot` a plane's offset and
 //! a keep-out sphere's obstacle (`obstacle_motion`).
 //!
+//! A ball, an obstacle or a plane of a position plant may be known to the filter
+//! only from measurements (SPEC 13): `perceived = { position_noise, velocity_noise,
+//! seed, true_acceleration }` ([`perceived`]); its geometry and `motion` stay the
+//! truth the metrics judge, and the simulation measures it before every sample.
+//!
 //! An optional `[sweep]` table holds the axes of a sweep ([`crate::sweep`]); a
 //! single run ignores it.
 //!
