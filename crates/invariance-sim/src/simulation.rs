@@ -11,6 +11,11 @@
 //! the constraint model of the true plant ([`Simulation::truth`]), record at every
 //! sample the model error `z_true - (a^T u + b)` of every constraint against the
 //! filter's outputs and the bound the filter declared.
+//!
+//! A constraint the filter knows only from measurements (SPEC 13,
+//! [`Simulation::perceived`]) is measured at every sample `t_k` from its true
+//! motion and set on the filter's model before the step; the monitor keeps the
+//! true motion.
 
 use crate::error::SimError;
 use crate::metrics::{self, Metrics};
