@@ -348,8 +348,8 @@ fn measuring_and_filtering_a_perceived_obstacle_allocates_nothing() {
         let (mut u_no, mut u) = (vec![0.0; 3], vec![0.0; 3]);
         let mut allocations = 0;
         let mut corrected = 0;
-        // 20.5-22.5 s: the approach and the contact (started from the state of
-        // the unfiltered circle would do, but the closed loop is cheap enough).
+        // The closed loop from t = 0; allocations counted over 20.5-22.5 s, the
+        // approach to the obstacle and the contact.
         for k in 0..22_500 {
             let t = k as f64 * t_a;
             simulation.reference.sample(t, &mut p, &mut v);
