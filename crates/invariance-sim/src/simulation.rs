@@ -11,17 +11,23 @@
 //! the constraint model of the true plant ([`Simulation::truth`]), record at every
 //! sample the model error `z_true - (a^T u + b)` of every constraint against the
 //! filter's outputs and the bound the filter declared.
+//!
+//! A constraint the filter knows only from measurements (SPEC 13,
+//! [`Simulation::perceived`]) is measured at every sample `t_k` from its true
+//! motion and set on the filter's model before the step; the monitor keeps the
+//! true motion.
 
 use crate::error::SimError;
 use crate::metrics::{self, Metrics};
 use crate::monitor::ConstraintMonitor;
 use crate::nominal::NominalController;
+use crate::perception::PerceivedConstraint;
 use crate::perturbation::{MeasurementNoise, TrueConstraintModel};
 use crate::plant::Plant;
 use crate::reference::Reference;
 use invariance_control::{
     invariance_function, Case, CommandSource, ConstraintModel, DynConstraintModel, DynLaw,
-    InputLimits, InvarianceFilter,
+    InputLimits, InvarianceFilter, Measurement,
 };
 use std::time::Instant;
 
@@ -110,6 +116,10 @@ pub struct Simulation {
     /// The constraint model of the true plant (the filter's constraints on the
     /// plant's own parameters), for the model error of every sample.
     pub truth: Option<TrueConstraintModel>,
+    /// Constraints the filter knows only from measurements (SPEC 13): before
+    /// every sample each is measured at `t_k` and set on the filter's model; the
+    /// monitor keeps their true geometry.
+    pub perceived: Vec<PerceivedConstraint>,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -121,6 +131,7 @@ impl std::fmt::Debug for Simulation {
             .field("inter_sample_points", &self.inter_sample_points)
             .field("actuation_delay", &self.actuation_delay)
             .field("measurement_noise", &self.measurement_noise)
+            .field("perceived", &self.perceived)
             .finish_non_exhaustive()
     }
 }
@@ -395,6 +406,10 @@ impl Simulation {
         if let Some(noise) = &mut noise {
             noise.restart();
         }
+        for perceived in &mut self.perceived {
+            perceived.restart();
+        }
+        let mut sensed = vec![Measurement::Clear; self.perceived.len()];
         let mut measured = vec![0.0; n];
         let mut applied = vec![0.0; m];
         let mut values = vec![0.0; l];
@@ -431,10 +446,18 @@ impl Simulation {
             };
             self.nominal
                 .command(t, seen, &position, &velocity, &mut u_no);
+            // The sensor's draws are not the controller's time; setting what it
+            // measured on the filter's model is.
+            for (perceived, slot) in self.perceived.iter_mut().zip(&mut sensed) {
+                *slot = perceived.measure(t);
+            }
             let start = Instant::now();
             match controller {
                 Controller::Unfiltered => u.copy_from_slice(&u_no),
                 Controller::Filter(filter) => {
+                    for (perceived, measurement) in self.perceived.iter().zip(&sensed) {
+                        filter.set_measurement(perceived.row(), measurement)?;
+                    }
                     u.copy_from_slice(filter.step_at(t, seen, &u_no, t_a)?);
                 }
                 Controller::Saturating(limits) => {
@@ -549,6 +572,7 @@ mod tests {
             actuation_delay: false,
             measurement_noise: None,
             truth: None,
+            perceived: Vec::new(),
         };
         let wall = LinearConstraint::new(vec![1.0], 0.0, -1.0);
         let mut monitor = PlaneMonitor::new(1, &[wall]).unwrap();
@@ -573,6 +597,7 @@ mod tests {
             actuation_delay: delay,
             measurement_noise: noise,
             truth: None,
+            perceived: Vec::new(),
         };
         let wall = LinearConstraint::new(vec![1.0], 0.0, -10.0);
         let mut monitor = PlaneMonitor::new(1, &[wall]).unwrap();
@@ -656,6 +681,7 @@ mod tests {
             actuation_delay: false,
             measurement_noise: None,
             truth: None,
+            perceived: Vec::new(),
         };
         let wall = LinearConstraint::new(vec![1.0], 0.0, -1.0);
         let mut monitor = PlaneMonitor::new(1, &[wall]).unwrap();
@@ -685,6 +711,7 @@ mod tests {
             actuation_delay: false,
             measurement_noise: None,
             truth: None,
+            perceived: Vec::new(),
         };
         let wall = LinearConstraint::new(vec![1.0, 0.0], -1.0, -1.0);
         let mut monitor = PlaneMonitor::new(2, &[wall]).unwrap();
