@@ -453,6 +453,9 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
             filter.set_model_error(&declared.eps)?;
             return filter.step(u_no, sampling_interval);
         }
+        // The nominal command is the first the bound is evaluated at: checked
+        // here so that a bad one is named as the step names it.
+        crate::outputs::check_vector("u_no", u_no, filter.command.len())?;
         bound.bound_at_command(
             t,
             x,
