@@ -8,12 +8,16 @@
 //! corrects; and the novel law inside the URDF effort box (the scenario's default)
 //! at the busiest sample of a 3 s run inside the box whose command the box
 //! changed, so the bounded QP of SPEC 10.1 runs; the smooth law (default pole) at
-//! the same two states.
+//! the same two states. The group `panda_obstacles_pieces` splits the full
+//! sample at the same states into the constraint model's evaluation alone
+//! (kinematics, dynamics and the 428 rows) and the law with the box
+//! enforcement alone (an `OutputFilter` on the outputs of that state), so that
+//! the two parts can be compared with the full sample of the same run.
 //!
 //! `cargo bench -p invariance-sim --bench panda`
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use invariance_control::{ConstraintModel, ParameterValue};
+use invariance_control::{build_law, ConstraintModel, OutputFilter, ParameterValue};
 use invariance_sim::{Controller, LawSpec, Scenario};
 use std::hint::black_box;
 
@@ -105,9 +109,10 @@ fn full_sample(c: &mut Criterion) {
         let corrects = filter.step(x, u_no, 1e-3).map(|u| u != u_no.as_slice());
         eprintln!(
             "{name}: {} constraints, {active} active at the state, corrects: {corrects:?}, \
-             command source {:?}",
+             command source {:?}, {} rounds",
             filter.model().relative_degrees().len(),
-            filter.report().command_source()
+            filter.report().command_source(),
+            filter.report().rounds()
         );
         group.bench_function(name, |b| {
             b.iter(|| {
@@ -121,5 +126,72 @@ fn full_sample(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, full_sample);
+/// The two parts of a full sample at the states of [`full_sample`]: the model's
+/// evaluation, and the law with the box on the outputs it gives.
+fn pieces(c: &mut Criterion) {
+    let scenario = scenario();
+    let variant = &scenario.variants()[0];
+    let unbounded = busy_sample(&scenario, false);
+    let saturated = busy_sample(&scenario, true);
+    let mut group = c.benchmark_group("panda_obstacles_pieces");
+    for (name, law, effort_limited) in [
+        ("novel", "novel", false),
+        ("smooth", "smooth", false),
+        ("novel_effort_limited", "novel", true),
+        ("smooth_effort_limited", "smooth", true),
+    ] {
+        let Ok(Controller::Filter(mut filter)) = scenario.controller(variant, &LawSpec::of(law))
+        else {
+            panic!("a filter for {name}");
+        };
+        let (x, u_no, _) = if effort_limited {
+            &saturated
+        } else {
+            &unbounded
+        };
+        if !effort_limited {
+            filter
+                .set_input_limits(None)
+                .unwrap_or_else(|e| panic!("{e}"));
+        }
+        let u_full = filter
+            .step(x, u_no, 1e-3)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .to_vec();
+        if name == "novel" {
+            let mut outputs = filter.outputs().clone();
+            let mut data = filter.model().new_data();
+            group.bench_function("evaluate", |b| {
+                b.iter(|| {
+                    filter
+                        .model()
+                        .evaluate(black_box(x), &mut data, &mut outputs)
+                        .unwrap_or_else(|e| panic!("{e}"));
+                    black_box(outputs.b(0))
+                })
+            });
+        }
+        let fresh = build_law(law, &[]).unwrap_or_else(|e| panic!("{e}"));
+        let mut output_filter = OutputFilter::new(filter.outputs().clone(), fresh);
+        output_filter
+            .set_input_limits(filter.input_limits().cloned())
+            .unwrap_or_else(|e| panic!("{e}"));
+        let u_law = output_filter
+            .step(u_no, 1e-3)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .to_vec();
+        assert_eq!(u_law, u_full, "the law alone gives the full sample's command");
+        group.bench_function(format!("law_{name}"), |b| {
+            b.iter(|| {
+                let u = output_filter
+                    .step(black_box(u_no), 1e-3)
+                    .unwrap_or_else(|e| panic!("{e}"));
+                black_box(u[0])
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, full_sample, pieces);
 criterion_main!(benches);
