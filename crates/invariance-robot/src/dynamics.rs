@@ -155,9 +155,14 @@ impl RigidBodyDynamics for Model {
     }
 
     fn solve_mass(&self, data: &Workspace, rhs: &mut [f64]) -> Result<(), Error> {
-        let n = rhs.len();
-        let mut view = DVectorViewMut::from_slice(rhs, n);
-        data.solve_mass_in_place(&mut view).map_err(to_control)
+        if rhs.len() != Model::dof(self) {
+            return Err(to_control(RobotError::DimensionMismatch {
+                what: "rows of the right-hand side",
+                expected: Model::dof(self),
+                got: rhs.len(),
+            }));
+        }
+        data.solve_mass_columns(rhs).map_err(to_control)
     }
 
     fn bias<'d>(&self, data: &'d Workspace) -> Result<&'d [f64], Error> {

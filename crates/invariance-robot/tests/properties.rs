@@ -227,3 +227,51 @@ fn queries_reject_bad_arguments() {
     assert!(ws.forward_dynamics(&[f64::INFINITY; 7], &mut qdd).is_err());
     assert!(model.frame_id("no_such_link").is_err());
 }
+
+/// A serial chain of `n` revolute links, for solves longer than the Panda's.
+fn chain(n: usize) -> invariance_robot::Model {
+    let mut body = String::from(
+        r#"<link name="l0"><inertial><mass value="2"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link>"#,
+    );
+    for i in 1..=n {
+        let axis = ["1 0 0", "0 1 0", "0 0 1"][i % 3];
+        body += &format!(
+            r#"<link name="l{i}"><inertial><origin xyz="0.1 0 0"/><mass value="{m}"/><inertia ixx="0.02" iyy="0.03" izz="0.04" ixy="0" ixz="0" iyz="0"/></inertial></link>
+<joint name="j{i}" type="revolute"><parent link="l{p}"/><child link="l{i}"/><origin xyz="0.2 0 0"/><axis xyz="{axis}"/><limit lower="-3" upper="3" effort="10" velocity="2"/></joint>"#,
+            m = 1.0 + 0.1 * i as f64,
+            p = i - 1,
+        );
+    }
+    invariance_robot::Model::from_urdf_str(&format!(r#"<robot name="chain">{body}</robot>"#))
+        .unwrap()
+}
+
+#[test]
+fn slice_mass_solves_are_the_generic_solves_bit_for_bit() {
+    // solve_mass_columns promises the rounding of solve_mass_in_place: the Panda
+    // (n = 7, every dot product shorter than nalgebra's blocks of eight) and chains
+    // whose back substitution runs one and two blocks of eight and a remainder.
+    let mut rng = Rng::new(11);
+    for model in [panda(), chain(9), chain(17)] {
+        let n = model.dof();
+        let mut ws = Workspace::new(&model);
+        let mut columns = vec![0.0; 3 * n];
+        assert!(ws.solve_mass_columns(&mut columns).is_err(), "no state yet");
+        for _ in 0..20 {
+            ws.update(&model, &rng.vector(n, 2.0), &rng.vector(n, 1.0))
+                .unwrap();
+            let rhs = DMatrix::from_fn(n, 3, |_, _| rng.uniform(-10.0, 10.0));
+            let mut generic = rhs.clone();
+            ws.solve_mass_in_place(&mut generic).unwrap();
+            columns.copy_from_slice(rhs.as_slice());
+            ws.solve_mass_columns(&mut columns).unwrap();
+            for (a, b) in columns.iter().zip(generic.as_slice()) {
+                assert_eq!(a.to_bits(), b.to_bits(), "n = {n}: {a} against {b}");
+            }
+            let m = ws.mass_matrix().unwrap();
+            let x = DMatrix::from_column_slice(n, 3, &columns);
+            assert!((m * x - &rhs).amax() < 1e-10 * rhs.amax() * m.amax());
+        }
+        assert!(ws.solve_mass_columns(&mut vec![0.0; n + 1]).is_err());
+    }
+}
