@@ -42,7 +42,8 @@ pub struct RobotConstraintsData<E> {
     velocity: Vec<[f64; 6]>,
     bias_acceleration: Vec<[f64; 6]>,
     free_point_acceleration: Vec<[f64; 6]>,
-    /// `M^-1 J_k^T` per point: row `r` of `J_k` solved, at `(6 k + r) n..`.
+    /// `M^-1 J_k^T` per point: row `r` of `J_k` solved, at `(6 k + r) n..`; the
+    /// angular rows `r >= 3` only for a point with an orientation cone.
     mobility: Vec<f64>,
 }
 
@@ -204,7 +205,9 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
             ev.bias_acceleration[k] = robot.point_bias_acceleration(dynamics, link, &point)?;
             ev.velocity[k] = jacobian_times(jacobian, qd);
             ev.free_point_acceleration[k] = jacobian_times(jacobian, free);
-            let mobility = &mut ev.mobility[6 * n * k..6 * n * (k + 1)];
+            // Planes and spheres read the linear rows only (offset 0 below).
+            let rows = if self.angular_points[k] { 6 } else { 3 };
+            let mobility = &mut ev.mobility[6 * n * k..6 * n * k + rows * n];
             for (r, row) in mobility.chunks_exact_mut(n).enumerate() {
                 for (m, column) in row.iter_mut().zip(jacobian.chunks_exact(6)) {
                     *m = column[r];

@@ -140,6 +140,9 @@ pub struct RobotConstraints<D> {
     points: Vec<(usize, [f64; 3])>,
     /// Per constraint, its index into `points` (unused for joint constraints).
     point_of: Vec<usize>,
+    /// Per point, whether an orientation cone reads its angular rows: only then
+    /// are the angular rows of `M^-1 J^T` solved for it.
+    angular_points: Vec<bool>,
     has_joint_constraints: bool,
     /// Per constraint, the motion `m(t)` of its obstacle centre, one polynomial
     /// per base axis (keep-out spheres only; SPEC 11).
@@ -234,6 +237,7 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
             gammas: Vec::new(),
             points: Vec::new(),
             point_of: Vec::new(),
+            angular_points: Vec::new(),
             has_joint_constraints: false,
             obstacle_motions: Vec::new(),
             offset_motions: Vec::new(),
@@ -272,9 +276,13 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
                     Some(k) => k,
                     None => {
                         self.points.push(key);
+                        self.angular_points.push(false);
                         self.points.len() - 1
                     }
                 };
+                if let RobotConstraint::OrientationCone { .. } = constraint {
+                    self.angular_points[k] = true;
+                }
                 self.point_of.push(k);
             }
             None => {
