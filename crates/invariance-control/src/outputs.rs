@@ -308,6 +308,42 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 fn all_finite(v: &[f64]) -> bool {
-    // A fold without early exit vectorises; the common case is all finite.
-    v.iter().fold(true, |ok, x| ok & x.is_finite())
+    // `x * 0` is a signed zero for finite `x` and NaN for an infinity or NaN,
+    // and NaN survives every sum: four independent sums over the chunks
+    // vectorise, and the common case (all finite) has no early exit to take.
+    let mut sums = [0.0_f64; 4];
+    let chunks = v.chunks_exact(4);
+    let rest = chunks.remainder();
+    for chunk in chunks {
+        for (s, x) in sums.iter_mut().zip(chunk) {
+            *s += x * 0.0;
+        }
+    }
+    let rest = rest.iter().fold(0.0, |s, x| s + x * 0.0);
+    sums[0] + sums[1] + sums[2] + sums[3] + rest == 0.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::all_finite;
+
+    #[test]
+    fn all_finite_finds_every_non_finite_entry_at_every_position() {
+        // Every length around the chunks of four, every position, both
+        // infinities and NaN; the extremes of f64 and signed zeros are finite.
+        for len in 0..11 {
+            let mut v: Vec<f64> = (0..len)
+                .map(|k| [f64::MAX, -f64::MAX, -0.0, f64::MIN_POSITIVE, 1.5][k % 5])
+                .collect();
+            assert!(all_finite(&v), "len {len}");
+            for k in 0..len {
+                for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+                    let keep = v[k];
+                    v[k] = bad;
+                    assert!(!all_finite(&v), "len {len}, {bad} at {k}");
+                    v[k] = keep;
+                }
+            }
+        }
+    }
 }
