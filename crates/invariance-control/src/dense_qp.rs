@@ -291,6 +291,10 @@ pub struct DenseQp {
     r: Vec<f64>,
     /// Per constraint: in this problem, soft, reversed (saturated), active.
     member: Vec<bool>,
+    /// The constraints of this problem in increasing id order: the scans visit
+    /// these alone, in the order of a scan over every id, so a problem of a few
+    /// rows out of hundreds costs a few rows' work per iteration.
+    members: Vec<Id>,
     soft: Vec<bool>,
     reversed: Vec<bool>,
     is_active: Vec<bool>,
@@ -334,6 +338,7 @@ impl DenseQp {
             basis: vec![0.0; m * capacity],
             r: vec![0.0; capacity * capacity],
             member: vec![false; ids],
+            members: Vec::with_capacity(ids),
             soft: vec![false; ids],
             reversed: vec![false; ids],
             is_active: vec![false; ids],
@@ -530,12 +535,23 @@ impl DenseQp {
             self.soft[k] = soft;
             self.norm[k] = dot(h.normal(k), h.normal(k)).sqrt();
         }
+        self.members.clear();
+        self.members.extend(problem.hard.iter().chain(problem.soft));
+        // In place, within the capacity: no allocation.
+        self.members.sort_unstable();
+        self.members.dedup();
         for j in 0..problem.lower.len() {
             let (upper, lower) = (self.upper_id(j), self.lower_id(j));
             self.member[upper] = problem.upper[j].is_finite();
             self.member[lower] = problem.lower[j].is_finite();
+            // Box ids follow every row id, upper before lower.
+            for id in [upper, lower] {
+                if self.member[id] {
+                    self.members.push(id);
+                }
+            }
         }
-        let constraints = self.member.iter().filter(|m| **m).count();
+        let constraints = self.members.len();
         self.limit = self
             .limit_override
             .unwrap_or_else(|| iteration_limit(constraints));
@@ -642,8 +658,8 @@ impl DenseQp {
     fn most_violated<H: Halfspaces + ?Sized>(&self, problem: &QpProblem<'_, H>) -> Option<Id> {
         let mut worst = None;
         let mut worst_distance = 0.0;
-        for id in 0..self.member.len() {
-            if !self.member[id] || self.is_active[id] {
+        for &id in &self.members {
+            if self.is_active[id] {
                 continue;
             }
             let share = if id < self.rows { VIOLATION_SHARE } else { 1.0 };
@@ -1094,10 +1110,7 @@ impl DenseQp {
     /// hold at `x` within their target tolerance (saturated rows are missed by
     /// design and checked for the reverse side only within the same tolerance).
     fn holds<H: Halfspaces + ?Sized>(&self, problem: &QpProblem<'_, H>) -> bool {
-        (0..self.member.len()).all(|id| {
-            if !self.member[id] {
-                return true;
-            }
+        self.members.iter().all(|&id| {
             let (residual, tolerance) = self.residual_and_tolerance(problem, id, &self.x, 1.0);
             !(residual.is_nan() || residual > tolerance)
         })
@@ -1215,8 +1228,8 @@ impl DenseQp {
             return QpOutcome::NotFinite;
         }
         self.clip(problem);
-        let hard_hold = (0..self.member.len()).all(|id| {
-            if !self.member[id] || self.soft.get(id).copied().unwrap_or(false) {
+        let hard_hold = self.members.iter().all(|&id| {
+            if self.soft.get(id).copied().unwrap_or(false) {
                 return true;
             }
             let residual = self.compensated_oriented_residual(problem, id, &self.x);
@@ -1251,8 +1264,8 @@ impl DenseQp {
         // g = sum of the unit normals of the missed rows.
         self.work.fill(0.0);
         let mut missed = 0usize;
-        for k in 0..self.rows {
-            if self.member[k] && self.soft[k] && self.reversed[k] && !self.is_active[k] {
+        for &k in self.members.iter().take_while(|&&k| k < self.rows) {
+            if self.soft[k] && self.reversed[k] && !self.is_active[k] {
                 let norm = self.norm[k];
                 for (w, n) in self.work.iter_mut().zip(h.normal(k)) {
                     *w += n / norm;
