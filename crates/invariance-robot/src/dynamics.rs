@@ -11,7 +11,7 @@ use crate::error::RobotError;
 use crate::model::{FrameId, Model};
 use crate::workspace::Workspace;
 use invariance_control::{Error, RigidBodyDynamics, RobotConstraints};
-use nalgebra::{DVectorViewMut, MatrixViewMut, Vector3, U6};
+use nalgebra::{MatrixViewMut, Vector3, U6};
 
 /// The library error for a robot error: the library's errors carry static text, so a
 /// joint name in the robot error is dropped.

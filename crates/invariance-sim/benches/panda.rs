@@ -180,7 +180,10 @@ fn pieces(c: &mut Criterion) {
             .step(u_no, 1e-3)
             .unwrap_or_else(|e| panic!("{e}"))
             .to_vec();
-        assert_eq!(u_law, u_full, "the law alone gives the full sample's command");
+        assert_eq!(
+            u_law, u_full,
+            "the law alone gives the full sample's command"
+        );
         group.bench_function(format!("law_{name}"), |b| {
             b.iter(|| {
                 let u = output_filter
