@@ -50,7 +50,25 @@ pub fn barrier_bound(xi: &[f64], lambda: f64) -> f64 {
     let r = xi.len().min(MAX_RELATIVE_DEGREE);
     let mut gains = [0.0; MAX_RELATIVE_DEGREE];
     barrier_gains(lambda, &mut gains[..r]);
-    -gains[..r].iter().zip(xi).map(|(k, y)| k * y).sum::<f64>()
+    bound_from_gains(&gains[..r], xi)
+}
+
+/// `-sum_j k_j xi[j]` for gains `k` of [`barrier_gains`]: the one expression of
+/// the bound, so that gains computed once give the bound bit for bit.
+fn bound_from_gains(gains: &[f64], xi: &[f64]) -> f64 {
+    -gains.iter().zip(xi).map(|(k, y)| k * y).sum::<f64>()
+}
+
+/// [`barrier_gains`] of one pole for every relative degree `1..=MAX_RELATIVE_DEGREE`:
+/// row `r - 1` holds the `r` gains of `(s + lambda)^r`.
+type GainTable = [[f64; MAX_RELATIVE_DEGREE]; MAX_RELATIVE_DEGREE];
+
+fn gain_table(lambda: f64) -> GainTable {
+    let mut table = [[0.0; MAX_RELATIVE_DEGREE]; MAX_RELATIVE_DEGREE];
+    for (r, row) in table.iter_mut().enumerate() {
+        barrier_gains(lambda, &mut row[..=r]);
+    }
+    table
 }
 
 /// Checks a pole location: `lambda > 0` and finite (the pole is at `-lambda`).
@@ -71,20 +89,29 @@ pub(crate) fn check_pole(name: &'static str, lambda: f64) -> Result<(), Error> {
 
 /// The poles of a law's barrier conditions: one for every constraint, or one per
 /// constraint (whose number must then match the constraint set at every call).
+///
+/// A uniform pole keeps its gains for every relative degree, computed once: a
+/// law asks for the bound of every constraint at every sample, and the gains
+/// cost divisions.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) enum BarrierPoles {
-    Uniform(f64),
+    Uniform(f64, GainTable),
     PerConstraint(Vec<f64>),
 }
 
 impl BarrierPoles {
+    /// One pole [`DEFAULT_POLE`] for every constraint.
+    pub(crate) fn default_uniform() -> Self {
+        Self::Uniform(DEFAULT_POLE, gain_table(DEFAULT_POLE))
+    }
+
     /// One pole `-lambda` for every constraint.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] unless `lambda > 0` and finite.
     pub(crate) fn uniform(lambda: f64) -> Result<Self, Error> {
         check_pole("lambda", lambda)?;
-        Ok(Self::Uniform(lambda))
+        Ok(Self::Uniform(lambda, gain_table(lambda)))
     }
 
     /// The pole `-lambdas[i]` for constraint `i`.
@@ -106,8 +133,18 @@ impl BarrierPoles {
     /// given per constraint and `i` is out of range.
     pub(crate) fn pole(&self, i: usize) -> Option<f64> {
         match self {
-            Self::Uniform(lambda) => Some(*lambda),
+            Self::Uniform(lambda, _) => Some(*lambda),
             Self::PerConstraint(lambdas) => lambdas.get(i).copied(),
+        }
+    }
+
+    /// [`barrier_bound`] of constraint `i` at output state `xi` with its pole
+    /// ([`DEFAULT_POLE`] for an index out of range), bit for bit.
+    pub(crate) fn bound(&self, i: usize, xi: &[f64]) -> f64 {
+        let r = xi.len().min(MAX_RELATIVE_DEGREE);
+        match self {
+            Self::Uniform(_, table) if r > 0 => bound_from_gains(&table[r - 1][..r], xi),
+            _ => barrier_bound(xi, self.pole(i).unwrap_or(DEFAULT_POLE)),
         }
     }
 
@@ -146,6 +183,41 @@ mod tests {
         barrier_gains(3.0, &mut k);
         // (s + 3)^2 = s^2 + 6 s + 9
         assert_eq!(k, [9.0, 6.0]);
+    }
+
+    #[test]
+    fn stored_gains_give_the_bound_bit_for_bit() {
+        // The uniform poles' table must give what barrier_bound computes, at every
+        // relative degree, for poles whose gains round (0.3, 17.7) and not (20).
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for lambda in [0.3, 17.7, DEFAULT_POLE, 1234.5] {
+            let poles = BarrierPoles::uniform(lambda).unwrap();
+            for r in 1..=MAX_RELATIVE_DEGREE {
+                for _ in 0..50 {
+                    let xi: Vec<f64> = (0..r).map(|_| next() * 10.0).collect();
+                    let want = barrier_bound(&xi, lambda);
+                    assert_eq!(
+                        poles.bound(3, &xi).to_bits(),
+                        want.to_bits(),
+                        "{lambda} {xi:?}"
+                    );
+                }
+            }
+        }
+        let xi = [-0.2, 0.7];
+        let per = BarrierPoles::per_constraint(&[5.0, 17.7]).unwrap();
+        assert_eq!(per.bound(1, &xi), barrier_bound(&xi, 17.7));
+        assert_eq!(per.bound(9, &xi), barrier_bound(&xi, DEFAULT_POLE));
+        assert_eq!(
+            BarrierPoles::default_uniform(),
+            BarrierPoles::uniform(DEFAULT_POLE).unwrap()
+        );
     }
 
     #[test]

@@ -55,7 +55,7 @@
 
 use super::registry::{per_constraint, LawEntry, LawParameter, ParameterKind};
 use super::{correctable, Case, CorrectiveLaw, Workspace};
-use crate::barrier::{barrier_bound, BarrierPoles, DEFAULT_POLE};
+use crate::barrier::BarrierPoles;
 use crate::corrective::CommandSource;
 use crate::corrective::{inside_invariant_set, record_shortfall, target_not_met, worst_residual};
 use crate::dense_qp::{residual_beyond, target_tolerance, DenseQp, QpOutcome, QpProblem};
@@ -99,10 +99,10 @@ pub struct CbfQpLaw {
 }
 
 impl Default for CbfQpLaw {
-    /// One pole [`DEFAULT_POLE`] for all constraints, each call from `u_no`.
+    /// One pole [`crate::DEFAULT_POLE`] for all constraints, each call from `u_no`.
     fn default() -> Self {
         Self {
-            poles: BarrierPoles::Uniform(DEFAULT_POLE),
+            poles: BarrierPoles::default_uniform(),
             warm_start: false,
             buffers: None,
         }
@@ -169,7 +169,7 @@ impl CorrectiveLaw for CbfQpLaw {
         z: f64,
         _sampling_interval: f64,
     ) -> super::TargetQuery {
-        let bound = barrier_bound(outputs.xi(i), self.pole(i).unwrap_or(DEFAULT_POLE));
+        let bound = self.poles.bound(i, outputs.xi(i));
         if z > bound {
             super::TargetQuery::Target(Case::Barrier, bound)
         } else {
@@ -216,7 +216,7 @@ impl CbfQpLaw {
         let l = outputs.len();
         b.rows.clear();
         for i in 0..l {
-            let bound = barrier_bound(outputs.xi(i), self.pole(i).unwrap_or(DEFAULT_POLE));
+            let bound = self.poles.bound(i, outputs.xi(i));
             b.bounds[i] = bound;
             let z = outputs.pseudo_input(i, u_no);
             if z > bound && !correctable(outputs, i, bound, z, u_no) {
@@ -402,7 +402,7 @@ mod tests {
             CbfQpLaw::with_poles(&[]),
             Err(Error::Empty { what: "poles" })
         ));
-        assert_eq!(CbfQpLaw::default().pole(7), Some(DEFAULT_POLE));
+        assert_eq!(CbfQpLaw::default().pole(7), Some(crate::DEFAULT_POLE));
         assert_eq!(CbfQpLaw::with_poles(&[1.0, 2.0]).unwrap().pole(2), None);
     }
 }

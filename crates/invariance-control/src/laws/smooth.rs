@@ -30,7 +30,7 @@
 
 use super::registry::{per_constraint, LawEntry, LawParameter, ParameterKind};
 use super::{correctable, Case, CorrectiveLaw, Workspace};
-use crate::barrier::{barrier_bound, BarrierPoles, DEFAULT_POLE};
+use crate::barrier::BarrierPoles;
 use crate::corrective::CommandSource;
 use crate::error::Error;
 use crate::laws::novel::corrective_pseudo_input;
@@ -239,10 +239,10 @@ pub struct SmoothBrakingLaw {
 }
 
 impl Default for SmoothBrakingLaw {
-    /// One pole [`DEFAULT_POLE`] for every constraint, as the CBF-QP baseline.
+    /// One pole [`crate::DEFAULT_POLE`] for every constraint, as the CBF-QP baseline.
     fn default() -> Self {
         Self {
-            poles: BarrierPoles::Uniform(DEFAULT_POLE),
+            poles: BarrierPoles::default_uniform(),
             buffers: Buffers::default(),
         }
     }
@@ -304,7 +304,7 @@ impl SmoothBrakingLaw {
         let xi = outputs.xi(i);
         let (case, novel) = corrective_pseudo_input(xi, outputs.gamma(i), z, sampling_interval);
         let barrier = if barrier {
-            barrier_bound(xi, self.pole(i).unwrap_or(DEFAULT_POLE))
+            self.poles.bound(i, xi)
         } else {
             f64::INFINITY
         };
@@ -570,7 +570,10 @@ mod tests {
             SmoothBrakingLaw::with_poles(&[]),
             Err(Error::Empty { what: "poles" })
         ));
-        assert_eq!(SmoothBrakingLaw::default().pole(3), Some(DEFAULT_POLE));
+        assert_eq!(
+            SmoothBrakingLaw::default().pole(3),
+            Some(crate::DEFAULT_POLE)
+        );
     }
 
     #[test]
