@@ -14,6 +14,17 @@
 //! enforcement alone (an `OutputFilter` on the outputs of that state), so that
 //! the two parts can be compared with the full sample of the same run.
 //!
+//! The unbounded busy state, its nominal command and the scenario's constraint
+//! set are written to `target/panda-obstacles-sample.json`, from which
+//! `crates/invariance-capi/benches/capi.rs` (Rust and the C API) and
+//! `python/benchmarks/panda_obstacles.py` (Python) time the same sample.
+//!
+//! For counts of instructions, which a shared machine disturbs far less than
+//! times: with `PANDA_BENCH_CALLS=N` and `PANDA_BENCH_ENTRY=group/name` the bench
+//! makes the same setup, then runs that entry's call `N` times outside criterion
+//! and nothing else, so that `perf stat -e instructions:u` at two values of `N`
+//! gives the instructions per call as the difference over the difference of `N`.
+//!
 //! `cargo bench -p invariance-sim --bench panda`
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -69,12 +80,67 @@ fn busy_sample(scenario: &Scenario, effort_limited: bool) -> (Vec<f64>, Vec<f64>
     )
 }
 
+/// Writes the busy unbounded state, its nominal command and the scenario's
+/// constraint set (module docs) for the benches of the bindings.
+fn write_sample(x: &[f64], u_no: &[f64]) {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let text = std::fs::read_to_string(format!("{root}/scenarios/panda-obstacles.toml"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let file: toml::Value = toml::from_str(&text).unwrap_or_else(|e| panic!("{e}"));
+    let constraints = file["constraint"]
+        .as_array()
+        .unwrap_or_else(|| panic!("constraints"));
+    let spheres = &constraints[0];
+    let sample = serde_json::json!({
+        "scenario": "scenarios/panda-obstacles.toml",
+        "urdf": "robots/panda/panda.urdf",
+        "x": x,
+        "u_no": u_no,
+        "sampling_interval": 1e-3,
+        "links": spheres["links"].as_array(),
+        "radius": spheres["radius"].as_float(),
+        "obstacles": spheres["obstacles"].as_array(),
+        "gamma": file["gamma"].as_float(),
+        "velocity_gamma": constraints[2]["gamma"].as_float(),
+    });
+    std::fs::write(
+        format!("{root}/target/panda-obstacles-sample.json"),
+        sample.to_string(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+}
+
+const FULL_SAMPLE: &str = "panda_obstacles_full_sample";
+const PIECES: &str = "panda_obstacles_pieces";
+
+/// Times `call` as the entry `name` of `group` (called `group_name`), or, in the
+/// counting mode (module docs), runs it `N` times if it is the chosen entry.
+fn entry(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    group_name: &str,
+    name: &str,
+    mut call: impl FnMut() -> f64,
+) {
+    let calls = std::env::var("PANDA_BENCH_CALLS").ok();
+    if let Some(calls) = calls.and_then(|n| n.parse::<usize>().ok()) {
+        let chosen = std::env::var("PANDA_BENCH_ENTRY").unwrap_or_default();
+        if chosen == format!("{group_name}/{name}") {
+            for _ in 0..calls {
+                black_box(call());
+            }
+        }
+        return;
+    }
+    group.bench_function(name, |b| b.iter(&mut call));
+}
+
 fn full_sample(c: &mut Criterion) {
     let scenario = scenario();
     let variant = &scenario.variants()[0];
     let unbounded = busy_sample(&scenario, false);
+    write_sample(&unbounded.0, &unbounded.1);
     let saturated = busy_sample(&scenario, true);
-    let mut group = c.benchmark_group("panda_obstacles_full_sample");
+    let mut group = c.benchmark_group(FULL_SAMPLE);
     let cbf_qp = |reuse_solver| {
         LawSpec::with_arguments(
             "cbf_qp",
@@ -114,13 +180,11 @@ fn full_sample(c: &mut Criterion) {
             filter.report().command_source(),
             filter.report().rounds()
         );
-        group.bench_function(name, |b| {
-            b.iter(|| {
-                let u = filter
-                    .step(black_box(x), black_box(u_no), 1e-3)
-                    .unwrap_or_else(|e| panic!("{e}"));
-                black_box(u[0])
-            })
+        entry(&mut group, FULL_SAMPLE, name, || {
+            let u = filter
+                .step(black_box(x), black_box(u_no), 1e-3)
+                .unwrap_or_else(|e| panic!("{e}"));
+            u[0]
         });
     }
     group.finish();
@@ -133,7 +197,7 @@ fn pieces(c: &mut Criterion) {
     let variant = &scenario.variants()[0];
     let unbounded = busy_sample(&scenario, false);
     let saturated = busy_sample(&scenario, true);
-    let mut group = c.benchmark_group("panda_obstacles_pieces");
+    let mut group = c.benchmark_group(PIECES);
     for (name, law, effort_limited) in [
         ("novel", "novel", false),
         ("smooth", "smooth", false),
@@ -161,14 +225,12 @@ fn pieces(c: &mut Criterion) {
         if name == "novel" {
             let mut outputs = filter.outputs().clone();
             let mut data = filter.model().new_data();
-            group.bench_function("evaluate", |b| {
-                b.iter(|| {
-                    filter
-                        .model()
-                        .evaluate(black_box(x), &mut data, &mut outputs)
-                        .unwrap_or_else(|e| panic!("{e}"));
-                    black_box(outputs.b(0))
-                })
+            entry(&mut group, PIECES, "evaluate", || {
+                filter
+                    .model()
+                    .evaluate(black_box(x), &mut data, &mut outputs)
+                    .unwrap_or_else(|e| panic!("{e}"));
+                outputs.b(0)
             });
         }
         let fresh = build_law(law, &[]).unwrap_or_else(|e| panic!("{e}"));
@@ -184,13 +246,11 @@ fn pieces(c: &mut Criterion) {
             u_law, u_full,
             "the law alone gives the full sample's command"
         );
-        group.bench_function(format!("law_{name}"), |b| {
-            b.iter(|| {
-                let u = output_filter
-                    .step(black_box(u_no), 1e-3)
-                    .unwrap_or_else(|e| panic!("{e}"));
-                black_box(u[0])
-            })
+        entry(&mut group, PIECES, &format!("law_{name}"), || {
+            let u = output_filter
+                .step(black_box(u_no), 1e-3)
+                .unwrap_or_else(|e| panic!("{e}"));
+            u[0]
         });
     }
     group.finish();
