@@ -22,8 +22,8 @@
 //! For counts of instructions, which a shared machine disturbs far less than
 //! times: with `PANDA_BENCH_CALLS=N` and `PANDA_BENCH_ENTRY=group/name` the bench
 //! makes the same setup, then runs that entry's call `N` times outside criterion
-//! and nothing else, so that `perf stat -e instructions:u` at two values of `N`
-//! gives the instructions per call as the difference over the difference of `N`.
+//! and nothing else, in `counted_calls`, so that a counter of instructions
+//! confined to it gives the instructions per call.
 //!
 //! `cargo bench -p invariance-sim --bench panda`
 
@@ -125,16 +125,37 @@ fn entry(
     if let Some(calls) = calls.and_then(|n| n.parse::<usize>().ok()) {
         let chosen = std::env::var("PANDA_BENCH_ENTRY").unwrap_or_default();
         if chosen == format!("{group_name}/{name}") {
-            for _ in 0..calls {
-                black_box(call());
-            }
+            counted_calls(calls, &mut call);
         }
         return;
     }
     group.bench_function(name, |b| b.iter(&mut call));
 }
 
+/// Whether the counting mode (module docs) chose an entry outside `group_name`,
+/// so that the group's setup can be skipped.
+fn counting_elsewhere(group_name: &str) -> bool {
+    std::env::var("PANDA_BENCH_CALLS").is_ok()
+        && !std::env::var("PANDA_BENCH_ENTRY")
+            .unwrap_or_default()
+            .starts_with(&format!("{group_name}/"))
+}
+
+/// The loop of the counting mode, kept out of line so that a tool can count
+/// inside it alone (`valgrind --tool=callgrind --collect-atstart=no
+/// --toggle-collect='*counted_calls*'`, where the machine has no hardware
+/// counters for `perf stat`).
+#[inline(never)]
+fn counted_calls(calls: usize, call: &mut impl FnMut() -> f64) {
+    for _ in 0..calls {
+        black_box(call());
+    }
+}
+
 fn full_sample(c: &mut Criterion) {
+    if counting_elsewhere(FULL_SAMPLE) {
+        return;
+    }
     let scenario = scenario();
     let variant = &scenario.variants()[0];
     let unbounded = busy_sample(&scenario, false);
@@ -193,6 +214,9 @@ fn full_sample(c: &mut Criterion) {
 /// The two parts of a full sample at the states of [`full_sample`]: the model's
 /// evaluation, and the law with the box on the outputs it gives.
 fn pieces(c: &mut Criterion) {
+    if counting_elsewhere(PIECES) {
+        return;
+    }
     let scenario = scenario();
     let variant = &scenario.variants()[0];
     let unbounded = busy_sample(&scenario, false);
