@@ -95,14 +95,15 @@ pub(crate) fn check_pole(name: &'static str, lambda: f64) -> Result<(), Error> {
 /// cost divisions.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) enum BarrierPoles {
-    Uniform(f64, GainTable),
+    /// The pole and its gains (boxed: the table is as large as a law).
+    Uniform(f64, Box<GainTable>),
     PerConstraint(Vec<f64>),
 }
 
 impl BarrierPoles {
     /// One pole [`DEFAULT_POLE`] for every constraint.
     pub(crate) fn default_uniform() -> Self {
-        Self::Uniform(DEFAULT_POLE, gain_table(DEFAULT_POLE))
+        Self::Uniform(DEFAULT_POLE, Box::new(gain_table(DEFAULT_POLE)))
     }
 
     /// One pole `-lambda` for every constraint.
@@ -111,7 +112,7 @@ impl BarrierPoles {
     /// [`Error::InvalidParameter`] unless `lambda > 0` and finite.
     pub(crate) fn uniform(lambda: f64) -> Result<Self, Error> {
         check_pole("lambda", lambda)?;
-        Ok(Self::Uniform(lambda, gain_table(lambda)))
+        Ok(Self::Uniform(lambda, Box::new(gain_table(lambda))))
     }
 
     /// The pole `-lambdas[i]` for constraint `i`.
