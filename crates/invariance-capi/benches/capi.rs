@@ -5,6 +5,13 @@
 //! beside the Rust filter on the same set, in the same run. The C call is the
 //! Rust one plus the boundary (argument checks, `catch_unwind`, one virtual call
 //! each for the model and the law).
+//!
+//! The group `panda-obstacles busy sample` times the Rust filter and
+//! `ic_filter_step` at the busy state of `scenarios/panda-obstacles.toml` that
+//! the panda bench of invariance-sim writes to `target/panda-obstacles-sample.json`
+//! (run `cargo bench -p invariance-sim --bench panda` first), on the scenario's
+//! constraint set built from the URDF as `python/benchmarks/panda_obstacles.py`
+//! builds it, so that Rust, C and Python time the same sample.
 
 use std::hint::black_box;
 use std::ptr;
@@ -244,5 +251,202 @@ fn sample(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, sample);
+/// The panda-obstacles sample of the panda bench (module docs): its state,
+/// nominal command, links, sphere radius, obstacles and gammas.
+struct BusySample {
+    x: Vec<f64>,
+    u_no: Vec<f64>,
+    links: Vec<String>,
+    radius: f64,
+    obstacles: Vec<[f64; 4]>,
+    gamma: f64,
+    velocity_gamma: f64,
+}
+
+fn busy_sample_file() -> Option<BusySample> {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../target/panda-obstacles-sample.json"
+    );
+    let text = std::fs::read_to_string(path).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    let numbers =
+        |key: &str| -> Option<Vec<f64>> { v[key].as_array()?.iter().map(|x| x.as_f64()).collect() };
+    Some(BusySample {
+        x: numbers("x")?,
+        u_no: numbers("u_no")?,
+        links: v["links"]
+            .as_array()?
+            .iter()
+            .map(|l| l.as_str().map(String::from))
+            .collect::<Option<_>>()?,
+        radius: v["radius"].as_f64()?,
+        obstacles: v["obstacles"]
+            .as_array()?
+            .iter()
+            .map(|o| {
+                let o: Vec<f64> = o
+                    .as_array()?
+                    .iter()
+                    .map(|x| x.as_f64())
+                    .collect::<Option<_>>()?;
+                o.try_into().ok()
+            })
+            .collect::<Option<_>>()?,
+        gamma: v["gamma"].as_f64()?,
+        velocity_gamma: v["velocity_gamma"].as_f64()?,
+    })
+}
+
+fn busy(c: &mut Criterion) {
+    let Some(sample) = busy_sample_file() else {
+        eprintln!(
+            "no target/panda-obstacles-sample.json: run the panda bench of invariance-sim first"
+        );
+        return;
+    };
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/panda/panda.urdf");
+    let model = Arc::new(Model::from_urdf_file(&path).unwrap());
+    let links: Vec<usize> = sample
+        .links
+        .iter()
+        .map(|name| link_index(&model, name).unwrap())
+        .collect();
+    // Spheres link by link, then the position and the velocity limits (the
+    // order of the Python script).
+    let mut set = RobotConstraints::new(Arc::clone(&model)).unwrap();
+    for &link in &links {
+        for o in &sample.obstacles {
+            set = set
+                .with_keep_out_sphere(
+                    LinkSphere {
+                        link,
+                        center: [0.0; 3],
+                        radius: sample.radius,
+                    },
+                    ObstacleSphere {
+                        center: [o[0], o[1], o[2]],
+                        radius: o[3],
+                    },
+                    sample.gamma,
+                )
+                .unwrap();
+        }
+    }
+    let set = with_joint_position_limits(set, &model, sample.gamma, 0.0).unwrap();
+    let set = with_joint_velocity_limits(set, &model, sample.velocity_gamma, 1.0).unwrap();
+    let rows = set.constraints().len();
+    let mut rust = InvarianceFilter::new(set, ChatteringReductionLaw::new()).unwrap();
+
+    let path = std::ffi::CString::new(path.to_str().unwrap()).unwrap();
+    let (mut robot, mut constraints, mut law, mut filter) = (
+        ptr::null_mut(),
+        ptr::null_mut(),
+        ptr::null_mut(),
+        ptr::null_mut(),
+    );
+    // SAFETY: valid arguments; the handles are freed at the end.
+    unsafe {
+        check(ic_robot_from_urdf_file(path.as_ptr(), &mut robot));
+        check(ic_constraints_robot(robot, &mut constraints));
+        for &link in &links {
+            for o in &sample.obstacles {
+                let origin = IcVec3 {
+                    x: 0.0,
+                    y: 0.0,
+                    z: 0.0,
+                };
+                let centre = IcVec3 {
+                    x: o[0],
+                    y: o[1],
+                    z: o[2],
+                };
+                check(ic_constraints_add_keep_out_sphere(
+                    constraints,
+                    link,
+                    origin,
+                    sample.radius,
+                    centre,
+                    o[3],
+                    sample.gamma,
+                ));
+            }
+        }
+        check(ic_constraints_add_urdf_joint_limits(
+            constraints,
+            sample.gamma,
+            0.0,
+        ));
+        check(ic_constraints_add_urdf_velocity_limits(
+            constraints,
+            sample.velocity_gamma,
+            1.0,
+        ));
+        let name = std::ffi::CString::new("novel").unwrap();
+        check(ic_law_new(name.as_ptr(), ptr::null(), 0, &mut law));
+        check(ic_filter_new(constraints, law, ptr::null(), 0, &mut filter));
+        let mut count = 0;
+        check(ic_constraints_count(constraints, &mut count));
+        assert_eq!(count, rows);
+    }
+    let (x, u_no) = (&sample.x, &sample.u_no);
+    let mut u = [0.0; 7];
+    let expected = rust.step(x, u_no, 1e-3).unwrap().to_vec();
+    // SAFETY: live handles, buffers of the stated lengths.
+    check(unsafe {
+        ic_filter_step(
+            filter,
+            x.as_ptr(),
+            14,
+            u_no.as_ptr(),
+            7,
+            1e-3,
+            u.as_mut_ptr(),
+            7,
+        )
+    });
+    assert_eq!(expected, u);
+    println!(
+        "busy sample: {rows} constraints, {} active, rounds {}, command {expected:?}",
+        rust.report().active().len(),
+        rust.report().rounds()
+    );
+
+    let mut group = c.benchmark_group("panda-obstacles busy sample, novel law");
+    group.bench_function("Rust InvarianceFilter::step", |b| {
+        b.iter(|| {
+            rust.step(black_box(x), black_box(u_no), 1e-3)
+                .map(|u| u[0])
+                .unwrap_or(f64::NAN)
+        })
+    });
+    group.bench_function("C ic_filter_step", |b| {
+        b.iter(|| {
+            // SAFETY: as above.
+            unsafe {
+                ic_filter_step(
+                    filter,
+                    black_box(x.as_ptr()),
+                    14,
+                    black_box(u_no.as_ptr()),
+                    7,
+                    1e-3,
+                    u.as_mut_ptr(),
+                    7,
+                )
+            }
+        })
+    });
+    group.finish();
+    // SAFETY: live handles, freed once.
+    unsafe {
+        ic_filter_free(filter);
+        ic_law_free(law);
+        ic_constraints_free(constraints);
+        ic_robot_free(robot);
+    }
+}
+
+criterion_group!(benches, sample, busy);
 criterion_main!(benches);
