@@ -16,7 +16,8 @@
 //! [`RobotConstraints`] evaluates the dynamics (factor of `M`, bias, free acceleration
 //! `q''_0`) **once per sample** through [`RigidBodyDynamics::update`], then, once per
 //! distinct link point, its Jacobian `J_k`, `J_k' q'` and the mobility `M^-1 J_k^T`
-//! (six solves with the cached factor), and `M^-1` itself (n solves) if there are joint
+//! (three solves with the cached factor for its linear rows, six where an orientation
+//! cone reads the angular ones), and `M^-1` itself (n solves) if there are joint
 //! constraints. Each constraint then costs a gradient, a curvature term and a
 //! combination of three precomputed columns: many constraints on one point (keep-out
 //! spheres against many obstacles) share its solves.
