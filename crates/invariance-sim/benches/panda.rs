@@ -8,12 +8,27 @@
 //! corrects; and the novel law inside the URDF effort box (the scenario's default)
 //! at the busiest sample of a 3 s run inside the box whose command the box
 //! changed, so the bounded QP of SPEC 10.1 runs; the smooth law (default pole) at
-//! the same two states.
+//! the same two states. The group `panda_obstacles_pieces` splits the full
+//! sample at the same states into the constraint model's evaluation alone
+//! (kinematics, dynamics and the 428 rows) and the law with the box
+//! enforcement alone (an `OutputFilter` on the outputs of that state), so that
+//! the two parts can be compared with the full sample of the same run.
+//!
+//! The unbounded busy state, its nominal command and the scenario's constraint
+//! set are written to `target/panda-obstacles-sample.json`, from which
+//! `crates/invariance-capi/benches/capi.rs` (Rust and the C API) and
+//! `python/benchmarks/panda_obstacles.py` (Python) time the same sample.
+//!
+//! For counts of instructions, which a shared machine disturbs far less than
+//! times: with `PANDA_BENCH_CALLS=N` and `PANDA_BENCH_ENTRY=group/name` the bench
+//! makes the same setup, then runs that entry's call `N` times outside criterion
+//! and nothing else, in `counted_calls`, so that a counter of instructions
+//! confined to it gives the instructions per call.
 //!
 //! `cargo bench -p invariance-sim --bench panda`
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use invariance_control::{ConstraintModel, ParameterValue};
+use invariance_control::{build_law, ConstraintModel, OutputFilter, ParameterValue};
 use invariance_sim::{Controller, LawSpec, Scenario};
 use std::hint::black_box;
 
@@ -65,12 +80,88 @@ fn busy_sample(scenario: &Scenario, effort_limited: bool) -> (Vec<f64>, Vec<f64>
     )
 }
 
+/// Writes the busy unbounded state, its nominal command and the scenario's
+/// constraint set (module docs) for the benches of the bindings.
+fn write_sample(x: &[f64], u_no: &[f64]) {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let text = std::fs::read_to_string(format!("{root}/scenarios/panda-obstacles.toml"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let file: toml::Value = toml::from_str(&text).unwrap_or_else(|e| panic!("{e}"));
+    let constraints = file["constraint"]
+        .as_array()
+        .unwrap_or_else(|| panic!("constraints"));
+    let spheres = &constraints[0];
+    let sample = serde_json::json!({
+        "scenario": "scenarios/panda-obstacles.toml",
+        "urdf": "robots/panda/panda.urdf",
+        "x": x,
+        "u_no": u_no,
+        "sampling_interval": 1e-3,
+        "links": spheres["links"].as_array(),
+        "radius": spheres["radius"].as_float(),
+        "obstacles": spheres["obstacles"].as_array(),
+        "gamma": file["gamma"].as_float(),
+        "velocity_gamma": constraints[2]["gamma"].as_float(),
+    });
+    std::fs::write(
+        format!("{root}/target/panda-obstacles-sample.json"),
+        sample.to_string(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+}
+
+const FULL_SAMPLE: &str = "panda_obstacles_full_sample";
+const PIECES: &str = "panda_obstacles_pieces";
+
+/// Times `call` as the entry `name` of `group` (called `group_name`), or, in the
+/// counting mode (module docs), runs it `N` times if it is the chosen entry.
+fn entry(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    group_name: &str,
+    name: &str,
+    mut call: impl FnMut() -> f64,
+) {
+    let calls = std::env::var("PANDA_BENCH_CALLS").ok();
+    if let Some(calls) = calls.and_then(|n| n.parse::<usize>().ok()) {
+        let chosen = std::env::var("PANDA_BENCH_ENTRY").unwrap_or_default();
+        if chosen == format!("{group_name}/{name}") {
+            counted_calls(calls, &mut call);
+        }
+        return;
+    }
+    group.bench_function(name, |b| b.iter(&mut call));
+}
+
+/// Whether the counting mode (module docs) chose an entry outside `group_name`,
+/// so that the group's setup can be skipped.
+fn counting_elsewhere(group_name: &str) -> bool {
+    std::env::var("PANDA_BENCH_CALLS").is_ok()
+        && !std::env::var("PANDA_BENCH_ENTRY")
+            .unwrap_or_default()
+            .starts_with(&format!("{group_name}/"))
+}
+
+/// The loop of the counting mode, kept out of line so that a tool can count
+/// inside it alone (`valgrind --tool=callgrind --collect-atstart=no
+/// --toggle-collect='*counted_calls*'`, where the machine has no hardware
+/// counters for `perf stat`).
+#[inline(never)]
+fn counted_calls(calls: usize, call: &mut impl FnMut() -> f64) {
+    for _ in 0..calls {
+        black_box(call());
+    }
+}
+
 fn full_sample(c: &mut Criterion) {
+    if counting_elsewhere(FULL_SAMPLE) {
+        return;
+    }
     let scenario = scenario();
     let variant = &scenario.variants()[0];
     let unbounded = busy_sample(&scenario, false);
+    write_sample(&unbounded.0, &unbounded.1);
     let saturated = busy_sample(&scenario, true);
-    let mut group = c.benchmark_group("panda_obstacles_full_sample");
+    let mut group = c.benchmark_group(FULL_SAMPLE);
     let cbf_qp = |reuse_solver| {
         LawSpec::with_arguments(
             "cbf_qp",
@@ -105,21 +196,89 @@ fn full_sample(c: &mut Criterion) {
         let corrects = filter.step(x, u_no, 1e-3).map(|u| u != u_no.as_slice());
         eprintln!(
             "{name}: {} constraints, {active} active at the state, corrects: {corrects:?}, \
-             command source {:?}",
+             command source {:?}, {} rounds",
             filter.model().relative_degrees().len(),
-            filter.report().command_source()
+            filter.report().command_source(),
+            filter.report().rounds()
         );
-        group.bench_function(name, |b| {
-            b.iter(|| {
-                let u = filter
-                    .step(black_box(x), black_box(u_no), 1e-3)
-                    .unwrap_or_else(|e| panic!("{e}"));
-                black_box(u[0])
-            })
+        entry(&mut group, FULL_SAMPLE, name, || {
+            let u = filter
+                .step(black_box(x), black_box(u_no), 1e-3)
+                .unwrap_or_else(|e| panic!("{e}"));
+            u[0]
         });
     }
     group.finish();
 }
 
-criterion_group!(benches, full_sample);
+/// The two parts of a full sample at the states of [`full_sample`]: the model's
+/// evaluation, and the law with the box on the outputs it gives.
+fn pieces(c: &mut Criterion) {
+    if counting_elsewhere(PIECES) {
+        return;
+    }
+    let scenario = scenario();
+    let variant = &scenario.variants()[0];
+    let unbounded = busy_sample(&scenario, false);
+    let saturated = busy_sample(&scenario, true);
+    let mut group = c.benchmark_group(PIECES);
+    for (name, law, effort_limited) in [
+        ("novel", "novel", false),
+        ("smooth", "smooth", false),
+        ("novel_effort_limited", "novel", true),
+        ("smooth_effort_limited", "smooth", true),
+    ] {
+        let Ok(Controller::Filter(mut filter)) = scenario.controller(variant, &LawSpec::of(law))
+        else {
+            panic!("a filter for {name}");
+        };
+        let (x, u_no, _) = if effort_limited {
+            &saturated
+        } else {
+            &unbounded
+        };
+        if !effort_limited {
+            filter
+                .set_input_limits(None)
+                .unwrap_or_else(|e| panic!("{e}"));
+        }
+        let u_full = filter
+            .step(x, u_no, 1e-3)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .to_vec();
+        if name == "novel" {
+            let mut outputs = filter.outputs().clone();
+            let mut data = filter.model().new_data();
+            entry(&mut group, PIECES, "evaluate", || {
+                filter
+                    .model()
+                    .evaluate(black_box(x), &mut data, &mut outputs)
+                    .unwrap_or_else(|e| panic!("{e}"));
+                outputs.b(0)
+            });
+        }
+        let fresh = build_law(law, &[]).unwrap_or_else(|e| panic!("{e}"));
+        let mut output_filter = OutputFilter::new(filter.outputs().clone(), fresh);
+        output_filter
+            .set_input_limits(filter.input_limits().cloned())
+            .unwrap_or_else(|e| panic!("{e}"));
+        let u_law = output_filter
+            .step(u_no, 1e-3)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .to_vec();
+        assert_eq!(
+            u_law, u_full,
+            "the law alone gives the full sample's command"
+        );
+        entry(&mut group, PIECES, &format!("law_{name}"), || {
+            let u = output_filter
+                .step(black_box(u_no), 1e-3)
+                .unwrap_or_else(|e| panic!("{e}"));
+            u[0]
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, full_sample, pieces);
 criterion_main!(benches);
