@@ -118,6 +118,7 @@ pub use variant::Variant;
 
 use crate::error::{ScenarioError, SimError};
 use crate::monitor::{ConstraintMonitor, ModelMonitor, PlaneMonitor};
+use crate::perception::PerceivedConstraint;
 use crate::simulation::{Controller, Simulation, Trace, MIN_INTER_SAMPLE_POINTS};
 use check::Check;
 use invariance_control::{
@@ -485,7 +486,7 @@ impl Scenario {
     /// [`Variant::perceived`].
     pub fn simulation_for(&self, variant: &Variant) -> Result<Simulation, SimError> {
         let mut simulation = self.simulation()?;
-        simulation.perceived = variant.perceived()?;
+        simulation.perceived = self.perceived(variant)?;
         let Some(truth) = &variant.true_plant else {
             return Ok(simulation);
         };
@@ -497,6 +498,17 @@ impl Scenario {
         simulation.actuation_delay = truth.actuation_delay.unwrap_or(false);
         simulation.measurement_noise = truth.noise()?;
         Ok(simulation)
+    }
+
+    /// The measurements the simulation gives the filter's model of `variant`
+    /// before every sample (SPEC 13): one per measured row, at that row of the
+    /// variant's constraint model on the scenario's plant (a robot kind may add
+    /// several rows; [`Variant::perceived_on`]).
+    ///
+    /// # Errors
+    /// The library's checks of the rows; as [`Variant::perceived_on`].
+    pub fn perceived(&self, variant: &Variant) -> Result<Vec<PerceivedConstraint>, SimError> {
+        variant.perceived_on(&self.file.plant.kind().first_rows(variant)?)
     }
 
     /// The model of `variant` built with the scenario when it is one of its

@@ -47,25 +47,48 @@ impl Variant {
     pub fn perceives(&self) -> bool {
         self.constraints
             .iter()
-            .any(|c| c.shape.perceived().is_some())
+            .any(|c| !c.shape.perceived_rows().is_empty())
     }
 
     /// The measurements the simulation gives the filter's model of this variant
-    /// before every sample: one per `perceived` constraint, its row that of the
-    /// constraint (position plants have one row per constraint).
+    /// on a position plant (one row per constraint) before every sample: one per
+    /// `perceived` constraint, its row that of the constraint. On any plant (a
+    /// robot kind adds several rows): [`crate::Scenario::perceived`].
     ///
     /// # Errors
-    /// As [`PerceivedConstraint::new`] and the noise's checks.
+    /// As [`Variant::perceived_on`].
     pub fn perceived(&self) -> Result<Vec<PerceivedConstraint>, SimError> {
-        self.constraints
-            .iter()
-            .enumerate()
-            .filter_map(|(row, c)| {
-                let (spec, quantity) = c.shape.perceived()?;
-                Some(spec.noise().and_then(|noise| {
-                    PerceivedConstraint::new(row, quantity, noise, spec.true_acceleration)
-                }))
-            })
-            .collect()
+        let first_rows: Vec<usize> = (0..self.constraints.len()).collect();
+        self.perceived_on(&first_rows)
+    }
+
+    /// The measurements the simulation gives the filter's model of this variant
+    /// before every sample, when constraint `i`'s rows start at row
+    /// `first_rows[i]` of that model: one per measured row
+    /// ([`super::constraints::Shape::perceived_rows`]).
+    ///
+    /// # Errors
+    /// [`SimError::DimensionMismatch`] for `first_rows` not one per constraint; as
+    /// [`PerceivedConstraint::new`] and the noise's checks.
+    pub fn perceived_on(&self, first_rows: &[usize]) -> Result<Vec<PerceivedConstraint>, SimError> {
+        if first_rows.len() != self.constraints.len() {
+            return Err(SimError::DimensionMismatch {
+                what: "first rows of a variant's constraints (one per constraint)",
+                expected: self.constraints.len(),
+                got: first_rows.len(),
+            });
+        }
+        let mut perceived = Vec::new();
+        for (c, &first) in self.constraints.iter().zip(first_rows) {
+            for (row, spec, quantity) in c.shape.perceived_rows() {
+                perceived.push(PerceivedConstraint::new(
+                    first + row,
+                    quantity,
+                    spec.noise()?,
+                    spec.true_acceleration,
+                )?);
+            }
+        }
+        Ok(perceived)
     }
 }

@@ -1,10 +1,15 @@
 //! `keep_out_sphere`: a sphere on a link outside an obstacle sphere (robot
-//! plants).
+//! plants). With `perceived = { ... }` the filter knows the obstacle only from
+//! measurements (SPEC 13): `obstacle_centre` plus `obstacle_motion` is the truth
+//! the monitor keeps and the simulation measures before every sample.
 
 use super::super::check::Check;
 use super::super::motion::{check_axis_motions, obstacle_motion, Motion};
+use super::super::perceived::PerceivedSpec;
 use super::robot::{Arm, ArmConstraints, RobotKind};
+use super::sphere::perceived_centre;
 use crate::error::{ScenarioError, SimError};
+use crate::perception::PerceivedQuantity;
 use invariance_control::{LinkSphere, ObstacleSphere};
 use serde::Deserialize;
 
@@ -28,6 +33,10 @@ pub struct KeepOutSphere {
     /// is one piece `[0, v]`).
     #[serde(default)]
     pub obstacle_motion: Option<[Motion; 3]>,
+    /// The filter knows the obstacle only from measurements of its centre and
+    /// velocity (SPEC 13); the centre and motion above are the truth.
+    #[serde(default)]
+    pub perceived: Option<PerceivedSpec>,
 }
 
 /// The three per-axis motions of an obstacle at `field` (`...obstacle_motion`),
@@ -38,6 +47,17 @@ pub(super) fn check_obstacle_motion(
     motion: &[Motion; 3],
 ) -> Result<(), ScenarioError> {
     check_axis_motions(motion, 3, field, "of the obstacle", check)
+}
+
+/// A keep-out obstacle's `perceived` field with its true centre (base
+/// coordinates) and motion, the quantity measured.
+pub(super) fn perceived_obstacle(
+    perceived: Option<&PerceivedSpec>,
+    centre: &[f64; 3],
+    motion: Option<&[Motion; 3]>,
+) -> Option<(PerceivedSpec, PerceivedQuantity)> {
+    perceived_centre(perceived, centre, motion.map(|m| &m[..]))
+        .map(|(spec, quantity)| (spec.clone(), quantity))
 }
 
 /// `set` with the motion of the obstacle of its last row (a keep-out sphere).
@@ -61,10 +81,25 @@ impl RobotKind for KeepOutSphere {
             "entries",
         )?;
         check.positive(format!("{at}.obstacle_radius"), self.obstacle_radius, true)?;
+        if let Some(perceived) = &self.perceived {
+            perceived.check(at, check)?;
+        }
         match &self.obstacle_motion {
             Some(motion) => check_obstacle_motion(check, &format!("{at}.obstacle_motion"), motion),
             None => Ok(()),
         }
+    }
+
+    /// Its one row, when `perceived`.
+    fn perceived(&self) -> Vec<(usize, PerceivedSpec, PerceivedQuantity)> {
+        perceived_obstacle(
+            self.perceived.as_ref(),
+            &self.obstacle_centre,
+            self.obstacle_motion.as_ref(),
+        )
+        .map(|(spec, quantity)| (0, spec, quantity))
+        .into_iter()
+        .collect()
     }
 
     fn add_rows(

@@ -1,11 +1,16 @@
 //! `keep_out_spheres`: one sphere on every link of a list against every obstacle
-//! of a list (robot plants).
+//! of a list (robot plants). With `perceived = { ... }` the filter knows every
+//! obstacle only from measurements (SPEC 13): one sensor reading of each obstacle
+//! per sample, the same on every link's row; obstacle `j`'s noise has the seed
+//! `seed + j`, so the obstacles' noises are independent.
 
 use super::super::check::Check;
 use super::super::motion::Motion;
-use super::keep_out_sphere::{check_obstacle_motion, with_obstacle_motion};
+use super::super::perceived::{PerceivedSpec, DEFAULT_PERCEIVED_SEED};
+use super::keep_out_sphere::{check_obstacle_motion, perceived_obstacle, with_obstacle_motion};
 use super::robot::{Arm, ArmConstraints, RobotKind};
 use crate::error::{ScenarioError, SimError};
+use crate::perception::PerceivedQuantity;
 use invariance_control::{LinkSphere, ObstacleSphere};
 use serde::Deserialize;
 
@@ -26,6 +31,11 @@ pub struct KeepOutSpheres {
     /// `obstacle_motion`; an obstacle at rest has three constant motions `0`.
     #[serde(default)]
     pub obstacle_motions: Option<Vec<[Motion; 3]>>,
+    /// The filter knows every obstacle only from measurements of its centre and
+    /// velocity (SPEC 13; module docs); the obstacles and motions above are the
+    /// truth.
+    #[serde(default)]
+    pub perceived: Option<PerceivedSpec>,
 }
 
 impl RobotKind for KeepOutSpheres {
@@ -51,6 +61,9 @@ impl RobotKind for KeepOutSpheres {
                 return Err(check.invalid(field, o, "the radius (4th entry) must be >= 0"));
             }
         }
+        if let Some(perceived) = &self.perceived {
+            perceived.check(at, check)?;
+        }
         if let Some(motions) = &self.obstacle_motions {
             if motions.len() != self.obstacles.len() {
                 return Err(check.invalid(
@@ -67,6 +80,31 @@ impl RobotKind for KeepOutSpheres {
             }
         }
         Ok(())
+    }
+
+    /// Row `l * obstacles + j` (link `l`, obstacle `j`, as [`RobotKind::add_rows`])
+    /// measures obstacle `j`, with the seed `seed + j`.
+    fn perceived(&self) -> Vec<(usize, PerceivedSpec, PerceivedQuantity)> {
+        let Some(spec) = &self.perceived else {
+            return Vec::new();
+        };
+        let seed = spec.seed.unwrap_or(DEFAULT_PERCEIVED_SEED);
+        let mut rows = Vec::new();
+        for l in 0..self.links.len() {
+            for (j, o) in self.obstacles.iter().enumerate() {
+                let own = PerceivedSpec {
+                    seed: Some(seed.wrapping_add(j as u64)),
+                    ..spec.clone()
+                };
+                let motion = self.obstacle_motions.as_ref().and_then(|m| m.get(j));
+                if let Some((own, quantity)) =
+                    perceived_obstacle(Some(&own), &[o[0], o[1], o[2]], motion)
+                {
+                    rows.push((l * self.obstacles.len() + j, own, quantity));
+                }
+            }
+        }
+        rows
     }
 
     /// Link by link, every obstacle on each.

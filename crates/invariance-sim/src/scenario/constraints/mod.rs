@@ -273,6 +273,21 @@ impl Shape {
     pub fn perceived(&self) -> Option<(&PerceivedSpec, PerceivedQuantity)> {
         self.position()?.perceived()
     }
+
+    /// Every row of the kind the filter knows only from measurements (SPEC 13),
+    /// counted from the kind's first row, with its `perceived` field and the
+    /// true quantity measured: a position kind's one row
+    /// ([`Shape::perceived`]), a robot kind's ([`RobotKind::perceived`]).
+    pub fn perceived_rows(&self) -> Vec<(usize, PerceivedSpec, PerceivedQuantity)> {
+        match self.position() {
+            Some(kind) => kind
+                .perceived()
+                .map(|(spec, quantity)| (0, spec.clone(), quantity))
+                .into_iter()
+                .collect(),
+            None => self.robot().map_or_else(Vec::new, RobotKind::perceived),
+        }
+    }
 }
 
 /// A constraint as written: its kind and an optional `gamma` (default: the

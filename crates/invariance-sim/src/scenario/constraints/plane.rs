@@ -174,7 +174,8 @@ impl RobotKind for Plane {
             return Err(check.invalid(
                 format!("{at}.perceived"),
                 perceived,
-                "a robot's constraints are not measured from scenario files (perceived \
+                "a robot's plane is not measured from scenario files (on a robot, \
+                 perceived takes keep_out_sphere and keep_out_spheres; a perceived plane \
                  needs a cartesian_robot, damped_robot or integrator_chain plant)",
             ));
         }

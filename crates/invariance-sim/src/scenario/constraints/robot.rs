@@ -2,8 +2,10 @@
 //! serial arm (plant kind `robot`), checked against the arm's URDF model.
 
 use super::super::check::Check;
+use super::super::perceived::PerceivedSpec;
 use crate::arm::ArmDynamics;
 use crate::error::{ScenarioError, SimError};
+use crate::perception::PerceivedQuantity;
 use invariance_control::RobotConstraints;
 use invariance_robot::{FrameId, Model};
 use std::sync::Arc;
@@ -28,6 +30,13 @@ pub trait RobotKind {
         arm: &Arm<'_>,
         gamma: f64,
     ) -> Result<ArmConstraints, SimError>;
+    /// The kind's rows the filter knows only from measurements (SPEC 13), each
+    /// with its `perceived` field and the true quantity measured; the row is
+    /// counted from the kind's first row, in the order of
+    /// [`RobotKind::add_rows`]. None by default.
+    fn perceived(&self) -> Vec<(usize, PerceivedSpec, PerceivedQuantity)> {
+        Vec::new()
+    }
 }
 
 /// The arm a robot kind constrains: its URDF model and its tool frame.

@@ -74,6 +74,14 @@ pub trait PlantKind {
     /// # Errors
     /// The library's model checks (e.g. an empty admissible set).
     fn constraint_model(&self, variant: &Variant, probe: &[f64]) -> Result<VariantModel, SimError>;
+    /// The first row of each of `variant`'s constraints in its constraint model:
+    /// one row per constraint unless the kind adds several (a robot's).
+    ///
+    /// # Errors
+    /// The library's checks of each row.
+    fn first_rows(&self, variant: &Variant) -> Result<Vec<usize>, SimError> {
+        Ok((0..variant.constraints.len()).collect())
+    }
     /// The exact linear model of `variant` when its constraints are linear on this
     /// plant (planes on the Cartesian robot or on chains of integrators), for the
     /// braking check of the input limits (SPEC 10.3); `None` otherwise.

@@ -236,10 +236,22 @@ impl RobotSpec {
         dynamics: ArmDynamics,
         variant: &Variant,
     ) -> Result<(ArmConstraints, Vec<&'static str>), SimError> {
+        self.constraint_rows_on(dynamics, variant, &mut Vec::new())
+    }
+
+    /// [`RobotSpec::constraint_set_on`], with the first row of every constraint
+    /// pushed on `first_rows`.
+    fn constraint_rows_on(
+        &self,
+        dynamics: ArmDynamics,
+        variant: &Variant,
+        first_rows: &mut Vec<usize>,
+    ) -> Result<(ArmConstraints, Vec<&'static str>), SimError> {
         let arm = self.arm()?;
         let mut set = RobotConstraints::new(dynamics)?;
         let mut kinds = Vec::new();
         for c in &variant.constraints {
+            first_rows.push(set.constraints().len());
             let kind = c.shape.robot().ok_or(SimError::InvalidParameter {
                 name: "constraint kind",
                 value: f64::NAN,
@@ -396,6 +408,14 @@ impl PlantKind for RobotSpec {
     ) -> Result<VariantModel, SimError> {
         let (set, kinds) = self.constraint_set(variant)?;
         Ok(VariantModel::new(set, kinds))
+    }
+
+    /// Counted as the constraint set is built: a box adds 6 rows, joint limits
+    /// two per joint, `keep_out_spheres` one per link and obstacle.
+    fn first_rows(&self, variant: &Variant) -> Result<Vec<usize>, SimError> {
+        let mut first_rows = Vec::new();
+        self.constraint_rows_on(self.dynamics()?, variant, &mut first_rows)?;
+        Ok(first_rows)
     }
 
     fn initial_state(&self) -> Option<Vec<f64>> {
