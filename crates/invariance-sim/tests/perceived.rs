@@ -534,3 +534,179 @@ fn a_perceived_ball_takes_its_measured_centre_and_measured_where_it_is_gives_its
         assert!(diff <= 1e-9 * scale, "{law}: {diff}");
     }
 }
+
+// A perceived obstacle on a robot (`keep_out_sphere`, SPEC 13):
+// `panda-moving-obstacle.toml` with the obstacle started 10 cm from the tool so
+// that it is met within the short run.
+
+const PANDA: &str = "panda-moving-obstacle.toml";
+const PANDA_END_TIME: &str = "0.3";
+/// The Panda's state `(q, q')`.
+const PANDA_STATE: usize = 14;
+
+/// The Panda file with the obstacle near the tool and `perceived` (if given) on
+/// its keep-out sphere.
+fn panda_text(perceived: Option<&str>) -> String {
+    let text = shipped(PANDA).replacen(
+        "obstacle_centre = [0.95, 0.15, 0.40]",
+        "obstacle_centre = [0.56, 0.02, 0.40]",
+        1,
+    );
+    match perceived {
+        Some(p) => text.replacen(
+            "obstacle_radius = 0.05\n",
+            &format!("obstacle_radius = 0.05\nperceived = {p}\n"),
+            1,
+        ),
+        None => text,
+    }
+}
+
+fn panda(perceived: Option<&str>, laws: &[&str]) -> (Scenario, Variant) {
+    let scenario = shortened_text(PANDA, panda_text(perceived), PANDA_END_TIME, laws);
+    let variant = variant(&scenario, "arm");
+    (scenario, variant)
+}
+
+#[test]
+fn a_robot_obstacle_measured_exactly_gives_the_commands_of_its_known_motion() {
+    let laws = ["novel", "smooth", "cbf_qp"];
+    let (known, known_arm) = panda(None, &laws);
+    let (exact, exact_arm) = panda(Some("{ true_acceleration = true }"), &laws);
+    assert!(exact_arm.perceives() && !known_arm.perceives());
+    let sensor = exact.perceived(&exact_arm).unwrap();
+    assert_eq!(sensor.len(), 1);
+    assert_eq!(sensor[0].row(), 0, "the keep-out sphere is the first row");
+    for law in laws {
+        let (planned, _) = run(&known, &known_arm, law);
+        let (measured, _) = run(&exact, &exact_arm, law);
+        assert!(
+            planned.active.iter().step_by(29).any(|&a| a),
+            "{law}: the obstacle is met in the run"
+        );
+        let (diff, scale) = command_difference(&planned, &measured);
+        assert!(diff <= 1e-9 * scale, "{law}: {diff} of {scale}");
+        assert_eq!(planned.constraint_values.len(), measured.constraint_values.len());
+    }
+}
+
+#[test]
+fn a_noisy_robot_obstacle_reaches_the_filter_and_the_monitor_keeps_the_truth() {
+    let (scenario, arm) = panda(
+        Some("{ position_noise = 1e-4, velocity_noise = 0.0, seed = 3 }"),
+        &["smooth"],
+    );
+    let (trace, controller) = run(&scenario, &arm, "smooth");
+    let Controller::Filter(filter) = controller else {
+        panic!("smooth is a filter");
+    };
+    let rows = scenario.row_kinds(&arm).unwrap().len();
+    // The model without measurements is the truth (the file's motion); with the
+    // sensor's measurement set on row 0 it is what the filter saw.
+    let truth = scenario.constraint_model(&arm).unwrap();
+    let mut seen_model = scenario.constraint_model(&arm).unwrap();
+    let mut sensor = scenario.perceived(&arm).unwrap();
+    let samples = trace.samples();
+    let (mut worst_monitor, mut largest_seen) = (0.0_f64, 0.0_f64);
+    for k in 0..samples {
+        let t = trace.time[k];
+        let x = &trace.state[k * PANDA_STATE..(k + 1) * PANDA_STATE];
+        let measurement = sensor[0].measure(t);
+        assert_ne!(measurement, sensor[0].truth(t), "noise at {t}");
+        seen_model.set_measurement(0, &measurement).unwrap();
+        let h_true = outputs_at(&truth, t, x).xi(0)[0];
+        let h_seen = outputs_at(&seen_model, t, x).xi(0)[0];
+        let recorded = trace.constraint_values[k * rows];
+        worst_monitor = worst_monitor.max((recorded - h_true).abs());
+        largest_seen = largest_seen.max((h_seen - h_true).abs());
+        if k == samples - 1 {
+            // The filter's last outputs are those of the last measurement.
+            let xi = filter.outputs().xi(0);
+            assert!(close(xi[0], h_seen, 1.0), "{} {h_seen}", xi[0]);
+            assert!((xi[0] - h_true).abs() > 1e-7, "the filter saw the noise");
+        }
+    }
+    assert!(worst_monitor <= 1e-14, "monitor against the truth: {worst_monitor}");
+    // The noise (1e-4 m on the centre) moves the filter's h by up to some 1e-4.
+    assert!(
+        largest_seen > 1e-5 && largest_seen < 1e-3,
+        "measured against true h: {largest_seen}"
+    );
+    // A run told the motion in advance commands otherwise.
+    let (known, known_arm) = panda(None, &["smooth"]);
+    let (planned, _) = run(&known, &known_arm, "smooth");
+    let (diff, scale) = command_difference(&planned, &trace);
+    assert!(diff > 1e-9 * scale, "the noise changed the commands: {diff}");
+}
+
+#[test]
+fn perceived_robot_obstacles_after_a_box_and_joint_limits_are_measured_at_their_own_rows() {
+    let before = "[[constraint]]              # a box for the tool (6 rows)\n\
+        kind = \"box\"\nlower = [0.25, -0.20, 0.20]\nupper = [0.70, 0.40, 0.70]\n\n\
+        [[constraint]]              # 14 rows\nkind = \"joint_limits\"\n\n\
+        [[constraint]]              # 2 links x 2 obstacles, far from the arm\n\
+        kind = \"keep_out_spheres\"\nlinks = [\"panda_link7\", \"panda_hand\"]\nradius = 0.05\n\
+        obstacles = [[-0.6, 0.5, 0.3, 0.05], [-0.6, -0.5, 0.3, 0.05]]\n\
+        perceived = { position_noise = 1e-4, seed = 5 }\n\n";
+    let text = panda_text(Some("{ position_noise = 1e-4, seed = 9 }"));
+    let at = text.find("[[constraint]]").expect("the file has constraints");
+    let text = format!("{}{before}{}", &text[..at], &text[at..]);
+    let scenario = shortened_text(PANDA, text, "0.02", &["smooth"]);
+    let arm = variant(&scenario, "arm");
+    let kinds = scenario.row_kinds(&arm).unwrap();
+    assert_eq!(kinds.len(), 6 + 14 + 4 + 1 + 14 + 14);
+    let mut sensor = scenario.perceived(&arm).unwrap();
+    let rows: Vec<usize> = sensor.iter().map(|s| s.row()).collect();
+    assert_eq!(rows, [20, 21, 22, 23, 24]);
+    assert_eq!(&kinds[20..24], ["keep_out_spheres"; 4]);
+    assert_eq!(kinds[24], "keep_out_sphere");
+    assert_eq!((kinds[19], kinds[25]), ("joint_limits", "joint_limits"));
+    // Rows l * 2 + j measure obstacle j: one reading of each obstacle on every
+    // link's row, the obstacles' noises independent.
+    let readings: Vec<Measurement> = sensor.iter_mut().map(|s| s.measure(0.0)).collect();
+    assert_eq!(readings[0], readings[2]);
+    assert_eq!(readings[1], readings[3]);
+    let (Measurement::Obstacle(first), Measurement::Obstacle(second)) =
+        (readings[0], readings[1])
+    else {
+        panic!("a centre is measured as an obstacle state");
+    };
+    let noise = |seen: [f64; 3], at: [f64; 3]| [seen[0] - at[0], seen[1] - at[1], seen[2] - at[2]];
+    assert_ne!(
+        noise(first.position, [-0.6, 0.5, 0.3]),
+        noise(second.position, [-0.6, -0.5, 0.3])
+    );
+    // The run sets each measurement on its row: a box face or a joint limit
+    // would refuse an obstacle state, and the filter's row 24 is the measured
+    // sphere's.
+    let (trace, controller) = run(&scenario, &arm, "smooth");
+    let Controller::Filter(filter) = controller else {
+        panic!("smooth is a filter");
+    };
+    for s in &mut sensor {
+        s.restart();
+    }
+    let mut model = scenario.constraint_model(&arm).unwrap();
+    let k = trace.samples() - 1;
+    let t = trace.time[k];
+    for _ in 0..k {
+        for s in &mut sensor {
+            s.measure(0.0);
+        }
+    }
+    for s in &mut sensor {
+        model.set_measurement(s.row(), &s.measure(t)).unwrap();
+    }
+    let x = &trace.state[k * PANDA_STATE..(k + 1) * PANDA_STATE];
+    let expected = outputs_at(&model, t, x);
+    for row in 20..=24 {
+        assert!(
+            close(filter.outputs().xi(row)[0], expected.xi(row)[0], 1.0),
+            "row {row}: {} {}",
+            filter.outputs().xi(row)[0],
+            expected.xi(row)[0]
+        );
+    }
+    let truth = outputs_at(&scenario.constraint_model(&arm).unwrap(), t, x);
+    assert!((filter.outputs().xi(24)[0] - truth.xi(24)[0]).abs() > 1e-7);
+}
