@@ -710,3 +710,46 @@ fn perceived_robot_obstacles_after_a_box_and_joint_limits_are_measured_at_their_
     let truth = outputs_at(&scenario.constraint_model(&arm).unwrap(), t, x);
     assert!((filter.outputs().xi(24)[0] - truth.xi(24)[0]).abs() > 1e-7);
 }
+
+#[test]
+fn broken_perceived_fields_on_robot_obstacles_are_refused_with_their_names() {
+    let refused = |perceived: &str, on_spheres: bool| -> String {
+        let text = if on_spheres {
+            shipped("panda-obstacles.toml").replacen(
+                "kind = \"keep_out_spheres\"\n",
+                &format!("kind = \"keep_out_spheres\"\nperceived = {perceived}\n"),
+                1,
+            )
+        } else {
+            panda_text(Some(perceived))
+        };
+        let name = if on_spheres {
+            "panda-obstacles.toml"
+        } else {
+            PANDA
+        };
+        match Scenario::from_toml(&text, format!("{SCENARIOS}/{name}")) {
+            Ok(_) => panic!("{perceived}: accepted"),
+            Err(e) => {
+                let message = e.to_string();
+                println!("{message}");
+                message
+            }
+        }
+    };
+    let message = refused("{ position_noise = -1e-4 }", false);
+    assert!(
+        message.contains("constraint[0].perceived.position_noise")
+            && message.contains("must be finite and >= 0"),
+        "{message}"
+    );
+    let message = refused("{ velocity_noise = nan }", true);
+    assert!(
+        message.contains(".perceived.velocity_noise") && message.contains(">= 0"),
+        "{message}"
+    );
+    let message = refused("{ position_nois = 1e-4 }", false);
+    assert!(message.contains("unknown field `position_nois`"), "{message}");
+    // Accepted where it is well formed: the shipped files with it parse.
+    assert!(Scenario::from_toml(&panda_text(Some("{}")), format!("{SCENARIOS}/{PANDA}")).is_ok());
+}

@@ -27,6 +27,9 @@
 //! only from measurements (SPEC 13): `perceived = { position_noise, velocity_noise,
 //! seed, true_acceleration }` ([`perceived`]); its geometry and `motion` stay the
 //! truth the metrics judge, and the simulation measures it before every sample.
+//! On a `robot`, a `keep_out_sphere`'s obstacle and every obstacle of a
+//! `keep_out_spheres` take the same field; the measurement is set at the row the
+//! kind has in the arm's constraint set ([`Scenario::perceived`]).
 //!
 //! An optional `[sweep]` table holds the axes of a sweep ([`crate::sweep`]); a
 //! single run ignores it.

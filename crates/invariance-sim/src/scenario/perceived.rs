@@ -1,6 +1,6 @@
 //! A constraint the filter knows only from measurements (SPEC 13) in scenario
 //! files: `perceived = { ... }` on an `obstacle`, a `ball` or a `plane` of a
-//! position plant. The constraint's own geometry and `motion` are the truth: the
+//! position plant, and on a robot's `keep_out_sphere` or `keep_out_spheres`. The constraint's own geometry and `motion` are the truth: the
 //! monitor and the metrics use them. Before every sample the simulation measures
 //! that truth at `t_k` (an obstacle's or a ball's centre and its velocity, a
 //! plane's offset and its rate) with seeded white noise and gives it to the

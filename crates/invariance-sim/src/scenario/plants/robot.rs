@@ -42,6 +42,11 @@
 //! sphere's obstacle may move, `obstacle_motion = [{ knots, coefficients }, x3]`
 //! (per base axis, added to `obstacle_centre`; SPEC 11), and `keep_out_spheres`
 //! takes one such entry per obstacle in `obstacle_motions`.
+//! Either may be known to the filter only from measurements, `perceived = { ... }`
+//! (SPEC 13, [`super::super::perceived`]): the centre and motion are the truth the
+//! monitor keeps, and the measured centre and velocity are set at the obstacle's
+//! rows ([`PlantKind::first_rows`] counts them: a box adds 6, joint limits two
+//! per joint).
 //!
 //! When the plant is not the model (SPEC 14): a `[true_plant]` may carry a payload,
 //! scaled link inertias and joint friction the model lacks, and a law may declare
