@@ -431,6 +431,7 @@ mod tests {
                 obstacle_centre: [0.6, 0.15, 0.4],
                 obstacle_radius: 0.05,
                 obstacle_motion,
+                perceived: None,
             }),
             gamma: -10.0,
         }

@@ -586,7 +586,10 @@ fn a_robot_obstacle_measured_exactly_gives_the_commands_of_its_known_motion() {
         );
         let (diff, scale) = command_difference(&planned, &measured);
         assert!(diff <= 1e-9 * scale, "{law}: {diff} of {scale}");
-        assert_eq!(planned.constraint_values.len(), measured.constraint_values.len());
+        assert_eq!(
+            planned.constraint_values.len(),
+            measured.constraint_values.len()
+        );
     }
 }
 
@@ -626,7 +629,10 @@ fn a_noisy_robot_obstacle_reaches_the_filter_and_the_monitor_keeps_the_truth() {
             assert!((xi[0] - h_true).abs() > 1e-7, "the filter saw the noise");
         }
     }
-    assert!(worst_monitor <= 1e-14, "monitor against the truth: {worst_monitor}");
+    assert!(
+        worst_monitor <= 1e-14,
+        "monitor against the truth: {worst_monitor}"
+    );
     // The noise (1e-4 m on the centre) moves the filter's h by up to some 1e-4.
     assert!(
         largest_seen > 1e-5 && largest_seen < 1e-3,
@@ -636,7 +642,10 @@ fn a_noisy_robot_obstacle_reaches_the_filter_and_the_monitor_keeps_the_truth() {
     let (known, known_arm) = panda(None, &["smooth"]);
     let (planned, _) = run(&known, &known_arm, "smooth");
     let (diff, scale) = command_difference(&planned, &trace);
-    assert!(diff > 1e-9 * scale, "the noise changed the commands: {diff}");
+    assert!(
+        diff > 1e-9 * scale,
+        "the noise changed the commands: {diff}"
+    );
 }
 
 #[test]
@@ -649,7 +658,9 @@ fn perceived_robot_obstacles_after_a_box_and_joint_limits_are_measured_at_their_
         obstacles = [[-0.6, 0.5, 0.3, 0.05], [-0.6, -0.5, 0.3, 0.05]]\n\
         perceived = { position_noise = 1e-4, seed = 5 }\n\n";
     let text = panda_text(Some("{ position_noise = 1e-4, seed = 9 }"));
-    let at = text.find("[[constraint]]").expect("the file has constraints");
+    let at = text
+        .find("[[constraint]]")
+        .expect("the file has constraints");
     let text = format!("{}{before}{}", &text[..at], &text[at..]);
     let scenario = shortened_text(PANDA, text, "0.02", &["smooth"]);
     let arm = variant(&scenario, "arm");
@@ -666,8 +677,7 @@ fn perceived_robot_obstacles_after_a_box_and_joint_limits_are_measured_at_their_
     let readings: Vec<Measurement> = sensor.iter_mut().map(|s| s.measure(0.0)).collect();
     assert_eq!(readings[0], readings[2]);
     assert_eq!(readings[1], readings[3]);
-    let (Measurement::Obstacle(first), Measurement::Obstacle(second)) =
-        (readings[0], readings[1])
+    let (Measurement::Obstacle(first), Measurement::Obstacle(second)) = (readings[0], readings[1])
     else {
         panic!("a centre is measured as an obstacle state");
     };
@@ -749,7 +759,10 @@ fn broken_perceived_fields_on_robot_obstacles_are_refused_with_their_names() {
         "{message}"
     );
     let message = refused("{ position_nois = 1e-4 }", false);
-    assert!(message.contains("unknown field `position_nois`"), "{message}");
+    assert!(
+        message.contains("unknown field `position_nois`"),
+        "{message}"
+    );
     // Accepted where it is well formed: the shipped files with it parse.
     assert!(Scenario::from_toml(&panda_text(Some("{}")), format!("{SCENARIOS}/{PANDA}")).is_ok());
 }
