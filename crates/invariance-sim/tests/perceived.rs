@@ -669,6 +669,8 @@ fn perceived_robot_obstacles_after_a_box_and_joint_limits_are_measured_at_their_
     let mut sensor = scenario.perceived(&arm).unwrap();
     let rows: Vec<usize> = sensor.iter().map(|s| s.row()).collect();
     assert_eq!(rows, [20, 21, 22, 23, 24]);
+    // Counted one row per constraint, the rows would be 2 and 3: refused.
+    assert!(arm.perceived().is_err());
     assert_eq!(&kinds[20..24], ["keep_out_spheres"; 4]);
     assert_eq!(kinds[24], "keep_out_sphere");
     assert_eq!((kinds[19], kinds[25]), ("joint_limits", "joint_limits"));

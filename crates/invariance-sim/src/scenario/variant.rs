@@ -56,8 +56,18 @@ impl Variant {
     /// robot kind adds several rows): [`crate::Scenario::perceived`].
     ///
     /// # Errors
-    /// As [`Variant::perceived_on`].
+    /// [`SimError::InvalidParameter`] for a measured robot kind (its rows need
+    /// the arm); as [`Variant::perceived_on`].
     pub fn perceived(&self) -> Result<Vec<PerceivedConstraint>, SimError> {
+        let robot_rows =
+            |c: &Constraint| c.shape.position().is_none() && !c.shape.perceived_rows().is_empty();
+        if self.constraints.iter().any(robot_rows) {
+            return Err(SimError::InvalidParameter {
+                name: "perceived robot constraint",
+                value: f64::NAN,
+                reason: "a robot kind may add several rows; use Scenario::perceived",
+            });
+        }
         let first_rows: Vec<usize> = (0..self.constraints.len()).collect();
         self.perceived_on(&first_rows)
     }
