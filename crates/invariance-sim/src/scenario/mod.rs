@@ -27,6 +27,9 @@
 //! only from measurements (SPEC 13): `perceived = { position_noise, velocity_noise,
 //! seed, true_acceleration }` ([`perceived`]); its geometry and `motion` stay the
 //! truth the metrics judge, and the simulation measures it before every sample.
+//! On a `robot`, a `keep_out_sphere`'s obstacle and every obstacle of a
+//! `keep_out_spheres` take the same field; the measurement is set at the row the
+//! kind has in the arm's constraint set ([`Scenario::perceived`]).
 //!
 //! An optional `[sweep]` table holds the axes of a sweep ([`crate::sweep`]); a
 //! single run ignores it.
@@ -118,6 +121,7 @@ pub use variant::Variant;
 
 use crate::error::{ScenarioError, SimError};
 use crate::monitor::{ConstraintMonitor, ModelMonitor, PlaneMonitor};
+use crate::perception::PerceivedConstraint;
 use crate::simulation::{Controller, Simulation, Trace, MIN_INTER_SAMPLE_POINTS};
 use check::Check;
 use invariance_control::{
@@ -485,7 +489,7 @@ impl Scenario {
     /// [`Variant::perceived`].
     pub fn simulation_for(&self, variant: &Variant) -> Result<Simulation, SimError> {
         let mut simulation = self.simulation()?;
-        simulation.perceived = variant.perceived()?;
+        simulation.perceived = self.perceived(variant)?;
         let Some(truth) = &variant.true_plant else {
             return Ok(simulation);
         };
@@ -497,6 +501,17 @@ impl Scenario {
         simulation.actuation_delay = truth.actuation_delay.unwrap_or(false);
         simulation.measurement_noise = truth.noise()?;
         Ok(simulation)
+    }
+
+    /// The measurements the simulation gives the filter's model of `variant`
+    /// before every sample (SPEC 13): one per measured row, at that row of the
+    /// variant's constraint model on the scenario's plant (a robot kind may add
+    /// several rows; [`Variant::perceived_on`]).
+    ///
+    /// # Errors
+    /// The library's checks of the rows; as [`Variant::perceived_on`].
+    pub fn perceived(&self, variant: &Variant) -> Result<Vec<PerceivedConstraint>, SimError> {
+        variant.perceived_on(&self.file.plant.kind().first_rows(variant)?)
     }
 
     /// The model of `variant` built with the scenario when it is one of its

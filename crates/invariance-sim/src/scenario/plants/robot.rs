@@ -42,6 +42,11 @@
 //! sphere's obstacle may move, `obstacle_motion = [{ knots, coefficients }, x3]`
 //! (per base axis, added to `obstacle_centre`; SPEC 11), and `keep_out_spheres`
 //! takes one such entry per obstacle in `obstacle_motions`.
+//! Either may be known to the filter only from measurements, `perceived = { ... }`
+//! (SPEC 13, [`super::super::perceived`]): the centre and motion are the truth the
+//! monitor keeps, and the measured centre and velocity are set at the obstacle's
+//! rows ([`PlantKind::first_rows`] counts them: a box adds 6, joint limits two
+//! per joint).
 //!
 //! When the plant is not the model (SPEC 14): a `[true_plant]` may carry a payload,
 //! scaled link inertias and joint friction the model lacks, and a law may declare
@@ -236,10 +241,22 @@ impl RobotSpec {
         dynamics: ArmDynamics,
         variant: &Variant,
     ) -> Result<(ArmConstraints, Vec<&'static str>), SimError> {
+        self.constraint_rows_on(dynamics, variant, &mut Vec::new())
+    }
+
+    /// [`RobotSpec::constraint_set_on`], with the first row of every constraint
+    /// pushed on `first_rows`.
+    fn constraint_rows_on(
+        &self,
+        dynamics: ArmDynamics,
+        variant: &Variant,
+        first_rows: &mut Vec<usize>,
+    ) -> Result<(ArmConstraints, Vec<&'static str>), SimError> {
         let arm = self.arm()?;
         let mut set = RobotConstraints::new(dynamics)?;
         let mut kinds = Vec::new();
         for c in &variant.constraints {
+            first_rows.push(set.constraints().len());
             let kind = c.shape.robot().ok_or(SimError::InvalidParameter {
                 name: "constraint kind",
                 value: f64::NAN,
@@ -396,6 +413,14 @@ impl PlantKind for RobotSpec {
     ) -> Result<VariantModel, SimError> {
         let (set, kinds) = self.constraint_set(variant)?;
         Ok(VariantModel::new(set, kinds))
+    }
+
+    /// Counted as the constraint set is built: a box adds 6 rows, joint limits
+    /// two per joint, `keep_out_spheres` one per link and obstacle.
+    fn first_rows(&self, variant: &Variant) -> Result<Vec<usize>, SimError> {
+        let mut first_rows = Vec::new();
+        self.constraint_rows_on(self.dynamics()?, variant, &mut first_rows)?;
+        Ok(first_rows)
     }
 
     fn initial_state(&self) -> Option<Vec<f64>> {
