@@ -6,7 +6,7 @@
 use invariance_control::{
     ConstraintModel, ConstraintOutputs, DynConstraintModel, Measurement, ObstacleState,
 };
-use invariance_sim::{Controller, Scenario, ScenarioError, Trace, Variant};
+use invariance_sim::{Controller, Scenario, Trace, Variant};
 
 invariance_fixtures::install_counting_allocator!();
 
@@ -427,29 +427,72 @@ fn broken_perceived_fields_are_refused_with_their_names() {
     );
 }
 
-#[test]
-fn a_robot_plane_is_not_perceived_from_a_scenario_file() {
-    let name = "panda-workspace.toml";
-    let text = shipped(name);
+/// The Panda file with the obstacle far away and a plane `2 x - 0.94 + m(t) <= 0`
+/// on the tool (`x <= 0.47 - m(t) / 2`, a normal of length 2 so that the unit
+/// normal's scaling shows), `m = 0.1 t + 0.2 t^2`, with `perceived` (if given).
+fn panda_plane_text(perceived: Option<&str>) -> String {
+    let plane = "[[constraint]]\nkind = \"plane\"\nnormal = [2.0, 0.0, 0.0]\noffset = -0.94\n\
+                 motion = { knots = [0.0, 10.0], coefficients = [[0.0, 0.1, 0.2]] }\n";
+    let plane = match perceived {
+        Some(p) => format!("{plane}perceived = {p}\n"),
+        None => plane.to_string(),
+    };
+    let text = shipped(PANDA);
     let at = text
-        .find("kind = \"plane\"")
-        .expect("the Panda file has a plane");
-    let text = format!(
-        "{}kind = \"plane\"\nperceived = {{ position_noise = 1e-4 }}{}",
-        &text[..at],
-        &text[at + "kind = \"plane\"".len()..]
+        .find("[[constraint]]")
+        .expect("the Panda file has constraints");
+    format!("{}{plane}\n{}", &text[..at], &text[at..])
+}
+
+#[test]
+fn a_robot_plane_measured_exactly_gives_the_commands_of_its_known_motion() {
+    // The library's robot plane is `n^T p / |n| <= d` on the unit normal: the
+    // offset measured is `d(t) = -(offset + m(t)) / |n|` (SPEC 13.4), which the
+    // known-motion run reaches through the plane's motion (SPEC 11).
+    let laws = ["novel", "smooth", "cbf_qp"];
+    let known = shortened_text(PANDA, panda_plane_text(None), PANDA_END_TIME, &laws);
+    let exact = shortened_text(
+        PANDA,
+        panda_plane_text(Some("{ true_acceleration = true }")),
+        PANDA_END_TIME,
+        &laws,
     );
-    match Scenario::from_toml(&text, format!("{SCENARIOS}/{name}")) {
-        Ok(_) => panic!("accepted"),
-        Err(e @ ScenarioError::Invalid { .. }) => {
-            let message = e.to_string();
-            assert!(
-                message.contains(".perceived") && message.contains("robot"),
-                "{message}"
-            );
+    let (known_arm, exact_arm) = (variant(&known, "arm"), variant(&exact, "arm"));
+    assert!(exact_arm.perceives() && !known_arm.perceives());
+    let sensor = exact.perceived(&exact_arm).unwrap();
+    assert_eq!(sensor.len(), 1);
+    assert_eq!(sensor[0].row(), 0, "the plane is the first row");
+    // The truth measured at t: d = -(-0.94 + 0.1 t + 0.2 t^2) / 2.
+    let t = 0.25;
+    match sensor[0].truth(t) {
+        Measurement::Offset(state) => {
+            let m = 0.1 * t + 0.2 * t * t;
+            assert!(close(state.offset, -(-0.94 + m) / 2.0, 1.0), "{state:?}");
+            assert!(close(state.rate, -(0.1 + 0.4 * t) / 2.0, 1.0), "{state:?}");
+            assert!(close(state.acceleration, -0.2, 1.0), "{state:?}");
         }
-        Err(e) => panic!("{e}"),
+        other => panic!("a plane's offset, got {other:?}"),
     }
+    for law in laws {
+        let (planned, _) = run(&known, &known_arm, law);
+        let (measured, _) = run(&exact, &exact_arm, law);
+        assert!(
+            planned.active.iter().any(|&a| a),
+            "{law}: the plane is met in the run"
+        );
+        let (diff, scale) = command_difference(&planned, &measured);
+        assert!(diff <= 1e-9 * scale, "{law}: {diff} of {scale}");
+    }
+    // With noise the filter commands otherwise; a turning plane stays refused.
+    let noisy = shortened_text(
+        PANDA,
+        panda_plane_text(Some("{ position_noise = 1e-4, seed = 2 }")),
+        PANDA_END_TIME,
+        &["smooth"],
+    );
+    let (planned, _) = run(&known, &known_arm, "smooth");
+    let (seen, _) = run(&noisy, &variant(&noisy, "arm"), "smooth");
+    assert!(command_difference(&planned, &seen).0 > 0.0);
 }
 
 #[test]

@@ -511,7 +511,8 @@ impl Scenario {
     /// # Errors
     /// The library's checks of the rows; as [`Variant::perceived_on`].
     pub fn perceived(&self, variant: &Variant) -> Result<Vec<PerceivedConstraint>, SimError> {
-        variant.perceived_on(&self.file.plant.kind().first_rows(variant)?)
+        let plant = self.file.plant.kind();
+        variant.perceived_on(&plant.first_rows(variant)?, plant.is_robot())
     }
 
     /// The model of `variant` built with the scenario when it is one of its

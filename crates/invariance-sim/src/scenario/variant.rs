@@ -45,9 +45,9 @@ impl Variant {
     /// True when the filter knows some constraint only from measurements
     /// (`perceived`, SPEC 13).
     pub fn perceives(&self) -> bool {
-        self.constraints
-            .iter()
-            .any(|c| !c.shape.perceived_rows().is_empty())
+        self.constraints.iter().any(|c| {
+            !c.shape.perceived_rows(false).is_empty() || !c.shape.perceived_rows(true).is_empty()
+        })
     }
 
     /// The measurements the simulation gives the filter's model of this variant
@@ -59,8 +59,9 @@ impl Variant {
     /// [`SimError::InvalidParameter`] for a measured robot kind (its rows need
     /// the arm); as [`Variant::perceived_on`].
     pub fn perceived(&self) -> Result<Vec<PerceivedConstraint>, SimError> {
-        let robot_rows =
-            |c: &Constraint| c.shape.position().is_none() && !c.shape.perceived_rows().is_empty();
+        let robot_rows = |c: &Constraint| {
+            c.shape.position().is_none() && !c.shape.perceived_rows(true).is_empty()
+        };
         if self.constraints.iter().any(robot_rows) {
             return Err(SimError::InvalidParameter {
                 name: "perceived robot constraint",
@@ -69,18 +70,23 @@ impl Variant {
             });
         }
         let first_rows: Vec<usize> = (0..self.constraints.len()).collect();
-        self.perceived_on(&first_rows)
+        self.perceived_on(&first_rows, false)
     }
 
     /// The measurements the simulation gives the filter's model of this variant
     /// before every sample, when constraint `i`'s rows start at row
     /// `first_rows[i]` of that model: one per measured row
-    /// ([`super::constraints::Shape::perceived_rows`]).
+    /// ([`super::constraints::Shape::perceived_rows`], a plane read as a robot's
+    /// when `on_robot`).
     ///
     /// # Errors
     /// [`SimError::DimensionMismatch`] for `first_rows` not one per constraint; as
     /// [`PerceivedConstraint::new`] and the noise's checks.
-    pub fn perceived_on(&self, first_rows: &[usize]) -> Result<Vec<PerceivedConstraint>, SimError> {
+    pub fn perceived_on(
+        &self,
+        first_rows: &[usize],
+        on_robot: bool,
+    ) -> Result<Vec<PerceivedConstraint>, SimError> {
         if first_rows.len() != self.constraints.len() {
             return Err(SimError::DimensionMismatch {
                 what: "first rows of a variant's constraints (one per constraint)",
@@ -90,7 +96,7 @@ impl Variant {
         }
         let mut perceived = Vec::new();
         for (c, &first) in self.constraints.iter().zip(first_rows) {
-            for (row, spec, quantity) in c.shape.perceived_rows() {
+            for (row, spec, quantity) in c.shape.perceived_rows(on_robot) {
                 perceived.push(PerceivedConstraint::new(
                     first + row,
                     quantity,

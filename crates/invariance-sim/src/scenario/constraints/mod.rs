@@ -277,15 +277,19 @@ impl Shape {
     /// Every row of the kind the filter knows only from measurements (SPEC 13),
     /// counted from the kind's first row, with its `perceived` field and the
     /// true quantity measured: a position kind's one row
-    /// ([`Shape::perceived`]), a robot kind's ([`RobotKind::perceived`]).
-    pub fn perceived_rows(&self) -> Vec<(usize, PerceivedSpec, PerceivedQuantity)> {
+    /// ([`Shape::perceived`]), a robot kind's ([`RobotKind::perceived`]). A kind
+    /// of both (a plane) is read as a robot's on a robot plant (`on_robot`),
+    /// whose plane is on the unit normal.
+    pub fn perceived_rows(&self, on_robot: bool) -> Vec<(usize, PerceivedSpec, PerceivedQuantity)> {
+        let robot = || self.robot().map_or_else(Vec::new, RobotKind::perceived);
         match self.position() {
+            Some(_) if on_robot && self.robot().is_some() => robot(),
             Some(kind) => kind
                 .perceived()
                 .map(|(spec, quantity)| (0, spec.clone(), quantity))
                 .into_iter()
                 .collect(),
-            None => self.robot().map_or_else(Vec::new, RobotKind::perceived),
+            None => robot(),
         }
     }
 }

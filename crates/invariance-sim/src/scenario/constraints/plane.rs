@@ -170,15 +170,6 @@ impl RobotKind for Plane {
     /// move along its normal but not turn.
     fn check(&self, _arm: &Arm<'_>, at: &str, check: &Check<'_>) -> Result<(), ScenarioError> {
         PositionKind::check(self, 3, at, check)?;
-        if let Some(perceived) = &self.perceived {
-            return Err(check.invalid(
-                format!("{at}.perceived"),
-                perceived,
-                "a robot's plane is not measured from scenario files (on a robot, \
-                 perceived takes keep_out_sphere and keep_out_spheres; a perceived plane \
-                 needs a cartesian_robot, damped_robot or integrator_chain plant)",
-            ));
-        }
         match &self.normal_motion {
             Some(motion) => Err(check.invalid(
                 format!("{at}.normal_motion"),
@@ -218,5 +209,32 @@ impl RobotKind for Plane {
         let along = PiecewisePolynomial::new(motion.knots.clone(), &coefficients)?;
         let row = set.relative_degrees().len() - 1;
         Ok(set.with_plane_motion(row, along)?)
+    }
+
+    /// Its one row, when `perceived`: the library's plane is `n^T p / |n| <= d`
+    /// with `d(t) = -(offset + m(t)) / |n|` (the file's `n^T p + offset + m(t) <=
+    /// 0` on the unit normal, as [`RobotKind::add_rows`] builds it), so the
+    /// offset measured is that `d` and its derivatives.
+    fn perceived(&self) -> Vec<(usize, PerceivedSpec, PerceivedQuantity)> {
+        let Some(spec) = &self.perceived else {
+            return Vec::new();
+        };
+        let scale = self.normal.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let motion = self.motion.as_ref().and_then(|m| {
+            let coefficients: Vec<Vec<f64>> = m
+                .coefficients
+                .iter()
+                .map(|c| c.iter().map(|v| -v / scale).collect())
+                .collect();
+            PiecewisePolynomial::new(m.knots.clone(), &coefficients).ok()
+        });
+        vec![(
+            0,
+            spec.clone(),
+            PerceivedQuantity::Offset {
+                offset: -self.offset / scale,
+                motion,
+            },
+        )]
     }
 }

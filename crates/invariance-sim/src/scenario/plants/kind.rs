@@ -82,6 +82,11 @@ pub trait PlantKind {
     fn first_rows(&self, variant: &Variant) -> Result<Vec<usize>, SimError> {
         Ok((0..variant.constraints.len()).collect())
     }
+    /// Whether the constraints are the robot kinds' ([`crate::scenario::constraints::Shape::perceived_rows`]
+    /// reads a plane as a robot's then). False unless overridden.
+    fn is_robot(&self) -> bool {
+        false
+    }
     /// The exact linear model of `variant` when its constraints are linear on this
     /// plant (planes on the Cartesian robot or on chains of integrators), for the
     /// braking check of the input limits (SPEC 10.3); `None` otherwise.

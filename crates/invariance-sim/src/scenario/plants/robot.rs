@@ -274,6 +274,10 @@ impl PlantKind for RobotSpec {
         3
     }
 
+    fn is_robot(&self) -> bool {
+        true
+    }
+
     fn input_dim(&self) -> usize {
         self.model.as_ref().map_or(0, |m| m.dof())
     }
