@@ -811,3 +811,60 @@ fn broken_perceived_fields_on_robot_obstacles_are_refused_with_their_names() {
     // Accepted where it is well formed: the shipped files with it parse.
     assert!(Scenario::from_toml(&panda_text(Some("{}")), format!("{SCENARIOS}/{PANDA}")).is_ok());
 }
+
+#[test]
+fn measuring_and_filtering_perceived_robot_constraints_allocates_nothing() {
+    // The Panda with a measured plane and a measured keep-out obstacle, both with
+    // noise: every sample's measurements and filter step, the first excepted.
+    let laws = ["standard", "novel", "smooth", "cbf_qp"];
+    let text = panda_plane_text(Some("{ position_noise = 1e-4, seed = 4 }")).replacen(
+        "obstacle_radius = 0.05\n",
+        "obstacle_radius = 0.05\nperceived = { position_noise = 1e-4, seed = 5 }\n",
+        1,
+    );
+    let text = text.replacen(
+        "obstacle_centre = [0.95, 0.15, 0.40]",
+        "obstacle_centre = [0.56, 0.02, 0.40]",
+        1,
+    );
+    let scenario = shortened_text(PANDA, text, PANDA_END_TIME, &laws);
+    let arm = variant(&scenario, "arm");
+    for law in scenario.laws() {
+        let mut simulation = scenario.simulation_for(&arm).unwrap();
+        assert_eq!(simulation.perceived.len(), 2, "the plane and the obstacle");
+        let Controller::Filter(mut filter) = scenario.controller(&arm, law).unwrap() else {
+            panic!("{}: a filter", law.name());
+        };
+        let t_a = simulation.sampling_interval;
+        let mut x = simulation.initial_state.clone();
+        let n = x.len();
+        let mut next = vec![0.0; n];
+        let mut interior = vec![0.0; simulation.inter_sample_points * n];
+        let (mut p, mut v) = (vec![0.0; 3], vec![0.0; 3]);
+        let (mut u_no, mut u) = (vec![0.0; 7], vec![0.0; 7]);
+        let (mut allocations, mut corrected) = (0, 0);
+        for k in 0..300 {
+            let t = k as f64 * t_a;
+            simulation.reference.sample(t, &mut p, &mut v);
+            simulation.nominal.command(t, &x, &p, &v, &mut u_no);
+            let before = invariance_fixtures::allocations();
+            for sensor in &mut simulation.perceived {
+                let measurement = sensor.measure(t);
+                filter.set_measurement(sensor.row(), &measurement).unwrap();
+            }
+            let command = filter.step_at(t, &x, &u_no, t_a);
+            if k > 0 {
+                allocations += invariance_fixtures::allocations() - before;
+            }
+            u.copy_from_slice(command.unwrap_or_else(|e| panic!("{}: {e}", law.name())));
+            corrected += usize::from(u != u_no);
+            simulation
+                .plant
+                .step(&x, &u, t_a, &mut next, &mut interior)
+                .unwrap();
+            x.copy_from_slice(&next);
+        }
+        assert_eq!(allocations, 0, "{}", law.name());
+        assert!(corrected > 0, "{}: a constraint is met", law.name());
+    }
+}
