@@ -215,8 +215,9 @@ impl ModelNorms {
         Ok(true)
     }
 
-    /// `T(u) = ||u - h||_(M^-1)` at one command (SPEC 14.6).
-    fn command_size(&mut self, u: &[f64]) -> Result<f64, Error> {
+    /// The model's joint accelerations `q'' = M^-1 (u - h)` at one command (SPEC
+    /// 14.6).
+    fn model_acceleration(&mut self, u: &[f64]) -> Result<(), Error> {
         invariance_control::outputs::check_vector(
             "command of the model error bound",
             u,
@@ -225,12 +226,6 @@ impl ModelNorms {
         for ((d, u), h) in self.difference.iter_mut().zip(u).zip(&self.bias) {
             *d = u - h;
         }
-        Ok(self.inverse_norm(&self.difference))
-    }
-
-    /// The model's joint accelerations `q'' = M^-1 (u - h)` at one command.
-    fn model_acceleration(&mut self, u: &[f64]) -> Result<(), Error> {
-        self.command_size(u)?;
         for (j, a) in self.acceleration.iter_mut().enumerate() {
             *a = self
                 .inverse
