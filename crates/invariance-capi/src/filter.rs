@@ -297,17 +297,13 @@ pub unsafe extern "C" fn ic_filter_set_model_error(
                 spec.relative_inertia,
             )?));
         }
-        let mut bounds = bounds.into_iter();
-        let Some(first) = bounds.next() else {
-            return Err(CError::invalid(
+        let sum = ModelErrorSum::of(bounds, rows).ok_or_else(|| {
+            CError::invalid(
                 "spec: names no source (constant, gain, payload_link, relative_inertia); pass \
                  null to remove the bound"
                     .to_string(),
-            ));
-        };
-        let sum = bounds.fold(first, |sum, next| {
-            Box::new(ModelErrorSum::new(sum, next, rows))
-        });
+            )
+        })?;
         f.inner.set_model_error_bound(Some(sum));
         Ok(())
     })

@@ -244,6 +244,21 @@ impl<A: ModelErrorBound, B: ModelErrorBound> ModelErrorSum<A, B> {
     }
 }
 
+impl ModelErrorSum<Box<dyn ModelErrorBound>, Box<dyn ModelErrorBound>> {
+    /// The sum of every bound of `bounds` for a set of `constraints`
+    /// constraints, or `None` for no bound: the errors of several sources add.
+    pub fn of(
+        bounds: Vec<Box<dyn ModelErrorBound>>,
+        constraints: usize,
+    ) -> Option<Box<dyn ModelErrorBound>> {
+        let mut bounds = bounds.into_iter();
+        let first = bounds.next()?;
+        Some(bounds.fold(first, |sum, next| {
+            Box::new(ModelErrorSum::new(sum, next, constraints))
+        }))
+    }
+}
+
 impl<A: ModelErrorBound, B: ModelErrorBound> ModelErrorBound for ModelErrorSum<A, B> {
     fn bound(
         &mut self,

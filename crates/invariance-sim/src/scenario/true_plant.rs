@@ -280,17 +280,11 @@ pub fn sum_of_bounds(
     bounds: Vec<Box<dyn ModelErrorBound>>,
     rows: usize,
 ) -> Result<Box<dyn ModelErrorBound>, SimError> {
-    let mut bounds = bounds.into_iter();
-    let Some(first) = bounds.next() else {
-        return Err(SimError::InvalidParameter {
-            name: "model_error",
-            value: f64::NAN,
-            reason: "names no source (payload, relative_inertia, gain or constant)",
-        });
-    };
-    Ok(bounds.fold(first, |sum, next| {
-        Box::new(ModelErrorSum::new(sum, next, rows))
-    }))
+    ModelErrorSum::of(bounds, rows).ok_or(SimError::InvalidParameter {
+        name: "model_error",
+        value: f64::NAN,
+        reason: "names no source (payload, relative_inertia, gain or constant)",
+    })
 }
 
 impl std::fmt::Display for ModelErrorSpec {
