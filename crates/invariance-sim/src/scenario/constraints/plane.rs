@@ -195,20 +195,13 @@ impl RobotKind for Plane {
             }
         })?;
         let set = set.with_plane(arm.tool.index(), [0.0; 3], normal, -self.offset, gamma)?;
-        let Some(motion) = &self.motion else {
-            return Ok(set);
-        };
         // The library's plane is `normal / |normal|`: its motion is the file's
         // divided by |normal| (SPEC 11).
-        let scale = self.normal.iter().map(|v| v * v).sum::<f64>().sqrt();
-        let coefficients: Vec<Vec<f64>> = motion
-            .coefficients
-            .iter()
-            .map(|c| c.iter().map(|v| v / scale).collect())
-            .collect();
-        let along = PiecewisePolynomial::new(motion.knots.clone(), &coefficients)?;
+        let Some(along) = self.motion_on_unit_normal(1.0) else {
+            return Ok(set);
+        };
         let row = set.relative_degrees().len() - 1;
-        Ok(set.with_plane_motion(row, along)?)
+        Ok(set.with_plane_motion(row, along?)?)
     }
 
     /// Its one row, when `perceived`: the library's plane is `n^T p / |n| <= d`
@@ -219,22 +212,36 @@ impl RobotKind for Plane {
         let Some(spec) = &self.perceived else {
             return Vec::new();
         };
-        let scale = self.normal.iter().map(|v| v * v).sum::<f64>().sqrt();
-        let motion = self.motion.as_ref().and_then(|m| {
-            let coefficients: Vec<Vec<f64>> = m
-                .coefficients
-                .iter()
-                .map(|c| c.iter().map(|v| -v / scale).collect())
-                .collect();
-            PiecewisePolynomial::new(m.knots.clone(), &coefficients).ok()
-        });
+        // Checked with the file: a motion that builds in `add_rows` builds here.
+        let motion = self.motion_on_unit_normal(-1.0).and_then(Result::ok);
         vec![(
             0,
             spec.clone(),
             PerceivedQuantity::Offset {
-                offset: -self.offset / scale,
+                offset: -self.offset / self.normal_length(),
                 motion,
             },
         )]
+    }
+}
+
+impl Plane {
+    /// `|normal|`.
+    fn normal_length(&self) -> f64 {
+        self.normal.iter().map(|v| v * v).sum::<f64>().sqrt()
+    }
+
+    /// The offset's motion on the unit normal, `sign m(t) / |normal|`, if it moves.
+    fn motion_on_unit_normal(&self, sign: f64) -> Option<Result<PiecewisePolynomial, SimError>> {
+        let motion = self.motion.as_ref()?;
+        let length = self.normal_length();
+        // `sign * v` is exact for a sign of +-1, so the division rounds as the
+        // file's coefficient over |normal| does.
+        let coefficients: Vec<Vec<f64>> = motion
+            .coefficients
+            .iter()
+            .map(|c| c.iter().map(|v| sign * v / length).collect())
+            .collect();
+        Some(PiecewisePolynomial::new(motion.knots.clone(), &coefficients).map_err(SimError::from))
     }
 }
