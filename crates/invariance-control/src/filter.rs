@@ -508,10 +508,12 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
                 *e = MODEL_ERROR_GROWTH * e.max(*at);
             }
         }
+        // The complement of `settled`, so that a bound that is not a number at
+        // the command withholds the guarantee too.
         let (at, eps) = (&declared.at_command, &declared.eps);
         filter
             .workspace
-            .mark_model_error_exceeded(|i| at[i] > eps[i]);
+            .mark_model_error_exceeded(|i| at[i].partial_cmp(&eps[i]).is_none_or(|o| o.is_gt()));
         if filter.held.is_some() {
             for (at, h) in declared.at_command.iter_mut().zip(&declared.at_held) {
                 *at = at.max(*h);

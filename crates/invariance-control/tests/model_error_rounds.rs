@@ -223,3 +223,50 @@ fn the_rounds_allocate_nothing() {
     }
     assert_eq!(invariance_fixtures::allocations() - before, 0);
 }
+
+/// A bound that is finite at the nominal command and not a number at any other.
+struct NotANumberAtTheCorrection;
+
+impl ModelErrorBound for NotANumberAtTheCorrection {
+    fn bound(
+        &mut self,
+        _t: f64,
+        _x: &[f64],
+        outputs: &ConstraintOutputs,
+        _limits: Option<&InputLimits>,
+        eps: &mut [f64],
+    ) -> Result<(), Error> {
+        eps[..outputs.len()].fill(0.1);
+        Ok(())
+    }
+
+    fn depends_on_command(&self) -> bool {
+        true
+    }
+
+    fn bound_at_command(
+        &mut self,
+        _t: f64,
+        _x: &[f64],
+        outputs: &ConstraintOutputs,
+        u: &[f64],
+        _limits: Option<&InputLimits>,
+        eps: &mut [f64],
+    ) -> Result<(), Error> {
+        let value = if u == [40.0] { 0.1 } else { f64::NAN };
+        eps[..outputs.len()].fill(value);
+        Ok(())
+    }
+}
+
+#[test]
+fn a_bound_that_is_not_a_number_at_the_command_withholds_the_guarantee() {
+    let mut filter = InvarianceFilter::new(wall(), ChatteringReductionLaw::new())
+        .unwrap()
+        .with_model_error(NotANumberAtTheCorrection);
+    let u = filter.step(&NEAR, &[40.0], T_A).unwrap()[0];
+    assert!(u.is_finite() && u != 40.0, "the law corrects");
+    let report = filter.report();
+    assert!(report.exceeds_model_error(0));
+    assert!(!report.guarantee_holds());
+}
