@@ -6,6 +6,7 @@
 //! applied to the outputs, then the law, then the input limits (SPEC 10).
 
 use crate::constraint_model::{check_time, ConstraintModel};
+use crate::corrective::CommandSource;
 use crate::error::Error;
 use crate::input_limits::InputLimits;
 use crate::invariance_function::taylor_step;
@@ -16,13 +17,14 @@ use crate::outputs::ConstraintOutputs;
 use crate::polynomial::MAX_RELATIVE_DEGREE;
 
 /// The most times the law runs at one sample with a declared model error that
-/// depends on the command (SPEC 14.6): the bound is evaluated at the law's
-/// command and, where it exceeds the bound the law ran on, the law runs again on
-/// the larger bound, at most this many times in all.
+/// depends on the command (SPEC 14.6): first on the model as it is, then, where
+/// the bound at the law's command exceeds the bound the law ran on, on a larger
+/// bound, and once settled on the smaller bound at the command, at most this many
+/// times in all.
 pub const MODEL_ERROR_ROUNDS: usize = 4;
 
-/// The factor by which a round's bound exceeds the largest bound seen so far
-/// (SPEC 14.6), so that the rounds pass the fixed point of `eps -> eps(u(eps))`
+/// The factor by which a growing round's bound exceeds the largest bound seen so
+/// far (SPEC 14.6), so that the rounds pass the fixed point of `eps -> eps(u(eps))`
 /// in a few steps instead of approaching it from below.
 pub const MODEL_ERROR_GROWTH: f64 = 1.25;
 
@@ -42,6 +44,9 @@ pub struct OutputFilter<L> {
     limits: Option<InputLimits>,
     /// `eps_i`, the declared bound on the model error of constraint `i`.
     model_error: Vec<f64>,
+    /// The bound over the interval the held command acts on (SPEC 14.3), `eps`
+    /// unless set apart ([`OutputFilter::set_held_model_error`]).
+    held_model_error: Vec<f64>,
     /// The command acting over the coming interval when the plant applies each
     /// command one sample late (SPEC 14.3).
     held: Option<Vec<f64>>,
@@ -59,6 +64,7 @@ impl<L: CorrectiveLaw> OutputFilter<L> {
             law,
             working: outputs.clone(),
             model_error: vec![0.0; outputs.len()],
+            held_model_error: vec![0.0; outputs.len()],
             outputs,
             workspace,
             command,
@@ -79,6 +85,27 @@ impl<L: CorrectiveLaw> OutputFilter<L> {
     /// [`Error::InvalidParameter`] for a negative or non-finite entry; the bound
     /// is then left as it was.
     pub fn set_model_error(&mut self, eps: &[f64]) -> Result<(), Error> {
+        self.check_model_error(eps)?;
+        self.model_error.copy_from_slice(eps);
+        self.held_model_error.copy_from_slice(eps);
+        Ok(())
+    }
+
+    /// For a filter with actuation delay, the bound on the model error over the
+    /// interval the held command acts on, where it differs from the bound of the
+    /// command the law computes (a bound that depends on the command, SPEC 14.6):
+    /// the prediction (14.3) runs on `b + eps_held`, the law on `b + eps`. Set
+    /// after [`OutputFilter::set_model_error`], which sets both to its bound.
+    ///
+    /// # Errors
+    /// As [`OutputFilter::set_model_error`].
+    pub fn set_held_model_error(&mut self, eps_held: &[f64]) -> Result<(), Error> {
+        self.check_model_error(eps_held)?;
+        self.held_model_error.copy_from_slice(eps_held);
+        Ok(())
+    }
+
+    fn check_model_error(&self, eps: &[f64]) -> Result<(), Error> {
         if eps.len() != self.model_error.len() {
             return Err(Error::DimensionMismatch {
                 what: "model error bounds (one per constraint)",
@@ -93,7 +120,6 @@ impl<L: CorrectiveLaw> OutputFilter<L> {
                 reason: "must be finite and >= 0",
             });
         }
-        self.model_error.copy_from_slice(eps);
         Ok(())
     }
 
@@ -165,7 +191,9 @@ impl<L: CorrectiveLaw> OutputFilter<L> {
         if let Some(held) = &self.held {
             let mut next = [0.0; MAX_RELATIVE_DEGREE];
             for i in 0..self.working.len() {
-                let z = self.working.pseudo_input(i, held);
+                // `+ 0.0` where both bounds are the same: the bits of `b + eps`.
+                let z = self.working.pseudo_input(i, held)
+                    + (self.held_model_error[i] - self.model_error[i]);
                 let (xi, _, _) = self.working.row_mut(i);
                 let r = xi.len();
                 taylor_step(xi, z, sampling_interval, &mut next[..r]);
@@ -330,6 +358,8 @@ struct DeclaredModelError {
     at_held: Vec<f64>,
     /// The held command of a delayed plant, restored before every round.
     held: Vec<f64>,
+    /// The bound of the last round that settled.
+    settled: Vec<f64>,
 }
 
 impl<M: ConstraintModel + std::fmt::Debug, L: std::fmt::Debug> std::fmt::Debug
@@ -377,6 +407,7 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
             at_command: vec![0.0; constraints],
             at_held: vec![0.0; constraints],
             held: vec![0.0; self.filter.command.len()],
+            settled: vec![0.0; constraints],
         });
         if self.model_error.is_none() {
             self.filter.model_error.fill(0.0);
@@ -453,19 +484,17 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
             filter.set_model_error(&declared.eps)?;
             return filter.step(u_no, sampling_interval);
         }
-        // The nominal command is the first the bound is evaluated at: checked
-        // here so that a bad one is named as the step names it.
+        // The first run is the law on the model as it is (eps = 0): where the
+        // plain law holds a constraint at its boundary with a command whose
+        // bound is small, the rounds keep it, instead of braking on the bound
+        // of the nominal command, which pushes into the boundary, and letting go
+        // at the next sample (SPEC 14.6). The nominal command is checked here
+        // so that a bad one is named as the step names it.
         crate::outputs::check_vector("u_no", u_no, filter.command.len())?;
-        bound.bound_at_command(
-            t,
-            x,
-            &filter.outputs,
-            u_no,
-            filter.limits.as_ref(),
-            &mut declared.eps,
-        )?;
+        declared.eps.fill(0.0);
         if let Some(held) = &filter.held {
-            // The prediction through the delay runs on the held command (14.3).
+            // The prediction through the delay runs on the held command (14.3),
+            // known exactly: its bound is the bound at it, in every round.
             declared.held.copy_from_slice(held);
             bound.bound_at_command(
                 t,
@@ -475,19 +504,23 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
                 filter.limits.as_ref(),
                 &mut declared.at_held,
             )?;
-            for (e, h) in declared.eps.iter_mut().zip(&declared.at_held) {
-                *e = e.max(*h);
-            }
         }
-        for e in &mut declared.eps {
-            *e *= MODEL_ERROR_GROWTH;
-        }
-        for round in 0..MODEL_ERROR_ROUNDS {
+        // Grow the bound until a round settles, then shrink it towards the bound at
+        // the command while two runs are left (one to try, one to return to the
+        // last settled bound if the try does not settle), SPEC 14.6.
+        let mut have_settled = false;
+        let mut returned = false;
+        let mut runs = 0;
+        loop {
             if let Some(held) = &mut filter.held {
                 held.copy_from_slice(&declared.held);
             }
             filter.set_model_error(&declared.eps)?;
+            if filter.held.is_some() {
+                filter.set_held_model_error(&declared.at_held)?;
+            }
             filter.step(u_no, sampling_interval)?;
+            runs += 1;
             bound.bound_at_command(
                 t,
                 x,
@@ -501,11 +534,41 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
                 .iter()
                 .zip(&declared.eps)
                 .all(|(at, e)| at <= e);
-            if settled || round + 1 == MODEL_ERROR_ROUNDS {
+            if returned {
                 break;
             }
-            for (e, at) in declared.eps.iter_mut().zip(&declared.at_command) {
-                *e = MODEL_ERROR_GROWTH * e.max(*at);
+            let left = MODEL_ERROR_ROUNDS - runs;
+            // Where no constraint changed the command, a smaller bound cannot
+            // change it either (every law's test is monotone in `b`).
+            let corrected = !matches!(
+                filter.workspace.report().command_source(),
+                CommandSource::PassThrough | CommandSource::Clipped
+            );
+            if settled {
+                declared.settled.copy_from_slice(&declared.eps);
+                have_settled = true;
+                let mut shrinks = false;
+                for (e, &at) in declared.eps.iter_mut().zip(&declared.at_command) {
+                    if at < *e {
+                        *e = at;
+                        shrinks = true;
+                    }
+                }
+                if left < 2 || !shrinks || !corrected {
+                    declared.eps.copy_from_slice(&declared.settled);
+                    break;
+                }
+            } else if have_settled {
+                // The last settled bound is run again, as its round ran (the law
+                // is a function of its inputs).
+                declared.eps.copy_from_slice(&declared.settled);
+                returned = true;
+            } else if left == 0 {
+                break;
+            } else {
+                for (e, at) in declared.eps.iter_mut().zip(&declared.at_command) {
+                    *e = MODEL_ERROR_GROWTH * e.max(*at);
+                }
             }
         }
         // The complement of `settled`, so that a bound that is not a number at

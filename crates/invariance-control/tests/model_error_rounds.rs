@@ -167,8 +167,8 @@ fn an_unsettled_round_withholds_the_guarantee_after_a_bounded_number_of_rounds()
         Some(GuaranteeLoss::ModelErrorExceeded)
     );
     assert!(filter.model_error_at_command()[0] > filter.model_error()[0]);
-    // One evaluation at the nominal command, one per round; never the box's.
-    assert_eq!(at_command.load(Ordering::Relaxed), 1 + MODEL_ERROR_ROUNDS);
+    // One evaluation per round (the first on the plain law); never the box's.
+    assert_eq!(at_command.load(Ordering::Relaxed), MODEL_ERROR_ROUNDS);
     assert_eq!(over_the_box.load(Ordering::Relaxed), 0);
     // With the delay, one more at the held command.
     let counted = Arc::new(AtomicUsize::new(0));
@@ -181,8 +181,9 @@ fn an_unsettled_round_withholds_the_guarantee_after_a_bounded_number_of_rounds()
         })
         .with_actuation_delay();
     delayed.step(&NEAR, &[40.0], T_A).unwrap();
-    assert_eq!(counted.load(Ordering::Relaxed), 2 + MODEL_ERROR_ROUNDS);
-    // A small growth settles at once where the law does not correct.
+    assert_eq!(counted.load(Ordering::Relaxed), 1 + MODEL_ERROR_ROUNDS);
+    // Where the law does not correct: the plain law, then the bound at the
+    // nominal command, which settles.
     let quiet = Arc::new(AtomicUsize::new(0));
     let mut far = InvarianceFilter::new(wall(), ChatteringReductionLaw::new())
         .unwrap()
@@ -269,4 +270,95 @@ fn a_bound_that_is_not_a_number_at_the_command_withholds_the_guarantee() {
     let report = filter.report();
     assert!(report.exceeds_model_error(0));
     assert!(!report.guarantee_holds());
+}
+
+#[test]
+fn at_the_boundary_the_robust_law_holds_as_the_plain_law_does() {
+    // The mass at the wall at rest (h = 0, h' = 0), the nominal pushing in: case
+    // 2a, target 0. The plain law's command is 0, and the gain error's bound at
+    // it is 0, so the first run (the law on the model as it is) settles and the
+    // robust law holds the wall with the plain law's command (SPEC 14.6). A
+    // first round on the nominal command's bound would pull back by
+    // G rho |a u_no| / a = 10 N.
+    let (rho, u_no) = (0.2, [40.0]);
+    let mut filter = InvarianceFilter::new(wall(), ChatteringReductionLaw::new())
+        .unwrap()
+        .with_model_error(InputGainError::new(rho).unwrap());
+    let at_wall = [0.5, 0.0];
+    for _ in 0..3 {
+        let u = filter.step(&at_wall, &u_no, T_A).unwrap()[0];
+        assert_eq!(u, 0.0);
+        let report = filter.report();
+        assert_eq!(report.cases()[0], invariance_control::Case::Case2a);
+        assert!(report.guarantee_holds());
+        assert_eq!(filter.model_error(), &[0.0]);
+    }
+}
+
+#[test]
+fn a_braking_command_settles_and_shrinks_to_the_bound_at_its_command() {
+    // NEAR: the novel law brakes, target T = a u_p < 0 (u_p the plain law's
+    // command, b = 0). Gain error rho = 0.1 at the command, eps(u) = rho |a u|.
+    // Run 1, the plain law: eps(u_p) = rho |T| > 0, not settled. Run 2 on
+    // eps_2 = G rho |T|: a u = T - eps_2, its bound rho (1 + G rho) |T| <= eps_2
+    // (1 + G rho <= G for rho <= 0.2): settled. Run 3, the shrink, on eps_3 =
+    // rho (1 + G rho) |T|: its bound rho (|T| + eps_3) <= eps_3 since
+    // (1 - rho)(1 + G rho) >= 1: settled, and with one run left the command is
+    // u = (T - eps_3) / a (SPEC 14.6). The fixed point is rho |T| / (1 + rho).
+    let (rho, growth, u_no) = (0.1, invariance_control::MODEL_ERROR_GROWTH, [40.0]);
+    let mut plain = InvarianceFilter::new(wall(), ChatteringReductionLaw::new()).unwrap();
+    let u_p = plain.step(&NEAR, &u_no, T_A).unwrap()[0];
+    assert!(u_p < 0.0, "the plain law brakes ({u_p})");
+    let a = 1.0 / MASS;
+    let target = a * u_p;
+    let mut robust = InvarianceFilter::new(wall(), ChatteringReductionLaw::new())
+        .unwrap()
+        .with_model_error(InputGainError::new(rho).unwrap());
+    let u = robust.step(&NEAR, &u_no, T_A).unwrap()[0];
+    let eps_3 = rho * (1.0 + growth * rho) * target.abs();
+    let expected = (target - eps_3) / a;
+    assert!(
+        (u - expected).abs() <= 1e-12 * expected.abs(),
+        "{u} against {expected}"
+    );
+    assert!((robust.model_error()[0] - eps_3).abs() <= 1e-12 * eps_3);
+    assert!(robust.report().guarantee_holds());
+    assert!(robust.model_error_at_command()[0] <= robust.model_error()[0]);
+    let fixed_point = rho * target.abs() / (1.0 + rho);
+    assert!(eps_3 > fixed_point && eps_3 < growth * rho * target.abs());
+}
+
+#[test]
+fn the_prediction_through_the_delay_runs_on_the_bound_at_the_held_command() {
+    // One row, r = 2, a = 1/2, b = 0.1: the law reads b + eps, the prediction
+    // over the held command's interval a u_held + b + eps_held (SPEC 14.3, 14.6).
+    let outputs = ConstraintOutputs::new(1, &[2], &[-10.0]).unwrap();
+    let mut filter = invariance_control::OutputFilter::new(outputs, ChatteringReductionLaw::new())
+        .with_actuation_delay();
+    {
+        let (xi, a, b) = filter.outputs_mut().row_mut(0);
+        xi.copy_from_slice(&[-0.3, 0.2]);
+        a[0] = 0.5;
+        *b = 0.1;
+    }
+    filter.set_held_command(&[4.0]).unwrap();
+    filter.set_model_error(&[0.7]).unwrap();
+    filter.set_held_model_error(&[0.25]).unwrap();
+    filter.step(&[0.0], T_A).unwrap();
+    let working = filter.working_outputs();
+    let z_held = 0.5 * 4.0 + 0.1 + 0.25;
+    let y = -0.3 + 0.2 * T_A + 0.5 * z_held * T_A * T_A;
+    let dy = 0.2 + z_held * T_A;
+    assert!((working.xi(0)[0] - y).abs() < 1e-15);
+    assert!((working.xi(0)[1] - dy).abs() < 1e-15);
+    assert_eq!(working.b(0), 0.1 + 0.7);
+    // set_model_error sets both again.
+    filter.set_model_error(&[0.7]).unwrap();
+    filter.set_held_command(&[4.0]).unwrap();
+    filter.step(&[0.0], T_A).unwrap();
+    let z_held = 0.5 * 4.0 + 0.1 + 0.7;
+    let dy = 0.2 + z_held * T_A;
+    assert!((filter.working_outputs().xi(0)[1] - dy).abs() < 1e-15);
+    assert!(filter.set_held_model_error(&[-1.0]).is_err());
+    assert!(filter.set_held_model_error(&[0.1, 0.2]).is_err());
 }

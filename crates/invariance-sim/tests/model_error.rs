@@ -249,21 +249,33 @@ fn on_the_heavier_plant_the_robust_laws_keep_every_plane_and_the_plain_novel_law
     let prompt = metrics_of(&runs, "h1", "novel").0.max_violation;
     let late = metrics_of(&runs, "h1-delay", "novel").0.max_violation;
     assert!(late > 10.0 * prompt, "{late} against {prompt}");
-    // What the robust laws cost (docs/results.md): the novel law corrects on
-    // `b + eps` and switches far more often; the smooth law, with the bound at
-    // its command (SPEC 14.6), tracks within the 10 % aimed at (2.1 % and 2.2 %
-    // worse measured) at no more total variation.
-    for variant in ["h1", "h3"] {
-        let plain = metrics_of(&runs, variant, "novel").0;
-        let robust = metrics_of(&runs, variant, "novel-robust").0;
-        assert!(robust.switches > 10 * plain.switches, "{variant}");
-        let plain = metrics_of(&runs, variant, "smooth").0;
-        let robust = metrics_of(&runs, variant, "smooth-robust").0;
+    // What the robust laws cost (docs/results.md), with the bound at their
+    // command and the rounds that start from the plain law (SPEC 14.6): on h1
+    // both track as the plain laws do (rms within 0.1 % measured) at no more
+    // total variation (novel 15539 against 16853 N, smooth 33.3 against 41.0);
+    // the novel law switches more often (634 against 100). On h3, at the corner
+    // the box cannot brake at gamma, the robust laws pay in total variation.
+    let plain = metrics_of(&runs, "h1", "novel").0;
+    let robust = metrics_of(&runs, "h1", "novel-robust").0;
+    assert!(robust.switches > plain.switches && robust.switches < 10 * plain.switches);
+    for law in ["novel", "smooth"] {
+        let plain = metrics_of(&runs, "h1", law).0;
+        let robust = metrics_of(&runs, "h1", &format!("{law}-robust")).0;
         let rms = robust.rms_tracking / plain.rms_tracking;
-        assert!(rms > 1.0 && rms < 1.1, "{variant}: {rms}");
+        assert!((rms - 1.0).abs() < 0.01, "{law}: {rms}");
         assert!(
-            robust.total_variation_u <= 1.1 * plain.total_variation_u || variant == "h3",
-            "{variant}"
+            robust.total_variation_u <= plain.total_variation_u,
+            "{law}: {} against {}",
+            robust.total_variation_u,
+            plain.total_variation_u
+        );
+    }
+    for law in ["novel", "smooth"] {
+        let plain = metrics_of(&runs, "h3", law).0;
+        let robust = metrics_of(&runs, "h3", &format!("{law}-robust")).0;
+        assert!(
+            robust.total_variation_u > 10.0 * plain.total_variation_u,
+            "{law}"
         );
     }
 }
@@ -306,11 +318,17 @@ fn on_the_panda_the_helpers_bounds_hold_at_the_command_and_the_reports_stay_hone
             // velocity limits and the cone do not: docs/results.md).
             assert_eq!(m.max_violation, 0.0, "{variant} / {law}");
             // The guarantee is claimed at most samples (over the box the bound
-            // left none: every sample lost before SPEC 14.6).
-            assert!(
-                m.guarantee_lost_steps < trace.samples() / 2,
-                "{variant} / {law}"
-            );
+            // left none: every sample lost before SPEC 14.6), but for the
+            // smooth law on the delayed plant: there the targets of the declared
+            // payload's bound near the cone's boundary cannot be met in the
+            // effort box (1556 of 2000 samples lost measured, solution `missed`;
+            // docs/results.md), and the reports say so.
+            if (variant.as_str(), law.as_str()) != ("delay", "smooth-robust") {
+                assert!(
+                    m.guarantee_lost_steps < trace.samples() / 2,
+                    "{variant} / {law}"
+                );
+            }
         } else {
             // The plain laws claim the guarantee at most samples (not where
             // the plant that is not the model left an invariant set: 596 of
