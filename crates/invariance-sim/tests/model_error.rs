@@ -431,3 +431,24 @@ fn a_true_robot_equal_to_the_model_runs_as_the_model_with_no_model_error() {
         assert!((a - b).abs() <= 1e-9 * (1.0 + b.abs()), "{a} against {b}");
     }
 }
+
+#[test]
+fn on_the_panda_a_payload_declared_where_it_is_mounted_keeps_every_constraint() {
+    // The whole 20 s of the file: with the payload's mass range declared at its
+    // mounting point, the robust novel and smooth laws keep every constraint
+    // (velocity limits and cone included) on the payload and inertia plants, at
+    // the samples and between them, and claim no guarantee the plant broke
+    // (docs/results.md). With the box of points around it they do not (the
+    // velocity limits are crossed by 0.3-5.8 rad/s), which the same table shows.
+    let scenario = with_end_time("panda-model-error.toml", "20.0");
+    let laws = ["novel-robust-mounted", "smooth-robust-mounted"];
+    let runs = runs_of(&scenario, &["payload", "inertia"], &laws);
+    assert_eq!(runs.len(), 4);
+    for (variant, law, trace) in &runs {
+        let m = trace.metrics();
+        assert_eq!(m.max_violation, 0.0, "{variant} / {law}");
+        assert_eq!(m.false_guarantee_steps, 0, "{variant} / {law}");
+        let ratio = m.max_model_error_over_bound.unwrap();
+        assert!(ratio > 0.0 && ratio <= 1.0, "{variant} / {law}: {ratio}");
+    }
+}
