@@ -18,6 +18,12 @@ Every batch times N calls of `Filter.step` in a plain loop with perf_counter_ns
 repeated R times. The table gives the median per call over all batches and the
 smallest of the R medians, the figure least disturbed by other work on the
 machine.
+
+With --only-calls N it makes the same set-up, calls `Filter.step` N times and
+prints nothing else, for a counter of instructions: under
+`valgrind --tool=callgrind`, the difference between two values of N divided by
+their difference is the instructions of one call from the Python loop, to put
+beside those of the Rust filter (CAPI_BENCH_CALLS in the capi bench).
 """
 
 import argparse
@@ -73,6 +79,7 @@ def main():
     parser.add_argument("--calls", type=int, default=200)
     parser.add_argument("--batches", type=int, default=50)
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--only-calls", type=int, default=None)
     args = parser.parse_args()
 
     with open(args.sample) as f:
@@ -81,6 +88,10 @@ def main():
     x = np.array(sample["x"])
     u_no = np.array(sample["u_no"])
     dt = sample["sampling_interval"]
+    if args.only_calls is not None:
+        for _ in range(args.only_calls):
+            f.step(x, u_no, dt)
+        return
     u = f.step(x, u_no, dt)
     report = f.report()
     print(

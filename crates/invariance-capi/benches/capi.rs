@@ -12,6 +12,12 @@
 //! (run `cargo bench -p invariance-sim --bench panda` first), on the scenario's
 //! constraint set built from the URDF as `python/benchmarks/panda_obstacles.py`
 //! builds it, so that Rust, C and Python time the same sample.
+//!
+//! For counts of instructions, which a shared machine disturbs far less than
+//! times: with `CAPI_BENCH_CALLS=N` and `CAPI_BENCH_ENTRY=rust` or `c` the bench
+//! makes the busy group's setup, then runs that entry's call `N` times in
+//! `counted_calls` and nothing else (`valgrind --tool=callgrind
+//! --collect-atstart=no --toggle-collect='*counted_calls*'`).
 
 use std::hint::black_box;
 use std::ptr;
@@ -94,6 +100,9 @@ fn sphere(link: usize) -> LinkSphere {
 }
 
 fn sample(c: &mut Criterion) {
+    if std::env::var("CAPI_BENCH_CALLS").is_ok() {
+        return;
+    }
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/panda/panda.urdf");
     let model = Arc::new(Model::from_urdf_file(&path).unwrap());
@@ -413,38 +422,77 @@ fn busy(c: &mut Criterion) {
         rust.report().rounds()
     );
 
-    let mut group = c.benchmark_group("panda-obstacles busy sample, novel law");
-    group.bench_function("Rust InvarianceFilter::step", |b| {
-        b.iter(|| {
-            rust.step(black_box(x), black_box(u_no), 1e-3)
-                .map(|u| u[0])
-                .unwrap_or(f64::NAN)
-        })
-    });
-    group.bench_function("C ic_filter_step", |b| {
-        b.iter(|| {
-            // SAFETY: as above.
-            unsafe {
-                ic_filter_step(
-                    filter,
-                    black_box(x.as_ptr()),
-                    14,
-                    black_box(u_no.as_ptr()),
-                    7,
-                    1e-3,
-                    u.as_mut_ptr(),
-                    7,
-                )
-            }
-        })
-    });
-    group.finish();
+    if let Some(calls) = std::env::var("CAPI_BENCH_CALLS")
+        .ok()
+        .and_then(|n| n.parse::<usize>().ok())
+    {
+        match std::env::var("CAPI_BENCH_ENTRY").as_deref() {
+            Ok("rust") => counted_calls(calls, &mut || {
+                rust.step(black_box(x), black_box(u_no), 1e-3)
+                    .map(|u| u[0])
+                    .unwrap_or(f64::NAN)
+            }),
+            Ok("c") => counted_calls(calls, &mut || {
+                // SAFETY: as above.
+                let status = unsafe {
+                    ic_filter_step(
+                        filter,
+                        black_box(x.as_ptr()),
+                        14,
+                        black_box(u_no.as_ptr()),
+                        7,
+                        1e-3,
+                        u.as_mut_ptr(),
+                        7,
+                    )
+                };
+                f64::from(status as i32)
+            }),
+            _ => eprintln!("CAPI_BENCH_ENTRY: rust or c"),
+        }
+    } else {
+        let mut group = c.benchmark_group("panda-obstacles busy sample, novel law");
+        group.bench_function("Rust InvarianceFilter::step", |b| {
+            b.iter(|| {
+                rust.step(black_box(x), black_box(u_no), 1e-3)
+                    .map(|u| u[0])
+                    .unwrap_or(f64::NAN)
+            })
+        });
+        group.bench_function("C ic_filter_step", |b| {
+            b.iter(|| {
+                // SAFETY: as above.
+                unsafe {
+                    ic_filter_step(
+                        filter,
+                        black_box(x.as_ptr()),
+                        14,
+                        black_box(u_no.as_ptr()),
+                        7,
+                        1e-3,
+                        u.as_mut_ptr(),
+                        7,
+                    )
+                }
+            })
+        });
+        group.finish();
+    }
     // SAFETY: live handles, freed once.
     unsafe {
         ic_filter_free(filter);
         ic_law_free(law);
         ic_constraints_free(constraints);
         ic_robot_free(robot);
+    }
+}
+
+/// `N` calls and nothing else, for a counter of instructions confined to this
+/// function.
+#[inline(never)]
+fn counted_calls(calls: usize, call: &mut impl FnMut() -> f64) {
+    for _ in 0..calls {
+        black_box(call());
     }
 }
 
