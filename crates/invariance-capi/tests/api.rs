@@ -1162,7 +1162,12 @@ fn a_declared_model_error_and_the_delay_give_the_rust_commands_bit_for_bit() {
         ok(unsafe { ic_filter_model_error(c_filter, eps.as_mut_ptr(), at.as_mut_ptr(), rows) });
         assert_eq!(bits(&eps), bits(rust.model_error()));
         assert_eq!(bits(&at), bits(rust.model_error_at_command()));
-        assert!(eps.iter().all(|e| *e >= 0.01 && e.is_finite()));
+        // A robust round's bound, or the plain law's command (SPEC 14.6: the
+        // robust targets admit no command that meets the model's), whose
+        // guarantee the report withholds.
+        let plain = eps.iter().all(|e| *e == 0.0);
+        assert!(plain || eps.iter().all(|e| *e >= 0.01 && e.is_finite()));
+        assert!(!plain || !rust.report().guarantee_holds(), "sample {k}");
     }
     // SAFETY: live handles; the second filter is on linear constraints.
     unsafe {

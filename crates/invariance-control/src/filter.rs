@@ -362,6 +362,13 @@ struct DeclaredModelError {
     settled: Vec<f64>,
 }
 
+/// Whether a robust run's command misses the model's own targets: its shortfall
+/// on `b + eps` exceeds the bound it ran on for some constraint, so that
+/// `a_i^T u + b_i > target_i` (SPEC 14.6).
+fn misses_the_model(eps: &[f64], report: &Report) -> bool {
+    report.shortfall().iter().zip(eps).any(|(s, e)| s > e)
+}
+
 impl<M: ConstraintModel + std::fmt::Debug, L: std::fmt::Debug> std::fmt::Debug
     for InvarianceFilter<M, L>
 {
@@ -507,8 +514,11 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
         }
         // Grow the bound until a round settles, then shrink it towards the bound at
         // the command while two runs are left (one to try, one to return to the
-        // last settled bound if the try does not settle), SPEC 14.6.
+        // last settled bound if the try does not settle). Where a robust run's
+        // command misses even the model's targets that the plain law met, return
+        // to the plain law's command (SPEC 14.6).
         let mut have_settled = false;
+        let mut plain_met = false;
         let mut returned = false;
         let mut runs = 0;
         loop {
@@ -538,12 +548,31 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
                 break;
             }
             let left = MODEL_ERROR_ROUNDS - runs;
+            let source = filter.workspace.report().command_source();
+            let missed = matches!(
+                source,
+                CommandSource::LeastShortfall | CommandSource::TargetsMissed
+            );
+            if runs == 1 {
+                plain_met = !missed;
+            }
             // Where no constraint changed the command, a smaller bound cannot
             // change it either (every law's test is monotone in `b`).
-            let corrected = !matches!(
-                filter.workspace.report().command_source(),
-                CommandSource::PassThrough | CommandSource::Clipped
-            );
+            let corrected = !matches!(source, CommandSource::PassThrough | CommandSource::Clipped);
+            // Where the plain law met its targets on the model and a robust
+            // run's command, missing its targets on `b + eps`, misses even the
+            // model's, the sample's command is the plain law's (SPEC 14.6).
+            if runs > 1
+                && plain_met
+                && !have_settled
+                && missed
+                && left >= 1
+                && misses_the_model(&declared.eps, filter.workspace.report())
+            {
+                declared.eps.fill(0.0);
+                returned = true;
+                continue;
+            }
             if settled {
                 declared.settled.copy_from_slice(&declared.eps);
                 have_settled = true;

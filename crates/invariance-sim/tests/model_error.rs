@@ -318,17 +318,12 @@ fn on_the_panda_the_helpers_bounds_hold_at_the_command_and_the_reports_stay_hone
             // velocity limits and the cone do not: docs/results.md).
             assert_eq!(m.max_violation, 0.0, "{variant} / {law}");
             // The guarantee is claimed at most samples (over the box the bound
-            // left none: every sample lost before SPEC 14.6), but for the
-            // smooth law on the delayed plant: there the targets of the declared
-            // payload's bound near the cone's boundary cannot be met in the
-            // effort box (1556 of 2000 samples lost measured, solution `missed`;
-            // docs/results.md), and the reports say so.
-            if (variant.as_str(), law.as_str()) != ("delay", "smooth-robust") {
-                assert!(
-                    m.guarantee_lost_steps < trace.samples() / 2,
-                    "{variant} / {law}"
-                );
-            }
+            // left none: every sample lost before SPEC 14.6; 548 of 2000 at
+            // most measured, the smooth law on the delayed plant).
+            assert!(
+                m.guarantee_lost_steps < trace.samples() / 2,
+                "{variant} / {law}"
+            );
         } else {
             // The plain laws claim the guarantee at most samples (not where
             // the plant that is not the model left an invariant set: 596 of
@@ -433,20 +428,31 @@ fn a_true_robot_equal_to_the_model_runs_as_the_model_with_no_model_error() {
 }
 
 #[test]
-fn on_the_panda_a_payload_declared_where_it_is_mounted_keeps_every_constraint() {
+fn on_the_panda_a_payload_declared_where_it_is_mounted_keeps_the_constraints() {
     // The whole 20 s of the file: with the payload's mass range declared at its
-    // mounting point, the robust novel and smooth laws keep every constraint
-    // (velocity limits and cone included) on the payload and inertia plants, at
-    // the samples and between them, and claim no guarantee the plant broke
-    // (docs/results.md). With the box of points around it they do not (the
-    // velocity limits are crossed by 0.3-5.8 rad/s), which the same table shows.
+    // mounting point, the robust novel law keeps every constraint (velocity
+    // limits and cone included) on the payload and inertia plants, at the
+    // samples and between them, and the robust smooth law crosses by at most
+    // 1.7e-6 (m on the box, rad on the cone, measured) at samples where the
+    // robust targets admit no command and the plain law's command is given
+    // (SPEC 14.6), which the reports say; no report claims a guarantee the plant
+    // broke (docs/results.md). With the box of points around it the velocity
+    // limits are crossed by up to 0.78 rad/s, which the same table shows.
     let scenario = with_end_time("panda-model-error.toml", "20.0");
     let laws = ["novel-robust-mounted", "smooth-robust-mounted"];
     let runs = runs_of(&scenario, &["payload", "inertia"], &laws);
     assert_eq!(runs.len(), 4);
     for (variant, law, trace) in &runs {
         let m = trace.metrics();
-        assert_eq!(m.max_violation, 0.0, "{variant} / {law}");
+        if law.starts_with("novel") {
+            assert_eq!(m.max_violation, 0.0, "{variant} / {law}");
+        } else {
+            assert!(
+                m.max_violation < 1e-5,
+                "{variant} / {law}: {}",
+                m.max_violation
+            );
+        }
         assert_eq!(m.false_guarantee_steps, 0, "{variant} / {law}");
         let ratio = m.max_model_error_over_bound.unwrap();
         assert!(ratio > 0.0 && ratio <= 1.0, "{variant} / {law}: {ratio}");
