@@ -197,19 +197,7 @@ fn sample(c: &mut Criterion) {
     let mut u = [0.0; 7];
     // Both give the same command (checked bit for bit in tests/api.rs for other sets).
     let expected = rust.step(&x, &u_no, 1e-3).unwrap().to_vec();
-    // SAFETY: live handles, buffers of the stated lengths.
-    check(unsafe {
-        ic_filter_step(
-            filter,
-            x.as_ptr(),
-            14,
-            u_no.as_ptr(),
-            7,
-            1e-3,
-            u.as_mut_ptr(),
-            7,
-        )
-    });
+    check(c_step(filter, &x, &u_no, &mut u));
     assert_eq!(expected, u);
     assert_eq!(expected, rust_dyn.step(&x, &u_no, 1e-3).unwrap());
     println!("active: {}", rust.report().active().len());
@@ -234,21 +222,7 @@ fn sample(c: &mut Criterion) {
         },
     );
     group.bench_function("C ic_filter_step", |b| {
-        b.iter(|| {
-            // SAFETY: as above.
-            unsafe {
-                ic_filter_step(
-                    filter,
-                    black_box(x.as_ptr()),
-                    14,
-                    black_box(u_no.as_ptr()),
-                    7,
-                    1e-3,
-                    u.as_mut_ptr(),
-                    7,
-                )
-            }
-        })
+        b.iter(|| c_step(filter, &x, &u_no, &mut u))
     });
     group.finish();
     // SAFETY: live handles, freed once.
@@ -402,19 +376,7 @@ fn busy(c: &mut Criterion) {
     let (x, u_no) = (&sample.x, &sample.u_no);
     let mut u = [0.0; 7];
     let expected = rust.step(x, u_no, 1e-3).unwrap().to_vec();
-    // SAFETY: live handles, buffers of the stated lengths.
-    check(unsafe {
-        ic_filter_step(
-            filter,
-            x.as_ptr(),
-            14,
-            u_no.as_ptr(),
-            7,
-            1e-3,
-            u.as_mut_ptr(),
-            7,
-        )
-    });
+    check(c_step(filter, x, u_no, &mut u));
     assert_eq!(expected, u);
     println!(
         "busy sample: {rows} constraints, {} active, rounds {}, command {expected:?}",
@@ -422,60 +384,25 @@ fn busy(c: &mut Criterion) {
         rust.report().rounds()
     );
 
+    let mut rust_call = || {
+        rust.step(black_box(x), black_box(u_no), 1e-3)
+            .map(|u| u[0])
+            .unwrap_or(f64::NAN)
+    };
+    let mut c_call = || f64::from(c_step(filter, x, u_no, &mut u) as i32);
     if let Some(calls) = std::env::var("CAPI_BENCH_CALLS")
         .ok()
         .and_then(|n| n.parse::<usize>().ok())
     {
         match std::env::var("CAPI_BENCH_ENTRY").as_deref() {
-            Ok("rust") => counted_calls(calls, &mut || {
-                rust.step(black_box(x), black_box(u_no), 1e-3)
-                    .map(|u| u[0])
-                    .unwrap_or(f64::NAN)
-            }),
-            Ok("c") => counted_calls(calls, &mut || {
-                // SAFETY: as above.
-                let status = unsafe {
-                    ic_filter_step(
-                        filter,
-                        black_box(x.as_ptr()),
-                        14,
-                        black_box(u_no.as_ptr()),
-                        7,
-                        1e-3,
-                        u.as_mut_ptr(),
-                        7,
-                    )
-                };
-                f64::from(status as i32)
-            }),
+            Ok("rust") => counted_calls(calls, &mut rust_call),
+            Ok("c") => counted_calls(calls, &mut c_call),
             _ => eprintln!("CAPI_BENCH_ENTRY: rust or c"),
         }
     } else {
         let mut group = c.benchmark_group("panda-obstacles busy sample, novel law");
-        group.bench_function("Rust InvarianceFilter::step", |b| {
-            b.iter(|| {
-                rust.step(black_box(x), black_box(u_no), 1e-3)
-                    .map(|u| u[0])
-                    .unwrap_or(f64::NAN)
-            })
-        });
-        group.bench_function("C ic_filter_step", |b| {
-            b.iter(|| {
-                // SAFETY: as above.
-                unsafe {
-                    ic_filter_step(
-                        filter,
-                        black_box(x.as_ptr()),
-                        14,
-                        black_box(u_no.as_ptr()),
-                        7,
-                        1e-3,
-                        u.as_mut_ptr(),
-                        7,
-                    )
-                }
-            })
-        });
+        group.bench_function("Rust InvarianceFilter::step", |b| b.iter(&mut rust_call));
+        group.bench_function("C ic_filter_step", |b| b.iter(&mut c_call));
         group.finish();
     }
     // SAFETY: live handles, freed once.
@@ -484,6 +411,25 @@ fn busy(c: &mut Criterion) {
         ic_law_free(law);
         ic_constraints_free(constraints);
         ic_robot_free(robot);
+    }
+}
+
+/// One `ic_filter_step` on a live filter of a 7-joint arm, the buffers' lengths
+/// passed with them.
+fn c_step(filter: *mut IcFilter, x: &[f64], u_no: &[f64], u: &mut [f64]) -> IcStatus {
+    // SAFETY: `filter` is live (the caller's), every pointer comes with its
+    // slice's length.
+    unsafe {
+        ic_filter_step(
+            filter,
+            black_box(x.as_ptr()),
+            x.len(),
+            black_box(u_no.as_ptr()),
+            u_no.len(),
+            1e-3,
+            u.as_mut_ptr(),
+            u.len(),
+        )
     }
 }
 
