@@ -502,9 +502,10 @@ enum IcStatus ic_filter_set_actuation_delay(struct IcFilter *filter,
                                             bool delayed);
 
 // The declared model error of the last sample, per constraint (`len` = the
-// number of constraints each): `eps`, the bound the law ran on, and
-// `at_command`, the bound at the command the filter gave (at most `eps` where
-// the rounds of SPEC 14.6 settled); zeros without a bound.
+// number of constraints each): `eps`, the bound the law ran on (zeros where the
+// sample fell back to the plain law's command, SPEC 14.6), and `at_command`, the
+// bound at the command the filter gave (at most `eps` where the rounds
+// settled); zeros without a bound.
 //
 // # Safety
 // `filter` is a live `IcFilter`; `eps` and `at_command` hold `len` writable

@@ -189,7 +189,7 @@ class Filter:
         """The box lower <= u <= upper on the command, or none."""
     @property
     def model_error(self) -> Vector:
-        """The declared bound eps_i on each constraint's model error (SPEC 14.1)."""
+        """The bound eps_i the law ran on at the last sample (SPEC 14.1); zeros where it fell back to the plain law (SPEC 14.6)."""
     @property
     def model_error_at_command(self) -> Vector:
         """The declared bound at the last sample's command (SPEC 14.6)."""

@@ -439,8 +439,12 @@ impl<M: ConstraintModel, L: CorrectiveLaw> InvarianceFilter<M, L> {
         self
     }
 
-    /// The declared model error bound of the last sample, per constraint (zeros
-    /// without one).
+    /// The model error bound the law ran on at the last sample, per constraint
+    /// (zeros without one). For a bound that depends on the command it is the
+    /// settled round's (SPEC 14.6), and zeros where the sample fell back to the
+    /// plain law's command; [`InvarianceFilter::model_error_at_command`] gives
+    /// the bound at the command, and the report withholds the guarantee where
+    /// that exceeds this.
     pub fn model_error(&self) -> &[f64] {
         self.filter.model_error()
     }

@@ -236,7 +236,10 @@ impl PyFilter {
     /// The declared bound eps_i on the model error of every constraint's pseudo
     /// input, |z_true - (a u + b)| <= eps_i (SPEC 14.1; zeros without one), that
     /// the law ran on at the last sample: every law runs on b + eps, so its
-    /// targets hold for every plant within the bound.
+    /// targets hold for every plant within the bound. For a bound that depends
+    /// on the command, the settled round's, and zeros where the sample fell back
+    /// to the plain law's command (SPEC 14.6; model_error_at_command is then
+    /// positive and the report withholds the guarantee).
     #[getter]
     fn model_error<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, self.inner.model_error())
