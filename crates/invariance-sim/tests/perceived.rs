@@ -6,7 +6,8 @@
 use invariance_control::{
     ConstraintModel, ConstraintOutputs, DynConstraintModel, Measurement, ObstacleState,
 };
-use invariance_sim::{Controller, Scenario, Trace, Variant};
+use invariance_sim::simulation::DynFilter;
+use invariance_sim::{Controller, Scenario, Simulation, Trace, Variant};
 
 invariance_fixtures::install_counting_allocator!();
 
@@ -341,39 +342,56 @@ fn measuring_and_filtering_a_perceived_obstacle_allocates_nothing() {
         let Controller::Filter(mut filter) = scenario.controller(&noisy, law).unwrap() else {
             panic!("{}: a filter", law.name());
         };
-        let t_a = simulation.sampling_interval;
-        let mut x = simulation.initial_state.clone();
-        let (mut next, mut interior) = (vec![0.0; 6], vec![0.0; 60]);
-        let (mut p, mut v) = (vec![0.0; 3], vec![0.0; 3]);
-        let (mut u_no, mut u) = (vec![0.0; 3], vec![0.0; 3]);
-        let mut allocations = 0;
-        let mut corrected = 0;
         // The closed loop from t = 0; allocations counted over 20.5-22.5 s, the
         // approach to the obstacle and the contact.
-        for k in 0..22_500 {
-            let t = k as f64 * t_a;
-            simulation.reference.sample(t, &mut p, &mut v);
-            simulation.nominal.command(t, &x, &p, &v, &mut u_no);
-            let before = invariance_fixtures::allocations();
-            for sensor in &mut simulation.perceived {
-                let measurement = sensor.measure(t);
-                filter.set_measurement(sensor.row(), &measurement).unwrap();
-            }
-            let command = filter.step_at(t, &x, &u_no, t_a);
-            if k >= 20_500 {
-                allocations += invariance_fixtures::allocations() - before;
-            }
-            u.copy_from_slice(command.unwrap_or_else(|e| panic!("{}: {e}", law.name())));
-            corrected += usize::from(u != u_no);
-            simulation
-                .plant
-                .step(&x, &u, t_a, &mut next, &mut interior)
-                .unwrap();
-            x.copy_from_slice(&next);
-        }
+        let (allocations, corrected) =
+            closed_loop_allocations(&mut simulation, &mut filter, law.name(), 22_500, 20_500);
         assert_eq!(allocations, 0, "{}", law.name());
         assert!(corrected > 0, "{}: the obstacle is met", law.name());
     }
+}
+
+/// `samples` samples of the closed loop of `simulation` under `filter`, every
+/// sample's measurements set on the filter before its step as the simulation
+/// sets them: the heap allocations of the samples from `counted_from` on (the
+/// measurements and the step), and how many commands differ from the nominal.
+fn closed_loop_allocations(
+    simulation: &mut Simulation,
+    filter: &mut DynFilter,
+    name: &str,
+    samples: usize,
+    counted_from: usize,
+) -> (usize, usize) {
+    let t_a = simulation.sampling_interval;
+    let mut x = simulation.initial_state.clone();
+    let (n, m) = (x.len(), filter.outputs().input_dim());
+    let mut next = vec![0.0; n];
+    let mut interior = vec![0.0; simulation.inter_sample_points * n];
+    let (mut p, mut v) = (vec![0.0; 3], vec![0.0; 3]);
+    let (mut u_no, mut u) = (vec![0.0; m], vec![0.0; m]);
+    let (mut allocations, mut corrected) = (0, 0);
+    for k in 0..samples {
+        let t = k as f64 * t_a;
+        simulation.reference.sample(t, &mut p, &mut v);
+        simulation.nominal.command(t, &x, &p, &v, &mut u_no);
+        let before = invariance_fixtures::allocations();
+        for sensor in &mut simulation.perceived {
+            let measurement = sensor.measure(t);
+            filter.set_measurement(sensor.row(), &measurement).unwrap();
+        }
+        let command = filter.step_at(t, &x, &u_no, t_a);
+        if k >= counted_from {
+            allocations += invariance_fixtures::allocations() - before;
+        }
+        u.copy_from_slice(command.unwrap_or_else(|e| panic!("{name}: {e}")));
+        corrected += usize::from(u != u_no);
+        simulation
+            .plant
+            .step(&x, &u, t_a, &mut next, &mut interior)
+            .unwrap();
+        x.copy_from_slice(&next);
+    }
+    (allocations, corrected)
 }
 
 /// The error of the shipped file with `from` replaced by `to`.
@@ -835,35 +853,8 @@ fn measuring_and_filtering_perceived_robot_constraints_allocates_nothing() {
         let Controller::Filter(mut filter) = scenario.controller(&arm, law).unwrap() else {
             panic!("{}: a filter", law.name());
         };
-        let t_a = simulation.sampling_interval;
-        let mut x = simulation.initial_state.clone();
-        let n = x.len();
-        let mut next = vec![0.0; n];
-        let mut interior = vec![0.0; simulation.inter_sample_points * n];
-        let (mut p, mut v) = (vec![0.0; 3], vec![0.0; 3]);
-        let (mut u_no, mut u) = (vec![0.0; 7], vec![0.0; 7]);
-        let (mut allocations, mut corrected) = (0, 0);
-        for k in 0..300 {
-            let t = k as f64 * t_a;
-            simulation.reference.sample(t, &mut p, &mut v);
-            simulation.nominal.command(t, &x, &p, &v, &mut u_no);
-            let before = invariance_fixtures::allocations();
-            for sensor in &mut simulation.perceived {
-                let measurement = sensor.measure(t);
-                filter.set_measurement(sensor.row(), &measurement).unwrap();
-            }
-            let command = filter.step_at(t, &x, &u_no, t_a);
-            if k > 0 {
-                allocations += invariance_fixtures::allocations() - before;
-            }
-            u.copy_from_slice(command.unwrap_or_else(|e| panic!("{}: {e}", law.name())));
-            corrected += usize::from(u != u_no);
-            simulation
-                .plant
-                .step(&x, &u, t_a, &mut next, &mut interior)
-                .unwrap();
-            x.copy_from_slice(&next);
-        }
+        let (allocations, corrected) =
+            closed_loop_allocations(&mut simulation, &mut filter, law.name(), 300, 1);
         assert_eq!(allocations, 0, "{}", law.name());
         assert!(corrected > 0, "{}: a constraint is met", law.name());
     }
