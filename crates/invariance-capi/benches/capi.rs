@@ -145,12 +145,7 @@ fn sample(c: &mut Criterion) {
 
     // The same set and law through the C API.
     let path = std::ffi::CString::new(path.to_str().unwrap()).unwrap();
-    let (mut robot, mut constraints, mut law, mut filter) = (
-        ptr::null_mut(),
-        ptr::null_mut(),
-        ptr::null_mut(),
-        ptr::null_mut(),
-    );
+    let (mut robot, mut constraints) = (ptr::null_mut(), ptr::null_mut());
     // SAFETY: valid arguments; the handles are freed at the end.
     unsafe {
         check(ic_robot_from_urdf_file(path.as_ptr(), &mut robot));
@@ -163,34 +158,11 @@ fn sample(c: &mut Criterion) {
         ));
         for (centre, radius) in &obstacles {
             for &link in &links {
-                let origin = IcVec3 {
-                    x: 0.0,
-                    y: 0.0,
-                    z: 0.0,
-                };
-                let o = IcVec3 {
-                    x: centre[0],
-                    y: centre[1],
-                    z: centre[2],
-                };
-                check(ic_constraints_add_keep_out_sphere(
-                    constraints,
-                    link,
-                    origin,
-                    0.08,
-                    o,
-                    *radius,
-                    -5.0,
-                ));
+                c_keep_out_sphere(constraints, link, 0.08, *centre, *radius, -5.0);
             }
         }
-        let name = std::ffi::CString::new("novel").unwrap();
-        check(ic_law_new(name.as_ptr(), ptr::null(), 0, &mut law));
-        check(ic_filter_new(constraints, law, ptr::null(), 0, &mut filter));
-        let mut count = 0;
-        check(ic_constraints_count(constraints, &mut count));
-        assert_eq!(count, rows);
     }
+    let (law, filter) = c_novel_filter(constraints, rows);
     println!("constraints: {rows}");
 
     let u_no = [5.0, -3.0, 2.0, 4.0, -1.0, 1.0, 0.5];
@@ -323,37 +295,15 @@ fn busy(c: &mut Criterion) {
     let mut rust = InvarianceFilter::new(set, ChatteringReductionLaw::new()).unwrap();
 
     let path = std::ffi::CString::new(path.to_str().unwrap()).unwrap();
-    let (mut robot, mut constraints, mut law, mut filter) = (
-        ptr::null_mut(),
-        ptr::null_mut(),
-        ptr::null_mut(),
-        ptr::null_mut(),
-    );
+    let (mut robot, mut constraints) = (ptr::null_mut(), ptr::null_mut());
     // SAFETY: valid arguments; the handles are freed at the end.
     unsafe {
         check(ic_robot_from_urdf_file(path.as_ptr(), &mut robot));
         check(ic_constraints_robot(robot, &mut constraints));
         for &link in &links {
             for o in &sample.obstacles {
-                let origin = IcVec3 {
-                    x: 0.0,
-                    y: 0.0,
-                    z: 0.0,
-                };
-                let centre = IcVec3 {
-                    x: o[0],
-                    y: o[1],
-                    z: o[2],
-                };
-                check(ic_constraints_add_keep_out_sphere(
-                    constraints,
-                    link,
-                    origin,
-                    sample.radius,
-                    centre,
-                    o[3],
-                    sample.gamma,
-                ));
+                let centre = [o[0], o[1], o[2]];
+                c_keep_out_sphere(constraints, link, sample.radius, centre, o[3], sample.gamma);
             }
         }
         check(ic_constraints_add_urdf_joint_limits(
@@ -366,13 +316,8 @@ fn busy(c: &mut Criterion) {
             sample.velocity_gamma,
             1.0,
         ));
-        let name = std::ffi::CString::new("novel").unwrap();
-        check(ic_law_new(name.as_ptr(), ptr::null(), 0, &mut law));
-        check(ic_filter_new(constraints, law, ptr::null(), 0, &mut filter));
-        let mut count = 0;
-        check(ic_constraints_count(constraints, &mut count));
-        assert_eq!(count, rows);
     }
+    let (law, filter) = c_novel_filter(constraints, rows);
     let (x, u_no) = (&sample.x, &sample.u_no);
     let mut u = [0.0; 7];
     let expected = rust.step(x, u_no, 1e-3).unwrap().to_vec();
@@ -412,6 +357,53 @@ fn busy(c: &mut Criterion) {
         ic_constraints_free(constraints);
         ic_robot_free(robot);
     }
+}
+
+/// A keep-out sphere of `radius` at the origin of `link` against an obstacle
+/// sphere, through the C API.
+fn c_keep_out_sphere(
+    constraints: *mut IcConstraints,
+    link: usize,
+    radius: f64,
+    centre: [f64; 3],
+    obstacle_radius: f64,
+    gamma: f64,
+) {
+    let origin = IcVec3 {
+        x: 0.0,
+        y: 0.0,
+        z: 0.0,
+    };
+    let [x, y, z] = centre;
+    // SAFETY: a live constraint set (the caller's).
+    check(unsafe {
+        ic_constraints_add_keep_out_sphere(
+            constraints,
+            link,
+            origin,
+            radius,
+            IcVec3 { x, y, z },
+            obstacle_radius,
+            gamma,
+        )
+    });
+}
+
+/// The novel law and a filter on `constraints` through the C API, after checking
+/// that the set has the `rows` rows of the Rust one.
+fn c_novel_filter(constraints: *mut IcConstraints, rows: usize) -> (*mut IcLaw, *mut IcFilter) {
+    let (mut law, mut filter) = (ptr::null_mut(), ptr::null_mut());
+    let name = std::ffi::CString::new("novel").unwrap();
+    // SAFETY: a live constraint set (the caller's); the handles are the caller's
+    // to free.
+    unsafe {
+        check(ic_law_new(name.as_ptr(), ptr::null(), 0, &mut law));
+        check(ic_filter_new(constraints, law, ptr::null(), 0, &mut filter));
+        let mut count = 0;
+        check(ic_constraints_count(constraints, &mut count));
+        assert_eq!(count, rows);
+    }
+    (law, filter)
 }
 
 /// One `ic_filter_step` on a live filter of a 7-joint arm, the buffers' lengths
