@@ -31,11 +31,11 @@ import json
 import os
 import platform
 import statistics
-import time
 
 import numpy as np
 
 import invariance_control as ic
+from step import batches_of  # the batches of the paper plant's script, beside this one
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
 
@@ -57,18 +57,6 @@ def build_filter(sample):
     constraints = constraints.joint_limits(sample["gamma"], margin=0.0)
     constraints = constraints.joint_velocity_limits(sample["velocity_gamma"], fraction=1.0)
     return ic.Filter(constraints, ic.ChatteringReductionLaw())
-
-
-def batches_of(fn, args, calls, batches):
-    """Wall and CPU time per call [ns] of every batch."""
-    wall, cpu = [], []
-    for _ in range(batches):
-        w, c = time.perf_counter_ns(), time.process_time_ns()
-        for _ in range(calls):
-            fn(*args)
-        cpu.append((time.process_time_ns() - c) / calls)
-        wall.append((time.perf_counter_ns() - w) / calls)
-    return wall, cpu
 
 
 def main():
