@@ -29,7 +29,8 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use invariance_control::{build_law, ConstraintModel, OutputFilter, ParameterValue};
-use invariance_sim::{Controller, LawSpec, Scenario};
+use invariance_sim::simulation::DynFilter;
+use invariance_sim::{Controller, LawSpec, Scenario, Variant};
 use std::hint::black_box;
 
 fn scenario() -> Scenario {
@@ -152,6 +153,30 @@ fn counted_calls(calls: usize, call: &mut impl FnMut() -> f64) {
     }
 }
 
+/// The scenario's filter for `law`: inside the URDF effort box (the scenario's
+/// default), or without input limits.
+fn filter_of(
+    scenario: &Scenario,
+    variant: &Variant,
+    law: &LawSpec,
+    effort_limited: bool,
+    name: &str,
+) -> Box<DynFilter> {
+    let Ok(Controller::Filter(mut filter)) = scenario.controller(variant, law) else {
+        panic!("a filter for {name}");
+    };
+    assert!(
+        filter.input_limits().is_some(),
+        "the URDF efforts by default"
+    );
+    if !effort_limited {
+        filter
+            .set_input_limits(None)
+            .unwrap_or_else(|e| panic!("{e}"));
+    }
+    filter
+}
+
 fn full_sample(c: &mut Criterion) {
     if counting_elsewhere(FULL_SAMPLE) {
         return;
@@ -176,23 +201,12 @@ fn full_sample(c: &mut Criterion) {
         ("novel_effort_limited", LawSpec::of("novel"), true),
         ("smooth_effort_limited", LawSpec::of("smooth"), true),
     ] {
-        let Ok(Controller::Filter(mut filter)) = scenario.controller(variant, &law) else {
-            panic!("a filter for {name}");
-        };
-        assert!(
-            filter.input_limits().is_some(),
-            "the URDF efforts by default"
-        );
+        let mut filter = filter_of(&scenario, variant, &law, effort_limited, name);
         let (x, u_no, active) = if effort_limited {
             &saturated
         } else {
             &unbounded
         };
-        if !effort_limited {
-            filter
-                .set_input_limits(None)
-                .unwrap_or_else(|e| panic!("{e}"));
-        }
         let corrects = filter.step(x, u_no, 1e-3).map(|u| u != u_no.as_slice());
         eprintln!(
             "{name}: {} constraints, {active} active at the state, corrects: {corrects:?}, \
@@ -228,20 +242,12 @@ fn pieces(c: &mut Criterion) {
         ("novel_effort_limited", "novel", true),
         ("smooth_effort_limited", "smooth", true),
     ] {
-        let Ok(Controller::Filter(mut filter)) = scenario.controller(variant, &LawSpec::of(law))
-        else {
-            panic!("a filter for {name}");
-        };
+        let mut filter = filter_of(&scenario, variant, &LawSpec::of(law), effort_limited, name);
         let (x, u_no, _) = if effort_limited {
             &saturated
         } else {
             &unbounded
         };
-        if !effort_limited {
-            filter
-                .set_input_limits(None)
-                .unwrap_or_else(|e| panic!("{e}"));
-        }
         let u_full = filter
             .step(x, u_no, 1e-3)
             .unwrap_or_else(|e| panic!("{e}"))
