@@ -149,6 +149,24 @@ impl ConstraintOutputs {
         self.b[i]
     }
 
+    /// Mutable access to every `(xi_i, a_i, b_i)` in the order of the constraints,
+    /// for models that fill all of them: one pass with no index to check per row.
+    pub fn rows_mut(&mut self) -> impl Iterator<Item = (&mut [f64], &mut [f64], &mut f64)> {
+        let mut xi = self.xi.as_mut_slice();
+        self.relative_degree
+            .iter()
+            .zip(self.a.chunks_exact_mut(self.input_dim))
+            .zip(self.b.iter_mut())
+            .map(move |((&r, a), b)| {
+                // `xi` holds the relative degrees' sum of entries (`new`).
+                let (row, rest) = std::mem::take(&mut xi)
+                    .split_at_mut_checked(r)
+                    .unwrap_or_default();
+                xi = rest;
+                (row, a, b)
+            })
+    }
+
     /// Mutable access to `(xi_i, a_i, b_i)`, for models that fill the buffers.
     #[inline]
     pub fn row_mut(&mut self, i: usize) -> (&mut [f64], &mut [f64], &mut f64) {
@@ -215,6 +233,58 @@ impl ConstraintOutputs {
     #[inline]
     pub fn pseudo_input(&self, i: usize, u: &[f64]) -> f64 {
         dot(self.a(i), u) + self.b[i]
+    }
+
+    /// Every pseudo input `z_i = a_i u + b_i` into `z`, each bit for bit the value
+    /// of [`Self::pseudo_input`]: the rounds of (28) and the start of a sample
+    /// need all of them, and one pass over the rows costs a fraction of one call
+    /// per row.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] if `u` is not of length `m` or `z` not of
+    /// length `l`.
+    pub fn pseudo_inputs(&self, u: &[f64], z: &mut [f64]) -> Result<(), Error> {
+        if u.len() != self.input_dim {
+            return Err(Error::DimensionMismatch {
+                what: "u",
+                expected: self.input_dim,
+                got: u.len(),
+            });
+        }
+        if z.len() != self.len() {
+            return Err(Error::DimensionMismatch {
+                what: "pseudo inputs",
+                expected: self.len(),
+                got: z.len(),
+            });
+        }
+        // A row length known at compile time unrolls the sum and keeps `u` in
+        // registers; the order of the sum is the one of `dot`.
+        match *u {
+            [u0] => self.pseudo_inputs_of(&[u0], z),
+            [u0, u1] => self.pseudo_inputs_of(&[u0, u1], z),
+            [u0, u1, u2] => self.pseudo_inputs_of(&[u0, u1, u2], z),
+            [u0, u1, u2, u3] => self.pseudo_inputs_of(&[u0, u1, u2, u3], z),
+            [u0, u1, u2, u3, u4] => self.pseudo_inputs_of(&[u0, u1, u2, u3, u4], z),
+            [u0, u1, u2, u3, u4, u5] => self.pseudo_inputs_of(&[u0, u1, u2, u3, u4, u5], z),
+            [u0, u1, u2, u3, u4, u5, u6] => {
+                self.pseudo_inputs_of(&[u0, u1, u2, u3, u4, u5, u6], z);
+            }
+            _ => {
+                for ((z, a), b) in z.iter_mut().zip(self.a.chunks_exact(u.len())).zip(&self.b) {
+                    *z = dot(a, u) + b;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn pseudo_inputs_of<const M: usize>(&self, u: &[f64; M], z: &mut [f64]) {
+        for ((z, a), b) in z.iter_mut().zip(self.a.chunks_exact(M)).zip(&self.b) {
+            if let Ok(a) = <&[f64; M]>::try_from(a) {
+                *z = dot(a, u) + b;
+            }
+        }
     }
 
     /// Checks every stored value is finite.
@@ -325,7 +395,81 @@ fn all_finite(v: &[f64]) -> bool {
 
 #[cfg(test)]
 mod tests {
-    use super::all_finite;
+    use super::{all_finite, ConstraintOutputs};
+    use crate::error::Error;
+
+    /// Outputs of three constraints of relative degrees 1, 3 and 2 on `m` inputs,
+    /// every entry a different value with a long mantissa, so that a change of
+    /// the order of a sum shows in the last bits.
+    fn outputs_of(m: usize) -> ConstraintOutputs {
+        let mut out = ConstraintOutputs::new(m, &[1, 3, 2], &[-1.0, -2.0, -3.0])
+            .unwrap_or_else(|e| panic!("{e}"));
+        let mut value = 0.1_f64;
+        for i in 0..3 {
+            let (xi, a, b) = out.row_mut(i);
+            for v in xi.iter_mut().chain(a.iter_mut()) {
+                value = (value * 7.3 + 0.37).fract() - 0.5;
+                *v = value * 1e3_f64.powf(value);
+            }
+            *b = value / 3.0;
+        }
+        out
+    }
+
+    #[test]
+    fn pseudo_inputs_are_bit_for_bit_the_pseudo_input_of_each_row() {
+        // Input dimensions 1-7 take the unrolled rows, 8 and 9 the general one.
+        for m in 1..=9 {
+            let out = outputs_of(m);
+            let u: Vec<f64> = (0..m).map(|j| (j as f64 * 0.77).sin() * 13.1).collect();
+            let mut z = vec![f64::NAN; 3];
+            out.pseudo_inputs(&u, &mut z)
+                .unwrap_or_else(|e| panic!("{e}"));
+            for (i, z) in z.iter().enumerate() {
+                assert_eq!(
+                    z.to_bits(),
+                    out.pseudo_input(i, &u).to_bits(),
+                    "m {m}, row {i}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn pseudo_inputs_refuse_a_command_or_a_buffer_of_the_wrong_length() {
+        let out = outputs_of(7);
+        let mut z = [0.0; 3];
+        assert!(matches!(
+            out.pseudo_inputs(&[0.0; 6], &mut z),
+            Err(Error::DimensionMismatch {
+                what: "u",
+                expected: 7,
+                got: 6
+            })
+        ));
+        assert!(matches!(
+            out.pseudo_inputs(&[0.0; 7], &mut z[..2]),
+            Err(Error::DimensionMismatch {
+                what: "pseudo inputs",
+                expected: 3,
+                got: 2
+            })
+        ));
+    }
+
+    #[test]
+    fn rows_mut_gives_the_rows_of_row_mut_in_order() {
+        let mut out = outputs_of(4);
+        let expected: Vec<(Vec<f64>, Vec<f64>, f64)> = (0..3)
+            .map(|i| (out.xi(i).to_vec(), out.a(i).to_vec(), out.b(i)))
+            .collect();
+        let mut seen = 0;
+        for ((xi, a, b), (xi_e, a_e, b_e)) in out.rows_mut().zip(&expected) {
+            assert_eq!((&*xi, &*a, *b), (xi_e.as_slice(), a_e.as_slice(), *b_e));
+            seen += 1;
+        }
+        assert_eq!(seen, 3);
+    }
 
     #[test]
     fn all_finite_finds_every_non_finite_entry_at_every_position() {

@@ -8,7 +8,8 @@
 //! corrects; and the novel law inside the URDF effort box (the scenario's default)
 //! at the busiest sample of a 3 s run inside the box whose command the box
 //! changed, so the bounded QP of SPEC 10.1 runs; the smooth law (default pole) at
-//! the same two states. The group `panda_obstacles_pieces` splits the full
+//! the same two states, and both laws without the box at the state inside it.
+//! The group `panda_obstacles_pieces` splits the full
 //! sample at the same states into the constraint model's evaluation alone
 //! (kinematics, dynamics and the 428 rows) and the law with the box
 //! enforcement alone (an `OutputFilter` on the outputs of that state), so that
@@ -193,20 +194,31 @@ fn full_sample(c: &mut Criterion) {
             vec![("reuse_solver".into(), ParameterValue::Flag(reuse_solver))],
         )
     };
-    for (name, law, effort_limited) in [
-        ("novel", LawSpec::of("novel"), false),
-        ("cbf_qp", cbf_qp(false), false),
-        ("cbf_qp_reused", cbf_qp(true), false),
-        ("smooth", LawSpec::of("smooth"), false),
-        ("novel_effort_limited", LawSpec::of("novel"), true),
-        ("smooth_effort_limited", LawSpec::of("smooth"), true),
+    // The `_unbounded_at_saturated` entries run the law without the box at the
+    // state of the `_effort_limited` ones: their ratio is what the box itself
+    // costs at that state.
+    for (name, law, effort_limited, at_saturated) in [
+        ("novel", LawSpec::of("novel"), false, false),
+        ("cbf_qp", cbf_qp(false), false, false),
+        ("cbf_qp_reused", cbf_qp(true), false, false),
+        ("smooth", LawSpec::of("smooth"), false, false),
+        ("novel_effort_limited", LawSpec::of("novel"), true, true),
+        ("smooth_effort_limited", LawSpec::of("smooth"), true, true),
+        (
+            "novel_unbounded_at_saturated",
+            LawSpec::of("novel"),
+            false,
+            true,
+        ),
+        (
+            "smooth_unbounded_at_saturated",
+            LawSpec::of("smooth"),
+            false,
+            true,
+        ),
     ] {
         let mut filter = filter_of(&scenario, variant, &law, effort_limited, name);
-        let (x, u_no, active) = if effort_limited {
-            &saturated
-        } else {
-            &unbounded
-        };
+        let (x, u_no, active) = if at_saturated { &saturated } else { &unbounded };
         let corrects = filter.step(x, u_no, 1e-3).map(|u| u != u_no.as_slice());
         eprintln!(
             "{name}: {} constraints, {active} active at the state, corrects: {corrects:?}, \

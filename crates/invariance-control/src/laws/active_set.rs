@@ -81,24 +81,46 @@ pub fn run_active_set(
     let mut first_round = true;
     loop {
         let before = workspace.report.active.len();
-        for i in 0..outputs.len() {
-            let report = &mut workspace.report;
-            if report.is_active[i] || report.is_unenforced[i] {
+        if !first_round {
+            outputs.pseudo_inputs(u, &mut workspace.pseudo_inputs)?;
+        }
+        // Whether a constraint needs a correction depends on its own row alone,
+        // so a round first finds the constraints to check, in one pass over the
+        // rows, then checks them.
+        let Workspace {
+            report,
+            pseudo_inputs,
+            candidates,
+            ..
+        } = &mut *workspace;
+        let pseudo_inputs: &[f64] = if first_round {
+            &report.nominal
+        } else {
+            pseudo_inputs
+        };
+        candidates.clear();
+        for (i, (((z, target), active), unenforced)) in pseudo_inputs
+            .iter()
+            .zip(report.targets.iter_mut())
+            .zip(&report.is_active)
+            .zip(&report.is_unenforced)
+            .enumerate()
+        {
+            if *active || *unenforced {
                 continue;
             }
-            let z = if first_round {
-                report.nominal[i]
-            } else {
-                outputs.pseudo_input(i, u)
-            };
             // Every test of (26) (and of (13), SPEC 5) is monotone in z: a constraint
             // found inactive at a larger pseudo input in an earlier round stays
             // inactive, so only those whose pseudo input grew are checked again.
-            let settled = !first_round && z <= report.targets[i];
-            report.targets[i] = z;
-            if settled {
-                continue;
+            let settled = !first_round && *z <= *target;
+            *target = *z;
+            if !settled {
+                candidates.push(i);
             }
+        }
+        for k in 0..workspace.candidates.len() {
+            let i = workspace.candidates[k];
+            let z = workspace.report.targets[i];
             if let Some((case, target)) = rule.target(outputs, i, z, sampling_interval) {
                 workspace.activate(outputs, i, case, target, z, u_no);
             }

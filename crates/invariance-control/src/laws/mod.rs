@@ -110,6 +110,11 @@ pub struct Workspace {
     /// Whether the targets of inactive constraints hold their pseudo input under
     /// the current command.
     targets_current: bool,
+    /// Every constraint's pseudo input under the current command, for a round of
+    /// (28).
+    pseudo_inputs: Vec<f64>,
+    /// The constraints a round of (28) checks, with room for all `l`.
+    candidates: Vec<usize>,
 }
 
 impl Workspace {
@@ -121,6 +126,8 @@ impl Workspace {
             report: Report::new(outputs.len()),
             corrective: CorrectiveControl::new(outputs),
             targets_current: true,
+            pseudo_inputs: vec![0.0; outputs.len()],
+            candidates: Vec::with_capacity(outputs.len()),
         }
     }
 
@@ -184,11 +191,10 @@ impl Workspace {
         check_sampling_interval(sampling_interval)?;
         outputs.validate()?;
         self.report.clear();
-        for i in 0..outputs.len() {
-            let z = outputs.pseudo_input(i, u_no);
-            self.report.nominal[i] = z;
-            self.report.targets[i] = z;
-            self.report.outside[i] = !inside_invariant_set(outputs, i);
+        outputs.pseudo_inputs(u_no, &mut self.report.nominal)?;
+        self.report.targets.copy_from_slice(&self.report.nominal);
+        for (i, outside) in self.report.outside.iter_mut().enumerate() {
+            *outside = !inside_invariant_set(outputs, i);
         }
         u.copy_from_slice(u_no);
         self.targets_current = true;
@@ -245,15 +251,25 @@ impl Workspace {
     }
 
     /// Ends a sample: the targets of the constraints outside `K` become their
-    /// pseudo input under the final command `u`.
+    /// pseudo input under the final command `u`. Outputs or a `u` that do not fit
+    /// this workspace leave the targets as they are.
     pub fn finish(&mut self, outputs: &ConstraintOutputs, u: &[f64]) {
-        if self.targets_current {
+        if self.targets_current
+            || self.constraints != outputs.len()
+            || outputs.pseudo_inputs(u, &mut self.pseudo_inputs).is_err()
+        {
             return;
         }
         let report = &mut self.report;
-        for i in 0..outputs.len().min(report.targets.len()) {
-            if !report.is_active[i] && !report.is_unenforced[i] {
-                report.targets[i] = outputs.pseudo_input(i, u);
+        for (((target, z), active), unenforced) in report
+            .targets
+            .iter_mut()
+            .zip(&self.pseudo_inputs)
+            .zip(&report.is_active)
+            .zip(&report.is_unenforced)
+        {
+            if !active && !unenforced {
+                *target = *z;
             }
         }
         self.targets_current = true;

@@ -441,15 +441,18 @@ impl SmoothBrakingLaw {
         // Each round adds at least one constraint, so at most l + 1 rounds.
         loop {
             let mut added = false;
+            // The first round runs at u = u_no, whose pseudo inputs `begin` has.
+            if rounds > 0 {
+                outputs.pseudo_inputs(u, &mut workspace.pseudo_inputs)?;
+            }
             for i in 0..outputs.len() {
-                if b.in_rows[i] || workspace.report().unenforced().contains(&i) {
+                if b.in_rows[i] || workspace.report.is_unenforced[i] {
                     continue;
                 }
-                // The first round runs at u = u_no, whose pseudo inputs `begin` has.
-                let nominal = workspace.report().nominal_pseudo_inputs().get(i).copied();
-                let z = match nominal {
-                    Some(z) if rounds == 0 => z,
-                    _ => outputs.pseudo_input(i, u),
+                let z = if rounds == 0 {
+                    workspace.report.nominal[i]
+                } else {
+                    workspace.pseudo_inputs[i]
                 };
                 if z <= b.cleared[i] {
                     continue;

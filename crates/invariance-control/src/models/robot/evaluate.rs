@@ -215,8 +215,13 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
                 robot.solve_mass(dynamics, row)?;
             }
         }
-        for (i, (constraint, &k)) in self.constraints.iter().zip(&self.point_of).enumerate() {
-            let (xi, a, b) = out.row_mut(i);
+        for (i, ((constraint, &k), (xi, a, b))) in self
+            .constraints
+            .iter()
+            .zip(&self.point_of)
+            .zip(out.rows_mut())
+            .enumerate()
+        {
             // Point constraints: J_h = row^T J_k[offset..offset + 3], so
             // a = M^-1 J_h^T = sum_r row_r (M^-1 J_k^T)_r.
             let (row, offset, h, curvature, velocity) = match *constraint {
@@ -330,10 +335,11 @@ impl<D: RigidBodyDynamics> RobotConstraints<D> {
                 }
             };
             // Relative degree 2: xi = (h, J_h q'), b = q'^T H_h q' + J_h q''_0 (8).
-            let mobility = &ev.mobility[6 * n * k..6 * n * (k + 1)];
-            let rows = |r: usize| &mobility[(offset + r) * n..(offset + r + 1) * n];
-            for (j, a) in a.iter_mut().enumerate() {
-                *a = row[0] * rows(0)[j] + row[1] * rows(1)[j] + row[2] * rows(2)[j];
+            let mobility = &ev.mobility[6 * n * k + offset * n..6 * n * k + (offset + 3) * n];
+            let (m0, rest) = mobility.split_at(n);
+            let (m1, m2) = rest.split_at(n);
+            for (((a, m0), m1), m2) in a.iter_mut().zip(m0).zip(m1).zip(m2) {
+                *a = row[0] * m0 + row[1] * m1 + row[2] * m2;
             }
             xi[0] = h;
             xi[1] = dot3(&row, &velocity, offset);
