@@ -255,3 +255,85 @@ fn relative_degree_two_path_agrees_with_the_definition() {
         assert!(seen.contains(&case), "{case:?} never drawn");
     }
 }
+
+/// The iteration (28) by its definition, through the workspace a user law
+/// fills: every round checks every constraint outside `K` at its pseudo input
+/// under the current command, with no shortcut.
+fn by_definition(
+    outputs: &ConstraintOutputs,
+    u_no: &[f64],
+    workspace: &mut Workspace,
+    u: &mut [f64],
+) -> Result<(), invariance_control::Error> {
+    workspace.begin(outputs, u_no, T, u)?;
+    loop {
+        let before = workspace.report().active().len();
+        for i in 0..outputs.len() {
+            let report = workspace.report();
+            if report.active().contains(&i) || report.unenforced().contains(&i) {
+                continue;
+            }
+            let z = outputs.pseudo_input(i, u);
+            let (case, target) = corrective_pseudo_input(outputs.xi(i), outputs.gamma(i), z, T);
+            if case.is_corrective() {
+                workspace.activate(outputs, i, case, target, z, u_no);
+            }
+        }
+        if workspace.report().active().len() == before {
+            break;
+        }
+        workspace.correct_active(outputs, u_no, u)?;
+    }
+    workspace.finish(outputs, u);
+    Ok(())
+}
+
+#[test]
+fn the_rounds_skip_only_checks_whose_answer_monotonicity_gives() {
+    // The law's rounds check a constraint again only where its pseudo input grew
+    // past the largest one found safe, and look ahead (`run_active_set`); on
+    // random sets of 60 constraints on 3 inputs, pushed so that several rounds
+    // run, they must give the definition's active set and command to the bit.
+    let mut several_rounds = 0;
+    for seed in 0..200 {
+        let mut rng = invariance_fixtures::splitmix::SplitMix64::new(seed);
+        let l = 60;
+        let mut outputs =
+            ConstraintOutputs::new(3, &[2; 60], &[-2.0; 60]).unwrap_or_else(|e| panic!("{e}"));
+        for i in 0..l {
+            let (xi, a, b) = outputs.row_mut(i);
+            xi[0] = -rng.log_uniform(-6.0, -2.0);
+            xi[1] = rng.signed(0.0, 0.01);
+            for a in a.iter_mut() {
+                *a = rng.signed(0.0, 1.0);
+            }
+            *b = rng.signed(0.0, 1.0);
+        }
+        let u_no: Vec<f64> = (0..3).map(|_| rng.signed(0.0, 20.0)).collect();
+        let mut law = ChatteringReductionLaw::new();
+        let mut workspace = Workspace::new(&outputs);
+        let mut u = vec![0.0; 3];
+        let law_result = law.correct(&outputs, &u_no, T, &mut workspace, &mut u);
+        let mut reference = Workspace::new(&outputs);
+        let mut u_ref = vec![0.0; 3];
+        let reference_result = by_definition(&outputs, &u_no, &mut reference, &mut u_ref);
+        assert_eq!(law_result.is_ok(), reference_result.is_ok(), "seed {seed}");
+        let bits = |u: &[f64]| u.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&u), bits(&u_ref), "seed {seed}: command");
+        let mut active = workspace.report().active().to_vec();
+        let mut active_ref = reference.report().active().to_vec();
+        active.sort_unstable();
+        active_ref.sort_unstable();
+        assert_eq!(active, active_ref, "seed {seed}: active set");
+        assert_eq!(
+            bits(workspace.report().targets()),
+            bits(reference.report().targets()),
+            "seed {seed}: targets"
+        );
+        several_rounds += usize::from(workspace.report().rounds() >= 3);
+    }
+    assert!(
+        several_rounds >= 20,
+        "only {several_rounds} of 200 sets ran 3 rounds or more"
+    );
+}

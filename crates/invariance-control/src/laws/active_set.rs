@@ -91,6 +91,7 @@ pub fn run_active_set(
             report,
             pseudo_inputs,
             candidates,
+            cleared,
             ..
         } = &mut *workspace;
         let pseudo_inputs: &[f64] = if first_round {
@@ -99,9 +100,10 @@ pub fn run_active_set(
             pseudo_inputs
         };
         candidates.clear();
-        for (i, (((z, target), active), unenforced)) in pseudo_inputs
+        for (i, ((((z, target), cleared), active), unenforced)) in pseudo_inputs
             .iter()
             .zip(report.targets.iter_mut())
+            .zip(cleared.iter())
             .zip(&report.is_active)
             .zip(&report.is_unenforced)
             .enumerate()
@@ -109,20 +111,35 @@ pub fn run_active_set(
             if *active || *unenforced {
                 continue;
             }
-            // Every test of (26) (and of (13), SPEC 5) is monotone in z: a constraint
-            // found inactive at a larger pseudo input in an earlier round stays
-            // inactive, so only those whose pseudo input grew are checked again.
-            let settled = !first_round && *z <= *target;
             *target = *z;
-            if !settled {
+            // Every test of (26) (and of (13), SPEC 5) is monotone in z: a
+            // constraint found inactive at some pseudo input stays inactive at
+            // every smaller one, so only those whose pseudo input grew past it
+            // are checked again.
+            if first_round || *z > *cleared {
                 candidates.push(i);
             }
         }
         for k in 0..workspace.candidates.len() {
             let i = workspace.candidates[k];
             let z = workspace.report.targets[i];
-            if let Some((case, target)) = rule.target(outputs, i, z, sampling_interval) {
-                workspace.activate(outputs, i, case, target, z, u_no);
+            if !first_round {
+                // A pseudo input that grew tends to grow again in the next
+                // round: checking as far again ahead first clears the constraint
+                // for that round too whenever it needs no correction there, at
+                // the price of a second check where it does.
+                let ahead = z + (z - workspace.cleared[i]);
+                if ahead.is_finite() && rule.target(outputs, i, ahead, sampling_interval).is_none()
+                {
+                    workspace.cleared[i] = ahead;
+                    continue;
+                }
+            }
+            match rule.target(outputs, i, z, sampling_interval) {
+                Some((case, target)) => {
+                    workspace.activate(outputs, i, case, target, z, u_no);
+                }
+                None => workspace.cleared[i] = z,
             }
         }
         if workspace.report.active.len() == before {

@@ -115,6 +115,9 @@ pub struct Workspace {
     pseudo_inputs: Vec<f64>,
     /// The constraints a round of (28) checks, with room for all `l`.
     candidates: Vec<usize>,
+    /// Per constraint, the largest pseudo input at which a round of (28) found
+    /// it needs no correction at this sample.
+    cleared: Vec<f64>,
 }
 
 impl Workspace {
@@ -128,6 +131,7 @@ impl Workspace {
             targets_current: true,
             pseudo_inputs: vec![0.0; outputs.len()],
             candidates: Vec::with_capacity(outputs.len()),
+            cleared: vec![f64::NEG_INFINITY; outputs.len()],
         }
     }
 
