@@ -27,7 +27,9 @@ pub trait TargetRule: Send {
     ///
     /// For the iteration (28) to settle, the test must be monotone in `z`: a
     /// constraint that needs no correction at some `z` needs none at any smaller
-    /// one (true of (13), (26) and SPEC 5).
+    /// one (true of (13), (26) and SPEC 5). [`run_active_set`] relies on it: it
+    /// does not check a constraint again below the largest `z` found to need no
+    /// correction, and checks a grown `z` further ahead first.
     fn target(
         &self,
         outputs: &ConstraintOutputs,
