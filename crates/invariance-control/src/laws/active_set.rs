@@ -118,7 +118,7 @@ pub fn run_active_set(
             // constraint found inactive at some pseudo input stays inactive at
             // every smaller one, so only those whose pseudo input grew past it
             // are checked again.
-            if first_round || *z > *cleared {
+            if *z > *cleared {
                 candidates.push(i);
             }
         }

@@ -116,7 +116,8 @@ pub struct Workspace {
     /// The constraints a round of (28) checks, with room for all `l`.
     candidates: Vec<usize>,
     /// Per constraint, the largest pseudo input at which a round of (28) found
-    /// it needs no correction at this sample.
+    /// it needs no correction at this sample (`-inf` from `begin` until its
+    /// first check).
     cleared: Vec<f64>,
 }
 
@@ -197,6 +198,7 @@ impl Workspace {
         self.report.clear();
         outputs.pseudo_inputs(u_no, &mut self.report.nominal)?;
         self.report.targets.copy_from_slice(&self.report.nominal);
+        self.cleared.fill(f64::NEG_INFINITY);
         for (i, outside) in self.report.outside.iter_mut().enumerate() {
             *outside = !inside_invariant_set(outputs, i);
         }
@@ -258,10 +260,7 @@ impl Workspace {
     /// pseudo input under the final command `u`. Outputs or a `u` that do not fit
     /// this workspace leave the targets as they are.
     pub fn finish(&mut self, outputs: &ConstraintOutputs, u: &[f64]) {
-        if self.targets_current
-            || self.constraints != outputs.len()
-            || outputs.pseudo_inputs(u, &mut self.pseudo_inputs).is_err()
-        {
+        if self.targets_current || outputs.pseudo_inputs(u, &mut self.pseudo_inputs).is_err() {
             return;
         }
         let report = &mut self.report;

@@ -189,10 +189,6 @@ struct Buffers {
     cases: Vec<Case>,
     /// Pseudo input each constraint in `rows` entered with.
     entry: Vec<f64>,
-    /// Largest pseudo input at which each constraint outside `rows` was checked
-    /// and found not binding (`-inf` before its first check). Binding is monotone
-    /// in `z` (SPEC 9.2), so a later round need not check it again at or below.
-    cleared: Vec<f64>,
     projection: Option<HalfspaceProjection>,
 }
 
@@ -204,7 +200,6 @@ impl Buffers {
             self.bounds = vec![0.0; l];
             self.cases = vec![Case::None; l];
             self.entry = vec![0.0; l];
-            self.cleared = vec![f64::NEG_INFINITY; l];
         }
         if self.projection.as_ref().map(|p| p.size()) != Some((m, l)) {
             self.projection = Some(HalfspaceProjection::new(m, l));
@@ -215,7 +210,6 @@ impl Buffers {
     fn reset(&mut self) {
         self.rows.clear();
         self.in_rows.fill(false);
-        self.cleared.fill(f64::NEG_INFINITY);
     }
 }
 
@@ -454,13 +448,16 @@ impl SmoothBrakingLaw {
                 } else {
                     workspace.pseudo_inputs[i]
                 };
-                if z <= b.cleared[i] {
+                // Binding is monotone in `z` (SPEC 9.2): a constraint found not
+                // binding at some pseudo input need not be checked at or below
+                // it (the workspace's `cleared`, reset by `begin`).
+                if z <= workspace.cleared[i] {
                     continue;
                 }
                 let Some((case, target)) =
                     self.shaped_target(outputs, i, z, sampling_interval, barrier)
                 else {
-                    b.cleared[i] = z;
+                    workspace.cleared[i] = z;
                     continue;
                 };
                 if !correctable(outputs, i, target, z, u_no) {
